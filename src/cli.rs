@@ -1,0 +1,298 @@
+//! The command line: `lsfm render | validate | bench | dyes | serve`.
+
+use crate::job::{self, JobError};
+use crate::physics::dye;
+use crate::render::{Control, DataDir};
+use crate::spec::Limits;
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "lsfm",
+    version,
+    about = "The in silico light sheet fluorescence microscope"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a job spec (JSON) into a directory of EXR sections, previews and spectra.
+    Render {
+        /// The job spec.
+        job: PathBuf,
+        /// Output directory (created if needed).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Worker threads (default: all cores). The output does not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Keep the sections an earlier, interrupted run of the same job left in --out.
+        #[arg(long)]
+        resume: bool,
+    },
+    /// Check a job spec without rendering it.
+    Check { job: PathBuf },
+    /// Run the physics checks of MODEL.md on scenes built for them, and print a table.
+    Validate {
+        /// Also write validation.json here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Fewer samples (wider tolerances, from the same error estimates): for CI.
+        #[arg(long)]
+        quick: bool,
+    },
+    /// Measure the renderer.
+    Bench {
+        /// Print machine-readable JSON.
+        #[arg(long)]
+        json: bool,
+        /// Smaller problem, for a quick look.
+        #[arg(long)]
+        quick: bool,
+    },
+    /// List the built-in dyes.
+    Dyes {
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Entry point of the binary.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    init_tracing("warn");
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Logs to stderr, filtered by RUST_LOG (default `default`).
+pub fn init_tracing(default: &str) {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Render {
+            job,
+            out,
+            threads,
+            resume,
+        } => render(&job, &out, threads, resume),
+        Command::Check { job } => {
+            let text = std::fs::read_to_string(&job)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", job.display()))?;
+            match job::prepare(&text, &Limits::default(), &data_dir_of(&job)) {
+                Ok(p) => {
+                    println!(
+                        "{}: valid: {} sections × {} channels, {}×{} pixels, {} samples per pixel",
+                        job.display(),
+                        p.scene.sections_z.len(),
+                        p.scene.channels.len(),
+                        p.scene.objective.width,
+                        p.scene.objective.height,
+                        p.scene.samples_per_pixel
+                    );
+                    Ok(ExitCode::SUCCESS)
+                }
+                Err(e) => Ok(report_bad_job(&job, &e)),
+            }
+        }
+        Command::Validate { out, quick } => {
+            let report = crate::validate::run_all(quick);
+            print!("{}", report.table());
+            if let Some(dir) = out {
+                std::fs::create_dir_all(&dir)?;
+                crate::output::write_atomic(
+                    &dir.join("validation.json"),
+                    &serde_json::to_vec_pretty(&report.json())?,
+                )?;
+            }
+            Ok(if report.all_pass() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
+        }
+        Command::Bench { json, quick } => {
+            let r = crate::bench::run(quick);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r.json())?);
+            } else {
+                print!("{}", r.text());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Dyes { json } => {
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&crate::output::dyes_json())?
+                );
+            } else {
+                println!(
+                    "{:<15} {:<10} {:>8} {:>8} {:>9} {:>5} {:>11}",
+                    "name", "aliases", "ex_peak", "em_peak", "ε", "φ", "brightness"
+                );
+                for d in dye::builtin() {
+                    println!(
+                        "{:<15} {:<10} {:>5} nm {:>5} nm {:>9} {:>5} {:>11.1}",
+                        d.name,
+                        d.aliases.join(","),
+                        d.excitation.peak_nm(),
+                        d.emission.peak_nm(),
+                        d.epsilon,
+                        d.phi,
+                        d.brightness()
+                    );
+                }
+                println!("ε in M⁻¹cm⁻¹ at the excitation peak; brightness = ε·φ/1000 (mM⁻¹cm⁻¹)");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+/// Files named in a CLI job resolve against the job file's directory.
+fn data_dir_of(job: &Path) -> DataDir {
+    let root = job.parent().map(Path::to_path_buf).unwrap_or_default();
+    DataDir {
+        root,
+        confined: false,
+    }
+}
+
+fn report_bad_job(job: &Path, e: &JobError) -> ExitCode {
+    eprintln!("error: {} is not a valid job:", job.display());
+    for issue in e.issues() {
+        eprintln!("  {issue}");
+    }
+    ExitCode::from(2)
+}
+
+fn render(
+    job_path: &Path,
+    out: &Path,
+    threads: Option<usize>,
+    resume: bool,
+) -> anyhow::Result<ExitCode> {
+    let text = std::fs::read_to_string(job_path)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", job_path.display()))?;
+    let job = match job::prepare(&text, &Limits::default(), &data_dir_of(job_path)) {
+        Ok(j) => j,
+        Err(e) => return Ok(report_bad_job(job_path, &e)),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?;
+    let ctl = Control::default();
+    let total = job.scene.sections_z.len();
+    println!(
+        "{}: {} sections × {} channels, {}×{} pixels, {} samples per pixel, {} threads → {}",
+        job.spec.name,
+        total,
+        job.scene.channels.len(),
+        job.scene.objective.width,
+        job.scene.objective.height,
+        job.scene.samples_per_pixel,
+        pool.current_num_threads(),
+        out.display()
+    );
+    let bar = progress_bar(&ctl);
+    let t0 = Instant::now();
+    let result = pool.install(|| {
+        job::run_to_dir(&job, out, &ctl, resume, |r| {
+            let detail: Vec<String> = r
+                .channels
+                .iter()
+                .map(|c| {
+                    format!(
+                        "{} {:.4e} e⁻ (emitted {:.4e} photons)",
+                        c.name, c.detected_photoelectrons, c.emitted_photons
+                    )
+                })
+                .collect();
+            let line = format!(
+                "section {:>4}/{total} z {:>8.2} µm  {}  {:.2} s",
+                r.index + 1,
+                r.z_um,
+                detail.join(", "),
+                r.seconds
+            );
+            match &bar {
+                Some((b, _)) => b.println(line),
+                None => println!("{line}"),
+            }
+            for w in r.channels.iter().flat_map(|c| &c.warnings) {
+                eprintln!("warning: {w}");
+            }
+        })
+    });
+    if let Some((b, stop)) = bar {
+        stop.store(true, Ordering::Relaxed);
+        b.finish_and_clear();
+    }
+    match result {
+        Ok(w) => {
+            println!(
+                "done: {} sections in {:.2} s; files in {}",
+                w.report.sections.len(),
+                t0.elapsed().as_secs_f64(),
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(e) if e.is_input_error() => Ok(report_bad_job(job_path, &e)),
+        Err(e) => Err(e.into()),
+    }
+}
+
+type Bar = (
+    indicatif::ProgressBar,
+    std::sync::Arc<std::sync::atomic::AtomicBool>,
+);
+
+/// A progress bar over samples on a terminal (none when stderr is not one).
+fn progress_bar(ctl: &Control) -> Option<Bar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {percent:>3}% {msg} [{elapsed_precise} < {eta_precise}]",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (b, s, p) = (bar.clone(), stop.clone(), ctl.progress.clone());
+    std::thread::spawn(move || {
+        while !s.load(Ordering::Relaxed) {
+            b.set_position((p.fraction() * 1000.0) as u64);
+            b.set_message(format!(
+                "section {}/{}",
+                p.sections_done.load(Ordering::Relaxed),
+                p.sections_total.load(Ordering::Relaxed)
+            ));
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    });
+    Some((bar, stop))
+}

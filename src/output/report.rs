@@ -1,0 +1,288 @@
+//! spectra.json and summary.json: what each section and channel emitted, detected and cost.
+
+use crate::physics::spectrum::{LAMBDA_MIN_NM, STEP_NM};
+use crate::render::stack::SectionSpectra;
+use crate::render::{Scene, SectionResult};
+use crate::spec::JobSpec;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Name of the file that lets an interrupted job resume with its finished sections.
+pub const STATE_FILE: &str = ".lsfm-state.json";
+
+/// One channel of one finished section.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ChannelRecord {
+    pub name: String,
+    pub emitted_photons: f64,
+    pub detected_photoelectrons: f64,
+    pub samples: u64,
+    pub seconds: f64,
+    pub max_absorbed_per_molecule: f64,
+    pub warnings: Vec<String>,
+    pub emitted: Vec<f64>,
+    pub film_unfiltered: Vec<f64>,
+    pub film_filtered: Vec<f64>,
+}
+
+/// One finished section.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct SectionRecord {
+    pub index: usize,
+    pub z_um: f64,
+    pub focal_z_um: f64,
+    pub seconds: f64,
+    pub channels: Vec<ChannelRecord>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ChannelInfo {
+    name: String,
+    excitation_nm: f64,
+    photons: f64,
+    filter: String,
+}
+
+/// The running record of a job's sections.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct JobReport {
+    name: String,
+    seed: u64,
+    sections_total: usize,
+    sections_z: Vec<f64>,
+    pixel_size_um: f64,
+    pixel_00_center_um: [f64; 2],
+    pixels: [u32; 2],
+    samples_per_pixel: u32,
+    voxel_size_um: f64,
+    grid_dims: [usize; 3],
+    grid_origin_um: [f64; 3],
+    grid_bricks_present: usize,
+    grid_memory_bytes: usize,
+    theta_max_deg: f64,
+    collection_fraction: f64,
+    sheet_thickness_um: f64,
+    channels: Vec<ChannelInfo>,
+    dyes: Vec<String>,
+    pub sections: BTreeMap<usize, SectionRecord>,
+}
+
+fn spectrum(values: &[f64]) -> Value {
+    json!({ "start_nm": LAMBDA_MIN_NM, "step_nm": STEP_NM, "values": values })
+}
+
+impl JobReport {
+    pub fn new(spec: &JobSpec, scene: &Scene) -> Self {
+        let o = &scene.objective;
+        Self {
+            name: spec.name.clone(),
+            seed: spec.seed,
+            sections_total: scene.sections_z.len(),
+            sections_z: scene.sections_z.clone(),
+            pixel_size_um: o.pixel_um(),
+            pixel_00_center_um: o.pixel_center(0, 0),
+            pixels: [o.width, o.height],
+            samples_per_pixel: scene.samples_per_pixel,
+            voxel_size_um: scene.grid.voxel_um,
+            grid_dims: scene.grid.dims,
+            grid_origin_um: scene.grid.origin_um,
+            grid_bricks_present: scene.grid.bricks_present(),
+            grid_memory_bytes: scene.grid.memory_bytes(),
+            theta_max_deg: o.theta_max().to_degrees(),
+            collection_fraction: o.collection_fraction(),
+            sheet_thickness_um: scene.sheet.thickness_fwhm(),
+            channels: scene
+                .channels
+                .iter()
+                .map(|c| ChannelInfo {
+                    name: c.name.clone(),
+                    excitation_nm: c.lambda_ex_nm,
+                    photons: c.photons,
+                    filter: c.filter.describe(),
+                })
+                .collect(),
+            dyes: scene.dyes.iter().map(|d| d.name.clone()).collect(),
+            sections: BTreeMap::new(),
+        }
+    }
+
+    /// Records a finished section.
+    pub fn add_section(&mut self, r: &SectionResult) {
+        let rec = SectionRecord {
+            index: r.index,
+            z_um: r.z_um,
+            focal_z_um: r.focal_z_um,
+            seconds: r.seconds,
+            channels: r
+                .channels
+                .iter()
+                .map(|c| ChannelRecord {
+                    name: c.name.clone(),
+                    emitted_photons: c.emitted_photons,
+                    detected_photoelectrons: c.detected_photoelectrons,
+                    samples: c.samples,
+                    seconds: c.seconds,
+                    max_absorbed_per_molecule: c.max_absorbed_per_molecule,
+                    warnings: c.warnings.clone(),
+                    emitted: c.spectra.emitted.clone(),
+                    film_unfiltered: c.spectra.film_unfiltered.clone(),
+                    film_filtered: c.spectra.film_filtered.clone(),
+                })
+                .collect(),
+        };
+        self.sections.insert(r.index, rec);
+    }
+
+    /// The state to persist for resuming (see [`STATE_FILE`]).
+    pub fn state_json(&self) -> Vec<u8> {
+        serde_json::to_vec(&self.sections).unwrap_or_default()
+    }
+
+    /// Restores finished sections from a state file's text, keeping only those whose EXR
+    /// (when the job writes EXR) is still on disk.
+    pub fn restore_sections(&mut self, text: &str, dir: &Path, exr: bool) {
+        if let Ok(s) = serde_json::from_str::<BTreeMap<usize, SectionRecord>>(text) {
+            for (k, rec) in s {
+                let present = !exr || dir.join(super::section_exr_name(k)).exists();
+                if k < self.sections_total && present {
+                    self.sections.insert(k, rec);
+                }
+            }
+        }
+    }
+
+    /// Indices of the sections not yet finished.
+    pub fn missing_sections(&self) -> Vec<usize> {
+        (0..self.sections_total)
+            .filter(|k| !self.sections.contains_key(k))
+            .collect()
+    }
+
+    /// spectra.json (JOBSPEC.md): per channel, totals and spectra for every section done and
+    /// summed over them.
+    pub fn spectra_json(&self) -> Value {
+        let channels: Vec<Value> = self
+            .channels
+            .iter()
+            .enumerate()
+            .map(|(c, info)| {
+                let mut sum = SectionSpectra::zero();
+                let (mut emitted, mut detected) = (0.0, 0.0);
+                let sections: Vec<Value> = self
+                    .sections
+                    .values()
+                    .filter_map(|s| s.channels.get(c).map(|ch| (s, ch)))
+                    .map(|(s, ch)| {
+                        let sp = SectionSpectra {
+                            emitted: ch.emitted.clone(),
+                            film_unfiltered: ch.film_unfiltered.clone(),
+                            film_filtered: ch.film_filtered.clone(),
+                        };
+                        sum.add(&sp);
+                        emitted += ch.emitted_photons;
+                        detected += ch.detected_photoelectrons;
+                        json!({
+                            "index": s.index,
+                            "z_um": s.z_um,
+                            "emitted_photons": ch.emitted_photons,
+                            "detected_photoelectrons": ch.detected_photoelectrons,
+                            "spectra": {
+                                "emitted": spectrum(&ch.emitted),
+                                "film_unfiltered": spectrum(&ch.film_unfiltered),
+                                "film_filtered": spectrum(&ch.film_filtered),
+                            }
+                        })
+                    })
+                    .collect();
+                json!({
+                    "name": info.name,
+                    "excitation_nm": info.excitation_nm,
+                    "filter": info.filter,
+                    "emitted_photons": emitted,
+                    "detected_photoelectrons": detected,
+                    "spectra": {
+                        "emitted": spectrum(&sum.emitted),
+                        "film_unfiltered": spectrum(&sum.film_unfiltered),
+                        "film_filtered": spectrum(&sum.film_filtered),
+                    },
+                    "sections": sections,
+                })
+            })
+            .collect();
+        json!({
+            "units": "photons per nm over the exposure (emitted: into 4π, from the model; film: estimated)",
+            "sections_done": self.sections.len(),
+            "sections_total": self.sections_total,
+            "channels": channels,
+        })
+    }
+
+    /// summary.json: geometry, and per section and channel totals, samples and timings.
+    pub fn summary_json(&self) -> Value {
+        let sections: Vec<Value> = self
+            .sections
+            .values()
+            .map(|s| {
+                json!({
+                    "index": s.index,
+                    "file": super::section_exr_name(s.index),
+                    "z_um": s.z_um,
+                    "focal_z_um": s.focal_z_um,
+                    "seconds": s.seconds,
+                    "channels": s.channels.iter().map(|c| json!({
+                        "name": c.name,
+                        "emitted_photons": c.emitted_photons,
+                        "detected_photoelectrons": c.detected_photoelectrons,
+                        "samples": c.samples,
+                        "seconds": c.seconds,
+                        "samples_per_second": if c.seconds > 0.0 { c.samples as f64 / c.seconds } else { 0.0 },
+                        "max_absorbed_per_molecule": c.max_absorbed_per_molecule,
+                        "warnings": c.warnings,
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        let seconds: f64 = self.sections.values().map(|s| s.seconds).sum();
+        let samples: u64 = self
+            .sections
+            .values()
+            .flat_map(|s| s.channels.iter().map(|c| c.samples))
+            .sum();
+        json!({
+            "name": self.name,
+            "seed": self.seed,
+            "lsfm_version": env!("CARGO_PKG_VERSION"),
+            "image": {
+                "width": self.pixels[0],
+                "height": self.pixels[1],
+                "pixel_size_um": self.pixel_size_um,
+                "pixel_00_center_um": self.pixel_00_center_um,
+                "columns": "+x",
+                "rows": "-y",
+                "value": "expected photoelectrons per pixel",
+            },
+            "objective": { "theta_max_deg": self.theta_max_deg, "collection_fraction": self.collection_fraction },
+            "sheet": { "thickness_um": self.sheet_thickness_um },
+            "specimen": {
+                "voxel_size_um": self.voxel_size_um,
+                "dims": self.grid_dims,
+                "origin_um": self.grid_origin_um,
+                "bricks_present": self.grid_bricks_present,
+                "memory_bytes": self.grid_memory_bytes,
+                "dyes": self.dyes,
+            },
+            "channels": self.channels.iter().map(|c| json!({
+                "name": c.name, "excitation_nm": c.excitation_nm, "photons": c.photons, "filter": c.filter,
+            })).collect::<Vec<_>>(),
+            "samples_per_pixel": self.samples_per_pixel,
+            "sections_total": self.sections_total,
+            "sections_done": self.sections.len(),
+            "sections_z_um": self.sections_z,
+            "sections": sections,
+            "totals": { "seconds": seconds, "samples": samples,
+                        "samples_per_second": if seconds > 0.0 { samples as f64 / seconds } else { 0.0 } },
+        })
+    }
+}

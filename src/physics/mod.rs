@@ -1,0 +1,10 @@
+//! The physics of MODEL.md: units, spectra, dyes, the light sheet, the objective, the
+//! detection path's filters and the camera's noise.
+
+pub mod dye;
+pub mod filter;
+pub mod noise;
+pub mod objective;
+pub mod sheet;
+pub mod spectrum;
+pub mod units;

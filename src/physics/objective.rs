@@ -1,0 +1,157 @@
+//! The detection objective (MODEL.md, "Detection"): a telecentric (orthographic) thin lens
+//! with finite aperture, focused on z_f, with cone half-angle θ_max = asin(NA / n) and
+//! object-space pixel a = pitch / M.
+
+/// Which side of the specimen the objective looks from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    PlusZ,
+    MinusZ,
+}
+
+impl Side {
+    /// +1 for +z, −1 for −z: the z-sign of rays travelling toward the objective.
+    #[inline]
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::PlusZ => 1.0,
+            Side::MinusZ => -1.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Objective {
+    pub na: f64,
+    pub immersion_index: f64,
+    pub magnification: f64,
+    pub pixel_pitch_um: f64,
+    /// Sensor width (columns) and height (rows), pixels.
+    pub width: u32,
+    pub height: u32,
+    pub side: Side,
+    pub focus_offset_um: f64,
+    /// Optical axis (x, y): the image centre.
+    pub center_um: [f64; 2],
+}
+
+impl Objective {
+    /// θ_max = asin(NA / n).
+    pub fn theta_max(&self) -> f64 {
+        (self.na / self.immersion_index).asin()
+    }
+
+    /// sin² θ_max.
+    pub fn sin2_theta_max(&self) -> f64 {
+        let s = self.na / self.immersion_index;
+        s * s
+    }
+
+    /// Fraction of isotropic emission collected: (1 − cos θ_max)/2 (MODEL.md, "Detection").
+    pub fn collection_fraction(&self) -> f64 {
+        (1.0 - self.theta_max().cos()) / 2.0
+    }
+
+    /// Object-space pixel size a = p / M, µm.
+    pub fn pixel_um(&self) -> f64 {
+        self.pixel_pitch_um / self.magnification
+    }
+
+    /// Specimen (x, y) of the corner of pixel (0, 0) with the largest y and smallest x.
+    /// Columns run along +x, rows along −y (JOBSPEC.md), centred on the optical axis.
+    pub fn corner_um(&self) -> [f64; 2] {
+        let a = self.pixel_um();
+        [
+            self.center_um[0] - a * self.width as f64 / 2.0,
+            self.center_um[1] + a * self.height as f64 / 2.0,
+        ]
+    }
+
+    /// Specimen (x, y) of the point at fractional position (u, v) ∈ [0,1)² inside pixel
+    /// (col, row).
+    #[inline]
+    pub fn film_point(&self, col: u32, row: u32, u: f64, v: f64) -> [f64; 2] {
+        let a = self.pixel_um();
+        let c = self.corner_um();
+        [c[0] + (col as f64 + u) * a, c[1] - (row as f64 + v) * a]
+    }
+
+    /// Specimen (x, y) of pixel (col, row)'s centre.
+    pub fn pixel_center(&self, col: u32, row: u32) -> [f64; 2] {
+        self.film_point(col, row, 0.5, 0.5)
+    }
+
+    /// Direction inside the cone, cosine-distributed (pdf cos θ / (π sin² θ_max)), from two
+    /// uniform numbers: a uniform point of the disc of radius sin θ_max projected onto the
+    /// hemisphere (Malley's method). Returned pointing toward the objective.
+    #[inline]
+    pub fn sample_direction(&self, u1: f64, u2: f64) -> [f64; 3] {
+        let r = (self.sin2_theta_max() * u1).sqrt();
+        let phi = std::f64::consts::TAU * u2;
+        let (s, c) = phi.sin_cos();
+        let (dx, dy) = (r * c, r * s);
+        let dz = (1.0 - dx * dx - dy * dy).max(0.0).sqrt();
+        [dx, dy, dz * self.side.sign()]
+    }
+
+    /// The estimator's constant a² · π sin² θ_max (MODEL.md, "Detection"): Φ̂ = this · ∫ j T ds.
+    pub fn estimator_scale(&self) -> f64 {
+        let a = self.pixel_um();
+        a * a * std::f64::consts::PI * self.sin2_theta_max()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn obj() -> Objective {
+        Objective {
+            na: 0.5,
+            immersion_index: 1.33,
+            magnification: 10.0,
+            pixel_pitch_um: 6.5,
+            width: 4,
+            height: 2,
+            side: Side::PlusZ,
+            focus_offset_um: 0.0,
+            center_um: [0.0, 0.0],
+        }
+    }
+
+    #[test]
+    fn pixel_grid_runs_along_plus_x_and_minus_y() {
+        let o = obj();
+        assert!((o.pixel_um() - 0.65).abs() < 1e-12);
+        let p00 = o.pixel_center(0, 0);
+        let p10 = o.pixel_center(1, 0);
+        let p01 = o.pixel_center(0, 1);
+        assert!(p10[0] > p00[0] && p01[1] < p00[1]);
+        assert!((p00[0] + 1.5 * 0.65).abs() < 1e-12 && (p00[1] - 0.5 * 0.65).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sampled_directions_are_cosine_distributed_in_the_cone() {
+        // Histogram of cos θ against the pdf: P(cos θ ≥ t) = (1 − t²)/sin²θmax·… check the
+        // mean of cos θ: E[cos θ] = (2/3)(1 − cos³θm)/sin²θm for the cosine-weighted cone.
+        let o = obj();
+        let n = 200_000;
+        let mut sum = 0.0;
+        let ct_max = o.theta_max().cos();
+        for i in 0..n {
+            let u1 = (i as f64 + 0.5) / n as f64;
+            let u2 = ((i as f64) * 0.618_033_988_7).fract();
+            let d = o.sample_direction(u1, u2);
+            assert!(d[2] >= ct_max - 1e-12);
+            sum += d[2];
+        }
+        let expect = 2.0 / 3.0 * (1.0 - ct_max.powi(3)) / o.sin2_theta_max();
+        assert!((sum / n as f64 / expect - 1.0).abs() < 1e-4);
+        assert!(o.sample_direction(0.3, 0.2)[2] > 0.0);
+        let down = Objective {
+            side: Side::MinusZ,
+            ..o
+        };
+        assert!(down.sample_direction(0.3, 0.2)[2] < 0.0);
+    }
+}

@@ -1,0 +1,203 @@
+//! The light sheet (MODEL.md, "Light sheet"): N_ph photons at λ_ex over the exposure, spread
+//! over height H along y, propagating along ±x, thin along z.
+
+/// Fraction of a Gaussian sheet's energy outside |z − z_s| > GAUSSIAN_SUPPORT_W · w is
+/// erfc(3√2) ≈ 2e-9: the renderer integrates the sheet over ±3 w(x) and neglects the rest.
+pub const GAUSSIAN_SUPPORT_W: f64 = 3.0;
+
+/// The profile across the sheet (along z).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SheetProfile {
+    /// Slab of thickness T: E = N_ph / (H T) inside |z − z_s| ≤ T/2 (the paper's model).
+    Uniform { thickness_um: f64 },
+    /// Gaussian beam: waist w₀ at x = x_f, Rayleigh range x_R = π w₀² n / λ_ex.
+    Gaussian {
+        w0_um: f64,
+        waist_x_um: f64,
+        rayleigh_um: f64,
+    },
+}
+
+/// Direction of travel along x.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Propagation {
+    /// Enters at the −x face and travels along +x.
+    PlusX,
+    /// Enters at the +x face and travels along −x.
+    MinusX,
+}
+
+/// A light sheet of one excitation line (N_ph is carried by the channel).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sheet {
+    pub profile: SheetProfile,
+    pub height_um: f64,
+    pub center_y_um: f64,
+    pub propagation: Propagation,
+}
+
+impl SheetProfile {
+    /// A Gaussian profile from its FWHM at the waist: w₀ = FWHM / √(2 ln 2), and
+    /// x_R = π w₀² n / λ_ex with λ_ex in µm (MODEL.md).
+    pub fn gaussian_from_fwhm(fwhm_um: f64, waist_x_um: f64, n: f64, lambda_ex_nm: f64) -> Self {
+        let w0 = fwhm_um / (2.0 * std::f64::consts::LN_2).sqrt();
+        let rayleigh = std::f64::consts::PI * w0 * w0 * n / (lambda_ex_nm * 1e-3);
+        SheetProfile::Gaussian {
+            w0_um: w0,
+            waist_x_um,
+            rayleigh_um: rayleigh,
+        }
+    }
+}
+
+impl Sheet {
+    /// Beam radius w(x) = w₀ √(1 + ((x − x_f)/x_R)²) (Gaussian), or half the slab (uniform).
+    pub fn w(&self, x: f64) -> f64 {
+        match self.profile {
+            SheetProfile::Uniform { thickness_um } => thickness_um / 2.0,
+            SheetProfile::Gaussian {
+                w0_um,
+                waist_x_um,
+                rayleigh_um,
+            } => {
+                let d = (x - waist_x_um) / rayleigh_um;
+                w0_um * (1.0 + d * d).sqrt()
+            }
+        }
+    }
+
+    /// Thickness as reported: T (uniform) or the FWHM at the waist w₀ √(2 ln 2) (Gaussian).
+    pub fn thickness_fwhm(&self) -> f64 {
+        match self.profile {
+            SheetProfile::Uniform { thickness_um } => thickness_um,
+            SheetProfile::Gaussian { w0_um, .. } => w0_um * (2.0 * std::f64::consts::LN_2).sqrt(),
+        }
+    }
+
+    /// Half-extent in z around z_s where the renderer integrates the sheet at position x.
+    pub fn half_support(&self, x: f64) -> f64 {
+        match self.profile {
+            SheetProfile::Uniform { thickness_um } => thickness_um / 2.0,
+            SheetProfile::Gaussian { .. } => GAUSSIAN_SUPPORT_W * self.w(x),
+        }
+    }
+
+    /// Largest half-support over an x-range (w(x) is largest far from the waist).
+    pub fn max_half_support(&self, x0: f64, x1: f64) -> f64 {
+        self.half_support(x0)
+            .max(self.half_support(x1))
+            .max(self.half_support((x0 + x1) / 2.0))
+    }
+
+    /// Whether y lies in the sheet's height.
+    #[inline]
+    pub fn covers_y(&self, y: f64) -> bool {
+        (y - self.center_y_um).abs() <= self.height_um / 2.0
+    }
+
+    /// Unattenuated irradiance per photon of the sheet, µm⁻² (multiply by N_ph): uniform
+    /// 1/(H T) inside the slab; Gaussian (1/H) √(2/π)/w(x) · exp(−2 (z − z_s)²/w(x)²)
+    /// (MODEL.md, "Light sheet"). Zero outside the height.
+    pub fn irradiance_per_photon(&self, x: f64, y: f64, z: f64, z_s: f64) -> f64 {
+        if !self.covers_y(y) {
+            return 0.0;
+        }
+        match self.profile {
+            SheetProfile::Uniform { thickness_um } => {
+                if (z - z_s).abs() <= thickness_um / 2.0 {
+                    1.0 / (self.height_um * thickness_um)
+                } else {
+                    0.0
+                }
+            }
+            SheetProfile::Gaussian { .. } => {
+                let w = self.w(x);
+                let d = (z - z_s) / w;
+                (2.0 / std::f64::consts::PI).sqrt() / (self.height_um * w) * (-2.0 * d * d).exp()
+            }
+        }
+    }
+
+    /// ∫ of the per-photon irradiance over z in [z0, z1] at position x, µm⁻¹ (per unit height
+    /// already divided by H): the exact integral of the profile (erf for the Gaussian).
+    pub fn z_integral_per_photon(&self, x: f64, z0: f64, z1: f64, z_s: f64) -> f64 {
+        match self.profile {
+            SheetProfile::Uniform { thickness_um } => {
+                let lo = z0.max(z_s - thickness_um / 2.0);
+                let hi = z1.min(z_s + thickness_um / 2.0);
+                (hi - lo).max(0.0) / (self.height_um * thickness_um)
+            }
+            SheetProfile::Gaussian { .. } => {
+                let w = self.w(x);
+                let s = std::f64::consts::SQRT_2 / w;
+                0.5 * erf_diff((z0 - z_s) * s, (z1 - z_s) * s) / self.height_um
+            }
+        }
+    }
+}
+
+/// erf(b) − erf(a) without cancellation in the tails.
+pub fn erf_diff(a: f64, b: f64) -> f64 {
+    if a > 0.0 && b > 0.0 {
+        libm::erfc(a) - libm::erfc(b)
+    } else if a < 0.0 && b < 0.0 {
+        libm::erfc(-b) - libm::erfc(-a)
+    } else {
+        libm::erf(b) - libm::erf(a)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gaussian() -> Sheet {
+        Sheet {
+            profile: SheetProfile::gaussian_from_fwhm(5.0, 0.0, 1.33, 488.0),
+            height_um: 100.0,
+            center_y_um: 0.0,
+            propagation: Propagation::PlusX,
+        }
+    }
+
+    #[test]
+    fn gaussian_profile_carries_one_photon_per_unit_height() {
+        let s = gaussian();
+        // ∫∫ E dy dz = 1 per photon: numerically over z, times H.
+        let n = 20000;
+        let (lo, hi) = (-30.0, 30.0);
+        let dz = (hi - lo) / n as f64;
+        let sum: f64 = (0..n)
+            .map(|i| s.irradiance_per_photon(40.0, 0.0, lo + (i as f64 + 0.5) * dz, 0.0) * dz)
+            .sum();
+        assert!((sum * s.height_um - 1.0).abs() < 1e-9, "{sum}");
+        assert!((s.z_integral_per_photon(40.0, lo, hi, 0.0) * s.height_um - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gaussian_fwhm_is_reported_and_beam_widens_by_sqrt2_at_rayleigh_range() {
+        let s = gaussian();
+        assert!((s.thickness_fwhm() - 5.0).abs() < 1e-12);
+        if let SheetProfile::Gaussian {
+            w0_um, rayleigh_um, ..
+        } = s.profile
+        {
+            assert!((s.w(rayleigh_um) / w0_um - 2f64.sqrt()).abs() < 1e-12);
+            // x_R = π w0² n / λ
+            assert!(
+                (rayleigh_um - std::f64::consts::PI * w0_um * w0_um * 1.33 / 0.488).abs() < 1e-9
+            );
+        }
+    }
+
+    #[test]
+    fn uniform_slab_integral_is_overlap_over_h_t() {
+        let s = Sheet {
+            profile: SheetProfile::Uniform { thickness_um: 4.0 },
+            ..gaussian()
+        };
+        assert_eq!(s.irradiance_per_photon(0.0, 0.0, 1.9, 0.0), 1.0 / 400.0);
+        assert_eq!(s.irradiance_per_photon(0.0, 0.0, 2.1, 0.0), 0.0);
+        assert!((s.z_integral_per_photon(0.0, 1.0, 5.0, 0.0) - 1.0 / 400.0).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,77 @@
+//! The film: per-pixel accumulation of camera samples, and the film spectra.
+//!
+//! A pixel's samples are summed by one thread in sample order; tiles are reduced in tile
+//! order. So the bytes of a section depend only on (job, seed), never on the thread count.
+
+use super::integrator::ChannelPass;
+use super::sampler::{pixel_key, SampleStream};
+use crate::physics::spectrum::N_BINS;
+
+/// Edge of a square tile of pixels, the unit of parallel work and of cancellation.
+pub const TILE: u32 = 16;
+
+/// What one tile produced.
+pub struct TileResult {
+    pub x0: u32,
+    pub y0: u32,
+    pub w: u32,
+    pub h: u32,
+    /// Expected photoelectrons per pixel, row-major within the tile.
+    pub pixels: Vec<f64>,
+    pub film_unfiltered: Vec<f64>,
+    pub film_filtered: Vec<f64>,
+}
+
+/// The tiles of a W × H sensor, row-major.
+pub fn tiles(width: u32, height: u32) -> Vec<(u32, u32, u32, u32)> {
+    let mut out = Vec::new();
+    for y0 in (0..height).step_by(TILE as usize) {
+        for x0 in (0..width).step_by(TILE as usize) {
+            out.push((x0, y0, TILE.min(width - x0), TILE.min(height - y0)));
+        }
+    }
+    out
+}
+
+/// Renders one tile of a channel pass: `spp` samples per pixel, averaged.
+pub fn render_tile(
+    pass: &ChannelPass<'_>,
+    keys: (u64, u64, u64),
+    tile: (u32, u32, u32, u32),
+    spp: u32,
+) -> TileResult {
+    let (x0, y0, w, h) = tile;
+    let width = pass.scene.objective.width as u64;
+    let mut pixels = vec![0.0; (w * h) as usize];
+    let mut unf = vec![0.0; N_BINS];
+    let mut filt = vec![0.0; N_BINS];
+    if pass.emits() {
+        let inv = 1.0 / spp as f64;
+        for ty in 0..h {
+            for tx in 0..w {
+                let (col, row) = (x0 + tx, y0 + ty);
+                let key = pixel_key(keys.0, keys.1, keys.2, row as u64 * width + col as u64);
+                let mut acc = 0.0;
+                for k in 0..spp {
+                    let mut rng = SampleStream::new(key, k as u64);
+                    let s = pass.sample(col, row, &mut rng);
+                    if s.unfiltered != 0.0 {
+                        acc += s.pixel;
+                        unf[s.bin] += s.unfiltered * inv;
+                        filt[s.bin] += s.filtered * inv;
+                    }
+                }
+                pixels[(ty * w + tx) as usize] = acc * inv;
+            }
+        }
+    }
+    TileResult {
+        x0,
+        y0,
+        w,
+        h,
+        pixels,
+        film_unfiltered: unf,
+        film_filtered: filt,
+    }
+}

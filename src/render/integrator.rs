@@ -1,0 +1,437 @@
+//! The camera-side estimator (MODEL.md, "Detection"). Each camera sample picks q uniform in
+//! its pixel (on the focal plane), ω cosine-distributed in the objective's cone, and one
+//! emission wavelength bin λ* from a fixed pdf p(λ); it returns
+//!
+//!   Φ̂(λ*) = a² π sin²θ_max · ∫ j(q + sω, λ*) T_cam(q + sω, λ*) ds,
+//!   j = E(p) Σ_d σ_d(λ_ex) N_d(p) φ_d em_d(λ*) / (4π)            (MODEL.md, emission)
+//!
+//! and the pixel gets Φ̂ F Q / p(λ*), the film spectra Φ̂ / p(λ*) and Φ̂ F / p(λ*) in bin λ*:
+//! unbiased for e_P = ∫ Φ F Q dλ and for Φ(λ) itself.
+//!
+//! The integral along the ray is exact for piecewise-constant voxels: the ray is walked
+//! voxel by voxel (3-D DDA, no step size) through the sheet's support, and on each segment
+//! the product of the sheet profile, its attenuation exp(−τ) (linear in s inside a voxel) and
+//! the transmittance toward the objective (also exponential in s) is integrated in closed
+//! form (an exponential for the uniform slab, an erf for the Gaussian). Past the sheet, the
+//! transmittance to the specimen's exit is the medium's exp(−μ L) times the dyes' part,
+//! estimated without bias by ratio tracking against a majorant (Novák et al. 2014) when the
+//! majorant's optical depth is below 1, and walked exactly otherwise.
+
+use super::excitation::{exp_small, phi1, Excitation};
+use super::sampler::{AliasTable, SampleStream};
+use super::scene::{Channel, Scene};
+use crate::physics::sheet::{erf_diff, Propagation};
+use crate::physics::spectrum::N_BINS;
+use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
+
+/// Optical depth of the majorant below which the dyes' transmittance past the sheet is
+/// estimated by ratio tracking (expected look-ups = this depth) instead of walked exactly.
+const RATIO_TRACKING_MAX_DEPTH: f64 = 1.0;
+
+/// Share of the wavelength pdf that follows the filtered, QE-weighted emission (low noise in
+/// the image); the rest follows the plain emission, so the unfiltered film spectrum is
+/// sampled wherever a dye emits.
+const FILTERED_SHARE: f64 = 0.75;
+
+/// What one camera sample contributes.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SampleValue {
+    /// Φ̂ F Q / p: expected photoelectrons (estimate).
+    pub pixel: f64,
+    /// Wavelength bin, and Φ̂ / p and Φ̂ F / p for the film spectra.
+    pub bin: usize,
+    pub unfiltered: f64,
+    pub filtered: f64,
+}
+
+/// Everything fixed for one section and channel, precomputed per wavelength bin.
+pub struct ChannelPass<'a> {
+    pub scene: &'a Scene,
+    pub exc: &'a Excitation,
+    n_dyes: usize,
+    /// σ_d(λ_ex) φ_d em_d(λ_b) · 602.214: emission per µM per unit irradiance, per nm.
+    em_coef: Vec<f64>,
+    /// σ_d(λ_b) · 602.214: extinction per µM at the emission bin.
+    sig_cam: Vec<f64>,
+    mu_m: Vec<f64>,
+    majorant: Vec<f64>,
+    w_pixel: Vec<f64>,
+    w_unf: Vec<f64>,
+    w_filt: Vec<f64>,
+    alias: Option<AliasTable>,
+    /// a² π sin²θ_max / (4π).
+    scale: f64,
+    z_f: f64,
+    lo: [f64; 3],
+    hi: [f64; 3],
+}
+
+impl<'a> ChannelPass<'a> {
+    pub fn new(scene: &'a Scene, channel: &Channel, exc: &'a Excitation, z_f: f64) -> Self {
+        let nd = scene.dyes.len();
+        let f = channel.transmission.values();
+        let q = scene.qe.values();
+        let mut em_coef = vec![0.0; N_BINS * nd];
+        let mut sig_cam = vec![0.0; N_BINS * nd];
+        let mut majorant = vec![0.0; N_BINS];
+        let mu_m = scene.medium.mu_ext().values().to_vec();
+        let total: f64 = exc.emitted_total();
+        let mut pdf = vec![0.0; N_BINS];
+        for (d, dye) in scene.dyes.iter().enumerate() {
+            let sig = dye.sigma_spectrum();
+            let em = dye.emission.values();
+            for b in 0..N_BINS {
+                em_coef[b * nd + d] = exc.sigma_ex[d] * dye.phi * em[b] * MOLECULES_PER_UM3_PER_UM;
+                sig_cam[b * nd + d] = sig.bin(b) * MOLECULES_PER_UM3_PER_UM;
+                majorant[b] = f64::max(majorant[b], sig.bin(b) * scene.max_density[d]);
+            }
+            let w = if total > 0.0 {
+                exc.emitted_per_dye[d] / total
+            } else {
+                0.0
+            };
+            let eta: f64 = (0..N_BINS).map(|b| em[b] * f[b] * q[b]).sum();
+            let share = if eta > 0.0 { FILTERED_SHARE } else { 0.0 };
+            for b in 0..N_BINS {
+                let filtered = if eta > 0.0 {
+                    em[b] * f[b] * q[b] / eta
+                } else {
+                    0.0
+                };
+                pdf[b] += w * (share * filtered + (1.0 - share) * em[b]);
+            }
+        }
+        let alias = AliasTable::new(&pdf);
+        let pmf = alias
+            .as_ref()
+            .map(|a| a.pmf.clone())
+            .unwrap_or_else(|| vec![0.0; N_BINS]);
+        let inv = |b: usize| if pmf[b] > 0.0 { 1.0 / pmf[b] } else { 0.0 };
+        let o = &scene.objective;
+        Self {
+            scene,
+            exc,
+            n_dyes: nd,
+            em_coef,
+            sig_cam,
+            mu_m,
+            majorant,
+            w_pixel: (0..N_BINS).map(|b| f[b] * q[b] * inv(b)).collect(),
+            w_unf: (0..N_BINS).map(inv).collect(),
+            w_filt: (0..N_BINS).map(|b| f[b] * inv(b)).collect(),
+            alias,
+            scale: o.estimator_scale() / (4.0 * std::f64::consts::PI),
+            z_f,
+            lo: scene.grid.origin_um,
+            hi: scene.grid.max_um(),
+        }
+    }
+
+    /// Whether anything emits in this pass (else every sample is zero).
+    pub fn emits(&self) -> bool {
+        self.alias.is_some()
+    }
+
+    /// One camera sample of pixel (col, row).
+    #[inline]
+    pub fn sample(&self, col: u32, row: u32, rng: &mut SampleStream) -> SampleValue {
+        let Some(alias) = &self.alias else {
+            return SampleValue::default();
+        };
+        let o = &self.scene.objective;
+        let (u1, u2) = (rng.next(), rng.next());
+        let [qx, qy] = o.film_point(col, row, u1, u2);
+        let (u3, u4) = (rng.next(), rng.next());
+        let w = o.sample_direction(u3, u4);
+        let b = alias.sample(rng.next());
+        let s = self.trace([qx, qy, self.z_f], w, b, rng);
+        if s == 0.0 {
+            return SampleValue {
+                bin: b,
+                ..Default::default()
+            };
+        }
+        let phi = self.scale * s;
+        SampleValue {
+            pixel: phi * self.w_pixel[b],
+            bin: b,
+            unfiltered: phi * self.w_unf[b],
+            filtered: phi * self.w_filt[b],
+        }
+    }
+
+    /// Parameter range [s0, s1] of the ray inside the block, if any.
+    #[inline]
+    fn clip_block(&self, o: [f64; 3], d: [f64; 3], mut s0: f64, mut s1: f64) -> Option<(f64, f64)> {
+        for k in 0..3 {
+            if d[k] == 0.0 {
+                if o[k] < self.lo[k] || o[k] > self.hi[k] {
+                    return None;
+                }
+                continue;
+            }
+            let inv = 1.0 / d[k];
+            let (a, b) = ((self.lo[k] - o[k]) * inv, (self.hi[k] - o[k]) * inv);
+            let (a, b) = if a < b { (a, b) } else { (b, a) };
+            s0 = s0.max(a);
+            s1 = s1.min(b);
+        }
+        (s0 < s1).then_some((s0, s1))
+    }
+
+    /// ∫ Σ_d σ_d(λ_ex) N_d φ_d em_d(λ_b) E T_cam ds along the ray o + s d (d toward the
+    /// objective), photons/µm² per nm per unit solid angle × 4π.
+    pub fn trace(&self, o: [f64; 3], d: [f64; 3], b: usize, rng: &mut SampleStream) -> f64 {
+        let exc = self.exc;
+        let sheet = &exc.sheet;
+        // emission range: the sheet's support in z, the sheet's height in y, the block
+        let (za, zb) = (
+            (exc.z_s - exc.half_support - o[2]) / d[2],
+            (exc.z_s + exc.half_support - o[2]) / d[2],
+        );
+        let (mut s0, mut s1) = if za < zb { (za, zb) } else { (zb, za) };
+        let (y0, y1) = (
+            sheet.center_y_um - sheet.height_um / 2.0,
+            sheet.center_y_um + sheet.height_um / 2.0,
+        );
+        if d[1] != 0.0 {
+            let (a, c) = ((y0 - o[1]) / d[1], (y1 - o[1]) / d[1]);
+            let (a, c) = if a < c { (a, c) } else { (c, a) };
+            s0 = s0.max(a);
+            s1 = s1.min(c);
+        } else if o[1] < y0 || o[1] > y1 {
+            return 0.0;
+        }
+        let Some((s0, s1)) = self.clip_block(o, d, s0, s1) else {
+            return 0.0;
+        };
+
+        let nd = self.n_dyes;
+        let em = &self.em_coef[b * nd..(b + 1) * nd];
+        let sig = &self.sig_cam[b * nd..(b + 1) * nd];
+        let mu_m = self.mu_m[b];
+        let g = &self.scene.grid;
+        let v = g.voxel_um;
+        let kappa = match sheet.propagation {
+            Propagation::PlusX => d[0],
+            Propagation::MinusX => -d[0],
+        };
+        let uniform_e = exc.uniform_irradiance();
+        let mut sum = 0.0;
+        let mut w = 1.0; // e^{τ_cam(s)}: optical depth at λ_b accumulated from s0
+        walk(
+            g.origin_um,
+            v,
+            g.dims,
+            o,
+            d,
+            s0,
+            s1,
+            |ix, iy, iz, sa, sb| {
+                let l = sb - sa;
+                let (tag, c) = g.raw(ix, iy, iz);
+                let dye = (tag >> 24) as usize;
+                if dye == 0 {
+                    if mu_m > 0.0 {
+                        w *= exp_small(mu_m * l);
+                    }
+                    return true;
+                }
+                let c = c as f64;
+                let mu_cam = sig[dye - 1] * c + mu_m;
+                if let Some(si) = exc.index(ix, iy, iz) {
+                    let (att, mu_ex) = (exc.att_face[si] as f64, exc.mu_ex[si] as f64);
+                    let xa = o[0] + sa * d[0];
+                    let face = g.origin_um[0] + ix as f64 * v;
+                    let d0 = match sheet.propagation {
+                        Propagation::PlusX => xa - face,
+                        Propagation::MinusX => face + v - xa,
+                    }
+                    .clamp(0.0, v);
+                    let sheet_att = att * exp_small(-mu_ex * d0);
+                    let slope = mu_cam - mu_ex * kappa;
+                    let e_int = match uniform_e {
+                        Some(e0) => e0 * l * phi1(slope * l),
+                        None => gaussian_segment(exc, o, d, sa, l, slope),
+                    };
+                    sum += em[dye - 1] * c * sheet_att * w * e_int;
+                }
+                w *= exp_small(mu_cam * l);
+                true
+            },
+        );
+        if sum == 0.0 {
+            return 0.0;
+        }
+        sum /= w;
+        // past the sheet: to the block's exit
+        let Some((_, s_exit)) = self.clip_block(o, d, s1, f64::INFINITY) else {
+            return sum;
+        };
+        let len = s_exit - s1;
+        if len <= 0.0 {
+            return sum;
+        }
+        if mu_m > 0.0 {
+            sum *= (-mu_m * len).exp();
+        }
+        let maj = self.majorant[b];
+        if maj <= 0.0 {
+            return sum;
+        }
+        if maj * len <= RATIO_TRACKING_MAX_DEPTH {
+            let mut t = s1;
+            loop {
+                t -= (1.0 - rng.next()).ln() / maj;
+                if t >= s_exit {
+                    break;
+                }
+                let p = [o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]];
+                if let Some([ix, iy, iz]) = g.voxel_of(p) {
+                    let (tag, c) = g.raw(ix, iy, iz);
+                    let dye = (tag >> 24) as usize;
+                    if dye > 0 {
+                        sum *= 1.0 - (sig[dye - 1] * c as f64 / maj).min(1.0);
+                    }
+                }
+            }
+        } else {
+            let mut tau = 0.0;
+            walk(
+                g.origin_um,
+                v,
+                g.dims,
+                o,
+                d,
+                s1,
+                s_exit,
+                |ix, iy, iz, sa, sb| {
+                    let (tag, c) = g.raw(ix, iy, iz);
+                    let dye = (tag >> 24) as usize;
+                    if dye > 0 {
+                        tau += sig[dye - 1] * c as f64 * (sb - sa);
+                    }
+                    true
+                },
+            );
+            sum *= (-tau).exp();
+        }
+        sum
+    }
+}
+
+/// ∫₀ˡ E_gauss(s_a + u) e^{slope·u} du for the Gaussian sheet: with ζ = √2 (z − z_s)/w the
+/// exponent −ζ(u)² + slope·u is quadratic in u, so the integral is a difference of erfs
+/// (w(x) taken at the segment's midpoint; it changes by (Δx/x_R)² across a voxel).
+#[inline]
+fn gaussian_segment(
+    exc: &Excitation,
+    o: [f64; 3],
+    d: [f64; 3],
+    sa: f64,
+    l: f64,
+    slope: f64,
+) -> f64 {
+    let xm = o[0] + (sa + l / 2.0) * d[0];
+    let w = exc.sheet.w(xm);
+    let pre = exc.photons * (2.0 / std::f64::consts::PI).sqrt() / (exc.sheet.height_um * w);
+    let za = o[2] + sa * d[2];
+    let zeta0 = std::f64::consts::SQRT_2 * (za - exc.z_s) / w;
+    let beta = std::f64::consts::SQRT_2 * d[2] / w;
+    let c = slope / (2.0 * beta);
+    let diff = erf_diff(zeta0 - c, zeta0 + beta * l - c);
+    pre * (c * c - 2.0 * c * zeta0).exp() * std::f64::consts::PI.sqrt() / 2.0 * diff / beta
+}
+
+/// Walks the voxels of a grid crossed by o + s d for s in [s0, s1] (Amanatides & Woo),
+/// calling `f(ix, iy, iz, s_enter, s_leave)` for each; stops early when `f` returns false.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn walk(
+    origin: [f64; 3],
+    v: f64,
+    dims: [usize; 3],
+    o: [f64; 3],
+    d: [f64; 3],
+    s0: f64,
+    s1: f64,
+    mut f: impl FnMut(usize, usize, usize, f64, f64) -> bool,
+) {
+    let mut i = [0i64; 3];
+    let mut t_max = [f64::INFINITY; 3];
+    let mut t_delta = [f64::INFINITY; 3];
+    let mut step = [0i64; 3];
+    let sm = s0 + (s1 - s0) * 1e-9;
+    for k in 0..3 {
+        let p = o[k] + sm * d[k];
+        let t = ((p - origin[k]) / v).floor() as i64;
+        i[k] = t.clamp(0, dims[k] as i64 - 1);
+        if d[k] > 0.0 {
+            step[k] = 1;
+            t_max[k] = (origin[k] + (i[k] + 1) as f64 * v - o[k]) / d[k];
+            t_delta[k] = v / d[k];
+        } else if d[k] < 0.0 {
+            step[k] = -1;
+            t_max[k] = (origin[k] + i[k] as f64 * v - o[k]) / d[k];
+            t_delta[k] = -v / d[k];
+        }
+    }
+    let mut s = s0;
+    loop {
+        let axis = if t_max[0] < t_max[1] {
+            if t_max[0] < t_max[2] {
+                0
+            } else {
+                2
+            }
+        } else if t_max[1] < t_max[2] {
+            1
+        } else {
+            2
+        };
+        let s_next = t_max[axis].min(s1);
+        if s_next > s && !f(i[0] as usize, i[1] as usize, i[2] as usize, s, s_next) {
+            return;
+        }
+        if s_next >= s1 {
+            return;
+        }
+        i[axis] += step[axis];
+        if i[axis] < 0 || i[axis] >= dims[axis] as i64 {
+            return;
+        }
+        t_max[axis] += t_delta[axis];
+        s = s_next;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn walk_covers_the_range_in_order_with_exact_lengths() {
+        let dims = [10, 10, 10];
+        let o = [0.3, 2.2, 0.1];
+        let d = {
+            let n = (0.3f64 * 0.3 + 0.2 * 0.2 + 1.0).sqrt();
+            [0.3 / n, -0.2 / n, 1.0 / n]
+        };
+        let mut segs = Vec::new();
+        walk([0.0; 3], 0.5, dims, o, d, 0.0, 4.0, |x, y, z, a, b| {
+            segs.push((x, y, z, a, b));
+            true
+        });
+        let total: f64 = segs.iter().map(|s| s.4 - s.3).sum();
+        assert!((total - 4.0).abs() < 1e-12);
+        for w in segs.windows(2) {
+            assert!((w[0].4 - w[1].3).abs() < 1e-12);
+        }
+        // every segment's midpoint lies in its voxel
+        for (x, y, z, a, b) in segs {
+            let m = (a + b) / 2.0;
+            let p = [o[0] + m * d[0], o[1] + m * d[1], o[2] + m * d[2]];
+            assert_eq!([x, y, z], p.map(|c| (c / 0.5).floor() as usize));
+        }
+    }
+}

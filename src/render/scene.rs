@@ -1,0 +1,368 @@
+//! The build step: a validated [`JobSpec`] (plain data) becomes a [`Scene`] of render types.
+//! Files a spec names (spectra, filter and QE curves) are read here, through a [`DataDir`]
+//! that keeps every path inside the job's data directory; the renderer itself does no I/O.
+
+use crate::physics::dye::{self, Dye};
+use crate::physics::filter::{curve_from_points, Filter};
+use crate::physics::objective::{Objective, Side};
+use crate::physics::sheet::{Propagation, Sheet, SheetProfile};
+use crate::physics::spectrum::Spectrum;
+use crate::physics::units;
+use crate::spec::{
+    CurveSpec, FilterSpec, JobSpec, NoiseSpec, ObjectiveSide, SheetFrom, SheetProfileSpec,
+    SpectralValue, SpectrumSource,
+};
+use crate::specimen::{self, Grid, Medium};
+use std::path::{Component, Path, PathBuf};
+use thiserror::Error;
+
+/// A build failure, with the JSON path of the field at fault.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("{path}: {message}")]
+pub struct BuildError {
+    pub path: String,
+    pub message: String,
+}
+
+fn err(path: impl Into<String>, message: impl Into<String>) -> BuildError {
+    BuildError {
+        path: path.into(),
+        message: message.into(),
+    }
+}
+
+/// Where a job's files live. Paths in a spec are relative to `root`; with `confined`, an
+/// absolute path or one that climbs out with `..` is refused (the service's rule).
+#[derive(Clone, Debug)]
+pub struct DataDir {
+    pub root: PathBuf,
+    pub confined: bool,
+}
+
+impl DataDir {
+    /// A data directory that refuses paths outside it.
+    pub fn confined(root: impl Into<PathBuf>) -> Self {
+        Self {
+            root: root.into(),
+            confined: true,
+        }
+    }
+
+    /// Resolves a spec path, naming `json_path` in errors.
+    pub fn resolve(&self, json_path: &str, rel: &str) -> Result<PathBuf, BuildError> {
+        let p = Path::new(rel);
+        if self.confined {
+            let bad = p.is_absolute()
+                || p.components().any(|c| {
+                    matches!(
+                        c,
+                        Component::ParentDir | Component::RootDir | Component::Prefix(_)
+                    )
+                });
+            if bad {
+                return Err(err(
+                    json_path,
+                    format!("must be a path inside the job's data directory (relative, without ..), got {rel:?}"),
+                ));
+            }
+        }
+        Ok(self.root.join(p))
+    }
+
+    /// Reads a text file named by the spec.
+    pub fn read_text(&self, json_path: &str, rel: &str) -> Result<String, BuildError> {
+        let path = self.resolve(json_path, rel)?;
+        std::fs::read_to_string(&path)
+            .map_err(|e| err(json_path, format!("cannot read {}: {e}", path.display())))
+    }
+
+    fn csv_points(&self, json_path: &str, rel: &str) -> Result<Vec<[f64; 2]>, BuildError> {
+        let text = self.read_text(json_path, rel)?;
+        Spectrum::parse_csv_points(&text).map_err(|e| err(json_path, format!("{rel}: {e}")))
+    }
+}
+
+/// One acquisition channel as the renderer sees it.
+#[derive(Clone, Debug)]
+pub struct Channel {
+    pub name: String,
+    pub lambda_ex_nm: f64,
+    /// Photons of the sheet over the exposure, N_ph.
+    pub photons: f64,
+    pub filter: Filter,
+    /// F(λ) per bin.
+    pub transmission: Spectrum,
+}
+
+/// The camera noise model (MODEL.md, "Detection": shot, read, dark, gain, offset, bit depth).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NoiseModel {
+    pub read_noise_e: f64,
+    pub dark_e: f64,
+    pub gain_adu_per_e: f64,
+    pub offset_adu: f64,
+    pub bit_depth: u32,
+    pub seed: u64,
+}
+
+/// Everything the renderer needs, with no trace of JSON.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub seed: u64,
+    pub grid: Grid,
+    pub medium: Medium,
+    /// The dyes of the specimen; voxel dye index i refers to `dyes[i - 1]`.
+    pub dyes: Vec<Dye>,
+    /// Largest number density of each dye in the grid, molecules/µm³ (majorants).
+    pub max_density: Vec<f64>,
+    pub sheet: Sheet,
+    pub objective: Objective,
+    /// Camera quantum efficiency Q(λ) per bin.
+    pub qe: Spectrum,
+    pub channels: Vec<Channel>,
+    /// Sheet position z_s of each section.
+    pub sections_z: Vec<f64>,
+    pub samples_per_pixel: u32,
+    pub exposure_s: Option<f64>,
+    pub noise: Option<NoiseModel>,
+}
+
+impl Scene {
+    /// Focal plane of section k: z_f = z_s + focus offset.
+    pub fn focal_z(&self, k: usize) -> f64 {
+        self.sections_z[k] + self.objective.focus_offset_um
+    }
+}
+
+fn spectral(v: &SpectralValue, path: &str) -> Result<Spectrum, BuildError> {
+    match v {
+        SpectralValue::Constant(c) => Ok(Spectrum::constant(*c)),
+        SpectralValue::Table(t) if t.len() == 1 => Ok(Spectrum::constant(t[0][1])),
+        SpectralValue::Table(t) => {
+            // held constant beyond the table's ends (a medium does not vanish outside them)
+            let (first, last) = (t[0], t[t.len() - 1]);
+            let s = Spectrum::from_points(t).map_err(|e| err(path, e.to_string()))?;
+            Ok(Spectrum::from_fn(|l| {
+                if l < first[0] {
+                    first[1]
+                } else if l > last[0] {
+                    last[1]
+                } else {
+                    s.at(l)
+                }
+            }))
+        }
+    }
+}
+
+fn custom_dye(spec: &crate::spec::DyeSpec, i: usize, data: &DataDir) -> Result<Dye, BuildError> {
+    let p = format!("dyes[{i}]");
+    let load = |which: &str, s: &SpectrumSource| -> Result<Spectrum, BuildError> {
+        let jp = format!("{p}.{which}");
+        let pts = match s {
+            SpectrumSource::Points(pts) => pts.clone(),
+            SpectrumSource::Csv { csv } => data.csv_points(&format!("{jp}.csv"), csv)?,
+        };
+        Spectrum::from_points(&pts).map_err(|e| err(&jp, e.to_string()))
+    };
+    let ex = load("excitation", &spec.excitation)?;
+    let em = load("emission", &spec.emission)?;
+    Dye::new(
+        &spec.name,
+        spec.extinction_coefficient,
+        spec.quantum_yield,
+        &ex,
+        &em,
+        "job spec",
+    )
+    .map_err(|e| err(&p, e.to_string()))
+}
+
+fn curve(c: &CurveSpec, path: &str, data: &DataDir) -> Result<Spectrum, BuildError> {
+    match c {
+        CurveSpec::Ideal => Ok(Spectrum::constant(1.0)),
+        CurveSpec::Tabulated(t) => {
+            curve_from_points(t).map_err(|e| err(format!("{path}.tabulated"), e.to_string()))
+        }
+        CurveSpec::Csv(f) => {
+            let jp = format!("{path}.csv");
+            curve_from_points(&data.csv_points(&jp, f)?).map_err(|e| err(jp, e.to_string()))
+        }
+    }
+}
+
+/// Builds the scene of a validated job spec with its defaults filled in.
+pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
+    let _span = tracing::info_span!("build_scene", job = %spec.name).entered();
+    // dyes: the ones the objects use, in order of first use; custom dyes shadow built-ins
+    let mut customs = Vec::new();
+    for (i, d) in spec.dyes.iter().enumerate() {
+        customs.push(custom_dye(d, i, data)?);
+    }
+    let mut dyes: Vec<Dye> = Vec::new();
+    for (i, o) in spec.specimen.objects.iter().enumerate() {
+        let name = o.fluor().0;
+        if dyes.iter().any(|d| d.answers_to(name)) {
+            continue;
+        }
+        let d = customs
+            .iter()
+            .find(|d| d.answers_to(name))
+            .cloned()
+            .or_else(|| dye::find_builtin(name).cloned())
+            .ok_or_else(|| {
+                err(
+                    format!("specimen.objects[{i}].dye"),
+                    format!("no such dye: {name:?}"),
+                )
+            })?;
+        dyes.push(d);
+    }
+    let dye_index = |name: &str| {
+        dyes.iter()
+            .position(|d| d.answers_to(name))
+            .map(|i| (i + 1) as u8)
+    };
+    let grid = specimen::build_grid(&spec.specimen, spec.seed, &dye_index)
+        .map_err(|e| err(e.path, e.message))?;
+    let mut max_density = vec![0.0f64; dyes.len()];
+    grid.for_each_occupied(|_, _, _, tag, c| {
+        let d = (tag >> 24) as usize - 1;
+        max_density[d] = max_density[d].max(units::number_density(c as f64));
+    });
+
+    let m = &spec.specimen.medium;
+    let medium = Medium {
+        refractive_index: m.refractive_index,
+        mu_a: spectral(&m.absorption_per_um, "specimen.medium.absorption_per_um")?,
+        mu_s: spectral(&m.scattering_per_um, "specimen.medium.scattering_per_um")?,
+        anisotropy: m.anisotropy,
+    };
+
+    let origin = grid.origin_um;
+    let centre = [0, 1, 2].map(|k| origin[k] + spec.specimen.size_um[k] / 2.0);
+    let sh = &spec.sheet;
+    let first_ex = spec.channels.first().map_or(488.0, |c| c.excitation_nm);
+    let profile = match sh.profile {
+        SheetProfileSpec::Uniform => SheetProfile::Uniform {
+            thickness_um: sh.thickness_um,
+        },
+        SheetProfileSpec::Gaussian => SheetProfile::gaussian_from_fwhm(
+            sh.thickness_um,
+            sh.waist_x_um.unwrap_or(centre[0]),
+            medium.refractive_index,
+            first_ex,
+        ),
+    };
+    let sheet = Sheet {
+        profile,
+        height_um: sh.height_um.unwrap_or(spec.specimen.size_um[1]),
+        center_y_um: sh.center_y_um.unwrap_or(centre[1]),
+        propagation: match sh.from {
+            SheetFrom::MinusX => Propagation::PlusX,
+            SheetFrom::PlusX => Propagation::MinusX,
+        },
+    };
+
+    let o = &spec.objective;
+    let objective = Objective {
+        na: o.na,
+        immersion_index: o.immersion_index,
+        magnification: o.magnification,
+        pixel_pitch_um: o.pixel_pitch_um,
+        width: o.pixels[0],
+        height: o.pixels[1],
+        side: match o.side {
+            ObjectiveSide::PlusZ => Side::PlusZ,
+            ObjectiveSide::MinusZ => Side::MinusZ,
+        },
+        focus_offset_um: o.focus_offset_um,
+        center_um: o.center_um,
+    };
+
+    let mut channels = Vec::new();
+    for (i, c) in spec.channels.iter().enumerate() {
+        let p = format!("channels[{i}]");
+        let photons = match (c.photons, c.power_w, spec.exposure_s) {
+            (Some(n), _, _) => n,
+            (None, Some(w), Some(t)) => units::photons_from_power(w, t, c.excitation_nm),
+            _ => return Err(err(&p, "needs power_w (with exposure_s) or photons")),
+        };
+        let filter = match &c.filter {
+            FilterSpec::None => Filter::None,
+            FilterSpec::BandpassNm([centre_nm, width_nm]) => Filter::Bandpass {
+                centre_nm: *centre_nm,
+                width_nm: *width_nm,
+            },
+            FilterSpec::LongpassNm(e) => Filter::Longpass { edge_nm: *e },
+            FilterSpec::ShortpassNm(e) => Filter::Shortpass { edge_nm: *e },
+            FilterSpec::Tabulated(t) => Filter::Tabulated(
+                curve_from_points(t)
+                    .map_err(|e| err(format!("{p}.filter.tabulated"), e.to_string()))?,
+            ),
+            FilterSpec::Csv(f) => Filter::Tabulated(curve(
+                &CurveSpec::Csv(f.clone()),
+                &format!("{p}.filter"),
+                data,
+            )?),
+        };
+        channels.push(Channel {
+            name: c.name.clone(),
+            lambda_ex_nm: c.excitation_nm,
+            photons,
+            transmission: filter.transmission(),
+            filter,
+        });
+    }
+
+    let noise = spec.camera.noise.as_ref().map(|n: &NoiseSpec| NoiseModel {
+        read_noise_e: n.read_noise_e,
+        dark_e: n.dark_current_e_per_s * spec.exposure_s.unwrap_or(0.0),
+        gain_adu_per_e: n.gain_adu_per_e,
+        offset_adu: n.offset_adu,
+        bit_depth: n.bit_depth,
+        seed: n.seed.unwrap_or(spec.seed),
+    });
+
+    Ok(Scene {
+        name: spec.name.clone(),
+        seed: spec.seed,
+        grid,
+        medium,
+        dyes,
+        max_density,
+        sheet,
+        objective,
+        qe: curve(&spec.camera.qe, "camera.qe", data)?,
+        channels,
+        sections_z: spec.stack.positions(),
+        samples_per_pixel: spec.sampling.samples_per_pixel,
+        exposure_s: spec.exposure_s,
+        noise,
+    })
+}
+
+impl Scene {
+    /// The sheet of a channel: a Gaussian beam's Rayleigh range x_R = π w₀² n / λ_ex depends
+    /// on the channel's excitation wavelength (MODEL.md, "Light sheet").
+    pub fn sheet_for(&self, ch: &Channel) -> Sheet {
+        match self.sheet.profile {
+            SheetProfile::Uniform { .. } => self.sheet,
+            SheetProfile::Gaussian {
+                w0_um, waist_x_um, ..
+            } => Sheet {
+                profile: SheetProfile::Gaussian {
+                    w0_um,
+                    waist_x_um,
+                    rayleigh_um: std::f64::consts::PI
+                        * w0_um
+                        * w0_um
+                        * self.medium.refractive_index
+                        / (ch.lambda_ex_nm * 1e-3),
+                },
+                ..self.sheet
+            },
+        }
+    }
+}

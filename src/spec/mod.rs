@@ -1,0 +1,492 @@
+//! The job spec, version 1 (../shared/JOBSPEC.md): plain serde data, an API boundary.
+//!
+//! Parsing ([`parse`]) rejects unknown fields and wrong types with the JSON path; [`validate`]
+//! then checks every value's range and names the path, the expected range and the value
+//! given; [`JobSpec::fill_defaults`] writes every default out so `job.json` shows the job as
+//! understood. Nothing here renders or touches the file system.
+
+mod error;
+mod validate;
+
+pub use error::{SpecError, SpecIssue};
+pub use validate::{validate, Limits};
+
+use serde::{Deserialize, Serialize};
+
+/// The whole acquisition.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct JobSpec {
+    pub version: u32,
+    #[serde(default = "default_name")]
+    pub name: String,
+    #[serde(default)]
+    pub seed: u64,
+    pub specimen: SpecimenSpec,
+    #[serde(default)]
+    pub dyes: Vec<DyeSpec>,
+    pub sheet: SheetSpec,
+    pub objective: ObjectiveSpec,
+    #[serde(default)]
+    pub camera: CameraSpec,
+    pub channels: Vec<ChannelSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exposure_s: Option<f64>,
+    pub stack: StackSpec,
+    pub sampling: SamplingSpec,
+    #[serde(default)]
+    pub outputs: OutputsSpec,
+}
+
+fn default_name() -> String {
+    "job".into()
+}
+
+/// The annotated fluorescent volume and what fills it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SpecimenSpec {
+    pub voxel_size_um: f64,
+    pub size_um: [f64; 3],
+    /// Corner of the block with the smallest coordinates; default: the block centred on 0.
+    #[serde(default)]
+    pub origin_um: Option<[f64; 3]>,
+    #[serde(default)]
+    pub medium: MediumSpec,
+    pub objects: Vec<ObjectSpec>,
+}
+
+/// The background medium (MODEL.md, "Specimen").
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MediumSpec {
+    #[serde(default = "water_index")]
+    pub refractive_index: f64,
+    /// μ_a, µm⁻¹: a number, or `[[nm, value], ...]` linearly interpolated.
+    #[serde(default)]
+    pub absorption_per_um: SpectralValue,
+    /// μ_s, µm⁻¹: removes light from the sheet and from the detected rays (no in-scattering).
+    #[serde(default)]
+    pub scattering_per_um: SpectralValue,
+    /// Henyey–Greenstein g (kept for the multiple-scattering model; unused by single scattering).
+    #[serde(default = "default_anisotropy")]
+    pub anisotropy: f64,
+}
+
+fn water_index() -> f64 {
+    1.33
+}
+fn default_anisotropy() -> f64 {
+    0.9
+}
+
+impl Default for MediumSpec {
+    fn default() -> Self {
+        Self {
+            refractive_index: water_index(),
+            absorption_per_um: SpectralValue::default(),
+            scattering_per_um: SpectralValue::default(),
+            anisotropy: default_anisotropy(),
+        }
+    }
+}
+
+/// A constant or a tabulated function of wavelength.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum SpectralValue {
+    Constant(f64),
+    Table(Vec<[f64; 2]>),
+}
+
+impl Default for SpectralValue {
+    fn default() -> Self {
+        SpectralValue::Constant(0.0)
+    }
+}
+
+/// A procedural object of the specimen.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObjectSpec {
+    Box {
+        center_um: [f64; 3],
+        size_um: [f64; 3],
+        dye: String,
+        #[serde(rename = "concentration_uM")]
+        concentration_um: f64,
+        #[serde(default)]
+        label: Option<u32>,
+    },
+    Sphere {
+        center_um: [f64; 3],
+        radius_um: f64,
+        dye: String,
+        #[serde(rename = "concentration_uM")]
+        concentration_um: f64,
+        #[serde(default)]
+        label: Option<u32>,
+    },
+    /// Sub-resolution beads at uniform random positions in the block (or in `region_um`).
+    Beads {
+        count: u32,
+        radius_um: f64,
+        dye: String,
+        #[serde(rename = "concentration_uM")]
+        concentration_um: f64,
+        #[serde(default)]
+        seed: Option<u64>,
+        /// `[[xmin, ymin, zmin], [xmax, ymax, zmax]]`; default: the whole block.
+        #[serde(default)]
+        region_um: Option<[[f64; 3]; 2]>,
+        /// Explicit positions instead of random ones (then `count` must match their number).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        positions_um: Option<Vec<[f64; 3]>>,
+        #[serde(default)]
+        label: Option<u32>,
+    },
+    /// A thin fluorescent layer normal to z, spanning the block in x and y.
+    #[serde(alias = "plane")]
+    Layer {
+        z_um: f64,
+        thickness_um: f64,
+        dye: String,
+        #[serde(rename = "concentration_uM")]
+        concentration_um: f64,
+        #[serde(default)]
+        label: Option<u32>,
+    },
+}
+
+impl ObjectSpec {
+    /// The dye name, concentration and label slot shared by every object type.
+    pub fn fluor(&self) -> (&str, f64, Option<u32>) {
+        match self {
+            ObjectSpec::Box {
+                dye,
+                concentration_um,
+                label,
+                ..
+            }
+            | ObjectSpec::Sphere {
+                dye,
+                concentration_um,
+                label,
+                ..
+            }
+            | ObjectSpec::Beads {
+                dye,
+                concentration_um,
+                label,
+                ..
+            }
+            | ObjectSpec::Layer {
+                dye,
+                concentration_um,
+                label,
+                ..
+            } => (dye, *concentration_um, *label),
+        }
+    }
+
+    fn label_mut(&mut self) -> &mut Option<u32> {
+        match self {
+            ObjectSpec::Box { label, .. }
+            | ObjectSpec::Sphere { label, .. }
+            | ObjectSpec::Beads { label, .. }
+            | ObjectSpec::Layer { label, .. } => label,
+        }
+    }
+}
+
+/// A custom dye defined in the job.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DyeSpec {
+    pub name: String,
+    /// ε at the excitation peak, M⁻¹ cm⁻¹.
+    pub extinction_coefficient: f64,
+    pub quantum_yield: f64,
+    pub excitation: SpectrumSource,
+    pub emission: SpectrumSource,
+}
+
+/// Spectrum points inline, or a two-column CSV file (`wavelength_nm,value`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum SpectrumSource {
+    Points(Vec<[f64; 2]>),
+    Csv {
+        /// Path relative to the job's data directory.
+        csv: String,
+    },
+}
+
+/// The light sheet (MODEL.md, "Light sheet").
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SheetSpec {
+    #[serde(default)]
+    pub profile: SheetProfileSpec,
+    /// Uniform: slab thickness T; Gaussian: FWHM at the waist.
+    pub thickness_um: f64,
+    /// Height H along y; default: the specimen's size along y.
+    #[serde(default)]
+    pub height_um: Option<f64>,
+    /// Centre of the sheet along y; default: the specimen's centre.
+    #[serde(default)]
+    pub center_y_um: Option<f64>,
+    /// Gaussian only: where the waist lies along x; default: the specimen's centre.
+    #[serde(default)]
+    pub waist_x_um: Option<f64>,
+    #[serde(default)]
+    pub from: SheetFrom,
+}
+
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SheetProfileSpec {
+    #[default]
+    Uniform,
+    Gaussian,
+}
+
+/// The side the sheet enters from; it then travels along the opposite direction.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+pub enum SheetFrom {
+    #[default]
+    #[serde(rename = "-x")]
+    MinusX,
+    #[serde(rename = "+x")]
+    PlusX,
+}
+
+/// The detection objective and camera geometry (MODEL.md, "Detection").
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveSpec {
+    pub na: f64,
+    #[serde(default = "water_index")]
+    pub immersion_index: f64,
+    pub magnification: f64,
+    pub pixel_pitch_um: f64,
+    /// Sensor width × height in pixels.
+    pub pixels: [u32; 2],
+    #[serde(default)]
+    pub side: ObjectiveSide,
+    #[serde(default)]
+    pub focus_offset_um: f64,
+    /// Optical axis position (x, y) in the specimen frame: the centre of the image.
+    #[serde(default)]
+    pub center_um: [f64; 2],
+}
+
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+pub enum ObjectiveSide {
+    #[default]
+    #[serde(rename = "+z")]
+    PlusZ,
+    #[serde(rename = "-z")]
+    MinusZ,
+}
+
+/// Camera properties beyond the geometry: quantum efficiency and an optional noise model.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    #[serde(default)]
+    pub qe: CurveSpec,
+    /// When present, sections also get a `counts.<channel>` layer of simulated camera counts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseSpec>,
+}
+
+/// A curve over wavelength in 0..1: ideal (1 everywhere), inline points, or a CSV file.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum CurveSpec {
+    #[default]
+    Ideal,
+    Tabulated(Vec<[f64; 2]>),
+    Csv(String),
+}
+
+/// sCMOS/CCD noise: shot noise always; read, dark, gain, offset and bit depth as given.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    #[serde(default = "default_read_noise")]
+    pub read_noise_e: f64,
+    #[serde(default)]
+    pub dark_current_e_per_s: f64,
+    #[serde(default = "one")]
+    pub gain_adu_per_e: f64,
+    #[serde(default = "default_offset")]
+    pub offset_adu: f64,
+    #[serde(default = "default_bits")]
+    pub bit_depth: u32,
+    /// Seed of the noise; default: the job's seed.
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+fn default_read_noise() -> f64 {
+    1.6
+}
+fn one() -> f64 {
+    1.0
+}
+fn default_offset() -> f64 {
+    100.0
+}
+fn default_bits() -> u32 {
+    16
+}
+
+/// One detection channel: an excitation line, its power and an emission filter.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelSpec {
+    pub name: String,
+    pub excitation_nm: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub power_w: Option<f64>,
+    /// Total photons of the sheet over the exposure (instead of `power_w`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub photons: Option<f64>,
+    #[serde(default)]
+    pub filter: FilterSpec,
+}
+
+/// Emission filter transmission.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterSpec {
+    #[default]
+    None,
+    /// `[centre, width]`, ideal edges.
+    BandpassNm([f64; 2]),
+    /// Transmits λ ≥ edge.
+    LongpassNm(f64),
+    /// Transmits λ ≤ edge.
+    ShortpassNm(f64),
+    Tabulated(Vec<[f64; 2]>),
+    /// A two-column CSV, path relative to the job's data directory.
+    Csv(String),
+}
+
+/// The z of the sheet (and focal plane) of each section.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StackSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_um: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_um: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub count: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z_um: Option<Vec<f64>>,
+}
+
+impl StackSpec {
+    /// Section positions; empty when the stack is malformed (validation reports why).
+    pub fn positions(&self) -> Vec<f64> {
+        match (&self.z_um, self.start_um, self.step_um, self.count) {
+            (Some(z), None, None, None) => z.clone(),
+            (None, Some(s), step, Some(n)) => {
+                (0..n).map(|k| s + k as f64 * step.unwrap_or(0.0)).collect()
+            }
+            _ => Vec::new(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SamplingSpec {
+    pub samples_per_pixel: u32,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OutputsSpec {
+    #[serde(default = "yes")]
+    pub exr: bool,
+    #[serde(default = "yes")]
+    pub png: bool,
+    #[serde(default = "yes")]
+    pub spectra: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for OutputsSpec {
+    fn default() -> Self {
+        Self {
+            exr: true,
+            png: true,
+            spectra: true,
+        }
+    }
+}
+
+impl JobSpec {
+    /// Writes out every default that depends on other fields, so the spec reads as understood.
+    pub fn fill_defaults(&mut self) {
+        let sp = &mut self.specimen;
+        let origin = *sp.origin_um.get_or_insert([
+            -sp.size_um[0] / 2.0,
+            -sp.size_um[1] / 2.0,
+            -sp.size_um[2] / 2.0,
+        ]);
+        let centre = [
+            origin[0] + sp.size_um[0] / 2.0,
+            origin[1] + sp.size_um[1] / 2.0,
+        ];
+        for (i, o) in sp.objects.iter_mut().enumerate() {
+            let l = o.label_mut();
+            if l.is_none() {
+                *l = Some(i as u32 + 1);
+            }
+        }
+        self.sheet.height_um.get_or_insert(sp.size_um[1]);
+        self.sheet.center_y_um.get_or_insert(centre[1]);
+        if self.sheet.profile == SheetProfileSpec::Gaussian {
+            self.sheet.waist_x_um.get_or_insert(centre[0]);
+        }
+    }
+}
+
+/// Parses a job spec from JSON text: syntax, types and unknown fields, each error with its
+/// JSON path. Values are not range-checked here (see [`validate`]).
+pub fn parse(text: &str) -> Result<JobSpec, SpecError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let kind = if inner.is_syntax() || inner.is_eof() {
+            "syntax"
+        } else {
+            "schema"
+        };
+        SpecError::Parse {
+            path: if path == "." { String::new() } else { path },
+            message: inner.to_string(),
+            kind,
+        }
+    })
+}
+
+/// Parses, validates and fills in the defaults: the one entry point for a job document.
+pub fn load(text: &str, limits: &Limits) -> Result<JobSpec, SpecError> {
+    let mut spec = parse(text)?;
+    let issues = validate(&spec, limits);
+    if !issues.is_empty() {
+        return Err(SpecError::Invalid(issues));
+    }
+    spec.fill_defaults();
+    Ok(spec)
+}

@@ -1,0 +1,560 @@
+//! Range checks of every field of a parsed job spec, in one place, before any rendering.
+
+use super::*;
+use crate::physics::dye;
+use crate::physics::spectrum::{LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+
+/// Resource limits a job must respect (the service makes them configurable).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limits {
+    /// Voxels in the specimen grid.
+    pub max_voxels: u64,
+    /// pixels × samples per pixel × sections × channels.
+    pub max_samples: u64,
+    /// Sensor pixels along either axis.
+    pub max_pixels_per_axis: u32,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_voxels: 16_000_000_000,
+            max_samples: 1 << 44,
+            max_pixels_per_axis: 16384,
+        }
+    }
+}
+
+/// Highest label id: labels share 32 bits with the dye index (24 + 8), and ImageJ shows
+/// uint32 labels exactly only below 2²⁴ (FORMATS.md).
+pub const MAX_LABEL: u32 = (1 << 24) - 1;
+
+struct Checker {
+    issues: Vec<SpecIssue>,
+}
+
+impl Checker {
+    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.issues.push(SpecIssue {
+            path: path.into(),
+            message: message.into(),
+        });
+    }
+    fn positive(&mut self, path: &str, v: f64) -> bool {
+        if !(v.is_finite() && v > 0.0) {
+            self.fail(path, format!("must be > 0, got {v}"));
+            return false;
+        }
+        true
+    }
+    fn non_negative(&mut self, path: &str, v: f64) {
+        if !(v.is_finite() && v >= 0.0) {
+            self.fail(path, format!("must be ≥ 0, got {v}"));
+        }
+    }
+    fn finite(&mut self, path: &str, v: f64) {
+        if !v.is_finite() {
+            self.fail(path, format!("must be a finite number, got {v}"));
+        }
+    }
+    fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64, unit: &str) {
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            self.fail(path, format!("must be within {lo}–{hi}{unit}, got {v}"));
+        }
+    }
+    fn points(&mut self, path: &str, pts: &[[f64; 2]], max_value: Option<f64>) {
+        if pts.len() < 2 {
+            self.fail(
+                path,
+                format!(
+                    "needs at least two [wavelength_nm, value] points, got {}",
+                    pts.len()
+                ),
+            );
+            return;
+        }
+        for (i, p) in pts.iter().enumerate() {
+            if !p[0].is_finite() || (i > 0 && p[0] <= pts[i - 1][0]) {
+                self.fail(
+                    format!("{path}[{i}][0]"),
+                    format!("wavelengths must increase, got {}", p[0]),
+                );
+                return;
+            }
+            let hi = max_value.unwrap_or(f64::INFINITY);
+            if !(p[1].is_finite() && p[1] >= 0.0 && p[1] <= hi) {
+                let range = max_value.map_or("≥ 0".to_string(), |m| format!("within 0–{m}"));
+                self.fail(
+                    format!("{path}[{i}][1]"),
+                    format!("must be {range}, got {}", p[1]),
+                );
+                return;
+            }
+        }
+        if !pts.iter().any(|p| p[1] > 0.0 && p[0] <= LAMBDA_MAX_NM)
+            || pts[pts.len() - 1][0] < LAMBDA_MIN_NM
+        {
+            self.fail(path, "is zero everywhere on 350–800 nm".to_string());
+        }
+    }
+    fn spectral(&mut self, path: &str, v: &SpectralValue) {
+        match v {
+            SpectralValue::Constant(c) => self.non_negative(path, *c),
+            SpectralValue::Table(t) => {
+                for (i, p) in t.iter().enumerate() {
+                    if !(p[1].is_finite() && p[1] >= 0.0) || (i > 0 && p[0] <= t[i - 1][0]) {
+                        self.fail(
+                            format!("{path}[{i}]"),
+                            format!("needs increasing wavelengths and values ≥ 0, got {p:?}"),
+                        );
+                        return;
+                    }
+                }
+                if t.is_empty() {
+                    self.fail(path, "needs at least one [wavelength_nm, value] point");
+                }
+            }
+        }
+    }
+    fn file(&mut self, path: &str, f: &str) {
+        if f.trim().is_empty() {
+            self.fail(path, "must name a file, got an empty string");
+        }
+    }
+    fn curve(&mut self, path: &str, c: &CurveSpec) {
+        match c {
+            CurveSpec::Ideal => {}
+            CurveSpec::Tabulated(t) => self.points(&format!("{path}.tabulated"), t, Some(1.0)),
+            CurveSpec::Csv(f) => self.file(&format!("{path}.csv"), f),
+        }
+    }
+}
+
+/// Checks every value of a parsed spec; returns all issues found (empty when valid).
+pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
+    let mut c = Checker { issues: Vec::new() };
+    if spec.version != 1 {
+        c.fail("version", format!("must be 1, got {}", spec.version));
+    }
+    if spec.name.trim().is_empty() {
+        c.fail("name", "must not be empty");
+    }
+
+    // specimen
+    let sp = &spec.specimen;
+    let voxel_ok = c.positive("specimen.voxel_size_um", sp.voxel_size_um);
+    let mut sizes_ok = true;
+    for (i, s) in sp.size_um.iter().enumerate() {
+        sizes_ok &= c.positive(&format!("specimen.size_um[{i}]"), *s);
+    }
+    if voxel_ok && sizes_ok {
+        let n: f64 = sp
+            .size_um
+            .iter()
+            .map(|s| (s / sp.voxel_size_um).ceil().max(1.0))
+            .product();
+        if n > limits.max_voxels as f64 {
+            c.fail(
+                "specimen",
+                format!(
+                    "size_um / voxel_size_um gives {n:.3e} voxels, over the limit of {} voxels",
+                    limits.max_voxels
+                ),
+            );
+        }
+    }
+    if let Some(o) = sp.origin_um {
+        for (i, v) in o.iter().enumerate() {
+            c.finite(&format!("specimen.origin_um[{i}]"), *v);
+        }
+    }
+    c.within(
+        "specimen.medium.refractive_index",
+        sp.medium.refractive_index,
+        1.0,
+        3.0,
+        "",
+    );
+    c.spectral(
+        "specimen.medium.absorption_per_um",
+        &sp.medium.absorption_per_um,
+    );
+    c.spectral(
+        "specimen.medium.scattering_per_um",
+        &sp.medium.scattering_per_um,
+    );
+    c.within(
+        "specimen.medium.anisotropy",
+        sp.medium.anisotropy,
+        -1.0,
+        1.0,
+        "",
+    );
+
+    // dyes
+    let mut names: Vec<String> = Vec::new();
+    for (i, d) in spec.dyes.iter().enumerate() {
+        let p = format!("dyes[{i}]");
+        if d.name.trim().is_empty() {
+            c.fail(format!("{p}.name"), "must not be empty");
+        } else if names.iter().any(|n| n.eq_ignore_ascii_case(&d.name)) {
+            c.fail(
+                format!("{p}.name"),
+                format!("is defined twice: {:?}", d.name),
+            );
+        }
+        names.push(d.name.clone());
+        c.positive(
+            &format!("{p}.extinction_coefficient"),
+            d.extinction_coefficient,
+        );
+        if !(d.quantum_yield.is_finite() && d.quantum_yield > 0.0 && d.quantum_yield <= 1.0) {
+            c.fail(
+                format!("{p}.quantum_yield"),
+                format!("must be within (0, 1], got {}", d.quantum_yield),
+            );
+        }
+        for (which, s) in [("excitation", &d.excitation), ("emission", &d.emission)] {
+            match s {
+                SpectrumSource::Points(pts) => c.points(&format!("{p}.{which}"), pts, None),
+                SpectrumSource::Csv { csv } => c.file(&format!("{p}.{which}.csv"), csv),
+            }
+        }
+    }
+    let dye_known =
+        |n: &str| names.iter().any(|d| d.eq_ignore_ascii_case(n)) || dye::find_builtin(n).is_some();
+
+    // objects
+    if sp.objects.len() > 255 * 65536 {
+        c.fail(
+            "specimen.objects",
+            format!("at most {} objects, got {}", 255 * 65536, sp.objects.len()),
+        );
+    }
+    let mut used_dyes: Vec<String> = Vec::new();
+    for (i, o) in sp.objects.iter().enumerate() {
+        let p = format!("specimen.objects[{i}]");
+        let (dye_name, conc, label) = o.fluor();
+        if !dye_known(dye_name) {
+            c.fail(
+                format!("{p}.dye"),
+                format!("no such dye: {dye_name:?} (see `lsfm dyes`, or define it in `dyes`)"),
+            );
+        } else if !used_dyes.iter().any(|d| d.eq_ignore_ascii_case(dye_name)) {
+            used_dyes.push(dye_name.to_string());
+        }
+        c.non_negative(&format!("{p}.concentration_uM"), conc);
+        if let Some(l) = label {
+            if l == 0 || l > MAX_LABEL {
+                c.fail(
+                    format!("{p}.label"),
+                    format!("must be within 1–{MAX_LABEL}, got {l}"),
+                );
+            }
+        }
+        match o {
+            ObjectSpec::Box {
+                center_um, size_um, ..
+            } => {
+                for k in 0..3 {
+                    c.finite(&format!("{p}.center_um[{k}]"), center_um[k]);
+                    c.positive(&format!("{p}.size_um[{k}]"), size_um[k]);
+                }
+            }
+            ObjectSpec::Sphere {
+                center_um,
+                radius_um,
+                ..
+            } => {
+                for (k, v) in center_um.iter().enumerate() {
+                    c.finite(&format!("{p}.center_um[{k}]"), *v);
+                }
+                c.positive(&format!("{p}.radius_um"), *radius_um);
+            }
+            ObjectSpec::Beads {
+                count,
+                radius_um,
+                region_um,
+                positions_um,
+                ..
+            } => {
+                c.positive(&format!("{p}.radius_um"), *radius_um);
+                if *count > 10_000_000 {
+                    c.fail(
+                        format!("{p}.count"),
+                        format!("must be ≤ 10000000, got {count}"),
+                    );
+                }
+                if let Some([lo, hi]) = region_um {
+                    for k in 0..3 {
+                        if !(lo[k].is_finite() && hi[k].is_finite() && hi[k] > lo[k]) {
+                            c.fail(
+                                format!("{p}.region_um"),
+                                format!("needs min < max on axis {k}, got {} and {}", lo[k], hi[k]),
+                            );
+                        }
+                    }
+                }
+                if let Some(ps) = positions_um {
+                    if ps.len() != *count as usize {
+                        c.fail(
+                            format!("{p}.positions_um"),
+                            format!("must hold `count` = {count} positions, got {}", ps.len()),
+                        );
+                    }
+                    if let Some((j, _)) = ps
+                        .iter()
+                        .enumerate()
+                        .find(|(_, q)| q.iter().any(|v| !v.is_finite()))
+                    {
+                        c.fail(format!("{p}.positions_um[{j}]"), "must be finite");
+                    }
+                }
+            }
+            ObjectSpec::Layer {
+                z_um, thickness_um, ..
+            } => {
+                c.finite(&format!("{p}.z_um"), *z_um);
+                c.positive(&format!("{p}.thickness_um"), *thickness_um);
+            }
+        }
+    }
+    if used_dyes.len() > 255 {
+        c.fail(
+            "specimen.objects",
+            format!(
+                "at most 255 different dyes in one specimen, got {}",
+                used_dyes.len()
+            ),
+        );
+    }
+
+    // sheet
+    let sh = &spec.sheet;
+    c.positive("sheet.thickness_um", sh.thickness_um);
+    if let Some(h) = sh.height_um {
+        c.positive("sheet.height_um", h);
+    }
+    if let Some(y) = sh.center_y_um {
+        c.finite("sheet.center_y_um", y);
+    }
+    if let Some(x) = sh.waist_x_um {
+        c.finite("sheet.waist_x_um", x);
+        if sh.profile != SheetProfileSpec::Gaussian {
+            c.fail(
+                "sheet.waist_x_um",
+                "applies only to \"profile\": \"gaussian\"",
+            );
+        }
+    }
+
+    // objective
+    let ob = &spec.objective;
+    c.within(
+        "objective.immersion_index",
+        ob.immersion_index,
+        1.0,
+        3.0,
+        "",
+    );
+    if c.positive("objective.na", ob.na) && ob.na >= ob.immersion_index {
+        c.fail(
+            "objective.na",
+            format!(
+                "must be < objective.immersion_index ({}), got {}",
+                ob.immersion_index, ob.na
+            ),
+        );
+    }
+    c.positive("objective.magnification", ob.magnification);
+    c.positive("objective.pixel_pitch_um", ob.pixel_pitch_um);
+    for (k, n) in ob.pixels.iter().enumerate() {
+        if *n == 0 || *n > limits.max_pixels_per_axis {
+            c.fail(
+                format!("objective.pixels[{k}]"),
+                format!("must be within 1–{}, got {n}", limits.max_pixels_per_axis),
+            );
+        }
+    }
+    c.finite("objective.focus_offset_um", ob.focus_offset_um);
+    for (k, v) in ob.center_um.iter().enumerate() {
+        c.finite(&format!("objective.center_um[{k}]"), *v);
+    }
+
+    // camera
+    c.curve("camera.qe", &spec.camera.qe);
+    if let Some(n) = &spec.camera.noise {
+        c.non_negative("camera.noise.read_noise_e", n.read_noise_e);
+        c.non_negative("camera.noise.dark_current_e_per_s", n.dark_current_e_per_s);
+        c.positive("camera.noise.gain_adu_per_e", n.gain_adu_per_e);
+        c.non_negative("camera.noise.offset_adu", n.offset_adu);
+        if !(1..=32).contains(&n.bit_depth) {
+            c.fail(
+                "camera.noise.bit_depth",
+                format!("must be within 1–32, got {}", n.bit_depth),
+            );
+        }
+        if spec.exposure_s.is_none() && n.dark_current_e_per_s > 0.0 {
+            c.fail(
+                "exposure_s",
+                "is required for camera.noise.dark_current_e_per_s",
+            );
+        }
+    }
+
+    // channels
+    if spec.channels.is_empty() {
+        c.fail("channels", "needs at least one channel");
+    }
+    let mut cnames: Vec<&str> = Vec::new();
+    for (i, ch) in spec.channels.iter().enumerate() {
+        let p = format!("channels[{i}]");
+        let n = ch.name.trim();
+        if n.is_empty()
+            || n != ch.name
+            || ch
+                .name
+                .chars()
+                .any(|ch| ch.is_control() || ch == '/' || ch == '\\')
+        {
+            c.fail(
+                format!("{p}.name"),
+                format!(
+                    "must be a non-empty name without slashes or surrounding spaces, got {:?}",
+                    ch.name
+                ),
+            );
+        } else if ch.name == "label" || ch.name.starts_with("counts.") {
+            c.fail(
+                format!("{p}.name"),
+                format!("{:?} is reserved for the label and counts layers", ch.name),
+            );
+        } else if cnames.contains(&ch.name.as_str()) {
+            c.fail(format!("{p}.name"), format!("is used twice: {:?}", ch.name));
+        }
+        cnames.push(&ch.name);
+        c.within(
+            &format!("{p}.excitation_nm"),
+            ch.excitation_nm,
+            LAMBDA_MIN_NM,
+            LAMBDA_MAX_NM,
+            " nm",
+        );
+        match (ch.power_w, ch.photons) {
+            (Some(w), None) => {
+                c.positive(&format!("{p}.power_w"), w);
+                if spec.exposure_s.is_none() {
+                    c.fail(
+                        "exposure_s",
+                        format!("is required because {p}.power_w is given"),
+                    );
+                }
+            }
+            (None, Some(n)) => {
+                c.positive(&format!("{p}.photons"), n);
+            }
+            (Some(_), Some(_)) => c.fail(&p, "give either power_w or photons, not both"),
+            (None, None) => c.fail(&p, "needs power_w (with exposure_s) or photons"),
+        }
+        let fp = format!("{p}.filter");
+        match &ch.filter {
+            FilterSpec::None => {}
+            FilterSpec::BandpassNm([centre, width]) => {
+                c.within(
+                    &format!("{fp}.bandpass_nm[0]"),
+                    *centre,
+                    LAMBDA_MIN_NM,
+                    LAMBDA_MAX_NM,
+                    " nm",
+                );
+                c.positive(&format!("{fp}.bandpass_nm[1]"), *width);
+            }
+            FilterSpec::LongpassNm(e) => c.within(
+                &format!("{fp}.longpass_nm"),
+                *e,
+                LAMBDA_MIN_NM,
+                LAMBDA_MAX_NM,
+                " nm",
+            ),
+            FilterSpec::ShortpassNm(e) => c.within(
+                &format!("{fp}.shortpass_nm"),
+                *e,
+                LAMBDA_MIN_NM,
+                LAMBDA_MAX_NM,
+                " nm",
+            ),
+            FilterSpec::Tabulated(t) => c.points(&format!("{fp}.tabulated"), t, Some(1.0)),
+            FilterSpec::Csv(f) => c.file(&format!("{fp}.csv"), f),
+        }
+    }
+    if let Some(t) = spec.exposure_s {
+        c.positive("exposure_s", t);
+    }
+
+    // stack
+    let st = &spec.stack;
+    let n_sections = match (&st.z_um, st.start_um, st.step_um, st.count) {
+        (Some(z), None, None, None) => {
+            if z.is_empty() {
+                c.fail(
+                    "stack.z_um",
+                    "needs at least one section, got an empty list",
+                );
+            }
+            for (k, v) in z.iter().enumerate() {
+                c.finite(&format!("stack.z_um[{k}]"), *v);
+            }
+            z.len()
+        }
+        (None, Some(s), step, Some(n)) => {
+            c.finite("stack.start_um", s);
+            if let Some(d) = step {
+                c.finite("stack.step_um", d);
+            } else if n > 1 {
+                c.fail(
+                    "stack.step_um",
+                    format!("is required when stack.count > 1, got count {n}"),
+                );
+            }
+            if n == 0 {
+                c.fail("stack.count", "must be ≥ 1, got 0 (an empty stack)");
+            }
+            n as usize
+        }
+        (Some(_), ..) => {
+            c.fail(
+                "stack",
+                "give either z_um or start_um/step_um/count, not both",
+            );
+            0
+        }
+        _ => {
+            c.fail("stack", "needs start_um, step_um and count, or z_um");
+            0
+        }
+    };
+
+    // sampling and the work limit
+    let spp = spec.sampling.samples_per_pixel;
+    if spp == 0 || spp > 1 << 20 {
+        c.fail(
+            "sampling.samples_per_pixel",
+            format!("must be within 1–{}, got {spp}", 1 << 20),
+        );
+    }
+    let work = ob.pixels[0] as u64
+        * ob.pixels[1] as u64
+        * spp as u64
+        * n_sections as u64
+        * spec.channels.len() as u64;
+    if work > limits.max_samples {
+        c.fail(
+            "sampling.samples_per_pixel",
+            format!(
+                "pixels × samples_per_pixel × sections × channels = {work}, over the limit of {} samples per job",
+                limits.max_samples
+            ),
+        );
+    }
+    c.issues
+}

@@ -1,0 +1,226 @@
+//! The annotated fluorescent volume (MODEL.md, "Specimen"): per voxel a dye index
+//! (0 = none), a concentration c (µM) and a label id, stored sparsely in bricks of 8³
+//! voxels. Empty bricks take no memory beyond one index entry; an occupied voxel takes
+//! 8 bytes (f32 concentration + u32 holding the dye in its top 8 bits and the label in the
+//! low 24).
+
+/// Voxels along each edge of a brick.
+pub const BRICK: usize = 8;
+const SHIFT: usize = 3;
+const MASK: usize = BRICK - 1;
+const BRICK_VOXELS: usize = BRICK * BRICK * BRICK;
+const ABSENT: u32 = u32::MAX;
+
+/// One voxel's contents.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Voxel {
+    /// 1-based index into the scene's dye table; 0 = no dye.
+    pub dye: u8,
+    /// Concentration, µM.
+    pub concentration: f32,
+    /// Ground-truth label id (< 2²⁴); 0 = none.
+    pub label: u32,
+}
+
+/// Packs a dye index and label into one word.
+#[inline]
+pub fn pack_tag(dye: u8, label: u32) -> u32 {
+    ((dye as u32) << 24) | (label & 0x00ff_ffff)
+}
+
+/// The sparse annotated grid.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    /// Voxels along x, y, z.
+    pub dims: [usize; 3],
+    /// Edge of a (cubic) voxel, µm.
+    pub voxel_um: f64,
+    /// Specimen position of the grid's corner with the smallest coordinates, µm.
+    pub origin_um: [f64; 3],
+    bdims: [usize; 3],
+    bricks: Vec<u32>,
+    conc: Vec<f32>,
+    tag: Vec<u32>,
+}
+
+impl Grid {
+    /// An empty grid.
+    pub fn new(dims: [usize; 3], voxel_um: f64, origin_um: [f64; 3]) -> Self {
+        let bdims = [
+            dims[0].div_ceil(BRICK),
+            dims[1].div_ceil(BRICK),
+            dims[2].div_ceil(BRICK),
+        ];
+        Self {
+            dims,
+            voxel_um,
+            origin_um,
+            bdims,
+            bricks: vec![ABSENT; bdims[0] * bdims[1] * bdims[2]],
+            conc: Vec::new(),
+            tag: Vec::new(),
+        }
+    }
+
+    /// The block's far corner, µm.
+    pub fn max_um(&self) -> [f64; 3] {
+        [0, 1, 2].map(|k| self.origin_um[k] + self.dims[k] as f64 * self.voxel_um)
+    }
+
+    /// Bricks along x, y, z.
+    pub fn brick_dims(&self) -> [usize; 3] {
+        self.bdims
+    }
+
+    #[inline]
+    fn brick_of(&self, ix: usize, iy: usize, iz: usize) -> usize {
+        ((iz >> SHIFT) * self.bdims[1] + (iy >> SHIFT)) * self.bdims[0] + (ix >> SHIFT)
+    }
+
+    #[inline]
+    fn offset_in_brick(ix: usize, iy: usize, iz: usize) -> usize {
+        ((iz & MASK) << (2 * SHIFT)) | ((iy & MASK) << SHIFT) | (ix & MASK)
+    }
+
+    /// Pool slot of a voxel, if its brick is present.
+    #[inline]
+    pub fn slot(&self, ix: usize, iy: usize, iz: usize) -> Option<usize> {
+        let b = self.bricks[self.brick_of(ix, iy, iz)];
+        (b != ABSENT).then(|| b as usize * BRICK_VOXELS + Self::offset_in_brick(ix, iy, iz))
+    }
+
+    /// Raw (tag, concentration) of a voxel; (0, 0) when empty. Hot path of the integrator.
+    #[inline]
+    pub fn raw(&self, ix: usize, iy: usize, iz: usize) -> (u32, f32) {
+        match self.slot(ix, iy, iz) {
+            Some(s) => (self.tag[s], self.conc[s]),
+            None => (0, 0.0),
+        }
+    }
+
+    /// A voxel's contents.
+    pub fn get(&self, ix: usize, iy: usize, iz: usize) -> Voxel {
+        let (t, c) = self.raw(ix, iy, iz);
+        Voxel {
+            dye: (t >> 24) as u8,
+            concentration: c,
+            label: t & 0x00ff_ffff,
+        }
+    }
+
+    /// Whether the brick (bx, by, bz) holds any voxel.
+    #[inline]
+    pub fn brick_present(&self, bx: usize, by: usize, bz: usize) -> bool {
+        self.bricks[(bz * self.bdims[1] + by) * self.bdims[0] + bx] != ABSENT
+    }
+
+    /// Sets a voxel, allocating its brick when needed.
+    pub fn set(&mut self, ix: usize, iy: usize, iz: usize, v: Voxel) {
+        let bi = self.brick_of(ix, iy, iz);
+        if self.bricks[bi] == ABSENT {
+            if v.dye == 0 && v.label == 0 {
+                return;
+            }
+            self.bricks[bi] = (self.conc.len() / BRICK_VOXELS) as u32;
+            self.conc.resize(self.conc.len() + BRICK_VOXELS, 0.0);
+            self.tag.resize(self.tag.len() + BRICK_VOXELS, 0);
+        }
+        let s = self.bricks[bi] as usize * BRICK_VOXELS + Self::offset_in_brick(ix, iy, iz);
+        self.conc[s] = v.concentration;
+        self.tag[s] = pack_tag(v.dye, v.label);
+    }
+
+    /// Voxel index containing a specimen point, if inside the block.
+    pub fn voxel_of(&self, p: [f64; 3]) -> Option<[usize; 3]> {
+        let mut out = [0usize; 3];
+        for k in 0..3 {
+            let t = (p[k] - self.origin_um[k]) / self.voxel_um;
+            if !(t >= 0.0 && t < self.dims[k] as f64) {
+                return None;
+            }
+            out[k] = t as usize;
+        }
+        Some(out)
+    }
+
+    /// Centre of voxel (ix, iy, iz), µm.
+    pub fn voxel_center(&self, i: [usize; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|k| self.origin_um[k] + (i[k] as f64 + 0.5) * self.voxel_um)
+    }
+
+    /// Number of present bricks.
+    pub fn bricks_present(&self) -> usize {
+        self.conc.len() / BRICK_VOXELS
+    }
+
+    /// Bytes held by the grid's arrays.
+    pub fn memory_bytes(&self) -> usize {
+        self.bricks.len() * 4 + self.conc.len() * 4 + self.tag.len() * 4
+    }
+
+    /// Calls `f(ix, iy, iz, tag, concentration)` for every voxel with a dye, brick by brick.
+    pub fn for_each_occupied(&self, mut f: impl FnMut(usize, usize, usize, u32, f32)) {
+        let [bx_n, by_n, bz_n] = self.bdims;
+        for bz in 0..bz_n {
+            for by in 0..by_n {
+                for bx in 0..bx_n {
+                    let b = self.bricks[(bz * by_n + by) * bx_n + bx];
+                    if b == ABSENT {
+                        continue;
+                    }
+                    let base = b as usize * BRICK_VOXELS;
+                    for o in 0..BRICK_VOXELS {
+                        let t = self.tag[base + o];
+                        if t >> 24 == 0 {
+                            continue;
+                        }
+                        let (ix, iy, iz) = (
+                            bx * BRICK + (o & MASK),
+                            by * BRICK + ((o >> SHIFT) & MASK),
+                            bz * BRICK + (o >> (2 * SHIFT)),
+                        );
+                        if ix < self.dims[0] && iy < self.dims[1] && iz < self.dims[2] {
+                            f(ix, iy, iz, t, self.conc[base + o]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_and_get_round_trip_and_empty_bricks_cost_nothing() {
+        let mut g = Grid::new([20, 17, 9], 0.5, [0.0; 3]);
+        assert_eq!(g.bricks_present(), 0);
+        let v = Voxel {
+            dye: 3,
+            concentration: 2.5,
+            label: 0x00ab_cdef,
+        };
+        g.set(19, 16, 8, v);
+        assert_eq!(g.get(19, 16, 8), v);
+        assert_eq!(g.get(0, 0, 0), Voxel::default());
+        assert_eq!(g.bricks_present(), 1);
+        // an occupied voxel costs 8 bytes in its brick
+        assert_eq!(
+            g.memory_bytes(),
+            g.brick_dims().iter().product::<usize>() * 4 + 512 * 8
+        );
+        let mut seen = Vec::new();
+        g.for_each_occupied(|x, y, z, t, c| seen.push((x, y, z, t >> 24, c)));
+        assert_eq!(seen, vec![(19, 16, 8, 3, 2.5)]);
+    }
+
+    #[test]
+    fn points_map_to_voxels_inside_the_block_only() {
+        let g = Grid::new([4, 4, 4], 0.5, [-1.0, -1.0, -1.0]);
+        assert_eq!(g.voxel_of([-1.0, -0.76, 0.99]), Some([0, 0, 3]));
+        assert_eq!(g.voxel_of([1.0, 0.0, 0.0]), None);
+        assert_eq!(g.voxel_center([0, 0, 0]), [-0.75, -0.75, -0.75]);
+    }
+}
