@@ -1,16 +1,775 @@
-//! todo
-pub struct Report;
+//! MODEL.md's checks as code (`lsfm validate`): each builds its own scene through the job
+//! spec (the same path a user's job takes), renders it, and compares with the closed form.
+//!
+//! Tolerances come from the Monte Carlo error each check measures: the scene is rendered
+//! with K independent seeds, the standard error of the mean is s/√K, and a check passes when
+//! the deviation from the expectation is within 4 standard errors (and, where the issue
+//! sets one, within its fixed bound too: 1 % for brightness, 2 % for the defocus radius).
+//! Deterministic checks (linearity, determinism, quadrature) use fixed bounds stated below.
+
+use crate::job::{self, Prepared};
+use crate::output::exr::section_exr_bytes;
+use crate::physics::spectrum::{bin_wavelength, N_BINS};
+use crate::physics::units;
+use crate::render::{render_section, Control, DataDir, SectionResult};
+use crate::spec::Limits;
+use serde::Serialize;
+use serde_json::{json, Value};
+
+/// One row of the validation table.
+#[derive(Clone, Debug, Serialize)]
+pub struct CheckResult {
+    pub check: String,
+    pub expected: f64,
+    pub measured: f64,
+    pub rel_error: f64,
+    pub tolerance: f64,
+    pub pass: bool,
+    pub note: String,
+}
+
+/// All rows.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Report {
+    pub checks: Vec<CheckResult>,
+}
+
 impl Report {
-    pub fn table(&self) -> String {
-        String::new()
-    }
-    pub fn json(&self) -> serde_json::Value {
-        serde_json::Value::Null
-    }
     pub fn all_pass(&self) -> bool {
-        false
+        !self.checks.is_empty() && self.checks.iter().all(|c| c.pass)
+    }
+
+    /// The table printed by `lsfm validate`.
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "{:<46} {:>13} {:>13} {:>10} {:>10}  {}\n",
+            "check", "expected", "measured", "rel.error", "tolerance", "pass"
+        );
+        for c in &self.checks {
+            s += &format!(
+                "{:<46} {:>13.6e} {:>13.6e} {:>10.2e} {:>10.2e}  {}\n",
+                c.check,
+                c.expected,
+                c.measured,
+                c.rel_error,
+                c.tolerance,
+                if c.pass { "PASS" } else { "FAIL" }
+            );
+        }
+        for c in self.checks.iter().filter(|c| !c.note.is_empty()) {
+            s += &format!("  {}: {}\n", c.check, c.note);
+        }
+        s += &format!(
+            "{} of {} checks pass\n",
+            self.checks.iter().filter(|c| c.pass).count(),
+            self.checks.len()
+        );
+        s
+    }
+
+    pub fn json(&self) -> Value {
+        json!({ "all_pass": self.all_pass(), "checks": self.checks })
     }
 }
-pub fn run_all(_quick: bool) -> Report {
-    Report
+
+fn row(check: &str, expected: f64, measured: f64, tolerance: f64, note: String) -> CheckResult {
+    let rel_error = if expected != 0.0 {
+        (measured - expected).abs() / expected.abs()
+    } else {
+        measured.abs()
+    };
+    CheckResult {
+        check: check.into(),
+        expected,
+        measured,
+        rel_error,
+        tolerance,
+        pass: rel_error <= tolerance,
+        note,
+    }
+}
+
+/// Builds a job from JSON (the user's path: validation, defaults, build).
+pub fn prepare(doc: &Value) -> Prepared {
+    // The validation scenes are ours: a failure to build one is a defect of this module.
+    job::prepare(
+        &doc.to_string(),
+        &Limits::default(),
+        &DataDir {
+            root: ".".into(),
+            confined: true,
+        },
+    )
+    .unwrap_or_else(|e| panic!("validation scene does not build: {e}"))
+}
+
+fn render(p: &Prepared, k: usize) -> SectionResult {
+    render_section(&p.scene, k, &Control::default())
+        .unwrap_or_else(|e| panic!("validation render: {e}"))
+}
+
+/// Mean and standard error of the mean.
+pub fn mean_sem(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    if xs.len() < 2 {
+        return (m, 0.0);
+    }
+    let var = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+/// A test dye that absorbs only at 470–490 nm and emits only at 500–540 nm: no inner-filter
+/// effect, so the brightness equation of MODEL.md holds exactly.
+fn flat_dye() -> Value {
+    json!({ "name": "flat-test", "extinction_coefficient": 50000, "quantum_yield": 0.5,
+            "excitation": [[470, 1.0], [490, 1.0]],
+            "emission": [[500, 0.0], [520, 1.0], [540, 0.0]] })
+}
+
+/// Sizes of each check: full for `lsfm validate`, smaller for tests and CI.
+#[derive(Clone, Copy, Debug)]
+pub struct Effort {
+    pub seeds: u64,
+    pub spp: u32,
+}
+
+impl Effort {
+    pub fn new(quick: bool) -> Self {
+        if quick {
+            Effort { seeds: 8, spp: 4 }
+        } else {
+            Effort { seeds: 16, spp: 16 }
+        }
+    }
+}
+
+/// The brightness cube: side L, concentration c, uniform sheet T ≥ L covering it.
+pub fn brightness_job(side: &str, photons: f64, seed: u64, spp: u32) -> Value {
+    json!({
+        "version": 1, "name": "brightness-cube", "seed": seed,
+        "specimen": { "voxel_size_um": 0.5, "size_um": [10, 10, 10],
+                      "objects": [{ "type": "box", "center_um": [0, 0, 0], "size_um": [10, 10, 10],
+                                    "dye": "flat-test", "concentration_uM": 1000.0 }] },
+        "dyes": [flat_dye()],
+        "sheet": { "profile": "uniform", "thickness_um": 12.0, "height_um": 12.0 },
+        "objective": { "na": 0.8, "immersion_index": 1.33, "magnification": 26, "pixel_pitch_um": 6.5,
+                       "pixels": [96, 96], "side": side, "focus_offset_um": 2.0 },
+        "channels": [{ "name": "cam", "excitation_nm": 480, "photons": photons, "filter": "none" }],
+        "stack": { "z_um": [0.0] },
+        "sampling": { "samples_per_pixel": spp }
+    })
+}
+
+/// F_det of MODEL.md check 1.
+pub fn brightness_expected(p: &Prepared, photons: f64) -> f64 {
+    let s = &p.scene;
+    let (l, h, t) = (10.0, 12.0, 12.0);
+    let d = &s.dyes[0];
+    let sigma = d.sigma(480.0);
+    let n = units::number_density(1000.0);
+    let mu = sigma * n; // the dye is the only absorber
+    photons / (h * t)
+        * l
+        * l
+        * (1.0 - (-sigma * n * l).exp())
+        * d.phi
+        * (sigma * n / mu)
+        * s.objective.collection_fraction()
+}
+
+/// Check 1: brightness equation for both camera sides, and linearity over 1e12–1e13 photons.
+pub fn check_brightness(e: Effort) -> Vec<CheckResult> {
+    let mut out = Vec::new();
+    let photons = 1e12;
+    for side in ["+z", "-z"] {
+        let totals: Vec<f64> = (0..e.seeds)
+            .map(|seed| {
+                let p = prepare(&brightness_job(side, photons, seed + 1, e.spp));
+                render(&p, 0).channels[0].detected_photoelectrons
+            })
+            .collect();
+        let (m, sem) = mean_sem(&totals);
+        let expect =
+            brightness_expected(&prepare(&brightness_job(side, photons, 1, e.spp)), photons);
+        // the MC error sets the tolerance, capped by the issue's 1 %
+        let tol = (4.0 * sem / expect).clamp(1e-6, 0.01);
+        let r = row(
+            &format!("1 brightness F_det, camera {side}"),
+            expect,
+            m,
+            tol,
+            format!("{} seeds × {} spp; MC standard error {:.2e} (relative); tolerance 4 × that, at most 1 %", e.seeds, e.spp, sem / expect),
+        );
+        out.push(r);
+    }
+    // linearity: the same seed at 1e12..1e13 photons; detected/incident is constant
+    let levels = [1e12, 2e12, 5e12, 1e13];
+    let ratios: Vec<f64> = levels
+        .iter()
+        .map(|n| {
+            render(&prepare(&brightness_job("+z", *n, 1, e.spp.min(4))), 0).channels[0]
+                .detected_photoelectrons
+                / n
+        })
+        .collect();
+    let (rmin, rmax) = ratios
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), r| (a.min(*r), b.max(*r)));
+    // least-squares intercept of detected vs incident, relative to the largest signal
+    let (xs, ys): (Vec<f64>, Vec<f64>) =
+        levels.iter().zip(&ratios).map(|(n, r)| (*n, n * r)).unzip();
+    let (xm, ym) = (xs.iter().sum::<f64>() / 4.0, ys.iter().sum::<f64>() / 4.0);
+    let slope = xs
+        .iter()
+        .zip(&ys)
+        .map(|(x, y)| (x - xm) * (y - ym))
+        .sum::<f64>()
+        / xs.iter().map(|x| (x - xm) * (x - xm)).sum::<f64>();
+    let intercept = ym - slope * xm;
+    out.push(row(
+        "1 brightness linear over 1e12–1e13 photons",
+        rmin,
+        rmax,
+        1e-9,
+        format!(
+            "detected/incident from {rmin:.6e} to {rmax:.6e}; fitted intercept {:.1e} of the 1e13 signal (float rounding only)",
+            intercept / ys[3]
+        ),
+    ));
+    out
+}
+
+/// Check 2: the unfiltered film spectrum, normalised, is the dye's emission spectrum.
+pub fn check_spectrum(e: Effort) -> Vec<CheckResult> {
+    let mut out = Vec::new();
+    for dye in ["EGFP", "mCherry"] {
+        let ex = if dye == "EGFP" { 488 } else { 561 };
+        let spectra: Vec<Vec<f64>> = (0..e.seeds)
+            .map(|seed| {
+                let p = prepare(&json!({
+                    "version": 1, "name": "spectrum", "seed": seed + 1,
+                    "specimen": { "voxel_size_um": 0.5, "size_um": [20, 20, 20],
+                                  "objects": [{ "type": "sphere", "center_um": [0, 0, 0], "radius_um": 6,
+                                                "dye": dye, "concentration_uM": 1.0 }] },
+                    "sheet": { "profile": "gaussian", "thickness_um": 4.0 },
+                    "objective": { "na": 0.5, "magnification": 50, "pixel_pitch_um": 6.5, "pixels": [64, 64] },
+                    "channels": [{ "name": "c", "excitation_nm": ex, "photons": 1e12, "filter": "none" }],
+                    "stack": { "z_um": [0.0] },
+                    "sampling": { "samples_per_pixel": e.spp * 16 }
+                }));
+                let r = render(&p, 0);
+                let f = &r.channels[0].spectra.film_unfiltered;
+                let sum: f64 = f.iter().sum();
+                f.iter().map(|v| v / sum).collect()
+            })
+            .collect();
+        let p = prepare(&json!({ "version": 1,
+            "specimen": { "voxel_size_um": 1, "size_um": [1, 1, 1],
+                          "objects": [{ "type": "box", "center_um": [0, 0, 0], "size_um": [1, 1, 1], "dye": dye, "concentration_uM": 1 }] },
+            "sheet": { "thickness_um": 1 }, "objective": { "na": 0.5, "magnification": 1, "pixel_pitch_um": 1, "pixels": [1, 1] },
+            "channels": [{ "name": "c", "excitation_nm": ex, "photons": 1 }], "stack": { "z_um": [0] },
+            "sampling": { "samples_per_pixel": 1 } }));
+        let em = p.scene.dyes[0].emission.values().to_vec();
+        let peak = em.iter().cloned().fold(0.0, f64::max);
+        let mut worst = 0.0f64;
+        let mut worst_sem = 0.0f64;
+        let mut mean_spec = vec![0.0; N_BINS];
+        let mut max_sem = 0.0f64;
+        for b in 0..N_BINS {
+            let xs: Vec<f64> = spectra.iter().map(|s| s[b]).collect();
+            let (m, sem) = mean_sem(&xs);
+            mean_spec[b] = m;
+            max_sem = max_sem.max(sem);
+            if (m - em[b]).abs() / peak > worst {
+                worst = (m - em[b]).abs() / peak;
+                worst_sem = sem / peak;
+            }
+        }
+        let (pe, pm) = (peak_nm(&em), peak_nm(&mean_spec));
+        let mut r = row(
+            &format!("2 film spectrum peak = emission peak, {dye}"),
+            pe,
+            pm,
+            0.5 / pe,
+            "peak located by a parabola through the 9 bins around the largest; same nm = within 0.5 nm".into(),
+        );
+        r.pass = (pe - pm).abs() <= 0.5;
+        out.push(r);
+        let tol = 4.0 * max_sem / peak;
+        let mut r = row(
+            &format!("2 film spectrum = em(λ), {dye} (max dev/peak)"),
+            1.0,
+            1.0 + worst,
+            tol,
+            format!(
+                "largest deviation {worst:.2e} of the peak (its bin's standard error {worst_sem:.2e}); tolerance 4 × largest per-bin standard error over {} seeds",
+                e.seeds
+            ),
+        );
+        r.pass = worst <= tol;
+        out.push(r);
+    }
+    out
+}
+
+/// Peak wavelength to a fraction of a nm: the vertex of the least-squares parabola through the
+/// 9 bins around the largest bin (robust to the noise of a flat top).
+fn peak_nm(s: &[f64]) -> f64 {
+    let i = (0..s.len()).fold(0, |a, b| if s[b] > s[a] { b } else { a });
+    let lo = i.saturating_sub(4);
+    let hi = (i + 4).min(s.len() - 1);
+    // fit y = c0 + c1 t + c2 t² with t = bin − i
+    let mut m = [[0.0f64; 3]; 3];
+    let mut r = [0.0f64; 3];
+    for b in lo..=hi {
+        let t = b as f64 - i as f64;
+        let p = [1.0, t, t * t];
+        for u in 0..3 {
+            for w in 0..3 {
+                m[u][w] += p[u] * p[w];
+            }
+            r[u] += p[u] * s[b];
+        }
+    }
+    // Cramer's rule for the 3×3 normal equations
+    let det = |a: [[f64; 3]; 3]| {
+        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+    };
+    let d = det(m);
+    let solve = |k: usize| {
+        let mut a = m;
+        for u in 0..3 {
+            a[u][k] = r[u];
+        }
+        det(a) / d
+    };
+    let (c1, c2) = (solve(1), solve(2));
+    let t = if c2 < 0.0 {
+        (-c1 / (2.0 * c2)).clamp(-4.0, 4.0)
+    } else {
+        0.0
+    };
+    bin_wavelength(i) + t
+}
+
+/// Check 3: a sub-resolution bead at Δz from the focal plane images as a disc of radius
+/// R = Δz tan θ_max. Its second moment: for the radiometric model the irradiance across the
+/// disc falls as cos³θ, so ⟨r²⟩ = R² · cos θ_max / (1 + cos θ_max) — the uniform disc's
+/// R²/2 in the small-angle limit (ARCHITECTURE.md says why). R is recovered from ⟨r²⟩ after
+/// removing the pixel (a²/6) and voxel (v²/6 lateral, v²/12 in depth) spreads.
+pub fn check_defocus(e: Effort) -> Vec<CheckResult> {
+    let dz = 10.0;
+    let v = 0.25;
+    let radii: Vec<(f64, f64, f64)> = (0..e.seeds)
+        .map(|seed| {
+            let p = prepare(&json!({
+                "version": 1, "name": "defocus", "seed": seed + 1,
+                "specimen": { "voxel_size_um": v, "size_um": [4, 4, 4], "origin_um": [-2, -2, -2],
+                              "objects": [{ "type": "beads", "count": 1, "radius_um": 0.05, "dye": "flat-test",
+                                            "concentration_uM": 100.0, "positions_um": [[0.125, 0.125, 0.125]] }] },
+                "dyes": [flat_dye()],
+                "sheet": { "profile": "uniform", "thickness_um": 8.0 },
+                "objective": { "na": 0.8, "magnification": 26, "pixel_pitch_um": 6.5, "pixels": [64, 64],
+                               "focus_offset_um": dz, "center_um": [0.125, 0.125] },
+                "channels": [{ "name": "c", "excitation_nm": 480, "photons": 1e12 }],
+                "stack": { "z_um": [0.125] },
+                "sampling": { "samples_per_pixel": e.spp * 16 }
+            }));
+            let r = render(&p, 0);
+            let o = &p.scene.objective;
+            let img = &r.channels[0].expected_e;
+            let (mut s, mut s2, mut outside) = (0.0, 0.0, 0.0);
+            let rr = dz * o.theta_max().tan();
+            for row_i in 0..o.height {
+                for col in 0..o.width {
+                    let [x, y] = o.pixel_center(col, row_i);
+                    let val = img[(row_i * o.width + col) as usize] as f64;
+                    let r2 = (x - 0.125).powi(2) + (y - 0.125).powi(2);
+                    s += val;
+                    s2 += val * r2;
+                    if r2.sqrt() > rr + o.pixel_um() {
+                        outside += val;
+                    }
+                }
+            }
+            let c = o.theta_max().cos();
+            let a = o.pixel_um();
+            let k = (1.0 - c) / c; // ⟨r²⟩ = ⟨Δz²⟩ (1 − c)/c
+            let m2 = s2 / s - a * a / 6.0 - v * v / 6.0 - k * v * v / 12.0;
+            let r_est = (m2 / k).sqrt() * o.theta_max().tan();
+            (r_est, outside / s, m2 / (rr * rr))
+        })
+        .collect();
+    let p = prepare(&json!({ "version": 1,
+        "specimen": { "voxel_size_um": 1, "size_um": [1, 1, 1], "objects": [] },
+        "sheet": { "thickness_um": 1 }, "objective": { "na": 0.8, "magnification": 26, "pixel_pitch_um": 6.5, "pixels": [1, 1] },
+        "channels": [{ "name": "c", "excitation_nm": 480, "photons": 1 }], "stack": { "z_um": [0] },
+        "sampling": { "samples_per_pixel": 1 } }));
+    let o = &p.scene.objective;
+    let expect_r = dz * o.theta_max().tan();
+    let c = o.theta_max().cos();
+    let (m, sem) = mean_sem(&radii.iter().map(|r| r.0).collect::<Vec<_>>());
+    let (frac_out, _) = mean_sem(&radii.iter().map(|r| r.1).collect::<Vec<_>>());
+    let (ratio, ratio_sem) = mean_sem(&radii.iter().map(|r| r.2).collect::<Vec<_>>());
+    let mut r1 = row(
+        "3 defocus disc radius Δz·tan θmax",
+        expect_r,
+        m,
+        0.02,
+        format!(
+            "Δz {dz} µm, NA 0.8/1.33; MC standard error {:.1e}; light beyond R + 1 px: {frac_out:.1e}",
+            sem / expect_r
+        ),
+    );
+    r1.pass = r1.rel_error <= 0.02;
+    let ratio_expect = c / (1.0 + c);
+    let tol = (4.0 * ratio_sem / ratio_expect).max(1e-3);
+    let r2 = row(
+        "3 defocus ⟨r²⟩/R² = cosθ/(1+cosθ)",
+        ratio_expect,
+        ratio,
+        tol,
+        format!(
+            "uniform-disc limit 1/2 differs by {:.1} %",
+            (0.5 / ratio_expect - 1.0) * 100.0
+        ),
+    );
+    vec![r1, r2]
+}
+
+/// The layer-scan job of check 4.
+fn layer_job(profile: &str, thickness: f64, zs: &[f64], seed: u64, spp: u32) -> Value {
+    json!({
+        "version": 1, "name": "sheet-scan", "seed": seed,
+        "specimen": { "voxel_size_um": 0.25, "size_um": [30, 30, 24],
+                      "objects": [{ "type": "layer", "z_um": 0.125, "thickness_um": 0.25, "dye": "flat-test",
+                                    "concentration_uM": 10.0 }] },
+        "dyes": [flat_dye()],
+        "sheet": { "profile": profile, "thickness_um": thickness },
+        "objective": { "na": 0.5, "magnification": 32.5, "pixel_pitch_um": 6.5, "pixels": [50, 50] },
+        "channels": [{ "name": "c", "excitation_nm": 480, "photons": 1e12 }],
+        "stack": { "z_um": zs },
+        "sampling": { "samples_per_pixel": spp }
+    })
+}
+
+/// FWHM of a sampled profile by linear interpolation at half maximum.
+fn fwhm(z: &[f64], y: &[f64]) -> f64 {
+    let m = y.iter().cloned().fold(0.0, f64::max);
+    let h = m / 2.0;
+    let i0 = y.iter().position(|v| *v >= h).unwrap_or(0);
+    let i1 = y.len() - 1 - y.iter().rev().position(|v| *v >= h).unwrap_or(0);
+    let left = if i0 > 0 {
+        z[i0 - 1] + (h - y[i0 - 1]) / (y[i0] - y[i0 - 1]) * (z[i0] - z[i0 - 1])
+    } else {
+        z[0]
+    };
+    let right = if i1 + 1 < y.len() {
+        z[i1] + (y[i1] - h) / (y[i1] - y[i1 + 1]) * (z[i1 + 1] - z[i1])
+    } else {
+        z[i1]
+    };
+    right - left
+}
+
+/// Check 4: a thin layer scanned through z reproduces the sheet profile E(z): the detected
+/// signal per section follows ∫_layer E dz (computed here by direct quadrature of MODEL.md's
+/// profile, independent of the renderer's erf), and a thicker sheet gives a wider profile.
+pub fn check_sheet_profile(e: Effort) -> Vec<CheckResult> {
+    let zs: Vec<f64> = (0..33).map(|i| -8.0 + 0.5 * i as f64 + 0.125).collect();
+    let mut out = Vec::new();
+    let mut widths = Vec::new();
+    for (profile, t) in [("gaussian", 3.0), ("gaussian", 6.0), ("uniform", 4.0)] {
+        let p = prepare(&layer_job(profile, t, &zs, 1, e.spp));
+        let r: Vec<f64> = (0..zs.len())
+            .map(|k| render(&p, k).channels[0].detected_photoelectrons)
+            .collect();
+        // expected shape at the field's centre x = 0: ∫ over the layer [0, 0.25] of the profile
+        let w0 = t / (2.0 * std::f64::consts::LN_2).sqrt();
+        let expect: Vec<f64> = zs
+            .iter()
+            .map(|z_s| {
+                let n = 200;
+                (0..n)
+                    .map(|i| {
+                        let z = 0.25 * (i as f64 + 0.5) / n as f64;
+                        if profile == "gaussian" {
+                            (-2.0 * (z - z_s).powi(2) / (w0 * w0)).exp() / w0
+                        } else if (z - z_s).abs() <= t / 2.0 {
+                            1.0 / t
+                        } else {
+                            0.0
+                        }
+                    })
+                    .sum::<f64>()
+                    / n as f64
+            })
+            .collect();
+        let (mr, me) = (
+            r.iter().cloned().fold(0.0, f64::max),
+            expect.iter().cloned().fold(0.0, f64::max),
+        );
+        let worst = r
+            .iter()
+            .zip(&expect)
+            .map(|(a, b)| (a / mr - b / me).abs())
+            .fold(0.0, f64::max);
+        let (fw_m, fw_e) = (fwhm(&zs, &r), fwhm(&zs, &expect));
+        widths.push(fw_m);
+        // the camera sees a 10 µm field where the Gaussian's w(x) varies by < 0.5 %; the
+        // profile agrees to within that plus MC noise (< 0.3 % here): tolerance 2 %.
+        let mut rr = row(
+            &format!("4 layer scan FWHM, {profile} {t} µm"),
+            fw_e,
+            fw_m,
+            0.02,
+            format!("largest deviation of the normalised profile {worst:.2e}"),
+        );
+        rr.pass = rr.rel_error <= 0.02 && worst <= 0.02;
+        out.push(rr);
+    }
+    let mut r = row(
+        "4 thicker sheet blurs more (FWHM 6 µm / 3 µm)",
+        2.0,
+        widths[1] / widths[0],
+        0.05,
+        String::new(),
+    );
+    r.pass = widths[1] > widths[0] && r.rel_error <= 0.05;
+    out.push(r);
+    out
+}
+
+/// Check 5: the photons the renderer's model says a section emits equal ∫ E σ N φ dV by
+/// brute-force quadrature (8³ points per voxel, τ by a fine running sum along x), and the
+/// unfiltered film total equals emitted × (1 − cos θ_max)/2 when the field holds the whole
+/// specimen and nothing absorbs the emission.
+pub fn check_energy(e: Effort) -> Vec<CheckResult> {
+    let doc = json!({
+        "version": 1, "name": "energy", "seed": 1,
+        "specimen": { "voxel_size_um": 0.5, "size_um": [12, 12, 12],
+                      "medium": { "absorption_per_um": 0.02 },
+                      "objects": [{ "type": "sphere", "center_um": [0.3, -0.2, 0.1], "radius_um": 4.2,
+                                    "dye": "flat-test", "concentration_uM": 2000.0 }] },
+        "dyes": [flat_dye()],
+        "sheet": { "profile": "gaussian", "thickness_um": 3.0, "waist_x_um": -2.0 },
+        "objective": { "na": 0.8, "magnification": 20, "pixel_pitch_um": 6.5, "pixels": [96, 96] },
+        "channels": [{ "name": "c", "excitation_nm": 480, "photons": 1e12 }],
+        "stack": { "z_um": [0.7] },
+        "sampling": { "samples_per_pixel": e.spp }
+    });
+    let p = prepare(&doc);
+    let s = &p.scene;
+    let ch = &s.channels[0];
+    let exc = crate::render::excitation::Excitation::compute(s, ch, 0.7);
+    // brute force: midpoint rule on an 8× finer lattice
+    let g = &s.grid;
+    let sub = 8usize;
+    let h = g.voxel_um / sub as f64;
+    let sheet = s.sheet_for(ch);
+    let sigma = s.dyes[0].sigma(480.0);
+    let phi = s.dyes[0].phi;
+    let mu_m = s.medium.mu_ext_at(480.0);
+    let mut total = 0.0;
+    for iz in 0..g.dims[2] * sub {
+        let z = g.origin_um[2] + (iz as f64 + 0.5) * h;
+        for iy in 0..g.dims[1] * sub {
+            let y = g.origin_um[1] + (iy as f64 + 0.5) * h;
+            let mut tau = 0.0;
+            for ix in 0..g.dims[0] * sub {
+                let x = g.origin_um[0] + (ix as f64 + 0.5) * h;
+                let vox = g.get(ix / sub, iy / sub, iz / sub);
+                let n = units::number_density(vox.concentration as f64);
+                let mu = if vox.dye > 0 { sigma * n } else { 0.0 } + mu_m;
+                // τ at the midpoint: half of this cell's depth
+                let e_p = ch.photons
+                    * sheet.irradiance_per_photon(x, y, z, 0.7)
+                    * (-(tau + mu * h / 2.0)).exp();
+                if vox.dye > 0 {
+                    total += e_p * sigma * n * phi * h * h * h;
+                }
+                tau += mu * h;
+            }
+        }
+    }
+    let model = exc.emitted_total();
+    let mut out = vec![row(
+        "5 emitted photons = ∫ E σN φ dV (quadrature)",
+        total,
+        model,
+        2e-3,
+        "midpoint rule on 1/8-voxel cells: its error (Gaussian curvature over 62 nm) is < 1e-3"
+            .into(),
+    )];
+    // the film check needs the emission unabsorbed: a medium absorbing only at λ_ex
+    let mut d0 = doc.clone();
+    d0["specimen"]["medium"] =
+        json!({ "absorption_per_um": [[350, 0.02], [495, 0.02], [496, 0.0], [800, 0.0]] });
+    let films0: Vec<f64> = (0..e.seeds)
+        .map(|seed| {
+            let mut d = d0.clone();
+            d["seed"] = json!(seed + 1);
+            r_film(&prepare(&d))
+        })
+        .collect();
+    let (m0, sem0) = mean_sem(&films0);
+    let p0 = prepare(&d0);
+    let exc0 =
+        crate::render::excitation::Excitation::compute(&p0.scene, &p0.scene.channels[0], 0.7);
+    let expect0 = exc0.emitted_total() * p0.scene.objective.collection_fraction();
+    out.push(row(
+        "5 film total = emitted × (1−cosθ)/2",
+        expect0,
+        m0,
+        (4.0 * sem0 / expect0).max(1e-4),
+        format!(
+            "medium absorbing only at λ_ex; {} seeds; MC standard error {:.1e}",
+            e.seeds,
+            sem0 / expect0
+        ),
+    ));
+    out
+}
+
+fn r_film(p: &Prepared) -> f64 {
+    render(p, 0).channels[0]
+        .spectra
+        .film_unfiltered
+        .iter()
+        .sum()
+}
+
+/// Check 6: the RMS pixel error against a high-sample reference falls as 1/√spp: the fitted
+/// log-log slope is −0.5 within 0.05 (the slope's own scatter over 4096 pixels is ~0.01).
+pub fn check_convergence(e: Effort) -> Vec<CheckResult> {
+    let job = |spp: u32, seed: u64| {
+        prepare(&json!({
+            "version": 1, "name": "convergence", "seed": seed,
+            "specimen": { "voxel_size_um": 0.5, "size_um": [20, 20, 20],
+                          "objects": [{ "type": "sphere", "center_um": [0, 0, 0], "radius_um": 5,
+                                        "dye": "EGFP", "concentration_uM": 1.0 },
+                                      { "type": "beads", "count": 60, "radius_um": 0.1, "dye": "EGFP",
+                                        "concentration_uM": 200.0, "seed": 5 }] },
+            "sheet": { "profile": "gaussian", "thickness_um": 3.0 },
+            "objective": { "na": 0.5, "magnification": 26, "pixel_pitch_um": 6.5, "pixels": [64, 64] },
+            "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12, "filter": { "bandpass_nm": [525, 50] } }],
+            "stack": { "z_um": [0.0] },
+            "sampling": { "samples_per_pixel": spp }
+        }))
+    };
+    let reference = render(&job(e.spp * 64, 999), 0).channels[0]
+        .expected_e
+        .clone();
+    let ref_var_per_spp = {
+        // the reference's own variance, removed from each error estimate: from two
+        // independent renders at the reference count
+        let other = render(&job(e.spp * 64, 998), 0).channels[0]
+            .expected_e
+            .clone();
+        reference
+            .iter()
+            .zip(&other)
+            .map(|(a, b)| ((a - b) as f64).powi(2))
+            .sum::<f64>()
+            / 2.0
+    };
+    let norm: f64 = reference.iter().map(|a| (*a as f64).powi(2)).sum();
+    let counts = [2u32, 8, 32];
+    let errs: Vec<f64> = counts
+        .iter()
+        .map(|&spp| {
+            let img = render(&job(spp, 7), 0).channels[0].expected_e.clone();
+            let se: f64 = img
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| ((a - b) as f64).powi(2))
+                .sum();
+            ((se - ref_var_per_spp).max(0.0) / norm).sqrt()
+        })
+        .collect();
+    let lx: Vec<f64> = counts.iter().map(|c| (*c as f64).ln()).collect();
+    let ly: Vec<f64> = errs.iter().map(|e| e.ln()).collect();
+    let (xm, ym) = (lx.iter().sum::<f64>() / 3.0, ly.iter().sum::<f64>() / 3.0);
+    let slope = lx
+        .iter()
+        .zip(&ly)
+        .map(|(x, y)| (x - xm) * (y - ym))
+        .sum::<f64>()
+        / lx.iter().map(|x| (x - xm) * (x - xm)).sum::<f64>();
+    let mut r = row(
+        "6 convergence: log-log slope of RMS error",
+        -0.5,
+        slope,
+        0.1,
+        format!(
+            "relative RMS error at 2, 8, 32 spp: {:.3e}, {:.3e}, {:.3e}",
+            errs[0], errs[1], errs[2]
+        ),
+    );
+    r.pass = (slope + 0.5).abs() <= 0.05;
+    r.tolerance = 0.1; // 0.05 absolute on the slope = 0.1 relative to 0.5
+    vec![r]
+}
+
+/// Check 7: the same job and seed give the same EXR bytes with 1 and 2 threads.
+pub fn check_determinism(e: Effort) -> Vec<CheckResult> {
+    let p = prepare(&json!({
+        "version": 1, "name": "determinism", "seed": 42,
+        "specimen": { "voxel_size_um": 0.5, "size_um": [20, 20, 20],
+                      "objects": [{ "type": "beads", "count": 100, "radius_um": 0.1, "dye": "EGFP", "concentration_uM": 100.0 },
+                                  { "type": "sphere", "center_um": [3, 2, 0], "radius_um": 3, "dye": "mCherry", "concentration_uM": 2.0 }] },
+        "sheet": { "profile": "gaussian", "thickness_um": 3.0 },
+        "objective": { "na": 0.5, "magnification": 20, "pixel_pitch_um": 6.5, "pixels": [40, 40] },
+        "channels": [{ "name": "g", "excitation_nm": 488, "photons": 1e12, "filter": { "bandpass_nm": [525, 50] } },
+                     { "name": "r", "excitation_nm": 561, "photons": 1e12, "filter": { "longpass_nm": 590 } }],
+        "camera": { "noise": {} },
+        "stack": { "z_um": [0.0, 1.0] },
+        "sampling": { "samples_per_pixel": e.spp }
+    }));
+    let bytes = |threads: usize| -> Vec<Vec<u8>> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap_or_else(|e| panic!("{e}"));
+        pool.install(|| {
+            (0..2)
+                .map(|k| section_exr_bytes(&render(&p, k)).unwrap_or_default())
+                .collect()
+        })
+    };
+    let (a, b) = (bytes(1), bytes(2));
+    let same = a == b && !a[0].is_empty();
+    let mut r = row(
+        "7 determinism: EXR bytes, 1 vs 2 threads",
+        1.0,
+        if same { 1.0 } else { 0.0 },
+        0.0,
+        String::new(),
+    );
+    r.pass = same;
+    vec![r]
+}
+
+/// Runs every check.
+pub fn run_all(quick: bool) -> Report {
+    let e = Effort::new(quick);
+    let mut checks = Vec::new();
+    type Check = fn(Effort) -> Vec<CheckResult>;
+    let all: [(&str, Check); 7] = [
+        ("brightness", check_brightness),
+        ("spectrum", check_spectrum),
+        ("defocus", check_defocus),
+        ("sheet profile", check_sheet_profile),
+        ("energy", check_energy),
+        ("convergence", check_convergence),
+        ("determinism", check_determinism),
+    ];
+    for (name, f) in all {
+        let _s = tracing::info_span!("check", name).entered();
+        checks.extend(f(e));
+    }
+    Report { checks }
 }

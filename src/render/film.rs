@@ -20,6 +20,8 @@ pub struct TileResult {
     pub pixels: Vec<f64>,
     pub film_unfiltered: Vec<f64>,
     pub film_filtered: Vec<f64>,
+    /// Voxels looked at by all the tile's samples.
+    pub voxels_visited: u64,
 }
 
 /// The tiles of a W × H sensor, row-major.
@@ -45,6 +47,7 @@ pub fn render_tile(
     let mut pixels = vec![0.0; (w * h) as usize];
     let mut unf = vec![0.0; N_BINS];
     let mut filt = vec![0.0; N_BINS];
+    let mut visited = 0u64;
     if pass.emits() {
         let inv = 1.0 / spp as f64;
         for ty in 0..h {
@@ -54,7 +57,7 @@ pub fn render_tile(
                 let mut acc = 0.0;
                 for k in 0..spp {
                     let mut rng = SampleStream::new(key, k as u64);
-                    let s = pass.sample(col, row, &mut rng);
+                    let s = pass.sample(col, row, &mut rng, &mut visited);
                     if s.unfiltered != 0.0 {
                         acc += s.pixel;
                         unf[s.bin] += s.unfiltered * inv;
@@ -73,5 +76,6 @@ pub fn render_tile(
         pixels,
         film_unfiltered: unf,
         film_filtered: filt,
+        voxels_visited: visited,
     }
 }

@@ -23,6 +23,8 @@ use super::scene::{Channel, Scene};
 use crate::physics::sheet::{erf_diff, Propagation};
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
+use crate::specimen::grid::BRICK;
+use crate::specimen::Grid;
 
 /// Optical depth of the majorant below which the dyes' transmittance past the sheet is
 /// estimated by ratio tracking (expected look-ups = this depth) instead of walked exactly.
@@ -64,6 +66,14 @@ pub struct ChannelPass<'a> {
     z_f: f64,
     lo: [f64; 3],
     hi: [f64; 3],
+    /// Film corner (x, y) of pixel (0, 0) and the object-space pixel size.
+    corner: [f64; 2],
+    pixel_um: f64,
+    sin_theta_max: f64,
+    /// z-sign of rays travelling to the objective.
+    side: f64,
+    /// The sheet's extent in y.
+    y_band: [f64; 2],
 }
 
 impl<'a> ChannelPass<'a> {
@@ -124,6 +134,14 @@ impl<'a> ChannelPass<'a> {
             z_f,
             lo: scene.grid.origin_um,
             hi: scene.grid.max_um(),
+            corner: o.corner_um(),
+            pixel_um: o.pixel_um(),
+            sin_theta_max: o.sin2_theta_max().sqrt(),
+            side: o.side.sign(),
+            y_band: [
+                exc.sheet.center_y_um - exc.sheet.height_um / 2.0,
+                exc.sheet.center_y_um + exc.sheet.height_um / 2.0,
+            ],
         }
     }
 
@@ -134,17 +152,25 @@ impl<'a> ChannelPass<'a> {
 
     /// One camera sample of pixel (col, row).
     #[inline]
-    pub fn sample(&self, col: u32, row: u32, rng: &mut SampleStream) -> SampleValue {
+    pub fn sample(
+        &self,
+        col: u32,
+        row: u32,
+        rng: &mut SampleStream,
+        visited: &mut u64,
+    ) -> SampleValue {
         let Some(alias) = &self.alias else {
             return SampleValue::default();
         };
-        let o = &self.scene.objective;
         let (u1, u2) = (rng.next(), rng.next());
-        let [qx, qy] = o.film_point(col, row, u1, u2);
-        let (u3, u4) = (rng.next(), rng.next());
-        let w = o.sample_direction(u3, u4);
+        let q = [
+            self.corner[0] + (col as f64 + u1) * self.pixel_um,
+            self.corner[1] - (row as f64 + u2) * self.pixel_um,
+            self.z_f,
+        ];
+        let w = self.sample_direction(rng);
         let b = alias.sample(rng.next());
-        let s = self.trace([qx, qy, self.z_f], w, b, rng);
+        let s = self.trace(q, w, b, rng, visited);
         if s == 0.0 {
             return SampleValue {
                 bin: b,
@@ -160,18 +186,38 @@ impl<'a> ChannelPass<'a> {
         }
     }
 
-    /// Parameter range [s0, s1] of the ray inside the block, if any.
+    /// A direction in the cone, cosine-distributed (pdf cos θ / (π sin² θ_max)): a uniform
+    /// point of the disc of radius sin θ_max (by rejection from its square, which needs no
+    /// trigonometry) lifted onto the hemisphere (Malley's method), pointing to the objective.
     #[inline]
-    fn clip_block(&self, o: [f64; 3], d: [f64; 3], mut s0: f64, mut s1: f64) -> Option<(f64, f64)> {
+    fn sample_direction(&self, rng: &mut SampleStream) -> [f64; 3] {
+        let (x, y) = loop {
+            let (x, y) = (2.0 * rng.next() - 1.0, 2.0 * rng.next() - 1.0);
+            if x * x + y * y < 1.0 {
+                break (x, y);
+            }
+        };
+        let (dx, dy) = (x * self.sin_theta_max, y * self.sin_theta_max);
+        [dx, dy, (1.0 - dx * dx - dy * dy).sqrt() * self.side]
+    }
+
+    /// Parameter range [s0, s1] of the ray inside the block, if any (`inv` = 1/d).
+    #[inline]
+    fn clip_block(
+        &self,
+        o: [f64; 3],
+        inv: [f64; 3],
+        mut s0: f64,
+        mut s1: f64,
+    ) -> Option<(f64, f64)> {
         for k in 0..3 {
-            if d[k] == 0.0 {
+            if inv[k].is_infinite() {
                 if o[k] < self.lo[k] || o[k] > self.hi[k] {
                     return None;
                 }
                 continue;
             }
-            let inv = 1.0 / d[k];
-            let (a, b) = ((self.lo[k] - o[k]) * inv, (self.hi[k] - o[k]) * inv);
+            let (a, b) = ((self.lo[k] - o[k]) * inv[k], (self.hi[k] - o[k]) * inv[k]);
             let (a, b) = if a < b { (a, b) } else { (b, a) };
             s0 = s0.max(a);
             s1 = s1.min(b);
@@ -180,29 +226,37 @@ impl<'a> ChannelPass<'a> {
     }
 
     /// ∫ Σ_d σ_d(λ_ex) N_d φ_d em_d(λ_b) E T_cam ds along the ray o + s d (d toward the
-    /// objective), photons/µm² per nm per unit solid angle × 4π.
-    pub fn trace(&self, o: [f64; 3], d: [f64; 3], b: usize, rng: &mut SampleStream) -> f64 {
+    /// objective), photons/µm² per nm per unit solid angle × 4π. Counts the voxels it looks at
+    /// in `visited`.
+    pub fn trace(
+        &self,
+        o: [f64; 3],
+        d: [f64; 3],
+        b: usize,
+        rng: &mut SampleStream,
+        visited: &mut u64,
+    ) -> f64 {
         let exc = self.exc;
         let sheet = &exc.sheet;
+        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
         // emission range: the sheet's support in z, the sheet's height in y, the block
         let (za, zb) = (
-            (exc.z_s - exc.half_support - o[2]) / d[2],
-            (exc.z_s + exc.half_support - o[2]) / d[2],
+            (exc.z_s - exc.half_support - o[2]) * inv[2],
+            (exc.z_s + exc.half_support - o[2]) * inv[2],
         );
         let (mut s0, mut s1) = if za < zb { (za, zb) } else { (zb, za) };
-        let (y0, y1) = (
-            sheet.center_y_um - sheet.height_um / 2.0,
-            sheet.center_y_um + sheet.height_um / 2.0,
-        );
-        if d[1] != 0.0 {
-            let (a, c) = ((y0 - o[1]) / d[1], (y1 - o[1]) / d[1]);
+        if inv[1].is_finite() {
+            let (a, c) = (
+                (self.y_band[0] - o[1]) * inv[1],
+                (self.y_band[1] - o[1]) * inv[1],
+            );
             let (a, c) = if a < c { (a, c) } else { (c, a) };
             s0 = s0.max(a);
             s1 = s1.min(c);
-        } else if o[1] < y0 || o[1] > y1 {
+        } else if o[1] < self.y_band[0] || o[1] > self.y_band[1] {
             return 0.0;
         }
-        let Some((s0, s1)) = self.clip_block(o, d, s0, s1) else {
+        let Some((s0, s1)) = self.clip_block(o, inv, s0, s1) else {
             return 0.0;
         };
 
@@ -219,53 +273,44 @@ impl<'a> ChannelPass<'a> {
         let uniform_e = exc.uniform_irradiance();
         let mut sum = 0.0;
         let mut w = 1.0; // e^{τ_cam(s)}: optical depth at λ_b accumulated from s0
-        walk(
-            g.origin_um,
-            v,
-            g.dims,
-            o,
-            d,
-            s0,
-            s1,
-            |ix, iy, iz, sa, sb| {
-                let l = sb - sa;
-                let (tag, c) = g.raw(ix, iy, iz);
-                let dye = (tag >> 24) as usize;
-                if dye == 0 {
-                    if mu_m > 0.0 {
-                        w *= exp_small(mu_m * l);
-                    }
-                    return true;
+        walk(g, o, d, inv, s0, s1, |ix, iy, iz, sa, sb, (tag, c)| {
+            *visited += 1;
+            let l = sb - sa;
+            let dye = (tag >> 24) as usize;
+            if dye == 0 {
+                if mu_m > 0.0 {
+                    w *= exp_small(mu_m * l);
                 }
-                let c = c as f64;
-                let mu_cam = sig[dye - 1] * c + mu_m;
-                if let Some(si) = exc.index(ix, iy, iz) {
-                    let (att, mu_ex) = (exc.att_face[si] as f64, exc.mu_ex[si] as f64);
-                    let xa = o[0] + sa * d[0];
-                    let face = g.origin_um[0] + ix as f64 * v;
-                    let d0 = match sheet.propagation {
-                        Propagation::PlusX => xa - face,
-                        Propagation::MinusX => face + v - xa,
-                    }
-                    .clamp(0.0, v);
-                    let sheet_att = att * exp_small(-mu_ex * d0);
-                    let slope = mu_cam - mu_ex * kappa;
-                    let e_int = match uniform_e {
-                        Some(e0) => e0 * l * phi1(slope * l),
-                        None => gaussian_segment(exc, o, d, sa, l, slope),
-                    };
-                    sum += em[dye - 1] * c * sheet_att * w * e_int;
+                return true;
+            }
+            let c = c as f64;
+            let mu_cam = sig[dye - 1] * c + mu_m;
+            if let Some(si) = exc.index(ix, iy, iz) {
+                let (att, mu_ex) = (exc.att_face[si] as f64, exc.mu_ex[si] as f64);
+                let xa = o[0] + sa * d[0];
+                let face = g.origin_um[0] + ix as f64 * v;
+                let d0 = match sheet.propagation {
+                    Propagation::PlusX => xa - face,
+                    Propagation::MinusX => face + v - xa,
                 }
-                w *= exp_small(mu_cam * l);
-                true
-            },
-        );
+                .clamp(0.0, v);
+                let sheet_att = att * exp_small(-mu_ex * d0);
+                let slope = mu_cam - mu_ex * kappa;
+                let e_int = match uniform_e {
+                    Some(e0) => e0 * l * phi1(slope * l),
+                    None => gaussian_segment(exc, o, d, sa, l, slope),
+                };
+                sum += em[dye - 1] * c * sheet_att * w * e_int;
+            }
+            w *= exp_small(mu_cam * l);
+            true
+        });
         if sum == 0.0 {
             return 0.0;
         }
         sum /= w;
         // past the sheet: to the block's exit
-        let Some((_, s_exit)) = self.clip_block(o, d, s1, f64::INFINITY) else {
+        let Some((_, s_exit)) = self.clip_block(o, inv, s1, f64::INFINITY) else {
             return sum;
         };
         let len = s_exit - s1;
@@ -280,13 +325,21 @@ impl<'a> ChannelPass<'a> {
             return sum;
         }
         if maj * len <= RATIO_TRACKING_MAX_DEPTH {
+            // Ratio tracking: tentative collisions at rate `maj`, each weighting by the
+            // null fraction 1 − μ/maj. The first distance −ln(1−u)/maj passes the exit
+            // exactly when 1 − u < e^{−maj·len}, which needs no logarithm (the usual case).
             let mut t = s1;
+            let mut u = 1.0 - rng.next();
+            if u < exp_small(-maj * len) {
+                return sum;
+            }
             loop {
-                t -= (1.0 - rng.next()).ln() / maj;
+                t -= u.ln() / maj;
                 if t >= s_exit {
                     break;
                 }
                 let p = [o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]];
+                *visited += 1;
                 if let Some([ix, iy, iz]) = g.voxel_of(p) {
                     let (tag, c) = g.raw(ix, iy, iz);
                     let dye = (tag >> 24) as usize;
@@ -294,26 +347,18 @@ impl<'a> ChannelPass<'a> {
                         sum *= 1.0 - (sig[dye - 1] * c as f64 / maj).min(1.0);
                     }
                 }
+                u = 1.0 - rng.next();
             }
         } else {
             let mut tau = 0.0;
-            walk(
-                g.origin_um,
-                v,
-                g.dims,
-                o,
-                d,
-                s1,
-                s_exit,
-                |ix, iy, iz, sa, sb| {
-                    let (tag, c) = g.raw(ix, iy, iz);
-                    let dye = (tag >> 24) as usize;
-                    if dye > 0 {
-                        tau += sig[dye - 1] * c as f64 * (sb - sa);
-                    }
-                    true
-                },
-            );
+            walk(g, o, d, inv, s1, s_exit, |_, _, _, sa, sb, (tag, c)| {
+                *visited += 1;
+                let dye = (tag >> 24) as usize;
+                if dye > 0 {
+                    tau += sig[dye - 1] * c as f64 * (sb - sa);
+                }
+                true
+            });
             sum *= (-tau).exp();
         }
         sum
@@ -344,40 +389,98 @@ fn gaussian_segment(
 }
 
 /// Walks the voxels of a grid crossed by o + s d for s in [s0, s1] (Amanatides & Woo),
-/// calling `f(ix, iy, iz, s_enter, s_leave)` for each; stops early when `f` returns false.
+/// calling `f(ix, iy, iz, s_enter, s_leave, (tag, concentration))` for each, in order; stops
+/// early when `f` returns false. An absent (empty) brick is crossed in one call with tag 0,
+/// so the walk's cost follows the occupied bricks, not the block's size. `inv` is 1/d
+/// component-wise (infinite where d is 0).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub fn walk(
-    origin: [f64; 3],
-    v: f64,
-    dims: [usize; 3],
+    g: &Grid,
     o: [f64; 3],
     d: [f64; 3],
+    inv: [f64; 3],
     s0: f64,
     s1: f64,
-    mut f: impl FnMut(usize, usize, usize, f64, f64) -> bool,
+    mut f: impl FnMut(usize, usize, usize, f64, f64, (u32, f32)) -> bool,
 ) {
+    let (origin, v, dims) = (g.origin_um, g.voxel_um, g.dims);
     let mut i = [0i64; 3];
     let mut t_max = [f64::INFINITY; 3];
     let mut t_delta = [f64::INFINITY; 3];
     let mut step = [0i64; 3];
     let sm = s0 + (s1 - s0) * 1e-9;
     for k in 0..3 {
-        let p = o[k] + sm * d[k];
-        let t = ((p - origin[k]) / v).floor() as i64;
-        i[k] = t.clamp(0, dims[k] as i64 - 1);
+        let t = (o[k] + sm * d[k] - origin[k]) / v;
+        // truncation equals floor for t ≥ 0; anything below is clamped to voxel 0 anyway
+        i[k] = (t as i64).clamp(0, dims[k] as i64 - 1);
         if d[k] > 0.0 {
             step[k] = 1;
-            t_max[k] = (origin[k] + (i[k] + 1) as f64 * v - o[k]) / d[k];
-            t_delta[k] = v / d[k];
+            t_delta[k] = v * inv[k];
         } else if d[k] < 0.0 {
             step[k] = -1;
-            t_max[k] = (origin[k] + i[k] as f64 * v - o[k]) / d[k];
-            t_delta[k] = -v / d[k];
+            t_delta[k] = -v * inv[k];
         }
     }
+    let next_face = |i: &[i64; 3], t_max: &mut [f64; 3]| {
+        for k in 0..3 {
+            if step[k] != 0 {
+                let face = if step[k] > 0 { i[k] + 1 } else { i[k] };
+                t_max[k] = (origin[k] + face as f64 * v - o[k]) * inv[k];
+            }
+        }
+    };
+    next_face(&i, &mut t_max);
     let mut s = s0;
+    let b = BRICK as i64;
     loop {
+        let (ix, iy, iz) = (i[0] as usize, i[1] as usize, i[2] as usize);
+        let Some(base) = g.brick_base(ix, iy, iz) else {
+            // leave the empty brick in one step: through the face its exit axis reaches first
+            let mut exit = [0i64; 3];
+            let mut s_exit = f64::INFINITY;
+            let mut axis = 0;
+            for k in 0..3 {
+                if step[k] == 0 {
+                    continue;
+                }
+                let first = (i[k] / b) * b;
+                exit[k] = if step[k] > 0 {
+                    (first + b).min(dims[k] as i64)
+                } else {
+                    first - 1
+                };
+                let face = if step[k] > 0 { exit[k] } else { exit[k] + 1 };
+                let t = (origin[k] + face as f64 * v - o[k]) * inv[k];
+                if t < s_exit {
+                    s_exit = t;
+                    axis = k;
+                }
+            }
+            let s_next = s_exit.min(s1);
+            if s_next > s && !f(ix, iy, iz, s, s_next, (0, 0.0)) {
+                return;
+            }
+            if s_next >= s1 {
+                return;
+            }
+            // re-enter the voxel grid at the exit point, inside the brick's range on the
+            // other axes, one brick further on the exit axis
+            for k in 0..3 {
+                if k == axis {
+                    i[k] = exit[k];
+                } else {
+                    let first = (i[k] / b) * b;
+                    let t = ((o[k] + s_next * d[k] - origin[k]) / v).max(0.0) as i64;
+                    i[k] = t.clamp(first, (first + b - 1).min(dims[k] as i64 - 1));
+                }
+            }
+            if i[axis] < 0 || i[axis] >= dims[axis] as i64 {
+                return;
+            }
+            next_face(&i, &mut t_max);
+            s = s_next;
+            continue;
+        };
         let axis = if t_max[0] < t_max[1] {
             if t_max[0] < t_max[2] {
                 0
@@ -390,7 +493,7 @@ pub fn walk(
             2
         };
         let s_next = t_max[axis].min(s1);
-        if s_next > s && !f(i[0] as usize, i[1] as usize, i[2] as usize, s, s_next) {
+        if s_next > s && !f(ix, iy, iz, s, s_next, g.raw_in(base, ix, iy, iz)) {
             return;
         }
         if s_next >= s1 {
@@ -408,30 +511,115 @@ pub fn walk(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::specimen::Voxel;
+
+    fn ray() -> ([f64; 3], [f64; 3]) {
+        let n = (0.3f64 * 0.3 + 0.2 * 0.2 + 1.0).sqrt();
+        ([0.3, 7.2, 0.1], [0.3 / n, -0.2 / n, 1.0 / n])
+    }
+
+    fn segments(g: &Grid, s1: f64) -> Vec<(usize, usize, usize, f64, f64, u32)> {
+        let (o, d) = ray();
+        let mut segs = Vec::new();
+        walk(
+            g,
+            o,
+            d,
+            d.map(|c| 1.0 / c),
+            0.0,
+            s1,
+            |x, y, z, a, b, (t, _)| {
+                segs.push((x, y, z, a, b, t));
+                true
+            },
+        );
+        segs
+    }
 
     #[test]
     fn walk_covers_the_range_in_order_with_exact_lengths() {
-        let dims = [10, 10, 10];
-        let o = [0.3, 2.2, 0.1];
-        let d = {
-            let n = (0.3f64 * 0.3 + 0.2 * 0.2 + 1.0).sqrt();
-            [0.3 / n, -0.2 / n, 1.0 / n]
-        };
-        let mut segs = Vec::new();
-        walk([0.0; 3], 0.5, dims, o, d, 0.0, 4.0, |x, y, z, a, b| {
-            segs.push((x, y, z, a, b));
-            true
-        });
+        let mut g = Grid::new([24, 24, 24], 0.5, [0.0; 3]);
+        for z in 0..24 {
+            for y in 0..24 {
+                for x in 0..24 {
+                    g.set(
+                        x,
+                        y,
+                        z,
+                        Voxel {
+                            dye: 1,
+                            concentration: 1.0,
+                            label: 1,
+                        },
+                    );
+                }
+            }
+        }
+        let (o, d) = ray();
+        let segs = segments(&g, 10.0);
         let total: f64 = segs.iter().map(|s| s.4 - s.3).sum();
-        assert!((total - 4.0).abs() < 1e-12);
+        assert!((total - 10.0).abs() < 1e-12);
         for w in segs.windows(2) {
             assert!((w[0].4 - w[1].3).abs() < 1e-12);
         }
         // every segment's midpoint lies in its voxel
-        for (x, y, z, a, b) in segs {
+        for (x, y, z, a, b, _) in segs {
             let m = (a + b) / 2.0;
             let p = [o[0] + m * d[0], o[1] + m * d[1], o[2] + m * d[2]];
             assert_eq!([x, y, z], p.map(|c| (c / 0.5).floor() as usize));
+        }
+    }
+
+    #[test]
+    fn walk_crosses_empty_bricks_in_one_step_and_sees_the_same_voxels() {
+        // one occupied brick on the ray's path; the rest of the block is empty
+        let mut sparse = Grid::new([24, 24, 24], 0.5, [0.0; 3]);
+        let mut dense = Grid::new([24, 24, 24], 0.5, [0.0; 3]);
+        for z in 0..24 {
+            for y in 0..24 {
+                for x in 0..24 {
+                    let inside =
+                        (8..16).contains(&x) && (8..16).contains(&y) && (8..16).contains(&z);
+                    let v = Voxel {
+                        dye: if inside { 1 } else { 0 },
+                        concentration: 1.0,
+                        label: 1,
+                    };
+                    dense.set(
+                        x,
+                        y,
+                        z,
+                        if inside {
+                            v
+                        } else {
+                            Voxel {
+                                label: 1,
+                                ..Voxel::default()
+                            }
+                        },
+                    );
+                    if inside {
+                        sparse.set(x, y, z, v);
+                    }
+                }
+            }
+        }
+        let a = segments(&sparse, 10.0);
+        let b = segments(&dense, 10.0);
+        assert!(a.len() < b.len(), "{} vs {}", a.len(), b.len());
+        let occupied = |s: &[(usize, usize, usize, f64, f64, u32)]| -> Vec<(usize, usize, usize)> {
+            s.iter()
+                .filter(|x| x.5 >> 24 == 1)
+                .map(|x| (x.0, x.1, x.2))
+                .collect()
+        };
+        assert!(!occupied(&a).is_empty());
+        assert_eq!(occupied(&a), occupied(&b));
+        let len =
+            |s: &[(usize, usize, usize, f64, f64, u32)]| s.iter().map(|x| x.4 - x.3).sum::<f64>();
+        assert!((len(&a) - len(&b)).abs() < 1e-12);
+        for w in a.windows(2) {
+            assert!((w[0].4 - w[1].3).abs() < 1e-12);
         }
     }
 }

@@ -109,6 +109,8 @@ pub struct ChannelImage {
     pub emitted_photons: f64,
     pub detected_photoelectrons: f64,
     pub samples: u64,
+    /// Voxels the samples looked at (segments walked plus transmittance look-ups).
+    pub voxels_visited: u64,
     pub seconds: f64,
     /// Photons absorbed per molecule over the exposure at the brightest voxel.
     pub max_absorbed_per_molecule: f64,
@@ -181,7 +183,9 @@ pub fn render_section(
         let mut image = vec![0f32; (w * h) as usize];
         let mut spectra = SectionSpectra::zero();
         let mut detected = 0.0;
+        let mut visited = 0u64;
         for t in results.into_iter().flatten() {
+            visited += t.voxels_visited;
             for ty in 0..t.h {
                 for tx in 0..t.w {
                     let v = t.pixels[(ty * t.w + tx) as usize];
@@ -225,6 +229,7 @@ pub fn render_section(
             emitted_photons: exc.emitted_total(),
             detected_photoelectrons: detected,
             samples: w as u64 * h as u64 * spp as u64,
+            voxels_visited: visited,
             seconds: tc.elapsed().as_secs_f64(),
             max_absorbed_per_molecule: exc.max_absorbed_per_molecule,
             warnings,

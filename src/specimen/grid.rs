@@ -98,6 +98,20 @@ impl Grid {
         }
     }
 
+    /// Pool slot base of the brick holding voxel (ix, iy, iz), if present.
+    #[inline]
+    pub fn brick_base(&self, ix: usize, iy: usize, iz: usize) -> Option<usize> {
+        let b = self.bricks[self.brick_of(ix, iy, iz)];
+        (b != ABSENT).then_some(b as usize * BRICK_VOXELS)
+    }
+
+    /// Raw (tag, concentration) of voxel (ix, iy, iz) in the brick whose slot base is `base`.
+    #[inline]
+    pub fn raw_in(&self, base: usize, ix: usize, iy: usize, iz: usize) -> (u32, f32) {
+        let s = base + Self::offset_in_brick(ix, iy, iz);
+        (self.tag[s], self.conc[s])
+    }
+
     /// A voxel's contents.
     pub fn get(&self, ix: usize, iy: usize, iz: usize) -> Voxel {
         let (t, c) = self.raw(ix, iy, iz);
