@@ -472,9 +472,26 @@ pub fn parse(text: &str) -> Result<JobSpec, SpecError> {
         } else {
             "schema"
         };
+        let mut path = if path == "." { String::new() } else { path };
+        let message = inner.to_string();
+        // Objects are tagged by "type": serde buffers them, so the tracked path stops at the
+        // object (`specimen.objects[0]`). Append the unknown field's name to reach it.
+        if let Some(field) = message
+            .strip_prefix("unknown field `")
+            .and_then(|m| m.split('`').next())
+        {
+            let last = path.rsplit(['.', ']']).next().unwrap_or("");
+            if last != field {
+                path = if path.is_empty() {
+                    field.to_string()
+                } else {
+                    format!("{path}.{field}")
+                };
+            }
+        }
         SpecError::Parse {
-            path: if path == "." { String::new() } else { path },
-            message: inner.to_string(),
+            path,
+            message,
             kind,
         }
     })
