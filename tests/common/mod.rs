@@ -1,0 +1,110 @@
+//! Helpers shared by the integration tests: a tiny valid job spec to mutate, scratch
+//! directories, and the reference-data directory (../shared/reference, never copied here).
+//!
+//! Each test binary uses a different subset of these helpers.
+#![allow(dead_code)]
+
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// The smallest job that names only the required fields (JOBSPEC.md, "Required and
+/// optional"): one EGFP box, one channel given in photons, one section, 1 sample per pixel.
+pub fn minimal_job() -> Value {
+    json!({
+        "version": 1,
+        "specimen": {
+            "voxel_size_um": 1.0,
+            "size_um": [8, 6, 4],
+            "objects": [
+                { "type": "box", "center_um": [0, 0, 0], "size_um": [2, 2, 2],
+                  "dye": "EGFP", "concentration_uM": 1.0 }
+            ]
+        },
+        "sheet": { "thickness_um": 2.0 },
+        "objective": { "na": 0.5, "magnification": 10, "pixel_pitch_um": 10.0,
+                       "pixels": [8, 6] },
+        "channels": [ { "name": "GFP", "excitation_nm": 488, "photons": 1e10 } ],
+        "stack": { "z_um": [0.5] },
+        "sampling": { "samples_per_pixel": 1 }
+    })
+}
+
+/// Sets the value at a JSON pointer (`/sheet/thickness_um`), creating the last key of an
+/// object if it is not there.
+pub fn set(job: &mut Value, pointer: &str, v: Value) {
+    let (parent, key) = pointer.rsplit_once('/').expect("pointer starts with /");
+    let p = job
+        .pointer_mut(parent)
+        .unwrap_or_else(|| panic!("no {parent} in the job"));
+    match p {
+        Value::Object(m) => {
+            m.insert(key.to_string(), v);
+        }
+        Value::Array(a) => {
+            let i: usize = key.parse().expect("array index");
+            a[i] = v;
+        }
+        other => panic!("{parent} is not a container: {other}"),
+    }
+}
+
+/// Removes the key at a JSON pointer (it must exist).
+pub fn remove(job: &mut Value, pointer: &str) {
+    let (parent, key) = pointer.rsplit_once('/').expect("pointer starts with /");
+    let m = job
+        .pointer_mut(parent)
+        .and_then(Value::as_object_mut)
+        .unwrap_or_else(|| panic!("no object {parent} in the job"));
+    assert!(m.remove(key).is_some(), "no {pointer} to remove");
+}
+
+/// A fresh, empty scratch directory for one test, under Cargo's per-target temp dir.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("lsfm-tests")
+        .join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("create scratch dir");
+    d
+}
+
+/// The reference data directory from `LSFM_REFERENCE_DIR`, or `None` after printing that
+/// the calling test was skipped (the data are not the project's to ship).
+pub fn reference_dir(test: &str) -> Option<PathBuf> {
+    match std::env::var_os("LSFM_REFERENCE_DIR") {
+        Some(d) if !d.is_empty() => {
+            let p = PathBuf::from(d);
+            assert!(
+                p.is_dir(),
+                "LSFM_REFERENCE_DIR={} is not a directory",
+                p.display()
+            );
+            Some(p)
+        }
+        _ => {
+            eprintln!("SKIPPED {test}: LSFM_REFERENCE_DIR is not set (CI sets it to ../shared/reference)");
+            None
+        }
+    }
+}
+
+/// Reads a two-column `wavelength_nm,value` CSV with a header line.
+pub fn read_csv(path: &Path) -> Vec<[f64; 2]> {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    text.lines()
+        .filter_map(|l| {
+            let mut it = l.split(',').map(str::trim);
+            let a = it.next()?.parse::<f64>().ok()?;
+            let b = it.next()?.parse::<f64>().ok()?;
+            Some([a, b])
+        })
+        .collect()
+}
+
+/// Reads a JSON file.
+pub fn read_json(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}

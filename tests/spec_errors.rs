@@ -1,0 +1,697 @@
+//! The job spec contract (JOBSPEC.md): bad specs are refused before any rendering, every
+//! error names the JSON path of the field with the expected range and the value given,
+//! defaults are written out in job.json, and files a spec names resolve inside the job's
+//! data directory.
+
+mod common;
+
+use common::{minimal_job, read_json, remove, scratch, set};
+use lsfm::job;
+use lsfm::render::{Control, DataDir};
+use lsfm::spec::{self, Limits, SpecIssue};
+use serde_json::{json, Value};
+use std::path::Path;
+use std::process::Command;
+
+/// All issues of a job that must be refused.
+fn issues(job: &Value) -> Vec<SpecIssue> {
+    match spec::load(&job.to_string(), &Limits::default()) {
+        Ok(_) => panic!("job was accepted but must be refused:\n{job:#}"),
+        Err(e) => e.issues(),
+    }
+}
+
+/// The one issue of a job with exactly one fault; checks its path and that its message
+/// contains every fragment (the expected range, the value given).
+fn sole_issue(job: &Value, path: &str, fragments: &[&str]) -> SpecIssue {
+    let all = issues(job);
+    assert_eq!(all.len(), 1, "expected one issue at {path}, got {all:?}");
+    let i = all.into_iter().next().unwrap();
+    assert_eq!(i.path, path, "wrong path in {i:?}");
+    for f in fragments {
+        assert!(i.message.contains(f), "{i:?} does not say {f:?}");
+    }
+    // the one-line form users see starts with the path
+    assert!(i.to_string().starts_with(path), "{i}");
+    i
+}
+
+fn with(pointer: &str, v: Value) -> Value {
+    let mut j = minimal_job();
+    set(&mut j, pointer, v);
+    j
+}
+
+#[test]
+fn minimal_job_is_valid() {
+    // every other test here breaks exactly one thing of this job
+    let s = spec::load(&minimal_job().to_string(), &Limits::default()).expect("valid");
+    assert_eq!(s.version, 1);
+    job::prepare(
+        &minimal_job().to_string(),
+        &Limits::default(),
+        &DataDir::confined("."),
+    )
+    .expect("builds");
+}
+
+#[test]
+fn unknown_top_level_field_is_rejected_with_path() {
+    sole_issue(&with("/colour", json!("green")), "colour", &["unknown field"]);
+}
+
+#[test]
+fn unknown_nested_field_is_rejected_with_path() {
+    sole_issue(
+        &with("/sheet/thicknes_um", json!(5)),
+        "sheet.thicknes_um",
+        &["unknown field", "thickness_um"], // names the field it may have meant
+    );
+    sole_issue(
+        &with("/specimen/medium", json!({ "refractive_index": 1.4, "colour": 1 })),
+        "specimen.medium.colour",
+        &["unknown field"],
+    );
+}
+
+#[test]
+fn unknown_field_inside_an_object_is_rejected_with_path() {
+    // objects are tagged by "type": the path must still reach the unknown field
+    sole_issue(
+        &with("/specimen/objects/0/radius_um", json!(1.0)),
+        "specimen.objects[0].radius_um",
+        &["unknown field"],
+    );
+}
+
+#[test]
+fn unknown_object_type_and_filter_kind_are_rejected_with_path() {
+    sole_issue(
+        &with("/specimen/objects/0/type", json!("cube")),
+        "specimen.objects[0].type",
+        &["cube", "box", "sphere"],
+    );
+    sole_issue(
+        &with("/channels/0/filter", json!({ "bandpas_nm": [525, 50] })),
+        "channels[0].filter",
+        &["bandpas_nm", "bandpass_nm"],
+    );
+}
+
+#[test]
+fn wrong_type_is_rejected_with_path() {
+    sole_issue(
+        &with("/specimen/voxel_size_um", json!("half")),
+        "specimen.voxel_size_um",
+        &["invalid type", "half"],
+    );
+    sole_issue(
+        &with("/objective/pixels", json!([8.5, 6])),
+        "objective.pixels[0]",
+        &["invalid type"],
+    );
+    sole_issue(
+        &with("/sampling/samples_per_pixel", json!(-4)),
+        "sampling.samples_per_pixel",
+        &["-4"],
+    );
+}
+
+#[test]
+fn missing_required_field_is_rejected_with_its_name() {
+    for (pointer, parent, field) in [
+        ("/sampling", "", "sampling"),
+        ("/stack", "", "stack"),
+        ("/version", "", "version"),
+        ("/specimen/voxel_size_um", "specimen", "voxel_size_um"),
+        ("/sheet/thickness_um", "sheet", "thickness_um"),
+        ("/objective/na", "objective", "na"),
+        ("/channels/0/excitation_nm", "channels[0]", "excitation_nm"),
+    ] {
+        let mut j = minimal_job();
+        remove(&mut j, pointer);
+        sole_issue(&j, parent, &["missing field", field]);
+    }
+}
+
+#[test]
+fn zero_or_negative_sizes_are_rejected_with_path_range_and_value() {
+    let sphere = json!({ "type": "sphere", "center_um": [0, 0, 0], "radius_um": -1,
+                         "dye": "EGFP", "concentration_uM": 1 });
+    let beads = json!({ "type": "beads", "count": 3, "radius_um": 0,
+                        "dye": "EGFP", "concentration_uM": 1 });
+    let layer = json!({ "type": "layer", "z_um": 0, "thickness_um": -0.5,
+                        "dye": "EGFP", "concentration_uM": 1 });
+    for (pointer, v, path, got) in [
+        (
+            "/specimen/voxel_size_um",
+            json!(0),
+            "specimen.voxel_size_um",
+            "got 0",
+        ),
+        (
+            "/specimen/voxel_size_um",
+            json!(-0.5),
+            "specimen.voxel_size_um",
+            "got -0.5",
+        ),
+        (
+            "/specimen/size_um",
+            json!([8, 0, 4]),
+            "specimen.size_um[1]",
+            "got 0",
+        ),
+        (
+            "/specimen/size_um",
+            json!([8, 6, -4]),
+            "specimen.size_um[2]",
+            "got -4",
+        ),
+        ("/sheet/thickness_um", json!(-5), "sheet.thickness_um", "got -5"),
+        ("/sheet/thickness_um", json!(0), "sheet.thickness_um", "got 0"),
+        (
+            "/specimen/objects/0/size_um",
+            json!([2, 2, 0]),
+            "specimen.objects[0].size_um[2]",
+            "got 0",
+        ),
+        (
+            "/specimen/objects/0",
+            sphere,
+            "specimen.objects[0].radius_um",
+            "got -1",
+        ),
+        (
+            "/specimen/objects/0",
+            beads,
+            "specimen.objects[0].radius_um",
+            "got 0",
+        ),
+        (
+            "/specimen/objects/0",
+            layer,
+            "specimen.objects[0].thickness_um",
+            "got -0.5",
+        ),
+        (
+            "/objective/pixel_pitch_um",
+            json!(0),
+            "objective.pixel_pitch_um",
+            "got 0",
+        ),
+        (
+            "/objective/magnification",
+            json!(-10),
+            "objective.magnification",
+            "got -10",
+        ),
+    ] {
+        sole_issue(&with(pointer, v), path, &["must be > 0", got]);
+    }
+    sole_issue(
+        &with("/objective/pixels", json!([0, 6])),
+        "objective.pixels[0]",
+        &["must be within 1–", "got 0"],
+    );
+}
+
+#[test]
+fn na_at_or_above_immersion_index_is_rejected() {
+    let mut j = minimal_job();
+    set(&mut j, "/objective/immersion_index", json!(1.33));
+    set(&mut j, "/objective/na", json!(1.33));
+    sole_issue(&j, "objective.na", &["1.33", "got 1.33"]);
+    set(&mut j, "/objective/na", json!(1.4));
+    sole_issue(&j, "objective.na", &["immersion_index", "got 1.4"]);
+    // the default immersion is water (1.33)
+    sole_issue(&with("/objective/na", json!(1.35)), "objective.na", &["got 1.35"]);
+    set(&mut j, "/objective/na", json!(1.32));
+    spec::load(&j.to_string(), &Limits::default()).expect("NA just below n is fine");
+}
+
+#[test]
+fn excitation_wavelength_outside_350_to_800_nm_is_rejected() {
+    for nm in [349.0, 801.0, 900.0, -488.0] {
+        sole_issue(
+            &with("/channels/0/excitation_nm", json!(nm)),
+            "channels[0].excitation_nm",
+            &["350", "800", &format!("got {nm}")],
+        );
+    }
+    for nm in [350.0, 800.0] {
+        spec::load(
+            &with("/channels/0/excitation_nm", json!(nm)).to_string(),
+            &Limits::default(),
+        )
+        .expect("the ends of the range are allowed");
+    }
+}
+
+#[test]
+fn filter_out_of_range_is_rejected_with_path() {
+    for (filter, path, frags) in [
+        (
+            json!({ "bandpass_nm": [900, 50] }),
+            "channels[0].filter.bandpass_nm[0]",
+            vec!["350", "800", "got 900"],
+        ),
+        (
+            json!({ "bandpass_nm": [525, 0] }),
+            "channels[0].filter.bandpass_nm[1]",
+            vec!["must be > 0", "got 0"],
+        ),
+        (
+            json!({ "longpass_nm": 200 }),
+            "channels[0].filter.longpass_nm",
+            vec!["350", "800", "got 200"],
+        ),
+        (
+            json!({ "tabulated": [[500, 0.5], [600, 1.5]] }),
+            "channels[0].filter.tabulated[1][1]",
+            vec!["0–1", "got 1.5"],
+        ),
+        (
+            json!({ "tabulated": [[600, 0.5], [500, 0.5]] }),
+            "channels[0].filter.tabulated[1][0]",
+            vec!["increase", "got 500"],
+        ),
+    ] {
+        sole_issue(
+            &with("/channels/0/filter", filter),
+            path,
+            &frags.iter().map(|s| &**s).collect::<Vec<_>>(),
+        );
+    }
+    sole_issue(
+        &with("/camera", json!({ "qe": { "tabulated": [[400, 0.9], [700, -0.1]] } })),
+        "camera.qe.tabulated[1][1]",
+        &["got -0.1"],
+    );
+}
+
+#[test]
+fn empty_stack_is_rejected() {
+    sole_issue(
+        &with("/stack", json!({ "start_um": 0, "step_um": 1, "count": 0 })),
+        "stack.count",
+        &["≥ 1", "got 0"],
+    );
+    sole_issue(&with("/stack", json!({ "z_um": [] })), "stack.z_um", &["empty"]);
+    sole_issue(
+        &with(
+            "/stack",
+            json!({ "z_um": [0], "start_um": 0, "step_um": 1, "count": 2 }),
+        ),
+        "stack",
+        &["not both"],
+    );
+}
+
+#[test]
+fn dye_that_does_not_exist_is_rejected_with_path() {
+    sole_issue(
+        &with("/specimen/objects/0/dye", json!("NoSuchDye")),
+        "specimen.objects[0].dye",
+        &["NoSuchDye"],
+    );
+    // names are case-insensitive and aliases work
+    for name in ["egfp", "GFP", "alexa488", "MCHERRY"] {
+        spec::load(
+            &with("/specimen/objects/0/dye", json!(name)).to_string(),
+            &Limits::default(),
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
+
+#[test]
+fn duplicate_channel_names_are_rejected() {
+    let mut j = minimal_job();
+    let ch = j["channels"][0].clone();
+    j["channels"].as_array_mut().unwrap().push(ch);
+    sole_issue(&j, "channels[1].name", &["twice", "GFP"]);
+}
+
+#[test]
+fn light_given_as_power_needs_exposure_and_not_both() {
+    let mut j = minimal_job();
+    remove(&mut j, "/channels/0/photons");
+    set(&mut j, "/channels/0/power_w", json!(0.01));
+    sole_issue(&j, "exposure_s", &["required", "channels[0].power_w"]);
+    set(&mut j, "/exposure_s", json!(0.01));
+    spec::load(&j.to_string(), &Limits::default()).expect("power with exposure is fine");
+    set(&mut j, "/channels/0/photons", json!(1e10));
+    sole_issue(&j, "channels[0]", &["not both"]);
+    let mut j = minimal_job();
+    remove(&mut j, "/channels/0/photons");
+    sole_issue(&j, "channels[0]", &["power_w", "photons"]);
+    sole_issue(
+        &with("/channels/0/photons", json!(-1e10)),
+        "channels[0].photons",
+        &["must be > 0", "got -10000000000"],
+    );
+}
+
+#[test]
+fn zero_samples_per_pixel_is_rejected() {
+    sole_issue(
+        &with("/sampling/samples_per_pixel", json!(0)),
+        "sampling.samples_per_pixel",
+        &["must be within 1–", "got 0"],
+    );
+}
+
+#[test]
+fn version_other_than_1_is_rejected() {
+    sole_issue(&with("/version", json!(2)), "version", &["must be 1", "got 2"]);
+}
+
+#[test]
+fn bad_json_syntax_is_a_syntax_error() {
+    let e = spec::load("{\"version\": 1,", &Limits::default()).unwrap_err();
+    assert!(e.is_syntax(), "{e}");
+    let e = spec::parse("{\"version\": 1 \"name\": 2}").unwrap_err();
+    assert!(e.is_syntax(), "{e}");
+    assert!(e.to_string().contains("line 1"), "says where: {e}");
+    // a well-formed document of the wrong shape is not a syntax error
+    let e = spec::load(&with("/colour", json!(1)).to_string(), &Limits::default()).unwrap_err();
+    assert!(!e.is_syntax(), "{e}");
+    let e = spec::load(
+        &with("/version", json!(2)).to_string(),
+        &Limits::default(),
+    )
+    .unwrap_err();
+    assert!(!e.is_syntax(), "{e}");
+}
+
+#[test]
+fn several_errors_are_reported_at_once() {
+    let mut j = minimal_job();
+    set(&mut j, "/sheet/thickness_um", json!(-5));
+    set(&mut j, "/channels/0/excitation_nm", json!(900));
+    set(&mut j, "/specimen/objects/0/dye", json!("NoSuchDye"));
+    set(&mut j, "/sampling/samples_per_pixel", json!(0));
+    let all = issues(&j);
+    let paths: Vec<&str> = all.iter().map(|i| i.path.as_str()).collect();
+    for p in [
+        "sheet.thickness_um",
+        "channels[0].excitation_nm",
+        "specimen.objects[0].dye",
+        "sampling.samples_per_pixel",
+    ] {
+        assert!(paths.contains(&p), "{p} missing from {all:?}");
+    }
+    assert_eq!(all.len(), 4, "{all:?}");
+    // and the error's one-line form lists them all
+    let text = spec::load(&j.to_string(), &Limits::default())
+        .unwrap_err()
+        .to_string();
+    assert!(text.contains("sheet.thickness_um: must be > 0, got -5"), "{text}");
+}
+
+#[test]
+fn limits_refuse_oversized_jobs_with_path() {
+    let limits = Limits {
+        max_voxels: 100,
+        ..Limits::default()
+    };
+    let e = spec::load(&minimal_job().to_string(), &limits).unwrap_err();
+    let all = e.issues();
+    assert_eq!(all.len(), 1, "{all:?}");
+    assert_eq!(all[0].path, "specimen");
+    // 8 × 6 × 4 = 192 voxels
+    assert!(all[0].message.contains("1.920e2"), "{all:?}");
+    assert!(all[0].message.contains("limit of 100"), "{all:?}");
+}
+
+// ---- the command line ----
+
+fn lsfm(args: &[&str], cwd: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_lsfm"))
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("run lsfm")
+}
+
+fn assert_no_panic(stderr: &str) {
+    for bad in ["panicked", "RUST_BACKTRACE", "stack backtrace"] {
+        assert!(!stderr.contains(bad), "stderr has {bad:?}:\n{stderr}");
+    }
+}
+
+#[test]
+fn cli_render_of_a_bad_job_exits_2_naming_the_field() {
+    let dir = scratch("cli-bad");
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, with("/sheet/thickness_um", json!(-5)).to_string()).unwrap();
+    let out = dir.join("out");
+    let o = lsfm(
+        &["render", bad.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &dir,
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "stderr:\n{stderr}");
+    assert!(
+        stderr.contains("sheet.thickness_um: must be > 0, got -5"),
+        "{stderr}"
+    );
+    assert_no_panic(&stderr);
+    assert!(!out.join("section-0000.exr").exists(), "nothing rendered");
+
+    // not JSON at all: the same exit code, a message that says where
+    std::fs::write(&bad, "{ \"version\": 1, ").unwrap();
+    let o = lsfm(
+        &["render", bad.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &dir,
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "stderr:\n{stderr}");
+    assert!(stderr.contains("line 1"), "{stderr}");
+    assert_no_panic(&stderr);
+
+    // a job file that is not there: non-zero, no panic
+    let o = lsfm(
+        &["render", "no-such-job.json", "--out", out.to_str().unwrap()],
+        &dir,
+    );
+    assert!(!o.status.success());
+    assert_no_panic(&String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn cli_check_accepts_a_good_job_and_refuses_a_bad_one() {
+    let dir = scratch("cli-check");
+    let good = dir.join("good.json");
+    std::fs::write(&good, minimal_job().to_string()).unwrap();
+    let o = lsfm(&["check", good.to_str().unwrap()], &dir);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("valid"));
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, with("/objective/na", json!(1.5)).to_string()).unwrap();
+    let o = lsfm(&["check", bad.to_str().unwrap()], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("objective.na"), "{stderr}");
+    assert_no_panic(&stderr);
+}
+
+// ---- defaults ----
+
+#[test]
+fn defaults_are_written_out_in_job_json() {
+    let mut j = minimal_job();
+    // a second object without a label, and beads (all beads of one object share a label)
+    j["specimen"]["objects"]
+        .as_array_mut()
+        .unwrap()
+        .extend([
+            json!({ "type": "sphere", "center_um": [2, 1, 0], "radius_um": 0.8,
+                    "dye": "EGFP", "concentration_uM": 1.0, "label": 40 }),
+            json!({ "type": "beads", "count": 3, "radius_um": 0.1, "dye": "EGFP",
+                    "concentration_uM": 1.0, "seed": 1 }),
+        ]);
+    let dir = scratch("defaults");
+    let p = job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined(&dir))
+        .expect("valid");
+    job::run_to_dir(&p, &dir, &Control::default(), false, |_| {}).expect("renders");
+    let d = read_json(&dir.join("job.json"));
+    assert_eq!(d["name"], "job");
+    assert_eq!(d["seed"], 0);
+    assert_eq!(d["specimen"]["origin_um"], json!([-4.0, -3.0, -2.0]));
+    let m = &d["specimen"]["medium"];
+    assert_eq!(m["refractive_index"], 1.33);
+    assert_eq!(m["absorption_per_um"], 0.0);
+    assert_eq!(m["scattering_per_um"], 0.0);
+    let labels: Vec<&Value> = d["specimen"]["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| &o["label"])
+        .collect();
+    assert_eq!(labels, [&json!(1), &json!(40), &json!(3)]);
+    assert_eq!(d["dyes"], json!([]));
+    assert_eq!(d["sheet"]["profile"], "uniform");
+    assert_eq!(d["sheet"]["from"], "-x");
+    assert_eq!(d["objective"]["side"], "+z");
+    assert_eq!(d["objective"]["focus_offset_um"], 0.0);
+    assert_eq!(
+        d["outputs"],
+        json!({ "exr": true, "png": true, "spectra": true })
+    );
+    // job.json is itself a valid job that reads back as the same spec
+    let again = spec::load(&d.to_string(), &Limits::default()).expect("job.json is valid");
+    assert_eq!(again, p.spec);
+    // and the files the defaults ask for are there
+    for f in ["section-0000.exr", "section-0000.png", "spectra.json", "summary.json"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+}
+
+#[test]
+fn origin_default_centres_the_block_on_zero() {
+    let p = job::prepare(
+        &with("/specimen/size_um", json!([10, 20, 30])).to_string(),
+        &Limits::default(),
+        &DataDir::confined("."),
+    )
+    .unwrap();
+    assert_eq!(p.scene.grid.origin_um, [-5.0, -10.0, -15.0]);
+    assert_eq!(p.spec.specimen.origin_um, Some([-5.0, -10.0, -15.0]));
+}
+
+// ---- custom dyes and files ----
+
+const EX: [[f64; 2]; 3] = [[400.0, 0.0], [480.0, 2.0], [520.0, 0.0]];
+const EM: [[f64; 2]; 3] = [[500.0, 0.0], [530.0, 1.0], [560.0, 0.0]];
+
+fn custom_dye_job(ex: Value, em: Value) -> Value {
+    let mut j = minimal_job();
+    set(
+        &mut j,
+        "/dyes",
+        json!([{ "name": "my-dye", "extinction_coefficient": 50000, "quantum_yield": 0.5,
+                 "excitation": ex, "emission": em }]),
+    );
+    set(&mut j, "/specimen/objects/0/dye", json!("My-Dye"));
+    j
+}
+
+fn csv_text(points: &[[f64; 2]]) -> String {
+    let mut s = String::from("wavelength_nm,value\n");
+    for p in points {
+        s.push_str(&format!("{},{}\n", p[0], p[1]));
+    }
+    s
+}
+
+#[test]
+fn custom_dye_inline_is_normalised_and_used() {
+    let j = custom_dye_job(json!(EX), json!(EM));
+    let p = job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined("."))
+        .expect("valid");
+    assert_eq!(p.scene.dyes.len(), 1);
+    let d = &p.scene.dyes[0];
+    assert_eq!(d.name, "my-dye");
+    // excitation peak-normalised (the 2.0 becomes 1), emission to unit area (MODEL.md)
+    assert!((d.excitation.max() - 1.0).abs() < 1e-12);
+    assert_eq!(d.excitation.peak_nm(), 480.0);
+    assert!((d.emission.integral() - 1.0).abs() < 1e-12);
+    assert_eq!(d.emission.peak_nm(), 530.0);
+    assert_eq!(d.emission.at(600.0), 0.0, "zero outside the points");
+    // σ = 3.8235e-13 · ε · ex(λ), and half-way up the linear ramp ex = 0.5
+    assert!((d.sigma(480.0) - 3.8235e-13 * 50000.0).abs() < 1e-20);
+    assert!((d.sigma(440.0) - 0.5 * 3.8235e-13 * 50000.0).abs() < 1e-20);
+    // an inline dye with a bad spectrum is refused with its path
+    sole_issue(
+        &custom_dye_job(json!([[500, 1.0]]), json!(EM)),
+        "dyes[0].excitation",
+        &["two", "got 1"],
+    );
+    sole_issue(
+        &custom_dye_job(json!(EX), json!([[500, 0.0], [600, 0.0]])),
+        "dyes[0].emission",
+        &["zero everywhere"],
+    );
+}
+
+#[test]
+fn custom_dye_from_csv_matches_the_same_points_inline() {
+    let dir = scratch("dye-csv");
+    std::fs::create_dir_all(dir.join("spectra")).unwrap();
+    std::fs::write(dir.join("spectra/ex.csv"), csv_text(&EX)).unwrap();
+    std::fs::write(dir.join("spectra/em.csv"), csv_text(&EM)).unwrap();
+    let j = custom_dye_job(
+        json!({ "csv": "spectra/ex.csv" }),
+        json!({ "csv": "spectra/em.csv" }),
+    );
+    let from_csv = job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined(&dir))
+        .expect("csv dye loads");
+    let inline = job::prepare(
+        &custom_dye_job(json!(EX), json!(EM)).to_string(),
+        &Limits::default(),
+        &DataDir::confined("."),
+    )
+    .unwrap();
+    assert_eq!(from_csv.scene.dyes[0].excitation, inline.scene.dyes[0].excitation);
+    assert_eq!(from_csv.scene.dyes[0].emission, inline.scene.dyes[0].emission);
+
+    // through the CLI, paths resolve against the job file's directory, not the cwd
+    let job_path = dir.join("job.json");
+    std::fs::write(&job_path, j.to_string()).unwrap();
+    let elsewhere = scratch("dye-csv-cwd");
+    let o = lsfm(&["check", job_path.to_str().unwrap()], &elsewhere);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // a missing file is an input error naming the field
+    std::fs::remove_file(dir.join("spectra/em.csv")).unwrap();
+    let o = lsfm(&["check", job_path.to_str().unwrap()], &elsewhere);
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("dyes[0].emission.csv"), "{stderr}");
+    assert_no_panic(&stderr);
+}
+
+#[test]
+fn confined_data_dir_refuses_paths_outside_it() {
+    let dir = scratch("confined");
+    for bad in ["../x.csv", "/etc/passwd", "spectra/../../x.csv"] {
+        let cases = [
+            (
+                custom_dye_job(json!({ "csv": bad }), json!(EM)),
+                "dyes[0].excitation.csv",
+            ),
+            (
+                with("/channels/0/filter", json!({ "csv": bad })),
+                "channels[0].filter.csv",
+            ),
+            (with("/camera", json!({ "qe": { "csv": bad } })), "camera.qe.csv"),
+        ];
+        for (j, path) in cases {
+            let e = job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined(&dir))
+                .expect_err("must be refused");
+            assert!(e.is_input_error());
+            let all = e.issues();
+            assert_eq!(all.len(), 1, "{all:?}");
+            assert_eq!(all[0].path, path);
+            assert!(all[0].message.contains("inside"), "{all:?}");
+            assert!(all[0].message.contains(bad), "names the value: {all:?}");
+        }
+    }
+    // an empty file name is caught by validation already
+    sole_issue(
+        &with("/channels/0/filter", json!({ "csv": " " })),
+        "channels[0].filter.csv",
+        &["empty"],
+    );
+}
