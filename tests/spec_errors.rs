@@ -57,7 +57,11 @@ fn minimal_job_is_valid() {
 
 #[test]
 fn unknown_top_level_field_is_rejected_with_path() {
-    sole_issue(&with("/colour", json!("green")), "colour", &["unknown field"]);
+    sole_issue(
+        &with("/colour", json!("green")),
+        "colour",
+        &["unknown field"],
+    );
 }
 
 #[test]
@@ -68,7 +72,10 @@ fn unknown_nested_field_is_rejected_with_path() {
         &["unknown field", "thickness_um"], // names the field it may have meant
     );
     sole_issue(
-        &with("/specimen/medium", json!({ "refractive_index": 1.4, "colour": 1 })),
+        &with(
+            "/specimen/medium",
+            json!({ "refractive_index": 1.4, "colour": 1 }),
+        ),
         "specimen.medium.colour",
         &["unknown field"],
     );
@@ -167,8 +174,18 @@ fn zero_or_negative_sizes_are_rejected_with_path_range_and_value() {
             "specimen.size_um[2]",
             "got -4",
         ),
-        ("/sheet/thickness_um", json!(-5), "sheet.thickness_um", "got -5"),
-        ("/sheet/thickness_um", json!(0), "sheet.thickness_um", "got 0"),
+        (
+            "/sheet/thickness_um",
+            json!(-5),
+            "sheet.thickness_um",
+            "got -5",
+        ),
+        (
+            "/sheet/thickness_um",
+            json!(0),
+            "sheet.thickness_um",
+            "got 0",
+        ),
         (
             "/specimen/objects/0/size_um",
             json!([2, 2, 0]),
@@ -224,7 +241,11 @@ fn na_at_or_above_immersion_index_is_rejected() {
     set(&mut j, "/objective/na", json!(1.4));
     sole_issue(&j, "objective.na", &["immersion_index", "got 1.4"]);
     // the default immersion is water (1.33)
-    sole_issue(&with("/objective/na", json!(1.35)), "objective.na", &["got 1.35"]);
+    sole_issue(
+        &with("/objective/na", json!(1.35)),
+        "objective.na",
+        &["got 1.35"],
+    );
     set(&mut j, "/objective/na", json!(1.32));
     spec::load(&j.to_string(), &Limits::default()).expect("NA just below n is fine");
 }
@@ -283,7 +304,10 @@ fn filter_out_of_range_is_rejected_with_path() {
         );
     }
     sole_issue(
-        &with("/camera", json!({ "qe": { "tabulated": [[400, 0.9], [700, -0.1]] } })),
+        &with(
+            "/camera",
+            json!({ "qe": { "tabulated": [[400, 0.9], [700, -0.1]] } }),
+        ),
         "camera.qe.tabulated[1][1]",
         &["got -0.1"],
     );
@@ -296,7 +320,11 @@ fn empty_stack_is_rejected() {
         "stack.count",
         &["≥ 1", "got 0"],
     );
-    sole_issue(&with("/stack", json!({ "z_um": [] })), "stack.z_um", &["empty"]);
+    sole_issue(
+        &with("/stack", json!({ "z_um": [] })),
+        "stack.z_um",
+        &["empty"],
+    );
     sole_issue(
         &with(
             "/stack",
@@ -363,7 +391,11 @@ fn zero_samples_per_pixel_is_rejected() {
 
 #[test]
 fn version_other_than_1_is_rejected() {
-    sole_issue(&with("/version", json!(2)), "version", &["must be 1", "got 2"]);
+    sole_issue(
+        &with("/version", json!(2)),
+        "version",
+        &["must be 1", "got 2"],
+    );
 }
 
 #[test]
@@ -376,11 +408,7 @@ fn bad_json_syntax_is_a_syntax_error() {
     // a well-formed document of the wrong shape is not a syntax error
     let e = spec::load(&with("/colour", json!(1)).to_string(), &Limits::default()).unwrap_err();
     assert!(!e.is_syntax(), "{e}");
-    let e = spec::load(
-        &with("/version", json!(2)).to_string(),
-        &Limits::default(),
-    )
-    .unwrap_err();
+    let e = spec::load(&with("/version", json!(2)).to_string(), &Limits::default()).unwrap_err();
     assert!(!e.is_syntax(), "{e}");
 }
 
@@ -406,7 +434,10 @@ fn several_errors_are_reported_at_once() {
     let text = spec::load(&j.to_string(), &Limits::default())
         .unwrap_err()
         .to_string();
-    assert!(text.contains("sheet.thickness_um: must be > 0, got -5"), "{text}");
+    assert!(
+        text.contains("sheet.thickness_um: must be > 0, got -5"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -448,7 +479,12 @@ fn cli_render_of_a_bad_job_exits_2_naming_the_field() {
     std::fs::write(&bad, with("/sheet/thickness_um", json!(-5)).to_string()).unwrap();
     let out = dir.join("out");
     let o = lsfm(
-        &["render", bad.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &[
+            "render",
+            bad.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
         &dir,
     );
     let stderr = String::from_utf8_lossy(&o.stderr);
@@ -463,7 +499,12 @@ fn cli_render_of_a_bad_job_exits_2_naming_the_field() {
     // not JSON at all: the same exit code, a message that says where
     std::fs::write(&bad, "{ \"version\": 1, ").unwrap();
     let o = lsfm(
-        &["render", bad.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &[
+            "render",
+            bad.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
         &dir,
     );
     let stderr = String::from_utf8_lossy(&o.stderr);
@@ -508,18 +549,15 @@ fn cli_check_accepts_a_good_job_and_refuses_a_bad_one() {
 fn defaults_are_written_out_in_job_json() {
     let mut j = minimal_job();
     // a second object without a label, and beads (all beads of one object share a label)
-    j["specimen"]["objects"]
-        .as_array_mut()
-        .unwrap()
-        .extend([
-            json!({ "type": "sphere", "center_um": [2, 1, 0], "radius_um": 0.8,
+    j["specimen"]["objects"].as_array_mut().unwrap().extend([
+        json!({ "type": "sphere", "center_um": [2, 1, 0], "radius_um": 0.8,
                     "dye": "EGFP", "concentration_uM": 1.0, "label": 40 }),
-            json!({ "type": "beads", "count": 3, "radius_um": 0.1, "dye": "EGFP",
+        json!({ "type": "beads", "count": 3, "radius_um": 0.1, "dye": "EGFP",
                     "concentration_uM": 1.0, "seed": 1 }),
-        ]);
+    ]);
     let dir = scratch("defaults");
-    let p = job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined(&dir))
-        .expect("valid");
+    let p =
+        job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined(&dir)).expect("valid");
     job::run_to_dir(&p, &dir, &Control::default(), false, |_| {}).expect("renders");
     let d = read_json(&dir.join("job.json"));
     assert_eq!(d["name"], "job");
@@ -549,7 +587,12 @@ fn defaults_are_written_out_in_job_json() {
     let again = spec::load(&d.to_string(), &Limits::default()).expect("job.json is valid");
     assert_eq!(again, p.spec);
     // and the files the defaults ask for are there
-    for f in ["section-0000.exr", "section-0000.png", "spectra.json", "summary.json"] {
+    for f in [
+        "section-0000.exr",
+        "section-0000.png",
+        "spectra.json",
+        "summary.json",
+    ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
 }
@@ -594,8 +637,8 @@ fn csv_text(points: &[[f64; 2]]) -> String {
 #[test]
 fn custom_dye_inline_is_normalised_and_used() {
     let j = custom_dye_job(json!(EX), json!(EM));
-    let p = job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined("."))
-        .expect("valid");
+    let p =
+        job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined(".")).expect("valid");
     assert_eq!(p.scene.dyes.len(), 1);
     let d = &p.scene.dyes[0];
     assert_eq!(d.name, "my-dye");
@@ -639,8 +682,14 @@ fn custom_dye_from_csv_matches_the_same_points_inline() {
         &DataDir::confined("."),
     )
     .unwrap();
-    assert_eq!(from_csv.scene.dyes[0].excitation, inline.scene.dyes[0].excitation);
-    assert_eq!(from_csv.scene.dyes[0].emission, inline.scene.dyes[0].emission);
+    assert_eq!(
+        from_csv.scene.dyes[0].excitation,
+        inline.scene.dyes[0].excitation
+    );
+    assert_eq!(
+        from_csv.scene.dyes[0].emission,
+        inline.scene.dyes[0].emission
+    );
 
     // through the CLI, paths resolve against the job file's directory, not the cwd
     let job_path = dir.join("job.json");
@@ -675,7 +724,10 @@ fn confined_data_dir_refuses_paths_outside_it() {
                 with("/channels/0/filter", json!({ "csv": bad })),
                 "channels[0].filter.csv",
             ),
-            (with("/camera", json!({ "qe": { "csv": bad } })), "camera.qe.csv"),
+            (
+                with("/camera", json!({ "qe": { "csv": bad } })),
+                "camera.qe.csv",
+            ),
         ];
         for (j, path) in cases {
             let e = job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined(&dir))

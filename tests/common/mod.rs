@@ -82,7 +82,9 @@ pub fn reference_dir(test: &str) -> Option<PathBuf> {
             Some(p)
         }
         _ => {
-            eprintln!("SKIPPED {test}: LSFM_REFERENCE_DIR is not set (CI sets it to ../shared/reference)");
+            eprintln!(
+                "SKIPPED {test}: LSFM_REFERENCE_DIR is not set (CI sets it to ../shared/reference)"
+            );
             None
         }
     }
