@@ -217,33 +217,107 @@ fn label_layer_is_the_ground_truth_under_pixel_centres_with_rows_along_minus_y()
     }
 }
 
-#[test]
-fn channel_images_put_each_dye_where_its_object_is() {
-    let dir = scratch("centroids");
-    render(&tiny_job([W, H], 1), &dir);
-    let s = read_section(&dir.join("section-0000.exr"));
-    let centroid = |img: &[f32]| {
-        let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
-        for row in 0..H {
-            for col in 0..W {
-                let w = img[row * W + col] as f64;
-                let p = pixel_centre(col, row);
-                sx += w * p[0];
-                sy += w * p[1];
-                sw += w;
-            }
+fn centroid(img: &[f32]) -> [f64; 2] {
+    let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
+    for row in 0..H {
+        for col in 0..W {
+            let w = img[row * W + col] as f64;
+            let p = pixel_centre(col, row);
+            sx += w * p[0];
+            sy += w * p[1];
+            sw += w;
         }
-        [sx / sw, sy / sw]
-    };
-    // EGFP is excited at 488 and passes 525/50; mCherry is excited at 561 and passes 600 LP.
-    // The other dye leaks a little into each channel, so the centroid is only required to
-    // lie in the right object's footprint (a wrong axis sign puts it 3–6 µm away).
-    let g = centroid(&s.f32s["GFP"]);
-    assert!(inside_box(g, 0.0), "GFP centroid {g:?} not over the box");
-    let r = centroid(&s.f32s["RFP"]);
+    }
+    [sx / sw, sy / sw]
+}
+
+#[test]
+fn channel_images_put_each_dye_where_its_object_is_for_either_objective_side() {
+    // JOBSPEC.md: columns along +x and rows along −y "for either objective side" — an
+    // objective looking from −z must not mirror the image
+    for side in ["+z", "-z"] {
+        let dir = scratch(&format!("centroids{side}"));
+        let mut j = tiny_job([W, H], 1);
+        j["objective"]["side"] = json!(side);
+        render(&j, &dir);
+        let s = read_section(&dir.join("section-0000.exr"));
+        // EGFP is excited at 488 and passes 525/50; mCherry is excited at 561 and passes
+        // 600 LP. The other dye leaks a little into each channel, so the centroid is only
+        // required to lie in the right object's footprint (a flipped axis puts it 3–6 µm
+        // away, over the other object or empty space).
+        let g = centroid(&s.f32s["GFP"]);
+        assert!(
+            inside_box(g, 0.0),
+            "{side}: GFP centroid {g:?} not over the box"
+        );
+        let r = centroid(&s.f32s["RFP"]);
+        assert!(
+            sphere_margin(r, 0.0) < 0.0,
+            "{side}: RFP centroid {r:?} not over the sphere"
+        );
+    }
+}
+
+#[test]
+fn image_is_centred_on_the_objective_axis() {
+    // objective.center_um moves the optical axis: the box centre (3, 1.5) is then imaged
+    // at the sensor's centre
+    let dir = scratch("axis");
+    let mut j = tiny_job([W, H], 1);
+    j["objective"]["center_um"] = json!([3.0, 1.5]);
+    render(&j, &dir);
+    let s = read_json(&dir.join("summary.json"));
+    let c = pixel_centre(0, 0);
+    assert_eq!(
+        s["image"]["pixel_00_center_um"],
+        json!([c[0] + 3.0, c[1] + 1.5])
+    );
+    let sec = read_section(&dir.join("section-0000.exr"));
+    let label = &sec.u32s["label"];
+    // the four pixels around the sensor centre, and the box's 6 × 4 footprint in all
+    for (col, row) in [(11, 7), (12, 7), (11, 8), (12, 8)] {
+        assert_eq!(label[row * W + col], 5);
+    }
+    assert_eq!(label.iter().filter(|l| **l == 5).count(), 24);
+    let g = centroid(&sec.f32s["GFP"]);
+    assert!(g[0].abs() < 0.5 && g[1].abs() < 0.5, "GFP centroid {g:?}");
+}
+
+#[test]
+fn cli_render_writes_the_same_bytes_as_the_library() {
+    // JOBSPEC.md: the same job and seed give the same bytes through any front end
+    let dir = scratch("cli-render");
+    let job_path = dir.join("tiny.json");
+    std::fs::write(&job_path, tiny_job([W, H], 4).to_string()).unwrap();
+    let (cli, lib) = (dir.join("cli"), dir.join("lib"));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_lsfm"))
+        .args(["render", job_path.to_str().unwrap(), "--out"])
+        .arg(&cli)
+        .args(["--threads", "2"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
-        sphere_margin(r, 0.0) < 0.0,
-        "RFP centroid {r:?} not over the sphere"
+        stdout.contains("section    2/2"),
+        "a line per section:\n{stdout}"
+    );
+    render(&tiny_job([W, H], 4), &lib);
+    for k in 0..SECTIONS_Z.len() {
+        let f = format!("section-{k:04}.exr");
+        assert!(
+            std::fs::read(cli.join(&f)).unwrap() == std::fs::read(lib.join(&f)).unwrap(),
+            "{f} differs between the CLI and the library"
+        );
+    }
+    assert_eq!(
+        read_json(&cli.join("job.json")),
+        read_json(&lib.join("job.json"))
     );
 }
 

@@ -233,6 +233,25 @@ fn zero_or_negative_sizes_are_rejected_with_path_range_and_value() {
 }
 
 #[test]
+fn object_label_and_concentration_out_of_range_are_rejected() {
+    sole_issue(
+        &with("/specimen/objects/0/label", json!(0)),
+        "specimen.objects[0].label",
+        &["1–16777215", "got 0"],
+    );
+    sole_issue(
+        &with("/specimen/objects/0/label", json!(1 << 24)),
+        "specimen.objects[0].label",
+        &["got 16777216"],
+    );
+    sole_issue(
+        &with("/specimen/objects/0/concentration_uM", json!(-1)),
+        "specimen.objects[0].concentration_uM",
+        &["≥ 0", "got -1"],
+    );
+}
+
+#[test]
 fn na_at_or_above_immersion_index_is_rejected() {
     let mut j = minimal_job();
     set(&mut j, "/objective/immersion_index", json!(1.33));
@@ -577,6 +596,11 @@ fn defaults_are_written_out_in_job_json() {
     assert_eq!(d["dyes"], json!([]));
     assert_eq!(d["sheet"]["profile"], "uniform");
     assert_eq!(d["sheet"]["from"], "-x");
+    assert_eq!(d["sheet"]["height_um"], 6.0, "the specimen's size along y");
+    assert!(
+        d["sheet"]["waist_x_um"].is_null(),
+        "uniform sheet: no waist"
+    );
     assert_eq!(d["objective"]["side"], "+z");
     assert_eq!(d["objective"]["focus_offset_um"], 0.0);
     assert_eq!(
@@ -595,6 +619,20 @@ fn defaults_are_written_out_in_job_json() {
     ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
+}
+
+#[test]
+fn gaussian_sheet_waist_defaults_to_the_specimen_centre() {
+    let mut j = with("/sheet/profile", json!("gaussian"));
+    set(&mut j, "/specimen/origin_um", json!([0, 0, 0]));
+    let s = spec::load(&j.to_string(), &Limits::default()).unwrap();
+    assert_eq!(s.sheet.waist_x_um, Some(4.0), "centre of x ∈ [0, 8]");
+    assert_eq!(s.sheet.center_y_um, Some(3.0));
+    sole_issue(
+        &with("/sheet/waist_x_um", json!(1.0)),
+        "sheet.waist_x_um",
+        &["gaussian"],
+    );
 }
 
 #[test]
