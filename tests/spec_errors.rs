@@ -55,6 +55,64 @@ fn minimal_job_is_valid() {
     .expect("builds");
 }
 
+/// The example job of JOBSPEC.md, verbatim: the contract's own example must be valid.
+const JOBSPEC_EXAMPLE: &str = r#"{
+  "version": 1,
+  "name": "gfp-beads",
+  "seed": 7,
+  "specimen": {
+    "voxel_size_um": 0.5,
+    "size_um": [100, 100, 100],
+    "origin_um": [-50, -50, -50],
+    "medium": { "refractive_index": 1.33, "absorption_per_um": 0.0,
+                "scattering_per_um": 0.0, "anisotropy": 0.9 },
+    "objects": [
+      { "type": "box", "center_um": [0, 0, 0], "size_um": [2, 2, 2],
+        "dye": "EGFP", "concentration_uM": 1.0, "label": 1 },
+      { "type": "sphere", "center_um": [10, 0, 0], "radius_um": 5,
+        "dye": "mCherry", "concentration_uM": 2.0, "label": 2 },
+      { "type": "beads", "count": 200, "radius_um": 0.1, "dye": "EGFP",
+        "concentration_uM": 10.0, "seed": 3 }
+    ]
+  },
+  "dyes": [
+    { "name": "flat-test-dye", "extinction_coefficient": 50000,
+      "quantum_yield": 0.5,
+      "excitation": [[350, 1.0], [800, 1.0]],
+      "emission": [[500, 0.0], [520, 1.0], [540, 0.0]] }
+  ],
+  "sheet": { "profile": "uniform", "thickness_um": 5.0, "height_um": 200.0,
+             "from": "-x" },
+  "objective": { "na": 0.5, "immersion_index": 1.33, "magnification": 10,
+                 "pixel_pitch_um": 6.5, "pixels": [512, 512],
+                 "side": "+z", "focus_offset_um": 0.0 },
+  "channels": [
+    { "name": "GFP", "excitation_nm": 488, "power_w": 0.01,
+      "filter": { "bandpass_nm": [525, 50] } }
+  ],
+  "exposure_s": 0.01,
+  "stack": { "start_um": -10.0, "step_um": 1.0, "count": 21 },
+  "sampling": { "samples_per_pixel": 32 },
+  "outputs": { "exr": true, "png": true, "spectra": true }
+}
+"#;
+
+#[test]
+fn jobspec_example_is_valid_and_keeps_its_values() {
+    let p = job::prepare(JOBSPEC_EXAMPLE, &Limits::default(), &DataDir::confined("."))
+        .unwrap_or_else(|e| panic!("JOBSPEC.md example: {e}"));
+    assert_eq!(p.spec.name, "gfp-beads");
+    assert_eq!(p.scene.sections_z.len(), 21);
+    assert_eq!(p.scene.sections_z[20], 10.0);
+    // the scene holds the dyes its objects use (the beads share EGFP; flat-test-dye is
+    // defined but unused)
+    let names: Vec<&str> = p.scene.dyes.iter().map(|d| d.name.as_str()).collect();
+    assert_eq!(names, ["EGFP", "mCherry"]);
+    // 0.01 W for 0.01 s at 488 nm: N = P t λ / (h c) = 2.456649e14 photons (MODEL.md)
+    let n = p.scene.channels[0].photons;
+    assert!((n / 2.456649e14 - 1.0).abs() < 1e-6, "{n}");
+}
+
 #[test]
 fn unknown_top_level_field_is_rejected_with_path() {
     sole_issue(
