@@ -175,6 +175,12 @@ fn wrong_type_is_rejected_with_path() {
         "objective.pixels[0]",
         &["invalid type"],
     );
+    // inside a tagged object serde cannot track the field, but the path names the object
+    // and the message the offending value
+    let i = issues(&with("/specimen/objects/0/size_um", json!([2, "x", 2])));
+    assert_eq!(i.len(), 1);
+    assert!(i[0].path.starts_with("specimen.objects[0]"), "{i:?}");
+    assert!(i[0].message.contains("invalid type") && i[0].message.contains("\"x\""));
     sole_issue(
         &with("/sampling/samples_per_pixel", json!(-4)),
         "sampling.samples_per_pixel",
@@ -758,6 +764,55 @@ fn custom_dye_inline_is_normalised_and_used() {
         "dyes[0].emission",
         &["zero everywhere"],
     );
+}
+
+#[test]
+fn custom_dyes_shadow_builtins_and_must_have_distinct_names() {
+    // a job may redefine a built-in name: its own definition wins
+    let mut j = custom_dye_job(json!(EX), json!(EM));
+    set(&mut j, "/dyes/0/name", json!("EGFP"));
+    set(&mut j, "/specimen/objects/0/dye", json!("egfp"));
+    let p = job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined(".")).unwrap();
+    assert_eq!(
+        p.scene.dyes[0].epsilon, 50000.0,
+        "the job's EGFP, not the built-in"
+    );
+    assert_eq!(p.scene.dyes[0].emission.peak_nm(), 530.0);
+    // two definitions of one name (case-insensitively) are refused
+    let mut j = custom_dye_job(json!(EX), json!(EM));
+    let mut twin = j["dyes"][0].clone();
+    twin["name"] = json!("MY-DYE");
+    j["dyes"].as_array_mut().unwrap().push(twin);
+    sole_issue(&j, "dyes[1].name", &["twice", "MY-DYE"]);
+    sole_issue(
+        &with_dye_field("quantum_yield", json!(1.5)),
+        "dyes[0].quantum_yield",
+        &["(0, 1]", "got 1.5"],
+    );
+    sole_issue(
+        &with_dye_field("extinction_coefficient", json!(0)),
+        "dyes[0].extinction_coefficient",
+        &["must be > 0", "got 0"],
+    );
+}
+
+fn with_dye_field(field: &str, v: Value) -> Value {
+    let mut j = custom_dye_job(json!(EX), json!(EM));
+    j["dyes"][0][field] = v;
+    j
+}
+
+#[test]
+fn malformed_dye_csv_is_refused_with_path_and_line() {
+    let dir = scratch("dye-csv-bad");
+    std::fs::write(dir.join("ex.csv"), "wavelength_nm,value\n400,0\n480,one\n").unwrap();
+    let j = custom_dye_job(json!({ "csv": "ex.csv" }), json!(EM));
+    let e = job::prepare(&j.to_string(), &Limits::default(), &DataDir::confined(&dir))
+        .expect_err("bad CSV");
+    let all = e.issues();
+    assert_eq!(all.len(), 1, "{all:?}");
+    assert_eq!(all[0].path, "dyes[0].excitation.csv");
+    assert!(all[0].message.contains("line 3"), "{all:?}");
 }
 
 #[test]
