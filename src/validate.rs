@@ -322,14 +322,14 @@ fn peak_nm(s: &[f64]) -> f64 {
     // fit y = c0 + c1 t + c2 t² with t = bin − i
     let mut m = [[0.0f64; 3]; 3];
     let mut r = [0.0f64; 3];
-    for b in lo..=hi {
+    for (b, y) in s.iter().enumerate().take(hi + 1).skip(lo) {
         let t = b as f64 - i as f64;
         let p = [1.0, t, t * t];
-        for u in 0..3 {
-            for w in 0..3 {
-                m[u][w] += p[u] * p[w];
+        for (u, pu) in p.iter().enumerate() {
+            for (w, pw) in p.iter().enumerate() {
+                m[u][w] += pu * pw;
             }
-            r[u] += p[u] * s[b];
+            r[u] += pu * y;
         }
     }
     // Cramer's rule for the 3×3 normal equations

@@ -162,14 +162,14 @@ impl<'a> ChannelPass<'a> {
         let Some(alias) = &self.alias else {
             return SampleValue::default();
         };
-        let (u1, u2) = (rng.next(), rng.next());
+        let (u1, u2) = (rng.uniform(), rng.uniform());
         let q = [
             self.corner[0] + (col as f64 + u1) * self.pixel_um,
             self.corner[1] - (row as f64 + u2) * self.pixel_um,
             self.z_f,
         ];
         let w = self.sample_direction(rng);
-        let b = alias.sample(rng.next());
+        let b = alias.sample(rng.uniform());
         let s = self.trace(q, w, b, rng, visited);
         if s == 0.0 {
             return SampleValue {
@@ -192,7 +192,7 @@ impl<'a> ChannelPass<'a> {
     #[inline]
     fn sample_direction(&self, rng: &mut SampleStream) -> [f64; 3] {
         let (x, y) = loop {
-            let (x, y) = (2.0 * rng.next() - 1.0, 2.0 * rng.next() - 1.0);
+            let (x, y) = (2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0);
             if x * x + y * y < 1.0 {
                 break (x, y);
             }
@@ -329,7 +329,7 @@ impl<'a> ChannelPass<'a> {
             // null fraction 1 − μ/maj. The first distance −ln(1−u)/maj passes the exit
             // exactly when 1 − u < e^{−maj·len}, which needs no logarithm (the usual case).
             let mut t = s1;
-            let mut u = 1.0 - rng.next();
+            let mut u = 1.0 - rng.uniform();
             if u < exp_small(-maj * len) {
                 return sum;
             }
@@ -347,7 +347,7 @@ impl<'a> ChannelPass<'a> {
                         sum *= 1.0 - (sig[dye - 1] * c as f64 / maj).min(1.0);
                     }
                 }
-                u = 1.0 - rng.next();
+                u = 1.0 - rng.uniform();
             }
         } else {
             let mut tau = 0.0;
@@ -578,8 +578,7 @@ mod tests {
         for z in 0..24 {
             for y in 0..24 {
                 for x in 0..24 {
-                    let inside =
-                        (8..16).contains(&x) && (8..16).contains(&y) && (8..16).contains(&z);
+                    let inside = x < 8 && (8..16).contains(&y) && (8..16).contains(&z);
                     let v = Voxel {
                         dye: if inside { 1 } else { 0 },
                         concentration: 1.0,

@@ -53,7 +53,7 @@ impl SampleStream {
 
     /// The next uniform number in [0, 1).
     #[inline]
-    pub fn next(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         self.next_dim += 1;
         to_unit(mix64(
             self.base.wrapping_add(self.next_dim.wrapping_mul(GOLDEN)),
@@ -127,9 +127,9 @@ mod tests {
         let mut st = SampleStream::new(pixel_key(1, 2, 3, 4), 0);
         for k in 0..n {
             let u = if k % 2 == 0 {
-                st.next()
+                st.uniform()
             } else {
-                SampleStream::new(pixel_key(1, 2, 3, k), k).next()
+                SampleStream::new(pixel_key(1, 2, 3, k), k).uniform()
             };
             s += u;
             s2 += u * u;
