@@ -22,10 +22,9 @@ pub struct Excitation {
     pub iz: (usize, usize),
     pub iy: (usize, usize),
     nx: usize,
-    /// exp(−τ) at the face where the sheet enters each voxel.
-    pub att_face: Vec<f32>,
-    /// μ_ext(λ_ex) of each voxel, µm⁻¹.
-    pub mu_ex: Vec<f32>,
+    /// Per voxel: [exp(−τ) at the face where the sheet enters it, μ_ext(λ_ex) in µm⁻¹],
+    /// together so one cache line serves both.
+    pub field: Vec<[f32; 2]>,
     /// σ_d(λ_ex) of each scene dye, µm².
     pub sigma_ex: Vec<f64>,
     /// Photons emitted (into 4π) by each dye over the section's exposure.
@@ -58,10 +57,10 @@ impl Excitation {
     /// Index of voxel (ix, iy, iz) in the field, if the sheet reaches it.
     #[inline]
     pub fn index(&self, ix: usize, iy: usize, iz: usize) -> Option<usize> {
-        if iz < self.iz.0 || iz >= self.iz.1 || iy < self.iy.0 || iy >= self.iy.1 {
-            return None;
-        }
-        Some(((iz - self.iz.0) * (self.iy.1 - self.iy.0) + (iy - self.iy.0)) * self.nx + ix)
+        // one unsigned comparison per axis (below the range wraps to a huge number)
+        let (jz, jy) = (iz.wrapping_sub(self.iz.0), iy.wrapping_sub(self.iy.0));
+        let ny = self.iy.1 - self.iy.0;
+        (jz < self.iz.1 - self.iz.0 && jy < ny).then(|| (jz * ny + jy) * self.nx + ix)
     }
 
     /// Total photons emitted in the section over the exposure.
@@ -99,17 +98,15 @@ impl Excitation {
         let phi: Vec<f64> = scene.dyes.iter().map(|d| d.phi).collect();
         let mu_m = scene.medium.mu_ext_at(channel.lambda_ex_nm);
         let n_ph = channel.photons;
-        let mut att_face = vec![0f32; rows * nx];
-        let mut mu_ex = vec![0f32; rows * nx];
+        let mut field = vec![[0f32; 2]; rows * nx];
         let nd = scene.dyes.len();
 
         // One row (fixed y, z) per task: rows are independent, and their results are
         // reduced in row order, so the sums do not depend on the thread count.
-        let per_row: Vec<(Vec<f64>, f64)> = att_face
+        let per_row: Vec<(Vec<f64>, f64)> = field
             .par_chunks_mut(nx.max(1))
-            .zip(mu_ex.par_chunks_mut(nx.max(1)))
             .enumerate()
-            .map(|(r, (att, mu))| {
+            .map(|(r, cells)| {
                 let jz = iz.0 + r / ny.max(1);
                 let jy = iy.0 + r % ny.max(1);
                 let (z0, z1) = (lo[2] + jz as f64 * v, lo[2] + (jz + 1) as f64 * v);
@@ -132,8 +129,7 @@ impl Excitation {
                     let n = units::number_density(c as f64);
                     let m = if dye > 0 { sigma_ex[dye - 1] * n } else { 0.0 } + mu_m;
                     let a = (-tau).exp();
-                    att[jx] = a as f32;
-                    mu[jx] = m as f32;
+                    cells[jx] = [a as f32, m as f32];
                     if dye > 0 && oy > 0.0 {
                         let xc = lo[0] + (jx as f64 + 0.5) * v;
                         // ∫_voxel E dV = N_ph · overlap_y · ∫ profile dz / H · ∫ exp(−τ) dx
@@ -168,8 +164,7 @@ impl Excitation {
             iz,
             iy,
             nx,
-            att_face,
-            mu_ex,
+            field,
             sigma_ex,
             emitted_per_dye,
             max_absorbed_per_molecule,

@@ -286,7 +286,7 @@ impl<'a> ChannelPass<'a> {
             let c = c as f64;
             let mu_cam = sig[dye - 1] * c + mu_m;
             if let Some(si) = exc.index(ix, iy, iz) {
-                let (att, mu_ex) = (exc.att_face[si] as f64, exc.mu_ex[si] as f64);
+                let [att, mu_ex] = exc.field[si].map(f64::from);
                 let xa = o[0] + sa * d[0];
                 let face = g.origin_um[0] + ix as f64 * v;
                 let d0 = match sheet.propagation {
@@ -432,9 +432,15 @@ pub fn walk(
     next_face(&i, &mut t_max);
     let mut s = s0;
     let b = BRICK as i64;
+    // the brick of the current voxel, looked up again only when a step crosses its face
+    let mut brick = None;
+    let mut refresh = true;
     loop {
         let (ix, iy, iz) = (i[0] as usize, i[1] as usize, i[2] as usize);
-        let Some(base) = g.brick_base(ix, iy, iz) else {
+        if refresh {
+            brick = g.brick_base(ix, iy, iz);
+        }
+        let Some(base) = brick else {
             // leave the empty brick in one step: through the face its exit axis reaches first
             let mut exit = [0i64; 3];
             let mut s_exit = f64::INFINITY;
@@ -479,6 +485,7 @@ pub fn walk(
             }
             next_face(&i, &mut t_max);
             s = s_next;
+            refresh = true;
             continue;
         };
         let axis = if t_max[0] < t_max[1] {
@@ -503,6 +510,7 @@ pub fn walk(
         if i[axis] < 0 || i[axis] >= dims[axis] as i64 {
             return;
         }
+        refresh = i[axis] & (b - 1) == if step[axis] > 0 { 0 } else { b - 1 };
         t_max[axis] += t_delta[axis];
         s = s_next;
     }
