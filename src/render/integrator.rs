@@ -273,7 +273,7 @@ impl<'a> ChannelPass<'a> {
         let uniform_e = exc.uniform_irradiance();
         let mut sum = 0.0;
         let mut w = 1.0; // e^{τ_cam(s)}: optical depth at λ_b accumulated from s0
-        walk(g, o, d, inv, s0, s1, |ix, iy, iz, sa, sb, (tag, c)| {
+        walk(g, o, d, inv, s0, s1, |ix, _, _, sa, sb, (tag, c, slot)| {
             *visited += 1;
             let l = sb - sa;
             let dye = (tag >> 24) as usize;
@@ -285,8 +285,8 @@ impl<'a> ChannelPass<'a> {
             }
             let c = c as f64;
             let mu_cam = sig[dye - 1] * c + mu_m;
-            if let Some(si) = exc.index(ix, iy, iz) {
-                let [att, mu_ex] = exc.field[si].map(f64::from);
+            if let Some(cell) = exc.cell(slot) {
+                let [att, mu_ex] = cell.map(f64::from);
                 let xa = o[0] + sa * d[0];
                 let face = g.origin_um[0] + ix as f64 * v;
                 let d0 = match sheet.propagation {
@@ -351,7 +351,7 @@ impl<'a> ChannelPass<'a> {
             }
         } else {
             let mut tau = 0.0;
-            walk(g, o, d, inv, s1, s_exit, |_, _, _, sa, sb, (tag, c)| {
+            walk(g, o, d, inv, s1, s_exit, |_, _, _, sa, sb, (tag, c, _)| {
                 *visited += 1;
                 let dye = (tag >> 24) as usize;
                 if dye > 0 {
@@ -389,7 +389,7 @@ fn gaussian_segment(
 }
 
 /// Walks the voxels of a grid crossed by o + s d for s in [s0, s1] (Amanatides & Woo),
-/// calling `f(ix, iy, iz, s_enter, s_leave, (tag, concentration))` for each, in order; stops
+/// calling `f(ix, iy, iz, s_enter, s_leave, (tag, concentration, pool slot))` for each, in order; stops
 /// early when `f` returns false. An absent (empty) brick is crossed in one call with tag 0,
 /// so the walk's cost follows the occupied bricks, not the block's size. `inv` is 1/d
 /// component-wise (infinite where d is 0).
@@ -401,7 +401,7 @@ pub fn walk(
     inv: [f64; 3],
     s0: f64,
     s1: f64,
-    mut f: impl FnMut(usize, usize, usize, f64, f64, (u32, f32)) -> bool,
+    mut f: impl FnMut(usize, usize, usize, f64, f64, (u32, f32, usize)) -> bool,
 ) {
     let (origin, v, dims) = (g.origin_um, g.voxel_um, g.dims);
     let mut i = [0i64; 3];
@@ -463,7 +463,7 @@ pub fn walk(
                 }
             }
             let s_next = s_exit.min(s1);
-            if s_next > s && !f(ix, iy, iz, s, s_next, (0, 0.0)) {
+            if s_next > s && !f(ix, iy, iz, s, s_next, (0, 0.0, usize::MAX)) {
                 return;
             }
             if s_next >= s1 {
@@ -500,7 +500,13 @@ pub fn walk(
             2
         };
         let s_next = t_max[axis].min(s1);
-        if s_next > s && !f(ix, iy, iz, s, s_next, g.raw_in(base, ix, iy, iz)) {
+        let slot = base + Grid::offset_in_brick(ix, iy, iz);
+        if s_next > s
+            && !f(ix, iy, iz, s, s_next, {
+                let (t, c) = g.raw_at(slot);
+                (t, c, slot)
+            })
+        {
             return;
         }
         if s_next >= s1 {
@@ -536,7 +542,7 @@ mod tests {
             d.map(|c| 1.0 / c),
             0.0,
             s1,
-            |x, y, z, a, b, (t, _)| {
+            |x, y, z, a, b, (t, _, _)| {
                 segs.push((x, y, z, a, b, t));
                 true
             },

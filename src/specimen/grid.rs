@@ -77,8 +77,9 @@ impl Grid {
         ((iz >> SHIFT) * self.bdims[1] + (iy >> SHIFT)) * self.bdims[0] + (ix >> SHIFT)
     }
 
+    /// Position of voxel (ix, iy, iz) inside its brick, 0..512.
     #[inline]
-    fn offset_in_brick(ix: usize, iy: usize, iz: usize) -> usize {
+    pub fn offset_in_brick(ix: usize, iy: usize, iz: usize) -> usize {
         ((iz & MASK) << (2 * SHIFT)) | ((iy & MASK) << SHIFT) | (ix & MASK)
     }
 
@@ -110,6 +111,12 @@ impl Grid {
     pub fn raw_in(&self, base: usize, ix: usize, iy: usize, iz: usize) -> (u32, f32) {
         let s = base + Self::offset_in_brick(ix, iy, iz);
         (self.tag[s], self.conc[s])
+    }
+
+    /// Raw (tag, concentration) at a pool slot (from [`Grid::brick_base`] + offset).
+    #[inline]
+    pub fn raw_at(&self, slot: usize) -> (u32, f32) {
+        (self.tag[slot], self.conc[slot])
     }
 
     /// A voxel's contents.
