@@ -81,7 +81,19 @@ impl JobWriter {
 
     /// Resumes writing into a directory holding an earlier, unfinished run's files: the
     /// sections recorded in its state file whose EXR is still there are kept.
+    /// A directory holding a different job's files is refused rather than mixed.
     pub fn resume(dir: &Path, spec: &JobSpec, scene: &Scene) -> Result<Self, OutputError> {
+        if let Ok(old) = std::fs::read_to_string(dir.join("job.json")) {
+            let same = serde_json::from_str::<JobSpec>(&old).is_ok_and(|o| &o == spec);
+            if !same {
+                return Err(OutputError::Io {
+                    path: dir.join("job.json"),
+                    source: std::io::Error::other(
+                        "holds a different job: refusing to resume into it",
+                    ),
+                });
+            }
+        }
         let mut w = Self::create(dir, spec, scene)?;
         if let Ok(text) = std::fs::read_to_string(dir.join(report::STATE_FILE)) {
             w.report.restore_sections(&text, dir, spec.outputs.exr);
