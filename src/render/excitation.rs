@@ -78,7 +78,8 @@ impl Excitation {
 
     /// Total photons emitted in the section over the exposure.
     pub fn emitted_total(&self) -> f64 {
-        self.emitted_per_dye.iter().sum()
+        // fold from +0.0: an empty float sum is −0.0
+        self.emitted_per_dye.iter().fold(0.0, |a, b| a + b)
     }
 
     /// Computes the field of the section at z_s for `channel`: for every voxel row along x
