@@ -273,8 +273,9 @@ impl<'a> ChannelPass<'a> {
         let uniform_e = exc.uniform_irradiance();
         let mut sum = 0.0;
         let mut w = 1.0; // e^{τ_cam(s)}: optical depth at λ_b accumulated from s0
+        let mut steps = 0u64;
         walk(g, o, d, inv, s0, s1, |ix, _, _, sa, sb, (tag, c, slot)| {
-            *visited += 1;
+            steps += 1;
             let l = sb - sa;
             let dye = (tag >> 24) as usize;
             if dye == 0 {
@@ -293,7 +294,8 @@ impl<'a> ChannelPass<'a> {
                     Propagation::PlusX => xa - face,
                     Propagation::MinusX => face + v - xa,
                 }
-                .clamp(0.0, v);
+                .max(0.0)
+                .min(v);
                 let sheet_att = att * exp_small(-mu_ex * d0);
                 let slope = mu_cam - mu_ex * kappa;
                 let e_int = match uniform_e {
@@ -305,6 +307,7 @@ impl<'a> ChannelPass<'a> {
             w *= exp_small(mu_cam * l);
             true
         });
+        *visited += steps;
         if sum == 0.0 {
             return 0.0;
         }
