@@ -248,7 +248,11 @@ impl JobReport {
                 })
             })
             .collect();
-        let seconds: f64 = self.sections.values().map(|s| s.seconds).fold(0.0, |a, b| a + b);
+        let seconds: f64 = self
+            .sections
+            .values()
+            .map(|s| s.seconds)
+            .fold(0.0, |a, b| a + b);
         let samples: u64 = self
             .sections
             .values()

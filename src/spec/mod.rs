@@ -472,7 +472,11 @@ pub fn parse(text: &str) -> Result<JobSpec, SpecError> {
         } else {
             "schema"
         };
-        let mut path = if path == "." || path == "?" { String::new() } else { path };
+        let mut path = if path == "." || path == "?" {
+            String::new()
+        } else {
+            path
+        };
         let message = inner.to_string();
         // Objects are tagged by "type": serde buffers them, so the tracked path stops at the
         // object (`specimen.objects[0]`). Append the unknown field's name to reach it.

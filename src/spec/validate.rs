@@ -13,6 +13,8 @@ pub struct Limits {
     pub max_samples: u64,
     /// Sensor pixels along either axis.
     pub max_pixels_per_axis: u32,
+    /// Sections in a stack.
+    pub max_sections: u32,
 }
 
 impl Default for Limits {
@@ -21,6 +23,7 @@ impl Default for Limits {
             max_voxels: 16_000_000_000,
             max_samples: 1 << 44,
             max_pixels_per_axis: 16384,
+            max_sections: 100_000,
         }
     }
 }
@@ -518,6 +521,14 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
             }
             if n == 0 {
                 c.fail("stack.count", "must be ≥ 1, got 0 (an empty stack)");
+            } else if n > limits.max_sections {
+                c.fail(
+                    "stack.count",
+                    format!(
+                        "must be ≤ {} (the limit of sections per job), got {n}",
+                        limits.max_sections
+                    ),
+                );
             }
             n as usize
         }
