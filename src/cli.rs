@@ -63,12 +63,77 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run the HTTP render service (queue, workers, durable job store under --data).
+    Serve(ServeArgs),
+    /// Measure the render service: submission latency under load, overhead over `render`.
+    BenchService {
+        /// Smaller problem, for a quick look.
+        #[arg(long)]
+        quick: bool,
+    },
+}
+
+/// Flags of `lsfm serve`.
+#[derive(clap::Args, Debug)]
+pub struct ServeArgs {
+    /// Address to listen on.
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    pub addr: std::net::SocketAddr,
+    /// Data directory: the job store (jobs/) lives here.
+    #[arg(long, default_value = "lsfm-data")]
+    pub data: PathBuf,
+    /// Directory the files a job spec names (CSV spectra, curves) are read from; paths may
+    /// not leave it. Default: DATA/files.
+    #[arg(long)]
+    pub files: Option<PathBuf>,
+    /// Jobs rendered at once (each one already uses every core).
+    #[arg(long, default_value_t = 1)]
+    pub workers: usize,
+    /// Bearer token required on every /v1 route (also from LSFM_TOKEN).
+    #[arg(long, env = "LSFM_TOKEN", hide_env_values = true)]
+    pub token: Option<String>,
+    /// Jobs waiting in the queue before submissions are refused with 429.
+    #[arg(long, default_value_t = 64)]
+    pub max_queued: usize,
+    /// Largest request body, in bytes (413 above it).
+    #[arg(long, default_value_t = 1 << 20)]
+    pub max_body_bytes: usize,
+    /// Most voxels in a job's specimen grid (422 above it).
+    #[arg(long, default_value_t = crate::service::default_limits().max_voxels)]
+    pub max_voxels: u64,
+    /// Most samples per job: pixels × samples_per_pixel × sections × channels (422 above it).
+    #[arg(long, default_value_t = crate::service::default_limits().max_samples)]
+    pub max_samples: u64,
+    /// Most sensor pixels along either axis (422 above it).
+    #[arg(long, default_value_t = crate::service::default_limits().max_pixels_per_axis)]
+    pub max_pixels_per_axis: u32,
+}
+
+impl ServeArgs {
+    /// The service configuration these flags describe.
+    pub fn config(&self) -> crate::service::Config {
+        let mut c = crate::service::Config::new(self.addr, &self.data);
+        c.files = self.files.clone();
+        c.workers = self.workers.max(1);
+        c.token = self.token.clone().filter(|t| !t.is_empty());
+        c.max_queued = self.max_queued;
+        c.max_body_bytes = self.max_body_bytes;
+        c.limits = Limits {
+            max_voxels: self.max_voxels,
+            max_samples: self.max_samples,
+            max_pixels_per_axis: self.max_pixels_per_axis,
+        };
+        c
+    }
 }
 
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    init_tracing("warn");
+    init_tracing(match cli.command {
+        Command::Serve(_) => "info",
+        _ => "warn",
+    });
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -138,6 +203,15 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             } else {
                 print!("{}", r.text());
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Serve(args) => {
+            crate::service::serve_blocking(args.config())?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::BenchService { quick } => {
+            let r = crate::service::bench::run(quick)?;
+            println!("{}", serde_json::to_string_pretty(&r)?);
             Ok(ExitCode::SUCCESS)
         }
         Command::Dyes { json } => {

@@ -14,6 +14,7 @@ pub mod job;
 pub mod output;
 pub mod physics;
 pub mod render;
+pub mod service;
 pub mod spec;
 pub mod specimen;
 pub mod validate;

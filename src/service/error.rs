@@ -1,0 +1,126 @@
+//! `ApiError`: every way a request can fail, mapped to one HTTP status and a JSON body
+//! `{ "error": ..., "issues": [{ "path", "message" }] }`.
+
+use crate::spec::SpecIssue;
+use axum::http::{header, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use thiserror::Error;
+
+/// Why a request was refused or failed.
+#[derive(Debug, Error)]
+pub enum ApiError {
+    #[error("{message}")]
+    BadRequest {
+        message: String,
+        issues: Vec<SpecIssue>,
+    },
+    #[error("the job spec is not valid")]
+    Invalid(Vec<SpecIssue>),
+    #[error("the request body is over the limit of {limit} bytes (--max-body-bytes)")]
+    TooLarge { limit: usize },
+    #[error("the body must be JSON (Content-Type: application/json), got {0}")]
+    UnsupportedMediaType(String),
+    #[error("{0}")]
+    NotFound(String),
+    #[error("{0}")]
+    Conflict(String),
+    #[error("the queue is full ({limit} jobs waiting, --max-queued); retry later")]
+    QueueFull { limit: usize, retry_after_s: u64 },
+    #[error("missing bearer token (Authorization: Bearer ...)")]
+    Unauthorized,
+    #[error("wrong bearer token")]
+    Forbidden,
+    #[error("method not allowed")]
+    MethodNotAllowed,
+    #[error("the server is shutting down")]
+    Unavailable,
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+impl ApiError {
+    /// A 400 that names the offending field (a query or path parameter).
+    pub fn bad_field(path: &str, message: impl Into<String>) -> Self {
+        let message = message.into();
+        ApiError::BadRequest {
+            message: format!("{path}: {message}"),
+            issues: vec![SpecIssue {
+                path: path.into(),
+                message,
+            }],
+        }
+    }
+
+    pub fn status(&self) -> StatusCode {
+        match self {
+            ApiError::BadRequest { .. } => StatusCode::BAD_REQUEST,
+            ApiError::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
+            ApiError::TooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
+            ApiError::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            ApiError::NotFound(_) => StatusCode::NOT_FOUND,
+            ApiError::Conflict(_) => StatusCode::CONFLICT,
+            ApiError::QueueFull { .. } => StatusCode::TOO_MANY_REQUESTS,
+            ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
+            ApiError::Forbidden => StatusCode::FORBIDDEN,
+            ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
+            ApiError::Unavailable => StatusCode::SERVICE_UNAVAILABLE,
+            ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
+        }
+    }
+
+    fn issues(&self) -> Vec<SpecIssue> {
+        match self {
+            ApiError::BadRequest { issues, .. } | ApiError::Invalid(issues) => issues.clone(),
+            ApiError::TooLarge { limit } => vec![SpecIssue {
+                path: String::new(),
+                message: format!("body size limit: {limit} bytes"),
+            }],
+            _ => Vec::new(),
+        }
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let status = self.status();
+        if status.is_server_error() {
+            tracing::error!(error = %self, "request failed");
+        }
+        let body = serde_json::json!({ "error": self.to_string(), "issues": self.issues() });
+        let mut resp = (status, axum::Json(body)).into_response();
+        let headers = resp.headers_mut();
+        match &self {
+            ApiError::QueueFull { retry_after_s, .. } => {
+                headers.insert(header::RETRY_AFTER, HeaderValue::from(*retry_after_s));
+            }
+            ApiError::Unauthorized => {
+                headers.insert(
+                    header::WWW_AUTHENTICATE,
+                    HeaderValue::from_static("Bearer realm=\"lsfm\""),
+                );
+            }
+            ApiError::Unavailable => {
+                headers.insert(header::RETRY_AFTER, HeaderValue::from(5u64));
+            }
+            _ => {}
+        }
+        resp
+    }
+}
+
+/// Failure to start or run the service itself (not a request's fault).
+#[derive(Debug, Error)]
+pub enum ServiceError {
+    #[error("binding {addr}: {source}")]
+    Bind {
+        addr: std::net::SocketAddr,
+        source: std::io::Error,
+    },
+    #[error("job store {path}: {source}")]
+    Store {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    #[error("server: {0}")]
+    Serve(std::io::Error),
+}

@@ -1,0 +1,338 @@
+//! The in-memory job table and the bounded queue. Every state change of a job goes through
+//! here, under one lock, together with the event that announces it, so a watcher that takes
+//! a snapshot and subscribes under the same lock never misses or repeats an event.
+
+use super::error::ApiError;
+use super::events::Event;
+use super::record::{now_ms, JobRecord, JobStatus};
+use crate::render::Control;
+use std::collections::{HashMap, VecDeque};
+use std::sync::atomic::Ordering;
+use std::sync::{Mutex, MutexGuard};
+use tokio::sync::{broadcast, Notify};
+
+/// Events buffered per watcher before it lags (and is resynchronised from a snapshot).
+const EVENT_BUFFER: usize = 1024;
+
+struct Entry {
+    rec: JobRecord,
+    /// Set while a worker renders the job.
+    control: Option<Control>,
+    /// A user asked to cancel (as opposed to a shutdown, which re-queues).
+    user_cancel: bool,
+    /// Sections done when the current run started.
+    base_sections: usize,
+    tx: broadcast::Sender<Event>,
+}
+
+impl Entry {
+    fn new(rec: JobRecord) -> Self {
+        Self {
+            rec,
+            control: None,
+            user_cancel: false,
+            base_sections: 0,
+            tx: broadcast::channel(EVENT_BUFFER).0,
+        }
+    }
+
+    fn send(&self, ev: Event) {
+        // no receivers is fine: nobody is watching
+        let _ = self.tx.send(ev);
+    }
+
+    fn percent(&self) -> f64 {
+        let r = &self.rec;
+        if r.status == JobStatus::Done {
+            return 100.0;
+        }
+        let total = r.samples_per_section as f64 * r.sections_total as f64;
+        if total <= 0.0 {
+            return 0.0;
+        }
+        let done = r.sections_done.len();
+        let mut samples = done as f64 * r.samples_per_section as f64;
+        if let Some(ctl) = &self.control {
+            // samples of the section in progress: this run's samples minus its finished sections
+            let run = ctl.progress.samples_done.load(Ordering::Relaxed) as f64;
+            let finished_this_run =
+                done.saturating_sub(self.base_sections) as f64 * r.samples_per_section as f64;
+            samples += (run - finished_this_run).clamp(0.0, r.samples_per_section as f64);
+        }
+        (100.0 * samples / total).min(100.0)
+    }
+}
+
+#[derive(Default)]
+struct Inner {
+    map: HashMap<String, Entry>,
+    queue: VecDeque<String>,
+    /// Slots held by submissions being written to disk.
+    reserved: usize,
+    closed: bool,
+}
+
+/// A job handed to a worker.
+pub struct Claimed {
+    pub record: JobRecord,
+    pub control: Control,
+}
+
+/// What a cancel request found.
+pub enum CancelOutcome {
+    /// The job was waiting: it is cancelled now (persist the record).
+    WasQueued(JobRecord),
+    /// The job is rendering: it will stop; wait on the receiver for its terminal event.
+    Stopping(broadcast::Receiver<Event>),
+    AlreadyCancelled(JobRecord),
+    Finished(JobStatus),
+}
+
+/// All jobs, and the queue of those waiting.
+pub struct Jobs {
+    // A std Mutex: every critical section is a few map/queue operations and a non-blocking
+    // broadcast send; no .await and no I/O is ever done while it is held.
+    inner: Mutex<Inner>,
+    wake: Notify,
+    max_queued: usize,
+}
+
+/// A queue slot held while a submission is made durable; released when dropped.
+pub struct Reservation<'a> {
+    jobs: &'a Jobs,
+}
+
+impl Drop for Reservation<'_> {
+    fn drop(&mut self) {
+        self.jobs.lock().reserved -= 1;
+    }
+}
+
+impl Reservation<'_> {
+    /// Puts the (already persisted) job in the table and at the back of the queue.
+    pub fn commit(self, rec: JobRecord) {
+        let mut g = self.jobs.lock();
+        g.queue.push_back(rec.id.clone());
+        g.map.insert(rec.id.clone(), Entry::new(rec));
+        drop(g);
+        self.jobs.wake.notify_one();
+    }
+}
+
+impl Jobs {
+    pub fn new(max_queued: usize) -> Self {
+        Self {
+            inner: Mutex::new(Inner::default()),
+            wake: Notify::new(),
+            max_queued,
+        }
+    }
+
+    fn lock(&self) -> MutexGuard<'_, Inner> {
+        // a panic while holding the lock cannot leave the table half-updated in a way that
+        // matters more than stopping the server would: keep serving
+        self.inner.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Holds a queue slot, or refuses with 429 when the queue is full.
+    pub fn reserve(&self, retry_after_s: u64) -> Result<Reservation<'_>, ApiError> {
+        let mut g = self.lock();
+        if g.closed {
+            return Err(ApiError::Unavailable);
+        }
+        if g.queue.len() + g.reserved >= self.max_queued {
+            return Err(ApiError::QueueFull {
+                limit: self.max_queued,
+                retry_after_s,
+            });
+        }
+        g.reserved += 1;
+        Ok(Reservation { jobs: self })
+    }
+
+    /// Adds a job found on disk at start-up; unfinished ones go back in the queue (beyond
+    /// the queue limit if need be: they were accepted before).
+    pub fn recover(&self, mut rec: JobRecord) {
+        let mut g = self.lock();
+        if !rec.status.is_terminal() {
+            rec.status = JobStatus::Queued;
+            g.queue.push_back(rec.id.clone());
+        }
+        g.map.insert(rec.id.clone(), Entry::new(rec));
+        drop(g);
+        self.wake.notify_one();
+    }
+
+    /// Stops handing out jobs and refuses new ones.
+    pub fn close(&self) {
+        self.lock().closed = true;
+        self.wake.notify_waiters();
+    }
+
+    /// Waits for the next queued job and marks it running (None once closed).
+    pub async fn next(&self) -> Option<Claimed> {
+        loop {
+            let notified = self.wake.notified();
+            tokio::pin!(notified);
+            notified.as_mut().enable();
+            {
+                let mut g = self.lock();
+                if g.closed {
+                    return None;
+                }
+                if let Some(id) = g.queue.pop_front() {
+                    if let Some(e) = g.map.get_mut(&id) {
+                        let control = Control::default();
+                        e.control = Some(control.clone());
+                        e.user_cancel = false;
+                        e.base_sections = e.rec.sections_done.len();
+                        e.rec.status = JobStatus::Running;
+                        e.rec.started_unix_ms = Some(now_ms());
+                        e.rec.attempts += 1;
+                        e.rec.resumed_sections = e.base_sections;
+                        let ev = Event::progress(&e.rec, e.percent());
+                        e.send(ev);
+                        return Some(Claimed {
+                            record: e.rec.clone(),
+                            control,
+                        });
+                    }
+                    continue;
+                }
+            }
+            notified.await;
+        }
+    }
+
+    /// Records a finished section (its files are on disk) and announces it.
+    pub fn section_done(&self, id: &str, k: usize, seconds: f64) {
+        let mut g = self.lock();
+        if let Some(e) = g.map.get_mut(id) {
+            e.rec.sections_done.insert(k);
+            e.rec.render_seconds += seconds;
+            let ev = Event::section(&e.rec, k);
+            e.send(ev);
+        }
+    }
+
+    /// Announces the progress of a running job.
+    pub fn publish_progress(&self, id: &str) {
+        let g = self.lock();
+        if let Some(e) = g.map.get(id) {
+            if e.rec.status == JobStatus::Running {
+                e.send(Event::progress(&e.rec, e.percent()));
+            }
+        }
+    }
+
+    /// Ends a run with the record the worker has persisted: a terminal status, or `Queued`
+    /// to checkpoint a job stopped by a shutdown. Announces the terminal event.
+    pub fn finish(&self, rec: JobRecord) {
+        let mut g = self.lock();
+        if let Some(e) = g.map.get_mut(&rec.id) {
+            e.control = None;
+            e.rec.status = rec.status;
+            e.rec.error = rec.error;
+            e.rec.finished_unix_ms = rec.finished_unix_ms;
+            if let Some(ev) = Event::terminal(&e.rec) {
+                e.send(ev);
+            }
+        }
+    }
+
+    /// Announces the terminal event of a job (after its record is persisted).
+    pub fn announce_terminal(&self, id: &str) {
+        let g = self.lock();
+        if let Some(e) = g.map.get(id) {
+            if let Some(ev) = Event::terminal(&e.rec) {
+                e.send(ev);
+            }
+        }
+    }
+
+    /// Whether the running job's stop was asked for by a user (not by a shutdown).
+    pub fn user_cancelled(&self, id: &str) -> bool {
+        self.lock().map.get(id).is_some_and(|e| e.user_cancel)
+    }
+
+    /// Cancels a job (see [`CancelOutcome`]); None when there is no such job.
+    pub fn cancel(&self, id: &str) -> Option<CancelOutcome> {
+        let mut g = self.lock();
+        let status = g.map.get(id)?.rec.status;
+        Some(match status {
+            JobStatus::Queued => {
+                g.queue.retain(|q| q != id);
+                let e = g.map.get_mut(id)?;
+                e.rec.status = JobStatus::Cancelled;
+                e.rec.finished_unix_ms = Some(now_ms());
+                // announced by the caller once persisted (announce_terminal)
+                CancelOutcome::WasQueued(e.rec.clone())
+            }
+            JobStatus::Running => {
+                let e = g.map.get_mut(id)?;
+                e.user_cancel = true;
+                if let Some(c) = &e.control {
+                    c.cancel.store(true, Ordering::Relaxed);
+                }
+                CancelOutcome::Stopping(e.tx.subscribe())
+            }
+            JobStatus::Cancelled => CancelOutcome::AlreadyCancelled(g.map.get(id)?.rec.clone()),
+            s => CancelOutcome::Finished(s),
+        })
+    }
+
+    /// Asks every running render to stop (shutdown: they are checkpointed back to queued).
+    pub fn stop_all_running(&self) {
+        let g = self.lock();
+        for e in g.map.values() {
+            if let Some(c) = &e.control {
+                c.cancel.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// A job's record and its progress in percent of samples.
+    pub fn get(&self, id: &str) -> Option<(JobRecord, f64)> {
+        let g = self.lock();
+        g.map.get(id).map(|e| (e.rec.clone(), e.percent()))
+    }
+
+    /// A job's record and a receiver of its events from now on, taken atomically.
+    pub fn subscribe(&self, id: &str) -> Option<(JobRecord, f64, broadcast::Receiver<Event>)> {
+        let g = self.lock();
+        g.map
+            .get(id)
+            .map(|e| (e.rec.clone(), e.percent(), e.tx.subscribe()))
+    }
+
+    /// All jobs, newest first, optionally of one status.
+    pub fn list(&self, status: Option<JobStatus>) -> Vec<(JobRecord, f64)> {
+        let g = self.lock();
+        let mut v: Vec<(JobRecord, f64)> = g
+            .map
+            .values()
+            .filter(|e| status.is_none_or(|s| e.rec.status == s))
+            .map(|e| (e.rec.clone(), e.percent()))
+            .collect();
+        drop(g);
+        v.sort_by(|a, b| b.0.id.cmp(&a.0.id));
+        v
+    }
+
+    /// Jobs waiting in the queue.
+    pub fn queue_depth(&self) -> usize {
+        self.lock().queue.len()
+    }
+
+    /// Number of jobs in each status, in [`JobStatus::ALL`] order.
+    pub fn counts(&self) -> [usize; 5] {
+        let g = self.lock();
+        let mut c = [0; 5];
+        for e in g.map.values() {
+            if let Some(i) = JobStatus::ALL.iter().position(|s| *s == e.rec.status) {
+                c[i] += 1;
+            }
+        }
+        c
+    }
+}

@@ -1,0 +1,254 @@
+//! The network render service (`lsfm serve`): JSON jobs over HTTP, rendered on a bounded
+//! pool of workers, with EXR sections, previews, spectra, a streamed tar of the stack and
+//! Server-Sent Events back. Everything is embedded: the job store is a folder on local disk
+//! ([`store`]), the queue lives in memory ([`jobs`]) and is rebuilt from disk at start-up.
+//!
+//! The renderer knows nothing of this module: a job goes through `job::prepare` and
+//! `job::run_to_dir` exactly as with `lsfm render`, so the bytes are the same.
+//!
+//! Map: [`routes`] (the route table, handlers and the OpenAPI list), [`auth`] (bearer token),
+//! [`error`] (`ApiError` → status + JSON), [`jobs`] (table, queue, state changes, events),
+//! [`events`] (event payloads), [`record`] (status record), [`store`] (durable folders),
+//! [`worker`] (render workers), [`stack`] (tar streaming), [`metrics`] (Prometheus text),
+//! [`bench`] (the service benchmark).
+
+pub mod auth;
+pub mod bench;
+pub mod error;
+pub mod events;
+pub mod jobs;
+pub mod metrics;
+pub mod record;
+pub mod routes;
+pub mod stack;
+pub mod store;
+pub mod worker;
+
+pub use error::{ApiError, ServiceError};
+
+use crate::render::DataDir;
+use crate::spec::Limits;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::task::JoinHandle;
+use tokio_util::sync::CancellationToken;
+
+/// How the service runs (the `lsfm serve` flags).
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub addr: SocketAddr,
+    /// The data directory: job folders under `jobs/`.
+    pub data: PathBuf,
+    /// Where files named by a job spec (spectra, filter curves as CSV) are looked up;
+    /// paths may not leave it. Default: `DATA/files`.
+    pub files: Option<PathBuf>,
+    /// Jobs rendered at once (each uses all cores).
+    pub workers: usize,
+    /// Bearer token every /v1 route requires, when set.
+    pub token: Option<String>,
+    /// Jobs waiting in the queue before submissions get 429.
+    pub max_queued: usize,
+    /// Largest request body, bytes.
+    pub max_body_bytes: usize,
+    /// Size limits of a job (voxels, samples, pixels).
+    pub limits: Limits,
+    /// How long a shutdown waits for renders to checkpoint and connections to close.
+    pub shutdown_grace: Duration,
+    #[doc(hidden)]
+    pub test_hooks: TestHooks,
+}
+
+/// Fault injection for the service's own tests.
+#[doc(hidden)]
+#[derive(Clone, Debug, Default)]
+pub struct TestHooks {
+    /// Panic inside the render of a job with this name.
+    pub panic_on_job_named: Option<String>,
+}
+
+/// Job limits of the service by default: a job of 10⁹ voxels and 10¹² samples at most.
+pub fn default_limits() -> Limits {
+    Limits {
+        max_voxels: 1_000_000_000,
+        max_samples: 1_000_000_000_000,
+        max_pixels_per_axis: 8192,
+    }
+}
+
+impl Config {
+    pub fn new(addr: SocketAddr, data: impl Into<PathBuf>) -> Self {
+        Self {
+            addr,
+            data: data.into(),
+            files: None,
+            workers: 1,
+            token: None,
+            max_queued: 64,
+            max_body_bytes: 1 << 20,
+            limits: default_limits(),
+            shutdown_grace: Duration::from_secs(10),
+            test_hooks: TestHooks::default(),
+        }
+    }
+}
+
+/// What handlers and workers share.
+pub struct Shared {
+    pub config: Config,
+    pub store: store::Store,
+    pub jobs: jobs::Jobs,
+    pub metrics: metrics::Metrics,
+    /// Job spec files resolve here (confined: no absolute paths, no `..`).
+    pub files: DataDir,
+    pub shutdown: CancellationToken,
+}
+
+/// A running service.
+pub struct Server {
+    addr: SocketAddr,
+    shared: Arc<Shared>,
+    http: JoinHandle<Result<(), ServiceError>>,
+    workers: Vec<JoinHandle<()>>,
+}
+
+impl Server {
+    /// The address it listens on (the real port when started on port 0).
+    pub fn addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    /// A token that, when cancelled, starts the shutdown (see [`Server::shutdown`]).
+    pub fn shutdown_token(&self) -> CancellationToken {
+        self.shared.shutdown.clone()
+    }
+
+    /// Waits until the shutdown token is cancelled, then shuts down.
+    pub async fn wait(self) -> Result<(), ServiceError> {
+        self.shared.shutdown.cancelled().await;
+        self.shutdown().await
+    }
+
+    /// Graceful shutdown: stop accepting, stop the renders and checkpoint their jobs as
+    /// queued (finished sections are on disk; they resume on the next start), close the
+    /// event streams, wait for the workers.
+    pub async fn shutdown(self) -> Result<(), ServiceError> {
+        let grace = self.shared.config.shutdown_grace;
+        self.shared.shutdown.cancel();
+        self.shared.jobs.close();
+        self.shared.jobs.stop_all_running();
+        for w in self.workers {
+            if tokio::time::timeout(grace, w).await.is_err() {
+                tracing::warn!("a render did not stop within the grace period");
+            }
+        }
+        match tokio::time::timeout(grace, self.http).await {
+            Ok(Ok(r)) => r,
+            Ok(Err(e)) => Err(ServiceError::Serve(std::io::Error::other(e))),
+            Err(_) => {
+                tracing::warn!("connections still open after the grace period");
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Opens the store, re-queues unfinished jobs, binds and starts serving.
+pub async fn start(config: Config) -> Result<Server, ServiceError> {
+    let store = store::Store::open(&config.data)?;
+    let files_root = config
+        .files
+        .clone()
+        .unwrap_or_else(|| config.data.join("files"));
+    std::fs::create_dir_all(&files_root).map_err(|source| ServiceError::Store {
+        path: files_root.clone(),
+        source,
+    })?;
+    let jobs = jobs::Jobs::new(config.max_queued);
+    let recovered = store.load_all()?;
+    let unfinished = recovered.iter().filter(|r| !r.status.is_terminal()).count();
+    for rec in recovered {
+        jobs.recover(rec);
+    }
+    if unfinished > 0 {
+        tracing::info!(unfinished, "re-queued unfinished jobs found on disk");
+    }
+    let listener = tokio::net::TcpListener::bind(config.addr)
+        .await
+        .map_err(|source| ServiceError::Bind {
+            addr: config.addr,
+            source,
+        })?;
+    let addr = listener.local_addr().map_err(ServiceError::Serve)?;
+    let workers_n = config.workers.max(1);
+    let shared = Arc::new(Shared {
+        config,
+        store,
+        jobs,
+        metrics: metrics::Metrics::default(),
+        files: DataDir::confined(files_root),
+        shutdown: CancellationToken::new(),
+    });
+    let workers = (0..workers_n)
+        .map(|_| tokio::spawn(worker::run(shared.clone())))
+        .collect();
+    let app = routes::router(shared.clone());
+    let token = shared.shutdown.clone();
+    let http = tokio::spawn(async move {
+        axum::serve(listener, app)
+            .with_graceful_shutdown(token.cancelled_owned())
+            .await
+            .map_err(ServiceError::Serve)
+    });
+    tracing::info!(%addr, workers = workers_n, "lsfm serve listening");
+    Ok(Server {
+        addr,
+        shared,
+        http,
+        workers,
+    })
+}
+
+/// `lsfm serve`: runs until SIGTERM or Ctrl-C, then shuts down gracefully.
+pub fn serve_blocking(config: Config) -> anyhow::Result<()> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()?;
+    rt.block_on(async move {
+        let server = start(config).await?;
+        // the first line on stdout says where to connect (tests and scripts read it)
+        println!("lsfm serve listening on http://{}", server.addr());
+        let token = server.shutdown_token();
+        tokio::spawn(async move {
+            wait_for_signal().await;
+            tracing::info!("shutdown requested: checkpointing running jobs");
+            token.cancel();
+        });
+        server.wait().await?;
+        tracing::info!("stopped");
+        Ok(())
+    })
+}
+
+async fn wait_for_signal() {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{signal, SignalKind};
+        match signal(SignalKind::terminate()) {
+            Ok(mut term) => {
+                tokio::select! {
+                    _ = term.recv() => {}
+                    _ = tokio::signal::ctrl_c() => {}
+                }
+            }
+            Err(_) => {
+                let _ = tokio::signal::ctrl_c().await;
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+    }
+}

@@ -1,0 +1,634 @@
+//! The HTTP API. [`ROUTES`] is the one list of routes: the router is built from it and a test
+//! checks it against api/openapi.yaml, so the two cannot drift apart.
+
+use super::error::ApiError;
+use super::events::{section_url, Event};
+use super::jobs::CancelOutcome;
+use super::record::{now_ms, rfc3339, JobRecord, JobStatus};
+use super::store::valid_id;
+use super::{auth, stack, Shared};
+use crate::job::{self, JobError};
+use crate::output::{section_exr_name, section_png_name};
+use axum::body::Body;
+use axum::extract::rejection::QueryRejection;
+use axum::extract::{Path, Query, State};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::response::sse::{KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{delete, get, post, MethodRouter};
+use axum::{Json, Router};
+use futures_util::{Stream, StreamExt};
+use serde_json::{json, Value};
+use std::collections::{BTreeSet, HashMap, VecDeque};
+use std::convert::Infallible;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::broadcast;
+
+type AppState = Arc<Shared>;
+
+/// Every route: (method, path in OpenAPI/axum syntax).
+pub const ROUTES: &[(&str, &str)] = &[
+    ("POST", "/v1/jobs"),
+    ("GET", "/v1/jobs"),
+    ("GET", "/v1/jobs/{id}"),
+    ("DELETE", "/v1/jobs/{id}"),
+    ("GET", "/v1/jobs/{id}/sections/{k}"),
+    ("GET", "/v1/jobs/{id}/spectra"),
+    ("GET", "/v1/jobs/{id}/stack"),
+    ("GET", "/v1/jobs/{id}/events"),
+    ("GET", "/v1/dyes"),
+    ("GET", "/healthz"),
+    ("GET", "/metrics"),
+];
+
+/// The handler of a route of [`ROUTES`] (None for a route that has none: a test forbids it).
+pub fn handler(method: &str, path: &str) -> Option<MethodRouter<AppState>> {
+    Some(match (method, path) {
+        ("POST", "/v1/jobs") => post(submit),
+        ("GET", "/v1/jobs") => get(list_jobs),
+        ("GET", "/v1/jobs/{id}") => get(get_job),
+        ("DELETE", "/v1/jobs/{id}") => delete(cancel_job),
+        ("GET", "/v1/jobs/{id}/sections/{k}") => get(get_section),
+        ("GET", "/v1/jobs/{id}/spectra") => get(get_spectra),
+        ("GET", "/v1/jobs/{id}/stack") => get(get_stack),
+        ("GET", "/v1/jobs/{id}/events") => get(get_events),
+        ("GET", "/v1/dyes") => get(get_dyes),
+        ("GET", "/healthz") => get(healthz),
+        ("GET", "/metrics") => get(metrics),
+        _ => return None,
+    })
+}
+
+/// The application: /v1 behind the token check, /healthz and /metrics open.
+pub fn router(shared: AppState) -> Router {
+    let mut v1: Router<AppState> = Router::new();
+    let mut open: Router<AppState> = Router::new();
+    for &(method, path) in ROUTES {
+        let Some(h) = handler(method, path) else {
+            tracing::error!(method, path, "route without a handler");
+            continue;
+        };
+        if path.starts_with("/v1/") {
+            v1 = v1.route(path, h);
+        } else {
+            open = open.route(path, h);
+        }
+    }
+    let v1 = v1.route_layer(axum::middleware::from_fn_with_state(
+        shared.clone(),
+        auth::require_token,
+    ));
+    open.merge(v1)
+        .fallback(|| async { ApiError::NotFound("no such route".into()) })
+        .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
+        .layer(tower_http::trace::TraceLayer::new_for_http())
+        .with_state(shared)
+}
+
+fn not_found(id: &str) -> ApiError {
+    ApiError::NotFound(format!("no job {id}"))
+}
+
+/// Looks a job up by the id in the path (ids that are not ids are simply not found).
+fn find(s: &Shared, id: &str) -> Result<(JobRecord, f64), ApiError> {
+    if !valid_id(id) {
+        return Err(not_found(id));
+    }
+    s.jobs.get(id).ok_or_else(|| not_found(id))
+}
+
+/// A job as the API shows it.
+fn view(rec: &JobRecord, percent: f64) -> Value {
+    let base = format!("/v1/jobs/{}", rec.id);
+    let secs = |a: Option<u64>, b: Option<u64>| match (a, b) {
+        (Some(a), Some(b)) => Some(b.saturating_sub(a) as f64 / 1000.0),
+        _ => None,
+    };
+    let mut links = json!({
+        "self": base,
+        "events": format!("{base}/events"),
+        "stack": format!("{base}/stack"),
+        "sections": rec.sections_done.iter().map(|&k| section_url(&rec.id, k)).collect::<Vec<_>>(),
+    });
+    if rec.outputs.spectra {
+        links["spectra"] = json!(format!("{base}/spectra"));
+    }
+    let now = (!rec.status.is_terminal()).then(now_ms);
+    json!({
+        "id": rec.id,
+        "name": rec.name,
+        "status": rec.status,
+        "created_at": rfc3339(rec.created_unix_ms),
+        "started_at": rec.started_unix_ms.map(rfc3339),
+        "finished_at": rec.finished_unix_ms.map(rfc3339),
+        "error": rec.error,
+        "attempts": rec.attempts,
+        "progress": {
+            "sections_done": rec.sections_done.len(),
+            "sections_total": rec.sections_total,
+            "resumed_sections": rec.resumed_sections,
+            "percent": percent,
+        },
+        "timings": {
+            "queued_seconds": secs(Some(rec.created_unix_ms), rec.started_unix_ms.or(now)),
+            "elapsed_seconds": secs(rec.started_unix_ms, rec.finished_unix_ms.or(now)),
+            "render_seconds": rec.render_seconds,
+        },
+        "outputs": rec.outputs,
+        "links": links,
+    })
+}
+
+fn is_json(headers: &HeaderMap) -> Result<(), ApiError> {
+    let ct = headers
+        .get(header::CONTENT_TYPE)
+        .map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned());
+    let Some(ct) = ct else {
+        return Err(ApiError::UnsupportedMediaType("no Content-Type".into()));
+    };
+    let essence = ct
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_ascii_lowercase();
+    if essence == "application/json"
+        || (essence.starts_with("application/") && essence.ends_with("+json"))
+    {
+        Ok(())
+    } else {
+        Err(ApiError::UnsupportedMediaType(ct))
+    }
+}
+
+/// Reads the body, refusing it as soon as it passes `limit` bytes.
+async fn read_limited(body: Body, headers: &HeaderMap, limit: usize) -> Result<Vec<u8>, ApiError> {
+    let declared = headers
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    if declared.is_some_and(|n| n > limit as u64) {
+        return Err(ApiError::TooLarge { limit });
+    }
+    let mut stream = body.into_data_stream();
+    let mut buf = Vec::new();
+    while let Some(chunk) = stream.next().await {
+        let chunk = chunk.map_err(|e| ApiError::BadRequest {
+            message: format!("could not read the request body: {e}"),
+            issues: Vec::new(),
+        })?;
+        if buf.len() + chunk.len() > limit {
+            return Err(ApiError::TooLarge { limit });
+        }
+        buf.extend_from_slice(&chunk);
+    }
+    Ok(buf)
+}
+
+/// `POST /v1/jobs`.
+async fn submit(
+    State(s): State<AppState>,
+    headers: HeaderMap,
+    body: Body,
+) -> Result<Response, ApiError> {
+    is_json(&headers)?;
+    let bytes = read_limited(body, &headers, s.config.max_body_bytes).await?;
+    let text = String::from_utf8(bytes).map_err(|e| ApiError::BadRequest {
+        message: format!("the body is not UTF-8 text: {e}"),
+        issues: Vec::new(),
+    })?;
+    // parse, validate and build the scene off the runtime (the build fills the grid)
+    let s2 = s.clone();
+    let (text, checked) = tokio::task::spawn_blocking(move || {
+        let r = job::prepare(&text, &s2.config.limits, &s2.files);
+        (text, r)
+    })
+    .await
+    .map_err(|e| ApiError::Internal(format!("checking the job: {e}")))?;
+    let prepared = match checked {
+        Ok(p) => p,
+        Err(e) => {
+            s.metrics
+                .jobs_rejected_invalid
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            return Err(match &e {
+                JobError::Spec(se) if se.is_syntax() => ApiError::BadRequest {
+                    message: format!("the body is not valid JSON: {e}"),
+                    issues: e.issues(),
+                },
+                _ if e.is_input_error() => ApiError::Invalid(e.issues()),
+                _ => ApiError::Internal(e.to_string()),
+            });
+        }
+    };
+    let retry = retry_after_s(&s);
+    let reservation = s.jobs.reserve(retry).inspect_err(|e| {
+        if matches!(e, ApiError::QueueFull { .. }) {
+            s.metrics
+                .jobs_rejected_queue_full
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+    })?;
+    let o = &prepared.spec.outputs;
+    let created = now_ms();
+    let mut rec = JobRecord {
+        id: String::new(),
+        name: prepared.spec.name.clone(),
+        status: JobStatus::Queued,
+        created_unix_ms: created,
+        started_unix_ms: None,
+        finished_unix_ms: None,
+        error: None,
+        sections_total: prepared.scene.sections_z.len(),
+        samples_per_section: crate::render::stack::samples_per_section(&prepared.scene),
+        outputs: super::record::Outputs {
+            exr: o.exr,
+            png: o.png,
+            spectra: o.spectra,
+        },
+        attempts: 0,
+        resumed_sections: 0,
+        sections_done: BTreeSet::new(),
+        render_seconds: 0.0,
+    };
+    drop(prepared);
+    // durable before the 202
+    let s2 = s.clone();
+    let rec = tokio::task::spawn_blocking(move || {
+        rec.id = s2.store.allocate(created)?;
+        s2.store.create(&rec, &text)?;
+        Ok::<_, super::ServiceError>(rec)
+    })
+    .await
+    .map_err(|e| ApiError::Internal(format!("storing the job: {e}")))?
+    .map_err(|e| ApiError::Internal(e.to_string()))?;
+    let id = rec.id.clone();
+    tracing::info!(id = %id, name = %rec.name, sections = rec.sections_total, "job queued");
+    reservation.commit(rec);
+    s.metrics
+        .jobs_submitted
+        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let url = format!("/v1/jobs/{id}");
+    let mut resp = (
+        StatusCode::ACCEPTED,
+        Json(json!({
+            "id": id,
+            "status": "queued",
+            "status_url": url,
+            "events_url": format!("{url}/events"),
+        })),
+    )
+        .into_response();
+    if let Ok(v) = HeaderValue::from_str(&url) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    Ok(resp)
+}
+
+/// Retry-After for a full queue: about the time a few sections take, 1–60 s.
+fn retry_after_s(s: &Shared) -> u64 {
+    let per_section = s.metrics.mean_section_seconds().unwrap_or(1.0);
+    (per_section * 4.0).ceil().clamp(1.0, 60.0) as u64
+}
+
+/// `GET /v1/jobs?status=&limit=`.
+async fn list_jobs(
+    State(s): State<AppState>,
+    q: Result<Query<HashMap<String, String>>, QueryRejection>,
+) -> Result<Json<Value>, ApiError> {
+    let Query(q) = q.map_err(|e| ApiError::bad_field("query", e.body_text()))?;
+    let mut status = None;
+    let mut limit = usize::MAX;
+    for (k, v) in &q {
+        match k.as_str() {
+            "status" => {
+                status = Some(JobStatus::parse(v).ok_or_else(|| {
+                    ApiError::bad_field(
+                        "status",
+                        format!(
+                            "must be one of queued, running, done, failed, cancelled, got {v:?}"
+                        ),
+                    )
+                })?)
+            }
+            "limit" => {
+                limit = v.parse().ok().filter(|&n: &usize| n > 0).ok_or_else(|| {
+                    ApiError::bad_field("limit", format!("must be a positive integer, got {v:?}"))
+                })?
+            }
+            other => {
+                return Err(ApiError::bad_field(
+                    other,
+                    "unknown query parameter (expected status, limit)",
+                ))
+            }
+        }
+    }
+    let jobs: Vec<Value> = s
+        .jobs
+        .list(status)
+        .iter()
+        .take(limit)
+        .map(|(r, p)| view(r, *p))
+        .collect();
+    Ok(Json(json!({ "jobs": jobs })))
+}
+
+/// `GET /v1/jobs/{id}`.
+async fn get_job(
+    State(s): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<Value>, ApiError> {
+    let (rec, p) = find(&s, &id)?;
+    Ok(Json(view(&rec, p)))
+}
+
+/// How long a cancel request waits for the render to stop before answering.
+const CANCEL_WAIT: Duration = Duration::from_secs(5);
+
+/// `DELETE /v1/jobs/{id}`: cancels; answers once the render has stopped.
+async fn cancel_job(
+    State(s): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<Value>, ApiError> {
+    find(&s, &id)?;
+    match s.jobs.cancel(&id).ok_or_else(|| not_found(&id))? {
+        CancelOutcome::WasQueued(rec) => {
+            let s2 = s.clone();
+            let r2 = rec.clone();
+            tokio::task::spawn_blocking(move || s2.store.save(&r2))
+                .await
+                .map_err(|e| ApiError::Internal(e.to_string()))?
+                .map_err(|e| ApiError::Internal(e.to_string()))?;
+            s.jobs.announce_terminal(&id);
+            tracing::info!(id = %id, "queued job cancelled");
+        }
+        CancelOutcome::Stopping(mut rx) => {
+            let wait = async {
+                loop {
+                    match rx.recv().await {
+                        Ok(ev) if ev.kind.is_terminal() => break,
+                        Ok(_) | Err(broadcast::error::RecvError::Lagged(_)) => {
+                            if s.jobs.get(&id).is_some_and(|(r, _)| r.status.is_terminal()) {
+                                break;
+                            }
+                        }
+                        Err(broadcast::error::RecvError::Closed) => break,
+                    }
+                }
+            };
+            if tokio::time::timeout(CANCEL_WAIT, wait).await.is_err() {
+                tracing::warn!(id = %id, "render still stopping after {CANCEL_WAIT:?}");
+            }
+        }
+        CancelOutcome::AlreadyCancelled(_) => {}
+        CancelOutcome::Finished(st) => {
+            return Err(ApiError::Conflict(format!(
+                "job {id} is already {}: there is nothing to cancel",
+                st.as_str()
+            )))
+        }
+    }
+    let (rec, p) = find(&s, &id)?;
+    Ok(Json(view(&rec, p)))
+}
+
+/// `GET /v1/jobs/{id}/sections/{k}?format=exr|png`.
+async fn get_section(
+    State(s): State<AppState>,
+    Path((id, k)): Path<(String, String)>,
+    q: Result<Query<HashMap<String, String>>, QueryRejection>,
+) -> Result<Response, ApiError> {
+    let (rec, _) = find(&s, &id)?;
+    let Query(q) = q.map_err(|e| ApiError::bad_field("query", e.body_text()))?;
+    if let Some(other) = q.keys().find(|k| k.as_str() != "format") {
+        return Err(ApiError::bad_field(
+            other,
+            "unknown query parameter (expected format)",
+        ));
+    }
+    let png = match q.get("format").map(String::as_str) {
+        None | Some("exr") => false,
+        Some("png") => true,
+        Some(f) => {
+            return Err(ApiError::bad_field(
+                "format",
+                format!("must be exr or png, got {f:?}"),
+            ))
+        }
+    };
+    let n = rec.sections_total;
+    let k: usize = k.parse().ok().filter(|&k| k < n).ok_or_else(|| {
+        ApiError::NotFound(format!(
+            "no section {k}: job {id} has sections 0–{}",
+            n.saturating_sub(1)
+        ))
+    })?;
+    if png && !rec.outputs.png {
+        return Err(ApiError::NotFound(format!(
+            "job {id} writes no PNG previews (outputs.png is false)"
+        )));
+    }
+    if !png && !rec.outputs.exr {
+        return Err(ApiError::NotFound(format!(
+            "job {id} writes no EXR (outputs.exr is false)"
+        )));
+    }
+    if !rec.sections_done.contains(&k) {
+        return Err(if rec.status.is_terminal() {
+            ApiError::NotFound(format!(
+                "section {k} was not rendered: job {id} is {}",
+                rec.status.as_str()
+            ))
+        } else {
+            ApiError::Conflict(format!(
+                "section {k} is not rendered yet (job {id} is {})",
+                rec.status.as_str()
+            ))
+        });
+    }
+    let (file, ctype) = if png {
+        (section_png_name(k), "image/png")
+    } else {
+        (section_exr_name(k), "image/x-exr")
+    };
+    let bytes = tokio::fs::read(s.store.out_dir(&id).join(&file))
+        .await
+        .map_err(|e| ApiError::Internal(format!("{file} of job {id}: {e}")))?;
+    Ok((
+        [
+            (header::CONTENT_TYPE, ctype.to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("inline; filename=\"{file}\""),
+            ),
+        ],
+        bytes,
+    )
+        .into_response())
+}
+
+/// `GET /v1/jobs/{id}/spectra`: spectra.json, for the sections done so far.
+async fn get_spectra(
+    State(s): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let (rec, _) = find(&s, &id)?;
+    if !rec.outputs.spectra {
+        return Err(ApiError::NotFound(format!(
+            "job {id} writes no spectra (outputs.spectra is false)"
+        )));
+    }
+    match tokio::fs::read(s.store.out_dir(&id).join("spectra.json")).await {
+        Ok(bytes) if !rec.sections_done.is_empty() => {
+            Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
+        }
+        _ if rec.status.is_terminal() => Err(ApiError::NotFound(format!(
+            "job {id} is {} with no section rendered: no spectra",
+            rec.status.as_str()
+        ))),
+        _ => Err(ApiError::Conflict(format!(
+            "no section of job {id} is rendered yet (it is {})",
+            rec.status.as_str()
+        ))),
+    }
+}
+
+/// `GET /v1/jobs/{id}/stack`: a tar stream of the job's files, section by section.
+async fn get_stack(
+    State(s): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let (rec, _) = find(&s, &id)?;
+    let body = stack::body(s.clone(), rec.id.clone());
+    Ok((
+        [
+            (header::CONTENT_TYPE, "application/x-tar".to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{id}.tar\""),
+            ),
+        ],
+        body,
+    )
+        .into_response())
+}
+
+/// What an event stream has already said, so a resync after lagging repeats nothing.
+struct Relay {
+    shared: AppState,
+    id: String,
+    rx: broadcast::Receiver<Event>,
+    pending: VecDeque<Event>,
+    sent_sections: BTreeSet<usize>,
+    finished: bool,
+}
+
+impl Relay {
+    /// Events describing a record: progress, each finished section, the end if any.
+    fn catch_up(&mut self, rec: &JobRecord, percent: f64) {
+        self.pending.push_back(Event::progress(rec, percent));
+        for &k in &rec.sections_done {
+            self.pending.push_back(Event::section(rec, k));
+        }
+        if let Some(t) = Event::terminal(rec) {
+            self.pending.push_back(t);
+        }
+    }
+
+    async fn next(&mut self) -> Option<Event> {
+        loop {
+            if self.finished {
+                return None;
+            }
+            if let Some(ev) = self.pending.pop_front() {
+                if ev.kind == super::events::EventKind::Section {
+                    let k = ev.data["index"].as_u64().unwrap_or(u64::MAX) as usize;
+                    if !self.sent_sections.insert(k) {
+                        continue;
+                    }
+                }
+                self.finished = ev.kind.is_terminal();
+                return Some(ev);
+            }
+            tokio::select! {
+                _ = self.shared.shutdown.cancelled() => return None,
+                r = self.rx.recv() => match r {
+                    Ok(ev) => self.pending.push_back(ev),
+                    Err(broadcast::error::RecvError::Lagged(_)) => {
+                        let (rec, p) = self.shared.jobs.get(&self.id)?;
+                        self.catch_up(&rec, p);
+                    }
+                    Err(broadcast::error::RecvError::Closed) => return None,
+                }
+            }
+        }
+    }
+}
+
+/// `GET /v1/jobs/{id}/events`: Server-Sent Events, starting with a snapshot.
+async fn get_events(
+    State(s): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Sse<impl Stream<Item = Result<axum::response::sse::Event, Infallible>>>, ApiError> {
+    if !valid_id(&id) {
+        return Err(not_found(&id));
+    }
+    let (rec, p, rx) = s.jobs.subscribe(&id).ok_or_else(|| not_found(&id))?;
+    let mut relay = Relay {
+        shared: s.clone(),
+        id,
+        rx,
+        pending: VecDeque::new(),
+        sent_sections: BTreeSet::new(),
+        finished: false,
+    };
+    relay.catch_up(&rec, p);
+    let stream = futures_util::stream::unfold(relay, |mut r| async move {
+        let ev = r.next().await?;
+        let sse = axum::response::sse::Event::default()
+            .event(ev.kind.name())
+            .data(ev.data.to_string());
+        Some((Ok(sse), r))
+    });
+    Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
+}
+
+async fn get_dyes() -> Json<Value> {
+    Json(crate::output::dyes_json())
+}
+
+async fn healthz(State(s): State<AppState>) -> Response {
+    if s.shutdown.is_cancelled() {
+        return (
+            StatusCode::SERVICE_UNAVAILABLE,
+            Json(json!({ "status": "shutting down" })),
+        )
+            .into_response();
+    }
+    Json(json!({ "status": "ok", "version": env!("CARGO_PKG_VERSION") })).into_response()
+}
+
+async fn metrics(State(s): State<AppState>) -> Response {
+    (
+        [(
+            header::CONTENT_TYPE,
+            "text/plain; version=0.0.4; charset=utf-8",
+        )],
+        s.metrics.render(&s.jobs),
+    )
+        .into_response()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_route_has_a_handler() {
+        for &(m, p) in ROUTES {
+            assert!(handler(m, p).is_some(), "{m} {p} has no handler");
+        }
+    }
+}

@@ -1,0 +1,187 @@
+//! The durable job store: one folder per job under `DATA/jobs/<id>/` holding the request as
+//! submitted (`request.json`), the status record (`status.json`) and the job's output files
+//! (`out/`, written by `job::run_to_dir`). Every write is atomic (temporary file, fsync,
+//! rename) and the folder is fsynced, so what a client was told is on disk survives a crash.
+
+use super::error::ServiceError;
+use super::record::JobRecord;
+use crate::output::{report::STATE_FILE, section_exr_name, write_atomic};
+use std::collections::BTreeSet;
+use std::io;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+const REQUEST: &str = "request.json";
+const STATUS: &str = "status.json";
+
+/// The job folders on local disk.
+#[derive(Debug)]
+pub struct Store {
+    jobs_dir: PathBuf,
+    seq: AtomicU64,
+}
+
+/// Whether `id` has the shape of a job id (so it can never name a path outside the store).
+pub fn valid_id(id: &str) -> bool {
+    id.len() == 16
+        && id
+            .bytes()
+            .all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())
+}
+
+fn io_err(path: &Path) -> impl FnOnce(io::Error) -> ServiceError + '_ {
+    move |source| ServiceError::Store {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+impl Store {
+    /// Opens (creating if needed) the store under `data`.
+    pub fn open(data: &Path) -> Result<Self, ServiceError> {
+        let jobs_dir = data.join("jobs");
+        std::fs::create_dir_all(&jobs_dir).map_err(io_err(&jobs_dir))?;
+        Ok(Self {
+            jobs_dir,
+            seq: AtomicU64::new(0),
+        })
+    }
+
+    pub fn job_dir(&self, id: &str) -> PathBuf {
+        self.jobs_dir.join(id)
+    }
+
+    /// Where the job's output files go.
+    pub fn out_dir(&self, id: &str) -> PathBuf {
+        self.job_dir(id).join("out")
+    }
+
+    /// Creates a fresh job folder and returns its id: 12 hex digits of Unix milliseconds
+    /// and 4 of a sequence number, so ids sort by submission time. `create_dir` (not
+    /// `create_dir_all`) makes the id unique even across processes.
+    pub fn allocate(&self, now_ms: u64) -> Result<String, ServiceError> {
+        loop {
+            let seq = self.seq.fetch_add(1, Ordering::Relaxed) & 0xffff;
+            let id = format!("{:012x}{seq:04x}", now_ms & 0xffff_ffff_ffff);
+            let dir = self.job_dir(&id);
+            match std::fs::create_dir(&dir) {
+                Ok(()) => return Ok(id),
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(io_err(&dir)(e)),
+            }
+        }
+    }
+
+    /// Writes the request and the first status record, durably.
+    pub fn create(&self, rec: &JobRecord, request: &str) -> Result<(), ServiceError> {
+        let dir = self.job_dir(&rec.id);
+        write_atomic(&dir.join(REQUEST), request.as_bytes()).map_err(out_err(&dir))?;
+        self.save(rec)?;
+        sync_dir(&self.jobs_dir).map_err(io_err(&self.jobs_dir))
+    }
+
+    /// Persists a status record (atomically).
+    pub fn save(&self, rec: &JobRecord) -> Result<(), ServiceError> {
+        let dir = self.job_dir(&rec.id);
+        let bytes = serde_json::to_vec_pretty(rec).map_err(|e| ServiceError::Store {
+            path: dir.clone(),
+            source: io::Error::other(e),
+        })?;
+        write_atomic(&dir.join(STATUS), &bytes).map_err(out_err(&dir))?;
+        sync_dir(&dir).map_err(io_err(&dir))
+    }
+
+    /// The request text as submitted.
+    pub fn request(&self, id: &str) -> Result<String, ServiceError> {
+        let p = self.job_dir(id).join(REQUEST);
+        std::fs::read_to_string(&p).map_err(io_err(&p))
+    }
+
+    /// Every job on disk, oldest first, with its finished sections rebuilt from the
+    /// renderer's state file (a section counts when it is recorded there and, for jobs that
+    /// write EXR, its EXR is present: the same rule `run_to_dir` applies when resuming).
+    /// Folders without a readable record (a crash between `allocate` and `create`) are
+    /// skipped with a warning.
+    pub fn load_all(&self) -> Result<Vec<JobRecord>, ServiceError> {
+        let mut out = Vec::new();
+        let entries = std::fs::read_dir(&self.jobs_dir).map_err(io_err(&self.jobs_dir))?;
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if !valid_id(&name) {
+                continue;
+            }
+            let path = entry.path().join(STATUS);
+            let rec = std::fs::read(&path)
+                .ok()
+                .and_then(|b| serde_json::from_slice::<JobRecord>(&b).ok());
+            match rec {
+                Some(mut rec) if rec.id == name => {
+                    rec.sections_done = self.finished_sections(&rec);
+                    out.push(rec);
+                }
+                _ => {
+                    tracing::warn!(dir = %entry.path().display(), "skipping a job folder without a valid status.json")
+                }
+            }
+        }
+        out.sort_by(|a, b| a.id.cmp(&b.id));
+        Ok(out)
+    }
+
+    fn finished_sections(&self, rec: &JobRecord) -> BTreeSet<usize> {
+        let out = self.out_dir(&rec.id);
+        let Ok(text) = std::fs::read_to_string(out.join(STATE_FILE)) else {
+            return BTreeSet::new();
+        };
+        let Ok(map) =
+            serde_json::from_str::<std::collections::BTreeMap<usize, serde_json::Value>>(&text)
+        else {
+            return BTreeSet::new();
+        };
+        map.into_keys()
+            .filter(|&k| {
+                k < rec.sections_total
+                    && (!rec.outputs.exr || out.join(section_exr_name(k)).exists())
+            })
+            .collect()
+    }
+}
+
+fn out_err(dir: &Path) -> impl FnOnce(crate::output::OutputError) -> ServiceError + '_ {
+    move |e| ServiceError::Store {
+        path: dir.to_path_buf(),
+        source: io::Error::other(e.to_string()),
+    }
+}
+
+/// fsyncs a directory so a rename or a new entry in it is durable.
+fn sync_dir(dir: &Path) -> io::Result<()> {
+    #[cfg(unix)]
+    {
+        std::fs::File::open(dir)?.sync_all()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_are_unique_sortable_and_path_safe() {
+        let tmp = std::env::temp_dir().join(format!("lsfm-store-{}", std::process::id()));
+        let store = Store::open(&tmp).unwrap();
+        let a = store.allocate(1000).unwrap();
+        let b = store.allocate(1000).unwrap();
+        let c = store.allocate(2000).unwrap();
+        assert!(a < b && b < c, "{a} {b} {c}");
+        assert!(valid_id(&a) && valid_id(&c));
+        assert!(!valid_id("../../etc/passwd"));
+        assert!(!valid_id("00000000000003E8"));
+        std::fs::remove_dir_all(&tmp).unwrap();
+    }
+}

@@ -1,0 +1,135 @@
+//! Render workers: each takes the next queued job, renders it on a blocking thread (never on
+//! the async runtime) with `job::run_to_dir` — the same code path as `lsfm render` — and
+//! records the outcome. A panic fails that job only; a shutdown checkpoints it as queued.
+
+use super::error::ServiceError;
+use super::jobs::Claimed;
+use super::record::{now_ms, JobRecord, JobStatus};
+use super::Shared;
+use crate::job::{self, JobError};
+use crate::render::{Control, RenderError};
+use std::panic::AssertUnwindSafe;
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+use std::time::Duration;
+use thiserror::Error;
+use tracing::Instrument;
+
+/// How often a running job announces its progress.
+const PROGRESS_EVERY: Duration = Duration::from_millis(250);
+
+#[derive(Debug, Error)]
+enum RunError {
+    #[error("{0}")]
+    Store(#[from] ServiceError),
+    #[error("{0}")]
+    Job(#[from] JobError),
+}
+
+impl RunError {
+    fn is_cancelled(&self) -> bool {
+        matches!(
+            self,
+            RunError::Job(JobError::Render(RenderError::Cancelled))
+        )
+    }
+}
+
+/// One worker: renders queued jobs one after another until the queue is closed.
+pub async fn run(shared: Arc<Shared>) {
+    while let Some(claimed) = shared.jobs.next().await {
+        let span = tracing::info_span!("job", id = %claimed.record.id, name = %claimed.record.name);
+        run_job(&shared, claimed).instrument(span).await;
+    }
+}
+
+async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
+    let Claimed { record, control } = claimed;
+    let id = record.id.clone();
+    tracing::info!(
+        attempt = record.attempts,
+        resumed_sections = record.resumed_sections,
+        sections = record.sections_total,
+        "rendering"
+    );
+    let (s2, rec2, ctl2) = (shared.clone(), record.clone(), control.clone());
+    let span = tracing::Span::current();
+    let mut handle = tokio::task::spawn_blocking(move || {
+        let _e = span.enter();
+        if let Err(e) = s2.store.save(&rec2) {
+            tracing::warn!(error = %e, "could not persist the running status");
+        }
+        std::panic::catch_unwind(AssertUnwindSafe(|| render(&s2, &rec2, &ctl2)))
+    });
+    let mut tick = tokio::time::interval(PROGRESS_EVERY);
+    let result = loop {
+        tokio::select! {
+            r = &mut handle => break r,
+            _ = tick.tick() => shared.jobs.publish_progress(&id),
+        }
+    };
+    let (status, error) = match result {
+        Ok(Ok(Ok(()))) => (JobStatus::Done, None),
+        Ok(Ok(Err(e))) if e.is_cancelled() => {
+            if shared.jobs.user_cancelled(&id) {
+                (JobStatus::Cancelled, None)
+            } else {
+                (JobStatus::Queued, None)
+            }
+        }
+        Ok(Ok(Err(e))) => (JobStatus::Failed, Some(e.to_string())),
+        Ok(Err(panic)) => {
+            shared.metrics.job_panics.fetch_add(1, Ordering::Relaxed);
+            let msg = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            (
+                JobStatus::Failed,
+                Some(format!("internal error: the render panicked: {msg}")),
+            )
+        }
+        Err(e) => (
+            JobStatus::Failed,
+            Some(format!("internal error: render task: {e}")),
+        ),
+    };
+    match &error {
+        Some(e) => tracing::warn!(status = status.as_str(), error = %e, "job ended"),
+        None => tracing::info!(status = status.as_str(), "job ended"),
+    }
+    // durable first, announced second
+    let Some((mut rec, _)) = shared.jobs.get(&id) else {
+        return;
+    };
+    rec.status = status;
+    rec.error = error;
+    rec.finished_unix_ms = status.is_terminal().then(now_ms);
+    let s2 = shared.clone();
+    let rec2 = rec.clone();
+    match tokio::task::spawn_blocking(move || s2.store.save(&rec2)).await {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => tracing::error!(error = %e, "could not persist the job's status"),
+        Err(e) => tracing::error!(error = %e, "could not persist the job's status"),
+    }
+    shared.jobs.finish(rec);
+}
+
+/// Renders the job's missing sections into its folder (blocking).
+fn render(s: &Shared, rec: &JobRecord, ctl: &Control) -> Result<(), RunError> {
+    let text = s.store.request(&rec.id)?;
+    let prepared = job::prepare(&text, &s.config.limits, &s.files)?;
+    if let Some(hook) = &s.config.test_hooks.panic_on_job_named {
+        if &prepared.spec.name == hook {
+            panic!("test hook: a panic in job {hook}");
+        }
+    }
+    let out = s.store.out_dir(&rec.id);
+    job::run_to_dir(&prepared, &out, ctl, true, |r| {
+        let samples: u64 = r.channels.iter().map(|c| c.samples).sum();
+        s.metrics.section(samples, r.seconds);
+        s.jobs.section_done(&rec.id, r.index, r.seconds);
+    })?;
+    Ok(())
+}
