@@ -1,0 +1,428 @@
+openapi: 3.1.0
+info:
+  title: lsfm render service
+  version: 1.0.0
+  summary: Queue light sheet microscopy render jobs over HTTP; fetch EXR sections, previews, spectra and the whole stack.
+  description: |
+    `lsfm serve` renders job specs (the document of JOBSPEC.md, the same one `lsfm render`
+    takes) on a bounded pool of workers and gives back the same bytes as `lsfm render` for
+    the same job and seed. Jobs, their status and their finished sections are on disk
+    before they are reported; after a crash and a restart, unfinished jobs resume.
+
+    When the server runs with `--token` (or `LSFM_TOKEN`), every `/v1` route needs
+    `Authorization: Bearer <token>`: 401 without it, 403 with a wrong one. `/healthz` and
+    `/metrics` stay open.
+
+    Every error is JSON: `{"error": "...", "issues": [{"path": "...", "message": "..."}]}`,
+    where `issues` names each offending field by its JSON path (empty when no field is at
+    fault).
+  license:
+    name: MIT OR Apache-2.0
+servers:
+  - url: http://127.0.0.1:8080
+security:
+  - {}
+  - bearer: []
+paths:
+  /v1/jobs:
+    post:
+      operationId: submitJob
+      summary: Submit a job spec
+      description: |
+        Parses, validates and builds the job; nothing is queued unless the whole spec is
+        valid. The spec and its status record are on disk before the 202. Files a spec names
+        (CSV spectra and curves) are read from the server's files directory only
+        (`--files`, default `DATA/files`): absolute paths and `..` are refused with a 422.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/JobSpec'
+      responses:
+        '202':
+          description: Queued.
+          headers:
+            Location:
+              description: The job's URL.
+              schema: { type: string }
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobAccepted'
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '413':
+          description: The body is over `--max-body-bytes` (the limit is named).
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+        '415':
+          description: The Content-Type is not `application/json`.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+        '422':
+          description: |
+            Well-formed JSON that is not a valid job: an unknown field, a wrong type, a value
+            out of range, or a job over a limit (`--max-voxels`, `--max-samples`,
+            `--max-pixels-per-axis`, named in the message). Every offending field is listed.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+        '429':
+          description: The queue holds `--max-queued` jobs already.
+          headers:
+            Retry-After:
+              description: Seconds to wait before trying again (an estimate).
+              schema: { type: integer }
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+        '503':
+          description: The server is shutting down.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+    get:
+      operationId: listJobs
+      summary: List jobs, newest first
+      parameters:
+        - name: status
+          in: query
+          required: false
+          schema: { $ref: '#/components/schemas/JobStatus' }
+        - name: limit
+          in: query
+          required: false
+          schema: { type: integer, minimum: 1 }
+      responses:
+        '200':
+          description: The jobs.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [jobs]
+                properties:
+                  jobs:
+                    type: array
+                    items: { $ref: '#/components/schemas/Job' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+  /v1/jobs/{id}:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      operationId: getJob
+      summary: A job's status, progress, timings, error and links
+      responses:
+        '200':
+          description: The job.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Job' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+    delete:
+      operationId: cancelJob
+      summary: Cancel a job
+      description: |
+        A queued job is cancelled at once; a running render stops within a second (the
+        answer comes once it has stopped). Finished sections stay available. Cancelling a
+        cancelled job again is a no-op.
+      responses:
+        '200':
+          description: The job, now cancelled.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Job' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409':
+          description: The job is already done or failed.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+  /v1/jobs/{id}/sections/{k}:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+      - name: k
+        in: path
+        required: true
+        description: Section index, 0-based.
+        schema: { type: integer, minimum: 0 }
+    get:
+      operationId: getSection
+      summary: The EXR of section k (or its PNG preview)
+      parameters:
+        - name: format
+          in: query
+          required: false
+          schema: { type: string, enum: [exr, png], default: exr }
+      responses:
+        '200':
+          description: |
+            The section: an OpenEXR file with one float32 layer per channel (expected
+            photoelectrons per pixel) and a uint32 `label` layer; or the 8-bit PNG preview.
+          content:
+            image/x-exr:
+              schema: { type: string, contentMediaType: image/x-exr }
+            image/png:
+              schema: { type: string, contentMediaType: image/png }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404':
+          description: No such job or section, the job does not write that format, or the job ended without rendering the section.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+        '409':
+          description: The section is not rendered yet.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+  /v1/jobs/{id}/spectra:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      operationId: getSpectra
+      summary: spectra.json, for the sections done so far
+      responses:
+        '200':
+          description: The spectra document of JOBSPEC.md (`sections_done` tells how many sections it covers).
+          content:
+            application/json:
+              schema: { type: object }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409':
+          description: No section is rendered yet.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+  /v1/jobs/{id}/stack:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      operationId: getStack
+      summary: The whole stack as a tar stream, section by section as rendered
+      description: |
+        A ustar archive of the job's files under `<id>/`: `job.json`, then each
+        `section-NNNN.exr` (and `.png`) as soon as it is on disk, then `spectra.json` and
+        `summary.json` when the job ends. The archive is closed properly when the job is
+        done, failed or cancelled (with the sections that exist); a server shutdown aborts
+        the stream instead.
+      responses:
+        '200':
+          description: The tar stream.
+          content:
+            application/x-tar:
+              schema: { type: string, contentMediaType: application/x-tar }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+  /v1/jobs/{id}/events:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      operationId: getEvents
+      summary: Server-Sent Events of a job
+      description: |
+        Starts with a snapshot (a `progress` event, a `section` event per finished section,
+        and the terminal event if the job has ended), then relays live events. Event names:
+        `progress` (`{id, status, sections_done, sections_total, percent}`, about 4 per
+        second while running), `section` (`{id, index, url, png_url?, sections_done,
+        sections_total}`), and one terminal event, `done`, `failed` (with `error`) or
+        `cancelled` (`{id, status, sections_done, sections_total, error, url}`), after which
+        the stream ends.
+      responses:
+        '200':
+          description: The event stream.
+          content:
+            text/event-stream:
+              schema: { type: string }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+  /v1/dyes:
+    get:
+      operationId: listDyes
+      summary: The built-in dyes
+      responses:
+        '200':
+          description: Name, aliases, peaks, extinction coefficient, quantum yield, brightness and source of each dye.
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  dyes: { type: array, items: { type: object } }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+  /healthz:
+    get:
+      operationId: healthz
+      summary: Liveness (never needs the token)
+      security: []
+      responses:
+        '200':
+          description: Serving.
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  status: { type: string, const: ok }
+                  version: { type: string }
+        '503':
+          description: Shutting down.
+  /metrics:
+    get:
+      operationId: metrics
+      summary: Prometheus metrics (text format 0.0.4)
+      security: []
+      description: |
+        `lsfm_queue_depth`, `lsfm_jobs{status}`, `lsfm_jobs_submitted_total`,
+        `lsfm_jobs_rejected_total{reason}`, `lsfm_sections_rendered_total`,
+        `lsfm_samples_rendered_total`, `lsfm_render_seconds_total`, `lsfm_samples_per_second`,
+        `lsfm_job_panics_total`.
+      responses:
+        '200':
+          description: The metrics.
+          content:
+            text/plain:
+              schema: { type: string }
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+  parameters:
+    JobId:
+      name: id
+      in: path
+      required: true
+      description: A job id (16 lowercase hex digits, sorting by submission time).
+      schema: { type: string, pattern: '^[0-9a-f]{16}$' }
+  responses:
+    BadRequest:
+      description: Not JSON, or a bad query or path parameter (named in `issues`).
+      content:
+        application/json:
+          schema: { $ref: '#/components/schemas/Error' }
+    Unauthorized:
+      description: The server has a token and the request has none.
+      headers:
+        WWW-Authenticate:
+          schema: { type: string }
+      content:
+        application/json:
+          schema: { $ref: '#/components/schemas/Error' }
+    Forbidden:
+      description: Wrong token.
+      content:
+        application/json:
+          schema: { $ref: '#/components/schemas/Error' }
+    NotFound:
+      description: No such job.
+      content:
+        application/json:
+          schema: { $ref: '#/components/schemas/Error' }
+  schemas:
+    JobSpec:
+      description: The job spec, version 1 (JOBSPEC.md). Unknown fields are refused.
+      type: object
+      required: [version, specimen, sheet, objective, channels, stack, sampling]
+      properties:
+        version: { type: integer, const: 1 }
+        name: { type: string, default: job }
+        seed: { type: integer, minimum: 0, default: 0 }
+        specimen: { type: object }
+        dyes: { type: array, items: { type: object } }
+        sheet: { type: object }
+        objective: { type: object }
+        camera: { type: object }
+        channels: { type: array, items: { type: object } }
+        exposure_s: { type: number }
+        stack: { type: object }
+        sampling: { type: object }
+        outputs:
+          type: object
+          properties:
+            exr: { type: boolean, default: true }
+            png: { type: boolean, default: true }
+            spectra: { type: boolean, default: true }
+    JobStatus:
+      type: string
+      enum: [queued, running, done, failed, cancelled]
+    Issue:
+      type: object
+      required: [path, message]
+      properties:
+        path: { type: string, description: 'JSON path of the field at fault, e.g. sheet.thickness_um' }
+        message: { type: string, description: 'What was expected and what was given' }
+    Error:
+      type: object
+      required: [error, issues]
+      properties:
+        error: { type: string }
+        issues:
+          type: array
+          items: { $ref: '#/components/schemas/Issue' }
+    JobAccepted:
+      type: object
+      required: [id, status, status_url, events_url]
+      properties:
+        id: { type: string }
+        status: { $ref: '#/components/schemas/JobStatus' }
+        status_url: { type: string }
+        events_url: { type: string }
+    Job:
+      type: object
+      required: [id, name, status, created_at, progress, timings, outputs, links]
+      properties:
+        id: { type: string }
+        name: { type: string }
+        status: { $ref: '#/components/schemas/JobStatus' }
+        created_at: { type: string, format: date-time }
+        started_at: { type: [string, 'null'], format: date-time, description: Start of the latest run. }
+        finished_at: { type: [string, 'null'], format: date-time }
+        error: { type: [string, 'null'], description: Why a failed job failed. }
+        attempts: { type: integer, description: Runs started (2 after a restart resumed it). }
+        progress:
+          type: object
+          properties:
+            sections_done: { type: integer }
+            sections_total: { type: integer }
+            resumed_sections: { type: integer, description: Sections kept from earlier runs when the latest run started. }
+            percent: { type: number, description: Percent of the job's samples rendered. }
+        timings:
+          type: object
+          properties:
+            queued_seconds: { type: [number, 'null'] }
+            elapsed_seconds: { type: [number, 'null'], description: Wall time of the latest run. }
+            render_seconds: { type: number, description: Render time of the finished sections. }
+        outputs:
+          type: object
+          properties:
+            exr: { type: boolean }
+            png: { type: boolean }
+            spectra: { type: boolean }
+        links:
+          type: object
+          properties:
+            self: { type: string }
+            events: { type: string }
+            stack: { type: string }
+            spectra: { type: string }
+            sections:
+              type: array
+              description: URLs of the finished sections.
+              items: { type: string }
