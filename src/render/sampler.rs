@@ -53,6 +53,7 @@ impl SampleStream {
 
     /// The next uniform number in [0, 1).
     #[inline]
+    #[allow(clippy::should_implement_trait)] // an infinite sampler stream, not an Iterator
     pub fn next(&mut self) -> f64 {
         self.next_dim += 1;
         to_unit(mix64(

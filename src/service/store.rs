@@ -10,6 +10,7 @@ use std::collections::BTreeSet;
 use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Condvar, Mutex};
 
 const REQUEST: &str = "request.json";
 const STATUS: &str = "status.json";
@@ -19,6 +20,54 @@ const STATUS: &str = "status.json";
 pub struct Store {
     jobs_dir: PathBuf,
     seq: AtomicU64,
+    jobs_dir_sync: GroupSync,
+}
+
+/// Group commit of the fsync of one directory: concurrent callers share one fsync that
+/// started after they asked (every submission needs the `jobs/` folder synced after its
+/// `create_dir`; fsyncs of one directory serialise, so sharing them keeps latency flat).
+#[derive(Debug, Default)]
+struct GroupSync {
+    // A std Mutex + Condvar: called from blocking threads only; held for a few integer
+    // updates, never across the fsync itself.
+    state: Mutex<SyncState>,
+    cv: Condvar,
+}
+
+#[derive(Debug, Default)]
+struct SyncState {
+    requested: u64,
+    done: u64,
+    syncing: bool,
+}
+
+impl GroupSync {
+    fn sync(&self, dir: &Path) -> io::Result<()> {
+        let lock = || self.state.lock().unwrap_or_else(|p| p.into_inner());
+        let mut g = lock();
+        g.requested += 1;
+        let ticket = g.requested;
+        loop {
+            if g.done >= ticket {
+                return Ok(());
+            }
+            if !g.syncing {
+                g.syncing = true;
+                let target = g.requested;
+                drop(g);
+                let r = sync_dir(dir);
+                let mut g2 = lock();
+                g2.syncing = false;
+                if r.is_ok() {
+                    g2.done = g2.done.max(target);
+                }
+                drop(g2);
+                self.cv.notify_all();
+                return r;
+            }
+            g = self.cv.wait(g).unwrap_or_else(|p| p.into_inner());
+        }
+    }
 }
 
 /// Whether `id` has the shape of a job id (so it can never name a path outside the store).
@@ -44,6 +93,7 @@ impl Store {
         Ok(Self {
             jobs_dir,
             seq: AtomicU64::new(0),
+            jobs_dir_sync: GroupSync::default(),
         })
     }
 
@@ -77,7 +127,9 @@ impl Store {
         let dir = self.job_dir(&rec.id);
         write_atomic(&dir.join(REQUEST), request.as_bytes()).map_err(out_err(&dir))?;
         self.save(rec)?;
-        sync_dir(&self.jobs_dir).map_err(io_err(&self.jobs_dir))
+        self.jobs_dir_sync
+            .sync(&self.jobs_dir)
+            .map_err(io_err(&self.jobs_dir))
     }
 
     /// Persists a status record (atomically).
