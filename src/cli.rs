@@ -65,6 +65,11 @@ pub enum Command {
     },
     /// Run the HTTP render service (queue, workers, durable job store under --data).
     Serve(ServeArgs),
+    /// Exit 0 when a server answers GET /healthz with 200 (a container health check).
+    Health {
+        #[arg(long, default_value = "127.0.0.1:8080")]
+        addr: String,
+    },
     /// Measure the render service: submission latency under load, overhead over `render`.
     BenchService {
         /// Smaller problem, for a quick look.
@@ -210,6 +215,14 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             crate::service::serve_blocking(args.config())?;
             Ok(ExitCode::SUCCESS)
         }
+        Command::Health { addr } => Ok(
+            if crate::service::probe_health(&addr, Duration::from_secs(3)) {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!("unhealthy: no 200 from http://{addr}/healthz");
+                ExitCode::from(1)
+            },
+        ),
         Command::BenchService { quick } => {
             let r = crate::service::bench::run(quick)?;
             println!("{}", serde_json::to_string_pretty(&r)?);

@@ -1,0 +1,32 @@
+# lsfm render service: `docker build -t lsfm .` then
+#   docker run -p 8080:8080 -v lsfm-data:/data lsfm
+# (add -e LSFM_TOKEN=... to require a bearer token on /v1).
+
+# --- build ---------------------------------------------------------------
+FROM rust:1.85-slim-bookworm AS build
+WORKDIR /src
+# dependencies first, in their own layer: a source change does not rebuild them
+COPY Cargo.toml Cargo.lock ./
+RUN mkdir -p src && echo 'fn main() {}' > src/main.rs && touch src/lib.rs \
+ && cargo build --release --locked --bin lsfm \
+ && rm -rf src target/release/deps/lsfm-* target/release/deps/liblsfm-* target/release/.fingerprint/lsfm-*
+COPY src ./src
+COPY data ./data
+RUN cargo build --release --locked --bin lsfm \
+ && strip target/release/lsfm
+
+# --- run -------------------------------------------------------------------
+FROM debian:bookworm-slim
+RUN useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin lsfm \
+ && mkdir -p /data && chown lsfm:lsfm /data
+COPY --from=build /src/target/release/lsfm /usr/local/bin/lsfm
+USER lsfm
+VOLUME /data
+EXPOSE 8080
+ENV RUST_LOG=info
+# the binary probes itself: the slim image has no curl
+HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
+  CMD ["/usr/local/bin/lsfm", "health", "--addr", "127.0.0.1:8080"]
+STOPSIGNAL SIGTERM
+ENTRYPOINT ["/usr/local/bin/lsfm"]
+CMD ["serve", "--addr", "0.0.0.0:8080", "--data", "/data"]
