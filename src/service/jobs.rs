@@ -12,7 +12,7 @@ use std::sync::{Mutex, MutexGuard};
 use tokio::sync::{broadcast, Notify};
 
 /// Events buffered per watcher before it lags (and is resynchronised from a snapshot).
-const EVENT_BUFFER: usize = 1024;
+const EVENT_BUFFER: usize = 256;
 
 struct Entry {
     rec: JobRecord,
@@ -22,7 +22,9 @@ struct Entry {
     user_cancel: bool,
     /// Sections done when the current run started.
     base_sections: usize,
-    tx: broadcast::Sender<Event>,
+    /// Created when someone watches an unfinished job, dropped once it ends (so a store of
+    /// months of finished jobs holds no event buffers).
+    tx: Option<broadcast::Sender<Event>>,
 }
 
 impl Entry {
@@ -32,13 +34,33 @@ impl Entry {
             control: None,
             user_cancel: false,
             base_sections: 0,
-            tx: broadcast::channel(EVENT_BUFFER).0,
+            tx: None,
         }
     }
 
     fn send(&self, ev: Event) {
-        // no receivers is fine: nobody is watching
-        let _ = self.tx.send(ev);
+        if let Some(tx) = &self.tx {
+            // no receivers is fine: nobody is watching
+            let _ = tx.send(ev);
+        }
+    }
+
+    /// Sends the terminal event (if the job has ended) and closes the channel.
+    fn send_terminal(&mut self) {
+        if let Some(ev) = Event::terminal(&self.rec) {
+            self.send(ev);
+            self.tx = None;
+        }
+    }
+
+    fn subscribe(&mut self) -> broadcast::Receiver<Event> {
+        if self.rec.status.is_terminal() {
+            // nothing more will happen: a receiver of a closed channel
+            return broadcast::channel(1).1;
+        }
+        self.tx
+            .get_or_insert_with(|| broadcast::channel(EVENT_BUFFER).0)
+            .subscribe()
     }
 
     fn percent(&self) -> f64 {
@@ -234,19 +256,15 @@ impl Jobs {
             e.rec.status = rec.status;
             e.rec.error = rec.error;
             e.rec.finished_unix_ms = rec.finished_unix_ms;
-            if let Some(ev) = Event::terminal(&e.rec) {
-                e.send(ev);
-            }
+            e.send_terminal();
         }
     }
 
     /// Announces the terminal event of a job (after its record is persisted).
     pub fn announce_terminal(&self, id: &str) {
-        let g = self.lock();
-        if let Some(e) = g.map.get(id) {
-            if let Some(ev) = Event::terminal(&e.rec) {
-                e.send(ev);
-            }
+        let mut g = self.lock();
+        if let Some(e) = g.map.get_mut(id) {
+            e.send_terminal();
         }
     }
 
@@ -274,7 +292,7 @@ impl Jobs {
                 if let Some(c) = &e.control {
                     c.cancel.store(true, Ordering::Relaxed);
                 }
-                CancelOutcome::Stopping(e.tx.subscribe())
+                CancelOutcome::Stopping(e.subscribe())
             }
             JobStatus::Cancelled => CancelOutcome::AlreadyCancelled(g.map.get(id)?.rec.clone()),
             s => CancelOutcome::Finished(s),
@@ -299,10 +317,10 @@ impl Jobs {
 
     /// A job's record and a receiver of its events from now on, taken atomically.
     pub fn subscribe(&self, id: &str) -> Option<(JobRecord, f64, broadcast::Receiver<Event>)> {
-        let g = self.lock();
+        let mut g = self.lock();
         g.map
-            .get(id)
-            .map(|e| (e.rec.clone(), e.percent(), e.tx.subscribe()))
+            .get_mut(id)
+            .map(|e| (e.rec.clone(), e.percent(), e.subscribe()))
     }
 
     /// All jobs, newest first, optionally of one status.

@@ -560,7 +560,14 @@ impl Relay {
                         let (rec, p) = self.shared.jobs.get(&self.id)?;
                         self.catch_up(&rec, p);
                     }
-                    Err(broadcast::error::RecvError::Closed) => return None,
+                    Err(broadcast::error::RecvError::Closed) => {
+                        // closed after the terminal event; end with the record's own
+                        let (rec, p) = self.shared.jobs.get(&self.id)?;
+                        if !rec.status.is_terminal() {
+                            return None;
+                        }
+                        self.catch_up(&rec, p);
+                    }
                 }
             }
         }

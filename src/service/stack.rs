@@ -125,7 +125,11 @@ async fn produce(shared: &Shared, id: &str, tx: &mpsc::Sender<Chunk>) -> Result<
             }
             r = rx.recv() => {
                 if let Err(broadcast::error::RecvError::Closed) = r {
-                    return Err(Stop);
+                    // the channel closes after the terminal event: the record says so
+                    match shared.jobs.get(id) {
+                        Some((r, _)) if r.status.is_terminal() => {}
+                        _ => return Err(Stop),
+                    }
                 }
             }
         }
