@@ -105,9 +105,10 @@ fn median(v: &mut [f64]) -> f64 {
     percentile(v, 50.0)
 }
 
-async fn start_server(dir: &Path, max_queued: usize) -> anyhow::Result<Server> {
+async fn start_server(dir: &Path, max_queued: usize, workers: usize) -> anyhow::Result<Server> {
     let mut c = Config::new("127.0.0.1:0".parse()?, dir);
     c.max_queued = max_queued;
+    c.workers = workers;
     Ok(super::start(c).await?)
 }
 
@@ -155,7 +156,7 @@ async fn direct_seconds(text: &str, out: PathBuf) -> anyhow::Result<f64> {
 
 /// Seconds from POST to the job's done status through the service.
 async fn service_seconds(text: &str, dir: &Path) -> anyhow::Result<f64> {
-    let server = start_server(dir, 16).await?;
+    let server = start_server(dir, 16, 1).await?;
     let mut conn = Conn::open(server.addr()).await?;
     let t0 = Instant::now();
     let id = submit(&mut conn, text).await?;
@@ -203,12 +204,13 @@ async fn latency(root: &Path, quick: bool, background: bool) -> anyhow::Result<V
     let server = start_server(
         &root.join(format!("latency-{background}")),
         CLIENTS * per_client + 8,
+        usize::from(background),
     )
     .await?;
     let addr = server.addr();
     let mut conn = Conn::open(addr).await?;
-    // a render that outlasts the measurement, on every core; without it the worker sits
-    // on the first small job and the rest wait in the queue
+    // a render that outlasts the measurement, on every core; without it (no worker at
+    // all) the measurement is of submission alone
     let long = if background {
         bench_job("background", 192, 512, 200)
     } else {

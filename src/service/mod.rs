@@ -44,7 +44,8 @@ pub struct Config {
     /// Where files named by a job spec (spectra, filter curves as CSV) are looked up;
     /// paths may not leave it. Default: `DATA/files`.
     pub files: Option<PathBuf>,
-    /// Jobs rendered at once (each uses all cores).
+    /// Jobs rendered at once (each uses all cores). 0 accepts jobs without rendering them
+    /// (the benchmark's way to measure submission alone; `lsfm serve` needs at least 1).
     pub workers: usize,
     /// Bearer token every /v1 route requires, when set.
     pub token: Option<String>,
@@ -102,6 +103,8 @@ pub struct Shared {
     pub metrics: metrics::Metrics,
     /// Job spec files resolve here (confined: no absolute paths, no `..`).
     pub files: DataDir,
+    /// The render threads (one per core, at a lower CPU priority than the API's threads).
+    pub pool: rayon::ThreadPool,
     pub shutdown: CancellationToken,
 }
 
@@ -181,13 +184,15 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
             source,
         })?;
     let addr = listener.local_addr().map_err(ServiceError::Serve)?;
-    let workers_n = config.workers.max(1);
+    let workers_n = config.workers;
+    let pool = render_pool().map_err(|e| ServiceError::Serve(std::io::Error::other(e)))?;
     let shared = Arc::new(Shared {
         config,
         store,
         jobs,
         metrics: metrics::Metrics::default(),
         files: DataDir::confined(files_root),
+        pool,
         shutdown: CancellationToken::new(),
     });
     let workers = (0..workers_n)
@@ -209,6 +214,31 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         workers,
     })
 }
+
+/// Nice value of the render threads: a render takes every idle cycle, but the threads that
+/// answer requests get the CPU first, so submissions stay fast while a stack renders.
+pub const RENDER_NICE: i32 = 10;
+
+/// One render thread per core, each lowered to [`RENDER_NICE`] (Linux: per thread).
+fn render_pool() -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
+    rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("lsfm-render-{i}"))
+        .start_handler(|_| lower_priority())
+        .build()
+}
+
+#[cfg(target_os = "linux")]
+fn lower_priority() {
+    // SAFETY: setpriority only reads its integer arguments; on Linux, PRIO_PROCESS with
+    // who = 0 sets the nice value of the calling thread alone.
+    let r = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, RENDER_NICE) };
+    if r != 0 {
+        tracing::debug!("could not lower the render thread's priority");
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn lower_priority() {}
 
 /// `lsfm serve`: runs until SIGTERM or Ctrl-C, then shuts down gracefully.
 pub fn serve_blocking(config: Config) -> anyhow::Result<()> {

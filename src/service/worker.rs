@@ -59,7 +59,9 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
         if let Err(e) = s2.store.save(&rec2) {
             tracing::warn!(error = %e, "could not persist the running status");
         }
-        std::panic::catch_unwind(AssertUnwindSafe(|| render(&s2, &rec2, &ctl2)))
+        std::panic::catch_unwind(AssertUnwindSafe(|| {
+            s2.pool.install(|| render(&s2, &rec2, &ctl2))
+        }))
     });
     let mut tick = tokio::time::interval(PROGRESS_EVERY);
     let result = loop {
