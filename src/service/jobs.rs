@@ -172,6 +172,12 @@ impl Jobs {
         Ok(Reservation { jobs: self })
     }
 
+    /// Refuses early (before the spec is even checked) when the queue is full or closed; the
+    /// slot itself is taken later, by [`Jobs::reserve`].
+    pub fn check_room(&self, retry_after_s: u64) -> Result<(), ApiError> {
+        self.reserve(retry_after_s).map(drop)
+    }
+
     /// Adds a job found on disk at start-up; unfinished ones go back in the queue (beyond
     /// the queue limit if need be: they were accepted before).
     pub fn recover(&self, mut rec: JobRecord) {

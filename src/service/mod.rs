@@ -105,6 +105,9 @@ pub struct Shared {
     pub files: DataDir,
     /// The render threads (one per core, at a lower CPU priority than the API's threads).
     pub pool: rayon::ThreadPool,
+    /// Submissions whose scene is being built at once (one per core): building fills the
+    /// specimen grid, so a burst of large jobs must not build them all in parallel.
+    pub checking: tokio::sync::Semaphore,
     pub shutdown: CancellationToken,
 }
 
@@ -193,6 +196,9 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         metrics: metrics::Metrics::default(),
         files: DataDir::confined(files_root),
         pool,
+        checking: tokio::sync::Semaphore::new(
+            std::thread::available_parallelism().map_or(2, |n| n.get()),
+        ),
         shutdown: CancellationToken::new(),
     });
     let workers = (0..workers_n)

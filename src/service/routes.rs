@@ -198,7 +198,16 @@ async fn submit(
         message: format!("the body is not UTF-8 text: {e}"),
         issues: Vec::new(),
     })?;
+    let retry = retry_after_s(&s);
+    s.jobs
+        .check_room(retry)
+        .inspect_err(|e| count_refusal(&s, e))?;
     // parse, validate and build the scene off the runtime (the build fills the grid)
+    let permit = s
+        .checking
+        .acquire()
+        .await
+        .map_err(|_| ApiError::Unavailable)?;
     let s2 = s.clone();
     let (text, checked) = tokio::task::spawn_blocking(move || {
         let r = job::prepare(&text, &s2.config.limits, &s2.files);
@@ -222,14 +231,11 @@ async fn submit(
             });
         }
     };
-    let retry = retry_after_s(&s);
-    let reservation = s.jobs.reserve(retry).inspect_err(|e| {
-        if matches!(e, ApiError::QueueFull { .. }) {
-            s.metrics
-                .jobs_rejected_queue_full
-                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        }
-    })?;
+    drop(permit);
+    let reservation = s
+        .jobs
+        .reserve(retry)
+        .inspect_err(|e| count_refusal(&s, e))?;
     let o = &prepared.spec.outputs;
     let created = now_ms();
     let mut rec = JobRecord {
@@ -284,6 +290,14 @@ async fn submit(
         resp.headers_mut().insert(header::LOCATION, v);
     }
     Ok(resp)
+}
+
+fn count_refusal(s: &Shared, e: &ApiError) {
+    if matches!(e, ApiError::QueueFull { .. }) {
+        s.metrics
+            .jobs_rejected_queue_full
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
 }
 
 /// Retry-After for a full queue: about the time a few sections take, 1–60 s.
