@@ -422,8 +422,15 @@ async fn list_filters_by_status_newest_first_and_metrics_count_jobs() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn fifty_concurrent_submissions_are_all_answered_none_lost_none_duplicated() {
+    let _heavy = HEAVY.lock().await;
     let srv = TestServer::start("fifty", |c| c.max_queued = 20).await;
     let c = client();
+    // keep the one worker busy, so the queue fills deterministically
+    let busy = submit(&c, &srv.base, &slow_job("busy", 200)).await;
+    wait_job(&c, &srv.base, &busy, Duration::from_secs(30), |v| {
+        v["status"] == "running"
+    })
+    .await;
     let text = tiny_job("many");
     let mut tasks = Vec::new();
     for _ in 0..50 {
@@ -460,13 +467,13 @@ async fn fifty_concurrent_submissions_are_all_answered_none_lost_none_duplicated
         }
     }
     assert_eq!(accepted.len() + refused, 50);
-    assert!(refused > 0, "a queue of 20 took 50 jobs at once");
+    assert_eq!(accepted.len(), 20, "a queue of 20 while the worker is busy");
     let mut unique = accepted.clone();
     unique.sort();
     unique.dedup();
     assert_eq!(unique.len(), accepted.len(), "duplicate ids");
-    // every accepted job is listed exactly once and completes
-    let v = get_json(&c, &srv.url("/v1/jobs")).await;
+    // every accepted job is listed exactly once, queued, and completes
+    let v = get_json(&c, &srv.url("/v1/jobs?status=queued")).await;
     let mut listed: Vec<String> = v["jobs"]
         .as_array()
         .unwrap()
@@ -475,6 +482,21 @@ async fn fifty_concurrent_submissions_are_all_answered_none_lost_none_duplicated
         .collect();
     listed.sort();
     assert_eq!(listed, unique);
+    let m = c
+        .get(srv.url("/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(m.contains("lsfm_queue_depth 20"), "{m}");
+    let r = c
+        .delete(srv.url(&format!("/v1/jobs/{busy}")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
     for id in &accepted {
         wait_job(&c, &srv.base, id, Duration::from_secs(120), |v| {
             v["status"] == "done"
@@ -490,7 +512,7 @@ async fn fifty_concurrent_submissions_are_all_answered_none_lost_none_duplicated
         .await
         .unwrap();
     assert!(
-        m.contains(&format!("lsfm_jobs_submitted_total {}", accepted.len())),
+        m.contains(&format!("lsfm_jobs_submitted_total {}", accepted.len() + 1)),
         "{m}"
     );
     assert!(
