@@ -183,6 +183,23 @@ async fn every_bad_submission_gets_its_status_and_names_the_field() {
         "{v}"
     );
 
+    // 413 also when the body comes chunked, without a Content-Length to refuse early
+    let chunks: Vec<Result<String, std::io::Error>> =
+        (0..10).map(|_| Ok(" ".repeat(1000))).collect();
+    let r = c
+        .post(&url)
+        .header("content-type", "application/json")
+        .body(reqwest::Body::wrap_stream(futures_util::stream::iter(
+            chunks,
+        )))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 413);
+    assert!(r.headers().get("content-length").is_some());
+    let v: Value = r.json().await.unwrap();
+    assert!(v["error"].as_str().unwrap().contains("4000"), "{v}");
+
     // 415: wrong or missing content type
     let (s, v) = post(&c, &url, Some("text/plain"), good.clone()).await;
     assert_eq!(s, 415, "{v}");
