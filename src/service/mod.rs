@@ -8,7 +8,7 @@
 //!
 //! Map: [`routes`] (the route table, handlers and the OpenAPI list), [`auth`] (bearer token),
 //! [`error`] (`ApiError` → status + JSON), [`jobs`] (table, queue, state changes, events),
-//! [`events`] (event payloads), [`record`] (status record), [`store`] (durable folders),
+//! [`events`] (event payloads), [`sse`] (event streams), [`record`] (status record), [`store`] (durable folders),
 //! [`worker`] (render workers), [`stack`] (tar streaming), [`metrics`] (Prometheus text),
 //! [`bench`] (the service benchmark).
 
@@ -20,6 +20,7 @@ pub mod jobs;
 pub mod metrics;
 pub mod record;
 pub mod routes;
+pub mod sse;
 pub mod stack;
 pub mod store;
 pub mod worker;

@@ -2,24 +2,24 @@
 //! checks it against api/openapi.yaml, so the two cannot drift apart.
 
 use super::error::ApiError;
-use super::events::{section_url, Event};
+use super::events::section_url;
 use super::jobs::CancelOutcome;
 use super::record::{now_ms, rfc3339, JobRecord, JobStatus};
 use super::store::valid_id;
-use super::{auth, stack, Shared};
+use super::{auth, sse, stack, Shared};
 use crate::job::{self, JobError};
 use crate::output::{section_exr_name, section_png_name};
 use axum::body::Body;
 use axum::extract::rejection::QueryRejection;
 use axum::extract::{Path, Query, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
-use axum::response::sse::{KeepAlive, Sse};
+use axum::response::sse::Sse;
 use axum::response::{IntoResponse, Response};
 use axum::routing::{delete, get, post, MethodRouter};
 use axum::{Json, Router};
 use futures_util::{Stream, StreamExt};
 use serde_json::{json, Value};
-use std::collections::{BTreeSet, HashMap, VecDeque};
+use std::collections::{BTreeSet, HashMap};
 use std::convert::Infallible;
 use std::sync::Arc;
 use std::time::Duration;
@@ -529,65 +529,6 @@ async fn get_stack(
         .into_response())
 }
 
-/// What an event stream has already said, so a resync after lagging repeats nothing.
-struct Relay {
-    shared: AppState,
-    id: String,
-    rx: broadcast::Receiver<Event>,
-    pending: VecDeque<Event>,
-    sent_sections: BTreeSet<usize>,
-    finished: bool,
-}
-
-impl Relay {
-    /// Events describing a record: progress, each finished section, the end if any.
-    fn catch_up(&mut self, rec: &JobRecord, percent: f64) {
-        self.pending.push_back(Event::progress(rec, percent));
-        for &k in &rec.sections_done {
-            self.pending.push_back(Event::section(rec, k));
-        }
-        if let Some(t) = Event::terminal(rec) {
-            self.pending.push_back(t);
-        }
-    }
-
-    async fn next(&mut self) -> Option<Event> {
-        loop {
-            if self.finished {
-                return None;
-            }
-            if let Some(ev) = self.pending.pop_front() {
-                if ev.kind == super::events::EventKind::Section {
-                    let k = ev.data["index"].as_u64().unwrap_or(u64::MAX) as usize;
-                    if !self.sent_sections.insert(k) {
-                        continue;
-                    }
-                }
-                self.finished = ev.kind.is_terminal();
-                return Some(ev);
-            }
-            tokio::select! {
-                _ = self.shared.shutdown.cancelled() => return None,
-                r = self.rx.recv() => match r {
-                    Ok(ev) => self.pending.push_back(ev),
-                    Err(broadcast::error::RecvError::Lagged(_)) => {
-                        let (rec, p) = self.shared.jobs.get(&self.id)?;
-                        self.catch_up(&rec, p);
-                    }
-                    Err(broadcast::error::RecvError::Closed) => {
-                        // closed after the terminal event; end with the record's own
-                        let (rec, p) = self.shared.jobs.get(&self.id)?;
-                        if !rec.status.is_terminal() {
-                            return None;
-                        }
-                        self.catch_up(&rec, p);
-                    }
-                }
-            }
-        }
-    }
-}
-
 /// `GET /v1/jobs/{id}/events`: Server-Sent Events, starting with a snapshot.
 async fn get_events(
     State(s): State<AppState>,
@@ -597,25 +538,8 @@ async fn get_events(
         return Err(not_found(&id));
     }
     let (rec, p, rx) = s.jobs.subscribe(&id).ok_or_else(|| not_found(&id))?;
-    let mut relay = Relay {
-        shared: s.clone(),
-        id,
-        rx,
-        pending: VecDeque::new(),
-        sent_sections: BTreeSet::new(),
-        finished: false,
-    };
-    relay.catch_up(&rec, p);
-    let stream = futures_util::stream::unfold(relay, |mut r| async move {
-        let ev = r.next().await?;
-        let sse = axum::response::sse::Event::default()
-            .event(ev.kind.name())
-            .data(ev.data.to_string());
-        Some((Ok(sse), r))
-    });
-    Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
+    Ok(sse::stream(s.clone(), &rec, p, rx))
 }
-
 async fn get_dyes() -> Json<Value> {
     Json(crate::output::dyes_json())
 }
