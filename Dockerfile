@@ -3,7 +3,8 @@
 # (add -e LSFM_TOKEN=... to require a bearer token on /v1).
 
 # --- build ---------------------------------------------------------------
-FROM rust:1.85-slim-bookworm AS build
+# the toolchain the lock file was resolved and tested with
+FROM rust:1.95-slim-bookworm AS build
 WORKDIR /src
 # dependencies first, in their own layer: a source change does not rebuild them
 COPY Cargo.toml Cargo.lock ./
