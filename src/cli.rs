@@ -112,6 +112,9 @@ pub struct ServeArgs {
     /// Most sensor pixels along either axis (422 above it).
     #[arg(long, default_value_t = crate::service::default_limits().max_pixels_per_axis)]
     pub max_pixels_per_axis: u32,
+    /// Most sections in a job's stack (422 above it).
+    #[arg(long, default_value_t = crate::service::default_limits().max_sections)]
+    pub max_sections: u32,
 }
 
 impl ServeArgs {
@@ -127,6 +130,7 @@ impl ServeArgs {
             max_voxels: self.max_voxels,
             max_samples: self.max_samples,
             max_pixels_per_axis: self.max_pixels_per_axis,
+            max_sections: self.max_sections,
         };
         c
     }

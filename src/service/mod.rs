@@ -76,6 +76,7 @@ pub fn default_limits() -> Limits {
         max_voxels: 1_000_000_000,
         max_samples: 1_000_000_000_000,
         max_pixels_per_axis: 8192,
+        max_sections: 10_000,
     }
 }
 
