@@ -89,7 +89,7 @@ mod tests {
 
     #[test]
     fn poisson_mean_and_variance_match_lambda() {
-        for lam in [0.7, 4.0, 25.0, 900.0] {
+        for lam in [0.7f64, 4.0, 25.0, 900.0] {
             let mut s = Stream(hash_key(&[lam.to_bits()]), 0);
             let n = 40_000;
             let xs: Vec<f64> = (0..n).map(|_| poisson(lam, &mut s)).collect();
