@@ -69,6 +69,13 @@ impl DataDir {
         Ok(self.root.join(p))
     }
 
+    /// Reads a binary file named by the spec.
+    pub fn read_bytes(&self, json_path: &str, rel: &str) -> Result<Vec<u8>, BuildError> {
+        let path = self.resolve(json_path, rel)?;
+        std::fs::read(&path)
+            .map_err(|e| err(json_path, format!("cannot read {}: {e}", path.display())))
+    }
+
     /// Reads a text file named by the spec.
     pub fn read_text(&self, json_path: &str, rel: &str) -> Result<String, BuildError> {
         let path = self.resolve(json_path, rel)?;
@@ -192,39 +199,47 @@ fn curve(c: &CurveSpec, path: &str, data: &DataDir) -> Result<Spectrum, BuildErr
     }
 }
 
-/// Builds the scene of a validated job spec with its defaults filled in.
-pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
-    let _span = tracing::info_span!("build_scene", job = %spec.name).entered();
-    // dyes: the ones the objects use, in order of first use; custom dyes shadow built-ins
+/// The specimen's dyes: the ones the objects use (every dye of an object that lists
+/// several), in order of first use; custom dyes shadow built-ins. Voxel dye index i refers
+/// to entry i − 1.
+pub fn scene_dyes(spec: &JobSpec, data: &DataDir) -> Result<Vec<Dye>, BuildError> {
     let mut customs = Vec::new();
     for (i, d) in spec.dyes.iter().enumerate() {
         customs.push(custom_dye(d, i, data)?);
     }
     let mut dyes: Vec<Dye> = Vec::new();
     for (i, o) in spec.specimen.objects.iter().enumerate() {
-        let name = o.fluor().0;
-        if dyes.iter().any(|d| d.answers_to(name)) {
-            continue;
+        for name in o.dye_names() {
+            if dyes.iter().any(|d| d.answers_to(name)) {
+                continue;
+            }
+            let d = customs
+                .iter()
+                .find(|d| d.answers_to(name))
+                .cloned()
+                .or_else(|| dye::find_builtin(name).cloned())
+                .ok_or_else(|| {
+                    err(
+                        format!("specimen.objects[{i}].dye"),
+                        format!("no such dye: {name:?}"),
+                    )
+                })?;
+            dyes.push(d);
         }
-        let d = customs
-            .iter()
-            .find(|d| d.answers_to(name))
-            .cloned()
-            .or_else(|| dye::find_builtin(name).cloned())
-            .ok_or_else(|| {
-                err(
-                    format!("specimen.objects[{i}].dye"),
-                    format!("no such dye: {name:?}"),
-                )
-            })?;
-        dyes.push(d);
     }
+    Ok(dyes)
+}
+
+/// Builds the scene of a validated job spec with its defaults filled in.
+pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
+    let _span = tracing::info_span!("build_scene", job = %spec.name).entered();
+    let dyes = scene_dyes(spec, data)?;
     let dye_index = |name: &str| {
         dyes.iter()
             .position(|d| d.answers_to(name))
             .map(|i| (i + 1) as u8)
     };
-    let grid = specimen::build_grid(&spec.specimen, spec.seed, &dye_index)
+    let grid = specimen::build_grid(&spec.specimen, spec.seed, &dye_index, data)
         .map_err(|e| err(e.path, e.message))?;
     let mut max_density = vec![0.0f64; dyes.len()];
     grid.for_each_occupied(|_, _, _, tag, c| {

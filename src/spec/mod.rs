@@ -9,7 +9,7 @@ mod error;
 mod validate;
 
 pub use error::{SpecError, SpecIssue};
-pub use validate::{validate, Limits};
+pub use validate::{validate, Limits, MAX_LABEL};
 
 use serde::{Deserialize, Serialize};
 
@@ -156,6 +156,182 @@ pub enum ObjectSpec {
         #[serde(default)]
         label: Option<u32>,
     },
+    // ---- virtual specimens from morphologies, meshes and volumes (issue 4) ----
+    /// A neuron from an SWC file, its soma placed at `position_um`.
+    Swc {
+        /// Path relative to the job's data directory.
+        file: String,
+        #[serde(default)]
+        position_um: [f64; 3],
+        /// Rotations about x, then y, then z (fixed axes), degrees.
+        #[serde(default)]
+        rotation_deg: [f64; 3],
+        #[serde(default = "unit_scale")]
+        scale: f64,
+        dye: String,
+        #[serde(rename = "concentration_uM")]
+        concentration_um: f64,
+        #[serde(default)]
+        label: Option<u32>,
+        #[serde(default = "all_compartments")]
+        compartments: Vec<Compartment>,
+    },
+    /// A block of many neurons from SWC files, each with its own label (`label`, `label`+1, …
+    /// in placement order), cropped at the block's faces.
+    Tissue {
+        /// SWC files (relative to the data directory); or give `directory`.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        files: Vec<String>,
+        /// A directory whose `*.swc` files (sorted by name) are used.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        directory: Option<String>,
+        /// CSV rows `file,x,y,z,rotation_deg` (rotation about y); replaces random placement.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        placement_csv: Option<String>,
+        /// Neurons placed at random (files used in turn); default: one per file.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        count: Option<u32>,
+        /// Where somata are placed, `[[min], [max]]`; default: the block.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region_um: Option<[[f64; 3]; 2]>,
+        #[serde(default)]
+        orientation: Orientation,
+        /// Fraction of the neurons that carry a dye (sparse labelling).
+        #[serde(default = "unit_scale")]
+        labelled_fraction: f64,
+        /// Each labelled neuron draws one of these from the seed.
+        dyes: Vec<String>,
+        #[serde(rename = "concentration_uM")]
+        concentration_um: f64,
+        #[serde(default = "unit_scale")]
+        scale: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        seed: Option<u64>,
+        #[serde(default)]
+        label: Option<u32>,
+        #[serde(default = "all_compartments")]
+        compartments: Vec<Compartment>,
+    },
+    /// Synthetic neurons (soma, dendritic trees, an axon) generated from the seed.
+    ProceduralNeurons {
+        count: u32,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region_um: Option<[[f64; 3]; 2]>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        seed: Option<u64>,
+        #[serde(default = "unit_scale")]
+        labelled_fraction: f64,
+        dyes: Vec<String>,
+        #[serde(rename = "concentration_uM")]
+        concentration_um: f64,
+        #[serde(default)]
+        label: Option<u32>,
+        #[serde(default = "all_compartments")]
+        compartments: Vec<Compartment>,
+        #[serde(default = "default_soma_radius")]
+        soma_radius_um: f64,
+        /// Reach of the basal dendrites from the soma.
+        #[serde(default = "default_arbor_radius")]
+        arbor_radius_um: f64,
+        #[serde(default = "default_axon_length")]
+        axon_length_um: f64,
+        #[serde(default)]
+        orientation: Orientation,
+    },
+    /// A closed surface mesh (OBJ, PLY or STL, in µm × `scale`), solid-voxelized.
+    Mesh {
+        file: String,
+        #[serde(default)]
+        position_um: [f64; 3],
+        #[serde(default)]
+        rotation_deg: [f64; 3],
+        #[serde(default = "unit_scale")]
+        scale: f64,
+        dye: String,
+        #[serde(rename = "concentration_uM")]
+        concentration_um: f64,
+        #[serde(default)]
+        label: Option<u32>,
+    },
+    /// An imported volume: a multi-page TIFF (8/16/32-bit) or raw samples with a JSON header.
+    /// A voxel's concentration is `concentration_uM` × `scale` × value where
+    /// value ≥ `threshold`, else the voxel is left empty.
+    Volume {
+        file: String,
+        /// For raw files: the JSON header; default: `file` + ".json".
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        header: Option<String>,
+        voxel_size_um: [f64; 3],
+        /// Corner of the volume's first voxel; default: the volume centred on 0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        position_um: Option<[f64; 3]>,
+        /// Relative intensity per unit of sample value (e.g. 1/255 for 8-bit data).
+        #[serde(default = "unit_scale")]
+        scale: f64,
+        #[serde(default)]
+        threshold: f64,
+        dye: String,
+        /// Concentration at relative intensity 1, µM.
+        #[serde(rename = "concentration_uM")]
+        concentration_um: f64,
+        #[serde(default)]
+        label: Option<u32>,
+        /// A volume of the same shape whose integer values are the labels (0 = `label`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        labels_file: Option<String>,
+    },
+}
+
+/// SWC structure types a neuron object includes.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Compartment {
+    Soma,
+    Axon,
+    Basal,
+    Apical,
+    /// SWC types other than 1–4.
+    Other,
+}
+
+fn all_compartments() -> Vec<Compartment> {
+    use Compartment::*;
+    vec![Soma, Axon, Basal, Apical, Other]
+}
+
+/// How placed neurons are turned: `random` (uniform over all rotations) or `upright`
+/// (about the y axis only, keeping the file's +y, the pia side in NeuroMorpho.Org files).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Orientation {
+    #[default]
+    Random,
+    Upright,
+}
+
+fn unit_scale() -> f64 {
+    1.0
+}
+fn default_soma_radius() -> f64 {
+    6.0
+}
+fn default_arbor_radius() -> f64 {
+    120.0
+}
+fn default_axon_length() -> f64 {
+    250.0
+}
+
+impl ObjectSpec {
+    /// Every dye the object may use (several for tissue and procedural neurons).
+    pub fn dye_names(&self) -> Vec<&str> {
+        match self {
+            ObjectSpec::Tissue { dyes, .. } | ObjectSpec::ProceduralNeurons { dyes, .. } => {
+                dyes.iter().map(String::as_str).collect()
+            }
+            o => vec![o.fluor().0],
+        }
+    }
 }
 
 impl ObjectSpec {
@@ -185,7 +361,42 @@ impl ObjectSpec {
                 concentration_um,
                 label,
                 ..
+            }
+            | ObjectSpec::Swc {
+                dye,
+                concentration_um,
+                label,
+                ..
+            }
+            | ObjectSpec::Mesh {
+                dye,
+                concentration_um,
+                label,
+                ..
+            }
+            | ObjectSpec::Volume {
+                dye,
+                concentration_um,
+                label,
+                ..
             } => (dye, *concentration_um, *label),
+            // several dyes: the first stands for the object (validate checks them all)
+            ObjectSpec::Tissue {
+                dyes,
+                concentration_um,
+                label,
+                ..
+            }
+            | ObjectSpec::ProceduralNeurons {
+                dyes,
+                concentration_um,
+                label,
+                ..
+            } => (
+                dyes.first().map_or("", String::as_str),
+                *concentration_um,
+                *label,
+            ),
         }
     }
 
@@ -194,7 +405,12 @@ impl ObjectSpec {
             ObjectSpec::Box { label, .. }
             | ObjectSpec::Sphere { label, .. }
             | ObjectSpec::Beads { label, .. }
-            | ObjectSpec::Layer { label, .. } => label,
+            | ObjectSpec::Layer { label, .. }
+            | ObjectSpec::Swc { label, .. }
+            | ObjectSpec::Tissue { label, .. }
+            | ObjectSpec::ProceduralNeurons { label, .. }
+            | ObjectSpec::Mesh { label, .. }
+            | ObjectSpec::Volume { label, .. } => label,
         }
     }
 }
@@ -417,6 +633,9 @@ pub struct OutputsSpec {
     pub png: bool,
     #[serde(default = "yes")]
     pub spectra: bool,
+    /// The whole z-stack as one `stack.ome.tif` (channels × z, float32).
+    #[serde(default = "yes")]
+    pub ome_tiff: bool,
 }
 
 fn yes() -> bool {
@@ -429,6 +648,7 @@ impl Default for OutputsSpec {
             exr: true,
             png: true,
             spectra: true,
+            ome_tiff: true,
         }
     }
 }

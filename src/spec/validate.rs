@@ -234,14 +234,31 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     let mut used_dyes: Vec<String> = Vec::new();
     for (i, o) in sp.objects.iter().enumerate() {
         let p = format!("specimen.objects[{i}]");
-        let (dye_name, conc, label) = o.fluor();
-        if !dye_known(dye_name) {
+        let (_, conc, label) = o.fluor();
+        let multi = matches!(
+            o,
+            ObjectSpec::Tissue { .. } | ObjectSpec::ProceduralNeurons { .. }
+        );
+        if multi && o.dye_names().is_empty() {
             c.fail(
-                format!("{p}.dye"),
-                format!("no such dye: {dye_name:?} (see `lsfm dyes`, or define it in `dyes`)"),
+                format!("{p}.dyes"),
+                "needs at least one dye, got an empty list",
             );
-        } else if !used_dyes.iter().any(|d| d.eq_ignore_ascii_case(dye_name)) {
-            used_dyes.push(dye_name.to_string());
+        }
+        for (j, dye_name) in o.dye_names().into_iter().enumerate() {
+            let dp = if multi {
+                format!("{p}.dyes[{j}]")
+            } else {
+                format!("{p}.dye")
+            };
+            if !dye_known(dye_name) {
+                c.fail(
+                    dp,
+                    format!("no such dye: {dye_name:?} (see `lsfm dyes`, or define it in `dyes`)"),
+                );
+            } else if !used_dyes.iter().any(|d| d.eq_ignore_ascii_case(dye_name)) {
+                used_dyes.push(dye_name.to_string());
+            }
         }
         c.non_negative(&format!("{p}.concentration_uM"), conc);
         if let Some(l) = label {
@@ -317,6 +334,7 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
                 c.finite(&format!("{p}.z_um"), *z_um);
                 c.positive(&format!("{p}.thickness_um"), *thickness_um);
             }
+            other => check_virtual_specimen(&mut c, &p, other),
         }
     }
     if used_dyes.len() > 255 {
@@ -557,4 +575,210 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
         );
     }
     c.issues
+}
+
+// ---- virtual specimens from morphologies, meshes and volumes (issue 4) ----
+
+impl Checker {
+    fn vec3_finite(&mut self, path: &str, v: &[f64; 3]) {
+        for (k, x) in v.iter().enumerate() {
+            self.finite(&format!("{path}[{k}]"), *x);
+        }
+    }
+    fn region(&mut self, path: &str, r: &Option<[[f64; 3]; 2]>) {
+        if let Some([lo, hi]) = r {
+            for k in 0..3 {
+                if !(lo[k].is_finite() && hi[k].is_finite() && hi[k] > lo[k]) {
+                    self.fail(
+                        path,
+                        format!("needs min < max on axis {k}, got {} and {}", lo[k], hi[k]),
+                    );
+                }
+            }
+        }
+    }
+    fn labels_fit(&mut self, path: &str, label: Option<u32>, n: u64) {
+        let first = label.unwrap_or(1) as u64;
+        if n > 0 && first + n - 1 > MAX_LABEL as u64 {
+            self.fail(
+                path,
+                format!(
+                    "labels {first}…{} (one per neuron) must stay within 1–{MAX_LABEL}",
+                    first + n - 1
+                ),
+            );
+        }
+    }
+    fn compartments(&mut self, path: &str, v: &[Compartment]) {
+        if v.is_empty() {
+            self.fail(
+                path,
+                "needs at least one of soma, axon, basal, apical, other; got an empty list",
+            );
+        }
+    }
+    fn fraction(&mut self, path: &str, v: f64) {
+        if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+            self.fail(path, format!("must be within 0–1, got {v}"));
+        }
+    }
+}
+
+/// Range checks of the swc, tissue, procedural_neurons, mesh and volume objects.
+fn check_virtual_specimen(c: &mut Checker, p: &str, o: &ObjectSpec) {
+    match o {
+        ObjectSpec::Swc {
+            file,
+            position_um,
+            rotation_deg,
+            scale,
+            compartments,
+            ..
+        } => {
+            c.file(&format!("{p}.file"), file);
+            c.vec3_finite(&format!("{p}.position_um"), position_um);
+            c.vec3_finite(&format!("{p}.rotation_deg"), rotation_deg);
+            c.positive(&format!("{p}.scale"), *scale);
+            c.compartments(&format!("{p}.compartments"), compartments);
+        }
+        ObjectSpec::Tissue {
+            files,
+            directory,
+            placement_csv,
+            count,
+            region_um,
+            labelled_fraction,
+            scale,
+            label,
+            compartments,
+            ..
+        } => {
+            match (files.is_empty(), directory, placement_csv) {
+                (true, None, None) => c.fail(
+                    p,
+                    "needs `files`, `directory` or `placement_csv` to name the neurons",
+                ),
+                (false, Some(_), _) => c.fail(
+                    format!("{p}.directory"),
+                    "give either `files` or `directory`, not both",
+                ),
+                _ => {}
+            }
+            for (j, f) in files.iter().enumerate() {
+                c.file(&format!("{p}.files[{j}]"), f);
+            }
+            if let Some(d) = directory {
+                c.file(&format!("{p}.directory"), d);
+            }
+            if let Some(f) = placement_csv {
+                c.file(&format!("{p}.placement_csv"), f);
+                if count.is_some() {
+                    c.fail(
+                        format!("{p}.count"),
+                        "applies to random placement only, not with placement_csv",
+                    );
+                }
+            }
+            if let Some(n) = count {
+                if *n == 0 || *n > 1_000_000 {
+                    c.fail(
+                        format!("{p}.count"),
+                        format!("must be within 1–1000000, got {n}"),
+                    );
+                }
+            }
+            c.region(&format!("{p}.region_um"), region_um);
+            c.fraction(&format!("{p}.labelled_fraction"), *labelled_fraction);
+            c.positive(&format!("{p}.scale"), *scale);
+            let n = count.map_or(files.len() as u64, |n| n as u64);
+            c.labels_fit(&format!("{p}.label"), *label, n);
+            c.compartments(&format!("{p}.compartments"), compartments);
+        }
+        ObjectSpec::ProceduralNeurons {
+            count,
+            region_um,
+            labelled_fraction,
+            label,
+            compartments,
+            soma_radius_um,
+            arbor_radius_um,
+            axon_length_um,
+            ..
+        } => {
+            if *count == 0 || *count > 1_000_000 {
+                c.fail(
+                    format!("{p}.count"),
+                    format!("must be within 1–1000000, got {count}"),
+                );
+            }
+            c.region(&format!("{p}.region_um"), region_um);
+            c.fraction(&format!("{p}.labelled_fraction"), *labelled_fraction);
+            c.within(
+                &format!("{p}.soma_radius_um"),
+                *soma_radius_um,
+                0.5,
+                50.0,
+                " µm",
+            );
+            c.within(
+                &format!("{p}.arbor_radius_um"),
+                *arbor_radius_um,
+                5.0,
+                2000.0,
+                " µm",
+            );
+            c.within(
+                &format!("{p}.axon_length_um"),
+                *axon_length_um,
+                0.0,
+                5000.0,
+                " µm",
+            );
+            c.labels_fit(&format!("{p}.label"), *label, *count as u64);
+            c.compartments(&format!("{p}.compartments"), compartments);
+        }
+        ObjectSpec::Mesh {
+            file,
+            position_um,
+            rotation_deg,
+            scale,
+            ..
+        } => {
+            c.file(&format!("{p}.file"), file);
+            c.vec3_finite(&format!("{p}.position_um"), position_um);
+            c.vec3_finite(&format!("{p}.rotation_deg"), rotation_deg);
+            c.positive(&format!("{p}.scale"), *scale);
+        }
+        ObjectSpec::Volume {
+            file,
+            header,
+            voxel_size_um,
+            position_um,
+            scale,
+            threshold,
+            labels_file,
+            ..
+        } => {
+            c.file(&format!("{p}.file"), file);
+            if let Some(h) = header {
+                c.file(&format!("{p}.header"), h);
+            }
+            if let Some(l) = labels_file {
+                c.file(&format!("{p}.labels_file"), l);
+            }
+            for (k, v) in voxel_size_um.iter().enumerate() {
+                c.positive(&format!("{p}.voxel_size_um[{k}]"), *v);
+            }
+            if let Some(pos) = position_um {
+                c.vec3_finite(&format!("{p}.position_um"), pos);
+            }
+            c.positive(&format!("{p}.scale"), *scale);
+            c.finite(&format!("{p}.threshold"), *threshold);
+        }
+        // the procedural shapes are checked in `validate`
+        ObjectSpec::Box { .. }
+        | ObjectSpec::Sphere { .. }
+        | ObjectSpec::Beads { .. }
+        | ObjectSpec::Layer { .. } => {}
+    }
 }

@@ -34,7 +34,8 @@ fn index_range(g: &Grid, k: usize, p0: f64, p1: f64) -> (usize, usize) {
     (t0 as usize, t1 as usize)
 }
 
-fn write(g: &mut Grid, i: [usize; 3], fill: Fill, coverage: f64) {
+/// Writes `fill` × `coverage` into voxel `i` under the overlap rule (module doc).
+pub(crate) fn write(g: &mut Grid, i: [usize; 3], fill: Fill, coverage: f64) {
     if coverage <= 0.0 || fill.concentration <= 0.0 {
         return;
     }
