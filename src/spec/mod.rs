@@ -175,6 +175,8 @@ pub enum ObjectSpec {
         label: Option<u32>,
         #[serde(default = "all_compartments")]
         compartments: Vec<Compartment>,
+        #[serde(default)]
+        negative_radii: NegativeRadii,
     },
     /// A block of many neurons from SWC files, each with its own label (`label`, `label`+1, …
     /// in placement order), cropped at the block's faces.
@@ -211,6 +213,8 @@ pub enum ObjectSpec {
         label: Option<u32>,
         #[serde(default = "all_compartments")]
         compartments: Vec<Compartment>,
+        #[serde(default)]
+        negative_radii: NegativeRadii,
     },
     /// Synthetic neurons (soma, dendritic trees, an axon) generated from the seed.
     ProceduralNeurons {
@@ -297,6 +301,16 @@ pub enum Compartment {
 fn all_compartments() -> Vec<Compartment> {
     use Compartment::*;
     vec![Soma, Axon, Basal, Apical, Other]
+}
+
+/// What a negative SWC radius means: an error (the default), or its absolute value (some
+/// archived NeuroMorpho.Org reconstructions carry a stray sign). Zero is always an error.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum NegativeRadii {
+    #[default]
+    Error,
+    Absolute,
 }
 
 /// How placed neurons are turned: `random` (uniform over all rotations) or `upright`

@@ -17,7 +17,7 @@ pub use grid::{Grid, Voxel};
 
 use crate::physics::spectrum::Spectrum;
 use crate::render::scene::{BuildError, DataDir};
-use crate::spec::{Compartment, ObjectSpec, SpecimenSpec};
+use crate::spec::{Compartment, NegativeRadii, ObjectSpec, SpecimenSpec};
 use neuron::{Compartments, Placement};
 use shapes::Fill;
 use thiserror::Error;
@@ -105,9 +105,10 @@ pub fn read_swc(
     data: &DataDir,
     json_path: &str,
     file: &str,
+    negative: NegativeRadii,
 ) -> Result<swc::Morphology, SpecimenError> {
     let text = data.read_text(json_path, file).map_err(build_err)?;
-    swc::parse(&text).map_err(|e| SpecimenError {
+    swc::parse_with(&text, negative == NegativeRadii::Absolute).map_err(|e| SpecimenError {
         path: json_path.to_string(),
         message: format!("{file}: {e}"),
     })
@@ -205,10 +206,11 @@ pub fn build_specimen(
                 rotation_deg,
                 scale,
                 compartments: comps,
+                negative_radii,
                 ..
             } => {
                 let f = fill()?;
-                let m = read_swc(data, &format!("{path}.file"), file)?;
+                let m = read_swc(data, &format!("{path}.file"), file, *negative_radii)?;
                 let placed = [tissue::Placed {
                     morphology: 0,
                     placement: Placement {
@@ -242,6 +244,7 @@ pub fn build_specimen(
                 scale,
                 seed: own_seed,
                 compartments: comps,
+                negative_radii,
                 ..
             } => {
                 let dyes = dye_list(dyes, &lookup, &path)?;
@@ -320,7 +323,7 @@ pub fn build_specimen(
                         _ => format!("{path}.files[{k}]"),
                     };
                     morphs.push(if used {
-                        read_swc(data, &jp, f)?
+                        read_swc(data, &jp, f, *negative_radii)?
                     } else {
                         swc::Morphology {
                             points: Vec::new(),

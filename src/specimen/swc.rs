@@ -38,7 +38,7 @@ pub enum SwcErrorKind {
     },
     #[error("id {id} is used twice (first on line {first_line})")]
     DuplicateId { id: i64, first_line: usize },
-    #[error("radius must be > 0, got {0}")]
+    #[error("radius must be > 0, got {0} (for archived files with negative radii, \"negative_radii\": \"absolute\" reads |r|)")]
     NonPositiveRadius(f64),
     #[error("parent {parent} of point {id} is not defined anywhere in the file")]
     MissingParent { id: i64, parent: i64 },
@@ -96,7 +96,7 @@ struct Row {
     parent: i64,
 }
 
-fn parse_row(line_no: usize, text: &str) -> Result<Row, SwcError> {
+fn parse_row(line_no: usize, text: &str, abs_negative: bool) -> Result<Row, SwcError> {
     let fail = |kind| SwcError {
         line: line_no,
         kind,
@@ -138,8 +138,11 @@ fn parse_row(line_no: usize, text: &str) -> Result<Row, SwcError> {
         }));
     }
     let pos = [num(2)?, num(3)?, num(4)?];
-    let radius = num(5)?;
+    let mut radius = num(5)?;
     let parent = int(6)?;
+    if abs_negative && radius < 0.0 {
+        radius = -radius;
+    }
     if radius <= 0.0 {
         return Err(fail(SwcErrorKind::NonPositiveRadius(radius)));
     }
@@ -163,6 +166,12 @@ fn parse_row(line_no: usize, text: &str) -> Result<Row, SwcError> {
 
 /// Parses SWC text. Every error names the line (1-based) it was found on.
 pub fn parse(text: &str) -> Result<Morphology, SwcError> {
+    parse_with(text, false)
+}
+
+/// Parses SWC text; with `abs_negative_radii`, a negative radius is read as its absolute
+/// value (some archived reconstructions store radii with a stray sign), zero stays an error.
+pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, SwcError> {
     use std::collections::HashMap;
     let mut rows = Vec::new();
     for (i, raw) in text.lines().enumerate() {
@@ -170,7 +179,7 @@ pub fn parse(text: &str) -> Result<Morphology, SwcError> {
         if content.is_empty() {
             continue;
         }
-        rows.push(parse_row(i + 1, content)?);
+        rows.push(parse_row(i + 1, content, abs_negative_radii)?);
     }
     if rows.is_empty() {
         return Err(SwcError {

@@ -1,0 +1,209 @@
+//! The SWC reader on hand-written files (each soma convention, each malformed case, the
+//! line number in every error) and on the real reconstructions of LSFM_REFERENCE_DIR.
+
+use lsfm::specimen::neuron::{self, Compartments, Lattice, Placement};
+use lsfm::specimen::swc::{self, Soma, SwcErrorKind};
+
+fn err_line(text: &str) -> (usize, SwcErrorKind) {
+    let e = swc::parse(text).expect_err("malformed file must be refused");
+    assert!(
+        e.to_string().starts_with(&format!("line {}:", e.line)),
+        "{e}"
+    );
+    (e.line, e.kind)
+}
+
+#[test]
+fn one_point_soma_is_a_sphere_of_its_radius() {
+    let m = swc::parse("# one point\n1 1 1 2 3 7.5 -1\n2 3 20 2 3 1 1\n").unwrap();
+    assert_eq!(
+        m.soma,
+        Soma::Sphere {
+            center: [1.0, 2.0, 3.0],
+            radius: 7.5
+        }
+    );
+}
+
+#[test]
+fn three_point_soma_is_a_sphere_at_the_first_point() {
+    // NeuroMorpho.Org's standard: points 2 and 3 at ±r along y, same radius
+    let m = swc::parse("1 1 0 0 0 6 -1\n2 1 0 6 0 6 1\n3 1 0 -6 0 6 1\n4 3 10 0 0 1 1\n").unwrap();
+    assert_eq!(
+        m.soma,
+        Soma::Sphere {
+            center: [0.0; 3],
+            radius: 6.0
+        }
+    );
+}
+
+#[test]
+fn contour_soma_is_a_sphere_of_the_mean_radius_at_the_centroid() {
+    // a closed octagon of radius 5 about (10, 0, 0) in the xy plane
+    let mut text = String::new();
+    for k in 0..8 {
+        let a = k as f64 * std::f64::consts::TAU / 8.0;
+        let parent = if k == 0 { -1 } else { k };
+        text += &format!(
+            "{} 1 {} {} 0 0.1 {}\n",
+            k + 1,
+            10.0 + 5.0 * a.cos(),
+            5.0 * a.sin(),
+            parent
+        );
+    }
+    text += "9 3 10 20 0 1 1\n";
+    let m = swc::parse(&text).unwrap();
+    match m.soma {
+        Soma::Sphere { center, radius } => {
+            assert!((center[0] - 10.0).abs() < 1e-9 && center[1].abs() < 1e-9);
+            assert!((radius - 5.0).abs() < 1e-9, "{radius}");
+        }
+        s => panic!("expected a sphere, got {s:?}"),
+    }
+}
+
+#[test]
+fn open_chain_of_soma_points_is_a_stack_of_frusta() {
+    let m = swc::parse("1 1 0 0 0 2 -1\n2 1 0 3 0 4 1\n3 1 0 6 0 2 2\n").unwrap();
+    assert_eq!(m.soma, Soma::Cylinders(vec![0, 1, 2]));
+}
+
+#[test]
+fn bad_columns_name_the_line() {
+    let (line, kind) = err_line("1 1 0 0 0 5 -1\n# c\n2 3 1 0 0 1\n");
+    assert_eq!(line, 3);
+    assert_eq!(kind, SwcErrorKind::Columns(6));
+    let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 1 9\n");
+    assert_eq!((line, kind), (2, SwcErrorKind::Columns(8)));
+    let (line, _) = err_line("1 1 0 0 zero 5 -1\n");
+    assert_eq!(line, 1);
+}
+
+#[test]
+fn missing_parent_names_the_line() {
+    let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 1\n3 3 2 0 0 1 7\n");
+    assert_eq!(line, 3);
+    assert_eq!(kind, SwcErrorKind::MissingParent { id: 3, parent: 7 });
+}
+
+#[test]
+fn forward_parent_names_the_line() {
+    let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 3\n3 3 2 0 0 1 1\n");
+    assert_eq!(line, 2);
+    assert_eq!(
+        kind,
+        SwcErrorKind::ForwardParent {
+            id: 2,
+            parent: 3,
+            parent_line: 3
+        }
+    );
+}
+
+#[test]
+fn cycles_name_the_line() {
+    let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 3\n3 3 2 0 0 1 2\n");
+    assert!(matches!(kind, SwcErrorKind::Cycle { .. }), "{kind:?}");
+    assert!(line == 2 || line == 3);
+    let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 2\n");
+    assert_eq!(line, 2);
+    assert!(matches!(kind, SwcErrorKind::Cycle { id: 2, .. }));
+}
+
+#[test]
+fn several_roots_name_the_line() {
+    let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 1\n3 3 9 0 0 1 -1\n");
+    assert_eq!(line, 3);
+    assert_eq!(
+        kind,
+        SwcErrorKind::SeveralRoots {
+            id: 3,
+            first_line: 1
+        }
+    );
+}
+
+#[test]
+fn non_positive_radii_name_the_line() {
+    let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 0 1\n");
+    assert_eq!((line, kind), (2, SwcErrorKind::NonPositiveRadius(0.0)));
+    let (line, _) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 1\n3 3 2 0 0 -0.5 2\n");
+    assert_eq!(line, 3);
+    // read as |r| only when asked
+    assert!(swc::parse_with("1 1 0 0 0 5 -1\n2 3 1 0 0 -0.5 1\n", true).is_ok());
+}
+
+fn bounds(prims: &[neuron::Prim]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in prims {
+        let (a, b) = p.bounds();
+        for k in 0..3 {
+            lo[k] = lo[k].min(a[k]);
+            hi[k] = hi[k].max(b[k]);
+        }
+    }
+    (lo, hi)
+}
+
+fn voxelized_volume(m: &swc::Morphology, voxel: f64) -> f64 {
+    let prims = neuron::primitives(m, &Placement::at([0.0; 3]), Compartments::ALL);
+    let (lo, hi) = bounds(&prims);
+    let origin = lo.map(|x| x - 2.0 * voxel);
+    let dims = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / voxel).ceil() as usize + 4);
+    let lat = Lattice {
+        dims,
+        voxel,
+        origin,
+    };
+    neuron::raster_volume(&lat, &neuron::rasterize(&lat, &prims, 1))
+}
+
+#[test]
+fn reference_reconstructions_read_converge_and_match_their_frusta() {
+    let Some(dir) = std::env::var_os("LSFM_REFERENCE_DIR") else {
+        println!(
+            "SKIPPED: LSFM_REFERENCE_DIR is not set, the real reconstructions were not checked"
+        );
+        return;
+    };
+    let dir = std::path::Path::new(&dir).join("morphologies");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .expect("LSFM_REFERENCE_DIR/morphologies")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "swc"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no .swc files in {}", dir.display());
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        // C031097B-I4 stores 815 radii with a minus sign: strict reading names the line,
+        // the documented option reads |r|
+        let m = match swc::parse(&text) {
+            Ok(m) => m,
+            Err(e) => {
+                assert!(
+                    matches!(e.kind, SwcErrorKind::NonPositiveRadius(r) if r < 0.0),
+                    "{}: {e}",
+                    f.display()
+                );
+                swc::parse_with(&text, true).unwrap()
+            }
+        };
+        let frusta = neuron::frusta_volume(&m, 1.0, Compartments::ALL);
+        let coarse = voxelized_volume(&m, 0.5);
+        let fine = voxelized_volume(&m, 0.25);
+        let name = f.file_name().unwrap().to_string_lossy().to_string();
+        println!(
+            "{name}: {} points, frusta {frusta:.1} µm³, voxelized {coarse:.1} (0.5 µm) / {fine:.1} (0.25 µm) µm³",
+            m.points.len()
+        );
+        assert!((coarse / fine - 1.0).abs() < 0.03, "{name}: not converged");
+        assert!(
+            (fine / frusta - 1.0).abs() < 0.10,
+            "{name}: {fine} vs frusta {frusta}"
+        );
+    }
+}
