@@ -1,4 +1,4 @@
-//! The command line: `lsfm render | validate | bench | dyes | serve`.
+//! The command line: `lsfm render | check | specimen | validate | bench | bench-specimen | dyes`.
 
 use crate::job::{self, JobError};
 use crate::physics::dye;
@@ -55,6 +55,27 @@ pub enum Command {
         #[arg(long)]
         json: bool,
         /// Smaller problem, for a quick look.
+        #[arg(long)]
+        quick: bool,
+    },
+    /// Voxelize a job's specimen only: OME-TIFFs of concentration and labels, and specimen.json.
+    Specimen {
+        /// The job spec.
+        job: PathBuf,
+        /// Output directory (created if needed).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Worker threads (default: all cores). The output does not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Measure specimen building: voxelizing a cortex-like block, memory of a sparse 1 mm
+    /// block, render time of one of its sections.
+    BenchSpecimen {
+        /// Print machine-readable JSON.
+        #[arg(long)]
+        json: bool,
+        /// Smaller problems, for a quick look.
         #[arg(long)]
         quick: bool,
     },
@@ -140,6 +161,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Specimen { job, out, threads } => specimen(&job, &out, threads),
+        Command::BenchSpecimen { json, quick } => {
+            let r = crate::specimen::bench::run(quick);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r.json())?);
+            } else {
+                print!("{}", r.text());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Dyes { json } => {
             if json {
                 println!(
@@ -176,6 +207,42 @@ fn data_dir_of(job: &Path) -> DataDir {
     DataDir {
         root,
         confined: false,
+    }
+}
+
+fn specimen(job_path: &Path, out: &Path, threads: Option<usize>) -> anyhow::Result<ExitCode> {
+    let text = std::fs::read_to_string(job_path)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", job_path.display()))?;
+    let spec = match crate::spec::load(&text, &Limits::default()) {
+        Ok(s) => s,
+        Err(e) => return Ok(report_bad_job(job_path, &JobError::Spec(e))),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?;
+    let data = data_dir_of(job_path);
+    match pool.install(|| crate::specimen::export::export(&spec, &data, out)) {
+        Ok(summary) => {
+            println!(
+                "{}: {} × {} × {} voxels of {} µm, {} bricks present ({:.1} MiB), {} labels, {} neurons; voxelized in {:.2} s; files in {}",
+                spec.name,
+                summary["dims"][0],
+                summary["dims"][1],
+                summary["dims"][2],
+                summary["voxel_size_um"],
+                summary["bricks_present"],
+                summary["memory_bytes"].as_f64().unwrap_or(0.0) / 1048576.0,
+                summary["labels"].as_array().map_or(0, Vec::len),
+                summary["neurons"].as_array().map_or(0, Vec::len),
+                summary["voxelize_seconds"].as_f64().unwrap_or(0.0),
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(crate::specimen::export::ExportError::Build(b)) => {
+            Ok(report_bad_job(job_path, &JobError::Build(b)))
+        }
+        Err(e) => Err(e.into()),
     }
 }
 

@@ -76,5 +76,6 @@ pub fn run_to_dir(
         Ok(())
     })?;
     writer.write_reports()?;
+    writer.finish()?;
     Ok(writer)
 }

@@ -3,6 +3,7 @@
 //! Every file is written to a temporary name and renamed, so a reader never sees half a file.
 
 pub mod exr;
+pub mod ometiff;
 pub mod png;
 pub mod report;
 
@@ -58,6 +59,46 @@ pub struct JobWriter {
     dir: PathBuf,
     outputs: crate::spec::OutputsSpec,
     pub report: JobReport,
+    /// What stack.ome.tif will say about itself.
+    stack_meta: ometiff::OmeMeta,
+}
+
+/// Name of the file that keeps section k's channel planes (f32, little-endian, channel after
+/// channel) until the whole stack is written as one OME-TIFF; it survives an interruption,
+/// so a resumed job still gets its stack.
+pub fn stack_spill_name(k: usize) -> String {
+    format!(".stack-{k:04}.f32")
+}
+
+fn stack_meta(spec: &JobSpec, scene: &Scene) -> ometiff::OmeMeta {
+    let z = &scene.sections_z;
+    let step = if z.len() > 1 {
+        ((z[z.len() - 1] - z[0]) / (z.len() - 1) as f64).abs()
+    } else {
+        spec.sheet.thickness_um
+    };
+    let a = scene.objective.pixel_um();
+    ometiff::OmeMeta {
+        name: spec.name.clone(),
+        size: [
+            scene.objective.width,
+            scene.objective.height,
+            z.len() as u32,
+        ],
+        channels: spec
+            .channels
+            .iter()
+            .map(|c| ometiff::OmeChannel {
+                name: c.name.clone(),
+                emission_nm: match c.filter {
+                    crate::spec::FilterSpec::BandpassNm([centre, _]) => Some(centre),
+                    _ => None,
+                },
+                excitation_nm: Some(c.excitation_nm),
+            })
+            .collect(),
+        physical_um: [a, a, if step > 0.0 { step } else { 1.0 }],
+    }
 }
 
 impl JobWriter {
@@ -76,6 +117,7 @@ impl JobWriter {
             dir: dir.to_path_buf(),
             outputs: spec.outputs.clone(),
             report: JobReport::new(spec, scene),
+            stack_meta: stack_meta(spec, scene),
         })
     }
 
@@ -109,8 +151,82 @@ impl JobWriter {
                 &png::section_png_bytes(r)?,
             )?;
         }
+        if self.outputs.ome_tiff {
+            let mut bytes =
+                Vec::with_capacity(r.channels.len() * r.width as usize * r.height as usize * 4);
+            for c in &r.channels {
+                for v in &c.expected_e {
+                    bytes.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            write_atomic(&self.dir.join(stack_spill_name(r.index)), &bytes)?;
+        }
         self.report.add_section(r);
-        self.write_reports()
+        self.write_reports()?;
+        if self.report.missing_sections().is_empty() {
+            self.finish()?;
+        }
+        Ok(())
+    }
+
+    /// Writes what needs the whole job: `stack.ome.tif` (channels × z, float32 expected
+    /// photoelectrons) once every section is done, then removes the per-section planes.
+    /// Called by [`write_section`](Self::write_section) when the last section arrives, and
+    /// safe to call again (it does nothing when the stack is written or incomplete).
+    pub fn finish(&mut self) -> Result<(), OutputError> {
+        if !self.outputs.ome_tiff || !self.report.missing_sections().is_empty() {
+            return Ok(());
+        }
+        let [w, h, n] = self.stack_meta.size;
+        let plane_len = w as usize * h as usize;
+        let n_ch = self.stack_meta.channels.len();
+        let spills: Vec<PathBuf> = (0..n as usize)
+            .map(|k| self.dir.join(stack_spill_name(k)))
+            .collect();
+        if spills.iter().any(|p| !p.exists()) {
+            // sections from a run before this writer existed: no planes kept, no stack
+            return Ok(());
+        }
+        let mut cache: Option<(usize, Vec<u8>)> = None;
+        let mut failure = None;
+        ometiff::write_stack(&self.dir.join(ometiff::STACK), &self.stack_meta, |c, z| {
+            if cache.as_ref().is_none_or(|(k, _)| *k != z) {
+                match std::fs::read(&spills[z]) {
+                    Ok(b) if b.len() == n_ch * plane_len * 4 => cache = Some((z, b)),
+                    Ok(b) => {
+                        failure = Some(format!(
+                            "{}: {} bytes, expected {}",
+                            spills[z].display(),
+                            b.len(),
+                            n_ch * plane_len * 4
+                        ));
+                        cache = None;
+                    }
+                    Err(e) => {
+                        failure = Some(format!("{}: {e}", spills[z].display()));
+                        cache = None;
+                    }
+                }
+            }
+            match &cache {
+                Some((_, b)) => b[c * plane_len * 4..(c + 1) * plane_len * 4]
+                    .chunks_exact(4)
+                    .map(|x| f32::from_le_bytes([x[0], x[1], x[2], x[3]]))
+                    .collect(),
+                None => vec![0.0; plane_len],
+            }
+        })?;
+        if let Some(message) = failure {
+            let _ = std::fs::remove_file(self.dir.join(ometiff::STACK));
+            return Err(OutputError::Encode {
+                what: ometiff::STACK.into(),
+                message,
+            });
+        }
+        for p in spills {
+            let _ = std::fs::remove_file(p);
+        }
+        Ok(())
     }
 
     /// Rewrites spectra.json (when asked for) and summary.json from the sections so far.

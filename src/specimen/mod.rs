@@ -4,6 +4,8 @@
 //! meshes ([`mesh`]) and imported volumes ([`volume`]). Files are read at build time through
 //! the job's data directory; the renderer does no I/O.
 
+pub mod bench;
+pub mod export;
 pub mod grid;
 pub mod mesh;
 pub mod neuron;
