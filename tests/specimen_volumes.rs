@@ -45,16 +45,19 @@ fn cylinder_volume_within_2_percent() {
 }
 
 #[test]
-fn thin_cylinder_below_the_voxel_size_keeps_its_volume() {
-    // a dendrite-like fibre of radius 0.3 µm at 0.5 µm voxels: partial coverage carries it
-    let (r, a, b) = (0.3, [-12.0, -7.3, 1.1], [13.5, 9.9, -2.2]);
-    let l = ((b[0] - a[0]) as f64).hypot(b[1] - a[1]).hypot(b[2] - a[2]);
-    close(
-        prim_volume(Prim::frustum(a, r, b, r)),
-        PI * r * r * l,
-        0.02,
-        "thin cylinder",
-    );
+fn thin_cylinders_below_the_voxel_size_keep_their_volume() {
+    // dendrite-like fibres of radius 0.3 µm at 0.5 µm voxels: the covered fractions carry
+    // them. Each boundary voxel's estimate is unbiased but noisy (27 samples): one 30 µm
+    // fibre scatters by about 1.5 % (1σ), so eight fibres are summed (about 0.5 %).
+    let r = 0.3;
+    let (mut got, mut want) = (0.0, 0.0);
+    for k in 0..8 {
+        let o = k as f64 * 1.37 - 5.0;
+        let (a, b) = ([-12.0, -7.3 + o, 1.1 - o], [13.5, 9.9 + o, -2.2 + 0.5 * o]);
+        want += PI * r * r * ((b[0] - a[0]) as f64).hypot(b[1] - a[1]).hypot(b[2] - a[2]);
+        got += prim_volume(Prim::frustum(a, r, b, r));
+    }
+    close(got, want, 0.02, "eight thin cylinders");
 }
 
 #[test]
@@ -225,4 +228,31 @@ fn small_hole_is_tolerated_and_an_open_surface_is_refused() {
     let mut g = Grid::new([80, 80, 80], VOXEL, [-20.0; 3]);
     let e = mesh::fill(&mut g, &open, FILL, 0).unwrap_err();
     assert!(e.to_string().contains("not closed enough"), "{e}");
+}
+
+#[test]
+fn neuron_population_grid_does_not_depend_on_thread_count() {
+    let text = r#"{ "voxel_size_um": 0.5, "size_um": [60, 60, 30], "objects": [
+        { "type": "procedural_neurons", "count": 70, "labelled_fraction": 0.5,
+          "dyes": ["EGFP", "mCherry"], "concentration_uM": 3, "arbor_radius_um": 25,
+          "axon_length_um": 40, "soma_radius_um": 4, "label": 10 } ] }"#;
+    let spec: lsfm::spec::SpecimenSpec = serde_json::from_str(text).unwrap();
+    let dye = |n: &str| Some(if n == "EGFP" { 1 } else { 2 });
+    let data = lsfm::render::DataDir::confined(".");
+    let grid_with = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (g, report) =
+            pool.install(|| lsfm::specimen::build_specimen(&spec, 5, &dye, &data).unwrap());
+        let mut cells = Vec::new();
+        g.for_each_occupied(|x, y, z, t, c| cells.push((x, y, z, t, c.to_bits())));
+        (cells, report.neurons.len())
+    };
+    let (one, n1) = grid_with(1);
+    let (three, n3) = grid_with(3);
+    assert!(n1 > 20 && !one.is_empty());
+    assert_eq!(n1, n3);
+    assert!(one == three, "same seed, same grid, whatever the threads");
 }

@@ -4,7 +4,7 @@
 //! Each voxel gets the fraction of its volume the union covers. The union's signed distance
 //! bound min_i d_i (exact outside; inside, no deeper than the true depth) decides voxels
 //! wholly in or out from their centre (|d| ≥ half the voxel diagonal); the rest are sampled
-//! on a 4³ lattice shifted by a per-voxel hash (a Cranley–Patterson rotation, which makes
+//! on a 3³ lattice shifted by a per-voxel hash (a Cranley–Patterson rotation, which makes
 //! the estimate unbiased), testing each sample against the primitives near that voxel. The
 //! result depends only on the geometry and the voxel keys, never on threads.
 //!
@@ -201,6 +201,24 @@ impl Prim {
         )
     }
 
+    /// A lower bound of the signed distance, exact inside: the frustum is the intersection
+    /// of the slab 0 ≤ a ≤ L and the infinite cone whose half-section is the line through
+    /// (0, r0) and (L, r1); the larger of the signed distances to those (the cone's is
+    /// (ρ − r(a)) cos α, tan α = (r1 − r0) / L) never exceeds the true distance and equals it
+    /// inside. One square root instead of the exact distance's four: the voxelizer only asks
+    /// whether a voxel lies wholly in or out.
+    #[inline]
+    pub fn distance_bound(&self, q: [f64; 3]) -> f64 {
+        if self.len == 0.0 {
+            let w = sub(q, self.p0);
+            return dot(w, w).sqrt() - self.r0;
+        }
+        let (a, rho2) = self.local(q);
+        let slope = (self.r1 - self.r0) / self.len;
+        let side = (rho2.sqrt() - (self.r0 + slope * a)) / (1.0 + slope * slope).sqrt();
+        side.max(-a).max(a - self.len)
+    }
+
     /// Axial coordinate and squared radial distance of q.
     #[inline]
     fn local(&self, q: [f64; 3]) -> (f64, f64) {
@@ -328,7 +346,7 @@ pub fn frusta_volume(m: &Morphology, scale: f64, comps: Compartments) -> f64 {
 }
 
 /// Samples per axis in a boundary voxel.
-pub const SUPERSAMPLE: usize = 4;
+pub const SUPERSAMPLE: usize = 3;
 
 /// The lattice of a grid (dimensions, voxel edge, origin), without its storage.
 #[derive(Clone, Copy, Debug)]
@@ -449,7 +467,7 @@ pub fn rasterize(lat: &Lattice, prims: &[Prim], salt: u64) -> Vec<(u64, f32)> {
                         {
                             continue;
                         }
-                        let d = prims[pi as usize].signed_distance(c);
+                        let d = prims[pi as usize].distance_bound(c);
                         if d <= -h {
                             full = true;
                             break;
@@ -516,6 +534,14 @@ mod tests {
             let u = crate::render::sampler::hash_uniforms::<3>(&[k]);
             let q = [u[0] * 14.0 - 2.0, u[1] * 6.0 - 3.0, u[2] * 6.0 - 3.0];
             assert_eq!(f.contains(q), f.signed_distance(q) <= 0.0, "{q:?}");
+            let (b, d) = (f.distance_bound(q), f.signed_distance(q));
+            assert!(b <= d + 1e-9, "bound {b} above the distance {d} at {q:?}");
+            if d < 0.0 {
+                assert!(
+                    (b - d).abs() < 1e-9,
+                    "inside the bound is exact: {b} vs {d}"
+                );
+            }
         }
     }
 

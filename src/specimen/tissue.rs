@@ -162,36 +162,61 @@ pub fn fill_population(
         .map(|m| neuron::frusta_volume(m, 1.0, comps))
         .collect();
     let mut records = Vec::with_capacity(labelled.len());
-    for chunk in labelled.chunks(CHUNK) {
-        let rasters: Vec<Vec<(u64, f32)>> = chunk
+    let raster_chunk = |chunk: &[&Placed]| -> Vec<Vec<(u64, f32)>> {
+        chunk
             .par_iter()
             .map(|p| {
                 let prims: Vec<Prim> =
                     neuron::primitives(&morphs[p.morphology], &p.placement, comps);
                 neuron::rasterize(&lat, &prims, salt ^ p.label as u64)
             })
-            .collect();
-        for (p, r) in chunk.iter().zip(rasters) {
-            let (dye, name) = &dyes[p.dye.unwrap_or(0)];
-            let fill = Fill {
-                dye: *dye,
-                concentration,
-                label: p.label,
-            };
-            for &(k, cov) in &r {
-                shapes::write(g, lat.unkey(k), fill, cov as f64);
-            }
+            .collect()
+    };
+    let chunks: Vec<&[&Placed]> = labelled.chunks(CHUNK).collect();
+    let mut pending = chunks.first().map(|c| raster_chunk(c));
+    for (ci, chunk) in chunks.iter().enumerate() {
+        let Some(rasters) = pending.take() else { break };
+        // merge this chunk (in order) while the next one is rasterized
+        let next = chunks.get(ci + 1);
+        let (_, next_rasters) = rayon::join(
+            || merge_chunk(g, &lat, chunk, &rasters, dyes, concentration),
+            || next.map(|c| raster_chunk(c)),
+        );
+        pending = next_rasters;
+        for (p, r) in chunk.iter().zip(&rasters) {
+            let (_, name) = &dyes[p.dye.unwrap_or(0)];
             records.push(NeuronRecord {
                 label: p.label,
                 dye: name.clone(),
                 source: sources[p.morphology].clone(),
                 position_um: p.placement.position,
                 frusta_volume_um3: frusta[p.morphology] * p.placement.scale.powi(3),
-                voxelized_volume_um3: neuron::raster_volume(&lat, &r),
+                voxelized_volume_um3: neuron::raster_volume(&lat, r),
             });
         }
     }
     records
+}
+
+/// Writes one chunk's rasters into the grid, in placement order.
+fn merge_chunk(
+    g: &mut Grid,
+    lat: &Lattice,
+    chunk: &[&Placed],
+    rasters: &[Vec<(u64, f32)>],
+    dyes: &[(u8, String)],
+    concentration: f64,
+) {
+    for (p, r) in chunk.iter().zip(rasters) {
+        let fill = Fill {
+            dye: dyes[p.dye.unwrap_or(0)].0,
+            concentration,
+            label: p.label,
+        };
+        for &(k, cov) in r {
+            shapes::write(g, lat.unkey(k), fill, cov as f64);
+        }
+    }
 }
 
 #[cfg(test)]
