@@ -10,6 +10,10 @@ use std::f64::consts::PI;
 
 const VOXEL: f64 = 0.5;
 
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (b[0] - a[0]).hypot(b[1] - a[1]).hypot(b[2] - a[2])
+}
+
 fn lattice() -> Lattice {
     Lattice {
         dims: [80, 80, 80],
@@ -35,7 +39,7 @@ fn close(got: f64, want: f64, tol: f64, what: &str) {
 #[test]
 fn cylinder_volume_within_2_percent() {
     let (r, a, b) = (2.0, [-6.1, -3.3, -4.7], [5.2, 6.9, 3.4]);
-    let l = ((b[0] - a[0]) as f64).hypot(b[1] - a[1]).hypot(b[2] - a[2]);
+    let l = dist(a, b);
     close(
         prim_volume(Prim::frustum(a, r, b, r)),
         PI * r * r * l,
@@ -54,7 +58,7 @@ fn thin_cylinders_below_the_voxel_size_keep_their_volume() {
     for k in 0..8 {
         let o = k as f64 * 1.37 - 5.0;
         let (a, b) = ([-12.0, -7.3 + o, 1.1 - o], [13.5, 9.9 + o, -2.2 + 0.5 * o]);
-        want += PI * r * r * ((b[0] - a[0]) as f64).hypot(b[1] - a[1]).hypot(b[2] - a[2]);
+        want += PI * r * r * dist(a, b);
         got += prim_volume(Prim::frustum(a, r, b, r));
     }
     close(got, want, 0.02, "eight thin cylinders");
@@ -63,7 +67,7 @@ fn thin_cylinders_below_the_voxel_size_keep_their_volume() {
 #[test]
 fn tapered_frustum_volume_within_2_percent() {
     let (r0, r1, a, b) = (4.0, 1.5, [-7.3, 2.1, -5.0], [6.6, -4.4, 6.2]);
-    let h = ((b[0] - a[0]) as f64).hypot(b[1] - a[1]).hypot(b[2] - a[2]);
+    let h = dist(a, b);
     let want = PI * h * (r0 * r0 + r0 * r1 + r1 * r1) / 3.0;
     close(
         prim_volume(Prim::frustum(a, r0, b, r1)),

@@ -53,6 +53,7 @@ impl SampleStream {
 
     /// The next uniform number in [0, 1).
     #[inline]
+    #[allow(clippy::should_implement_trait)] // a stream of uniforms, never exhausted
     pub fn next(&mut self) -> f64 {
         self.next_dim += 1;
         to_unit(mix64(

@@ -672,6 +672,10 @@ impl<'a> Bvh<'a> {
     }
 }
 
+/// One z slice's (voxel, coverage) list, voxels off the surface with an ambiguous winding
+/// number, and voxels off the surface inside.
+type Slice = (Vec<([usize; 3], f64)>, usize, usize);
+
 /// Solid-voxelizes a placed mesh into `g` (see the module doc).
 pub fn fill(g: &mut Grid, m: &TriMesh, fill: Fill, _salt: u64) -> Result<(), MeshError> {
     use rayon::prelude::*;
@@ -692,7 +696,7 @@ pub fn fill(g: &mut Grid, m: &TriMesh, fill: Fill, _salt: u64) -> Result<(), Mes
         }
     });
     // per z slice in parallel: (voxel, coverage), and the count of ambiguous voxels
-    let slices: Vec<(Vec<([usize; 3], f64)>, usize, usize)> = (r[2].0..r[2].1)
+    let slices: Vec<Slice> = (r[2].0..r[2].1)
         .into_par_iter()
         .map(|iz| {
             let mut out = Vec::new();

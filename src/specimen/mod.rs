@@ -271,7 +271,9 @@ pub fn build_specimen(
                                 }
                             };
                             let u = crate::render::sampler::hash_uniforms::<2>(&[
-                                0x7155_0e, tseed, k as u64,
+                                0x0071_550e,
+                                tseed,
+                                k as u64,
                             ]);
                             placed.push(tissue::Placed {
                                 morphology: m,
@@ -387,10 +389,8 @@ pub fn build_specimen(
                     .collect();
                 let sources: Vec<String> =
                     wanted.iter().map(|k| format!("procedural #{k}")).collect();
-                let mut next = 0;
-                for p in placed.iter_mut().filter(|p| p.dye.is_some()) {
+                for (next, p) in placed.iter_mut().filter(|p| p.dye.is_some()).enumerate() {
                     p.morphology = next;
-                    next += 1;
                 }
                 report.neurons.extend(tissue::fill_population(
                     &mut g,

@@ -388,7 +388,7 @@ impl Lattice {
         let t1 = ((p1 - self.origin[k]) / self.voxel)
             .ceil()
             .min(self.dims[k] as f64);
-        if !(t1 > t0) {
+        if t1 <= t0 || t1.is_nan() {
             return (0, 0);
         }
         (t0 as usize, t1 as usize)

@@ -63,7 +63,7 @@ pub fn random_placement(
 ) -> Vec<Placed> {
     (0..count)
         .map(|k| {
-            let u = hash_uniforms::<8>(&[0x7155_0e, seed, k as u64]);
+            let u = hash_uniforms::<8>(&[0x0071_550e, seed, k as u64]);
             let [lo, hi] = region;
             let position = [0, 1, 2].map(|a| lo[a] + u[a] * (hi[a] - lo[a]));
             let labelled = u[6] < labelled_fraction;
