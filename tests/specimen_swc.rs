@@ -207,3 +207,103 @@ fn reference_reconstructions_read_converge_and_match_their_frusta() {
         );
     }
 }
+
+const JOB_HEAD: &str = r#"{ "version": 1,
+  "sheet": { "thickness_um": 3.0 },
+  "objective": { "na": 0.5, "magnification": 20, "pixel_pitch_um": 6.5, "pixels": [8, 8] },
+  "channels": [ { "name": "GFP", "excitation_nm": 488, "photons": 1e10 } ],
+  "stack": { "start_um": 0.0, "count": 1 },
+  "sampling": { "samples_per_pixel": 1 },
+  "specimen": { "voxel_size_um": 0.5, "size_um": [40, 40, 40], "objects": "#;
+
+fn prepare(
+    dir: &std::path::Path,
+    objects: &str,
+) -> Result<lsfm::job::Prepared, lsfm::job::JobError> {
+    let text = format!("{JOB_HEAD}{objects} }} }}");
+    lsfm::job::prepare(
+        &text,
+        &lsfm::spec::Limits::default(),
+        &lsfm::render::DataDir::confined(dir),
+    )
+}
+
+#[test]
+fn a_bad_swc_in_a_job_names_the_object_the_file_and_the_line() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("swc-job");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("ok.swc"),
+        "1 1 0 0 0 4 -1\n2 3 10 0 0 1 1\n3 2 -10 0 0 0.5 1\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("bad.swc"), "1 1 0 0 0 4 -1\n2 3 10 0 0 1 5\n").unwrap();
+    let ok = prepare(
+        &dir,
+        r#"[ { "type": "swc", "file": "ok.swc", "dye": "EGFP",
+        "concentration_uM": 1, "rotation_deg": [0, 0, 90], "compartments": ["soma", "basal"] } ]"#,
+    )
+    .unwrap();
+    let g = &ok.scene.grid;
+    // the basal dendrite turned by 90° about z points along +y; the axon is left out
+    let at = |p| g.voxel_of(p).map(|[x, y, z]| g.get(x, y, z).label);
+    assert_eq!(at([0.0, 8.0, 0.0]), Some(1));
+    assert_eq!(at([8.0, 0.0, 0.0]), Some(0));
+    assert_eq!(at([0.0, -8.0, 0.0]), Some(0));
+
+    let e = prepare(
+        &dir,
+        r#"[ { "type": "swc", "file": "bad.swc", "dye": "EGFP", "concentration_uM": 1 } ]"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("specimen.objects[0].file") && e.contains("bad.swc") && e.contains("line 2"),
+        "{e}"
+    );
+    let e = prepare(
+        &dir,
+        r#"[ { "type": "swc", "file": "../ok.swc", "dye": "EGFP", "concentration_uM": 1 } ]"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("inside the job's data directory"), "{e}");
+}
+
+#[test]
+fn neuron_object_fields_are_checked_with_path_range_and_value() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let e = prepare(dir, r#"[ { "type": "swc", "file": "a.swc", "dye": "EGFP", "concentration_uM": 1, "colour": 3 } ]"#)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("colour"), "unknown fields are named: {e}");
+    let e = prepare(
+        dir,
+        r#"[ { "type": "procedural_neurons", "count": 5, "labelled_fraction": 1.5,
+        "dyes": ["EGFP", "NoSuchDye"], "concentration_uM": 1, "arbor_radius_um": -3 } ]"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("specimen.objects[0].labelled_fraction: must be within 0–1, got 1.5"),
+        "{e}"
+    );
+    assert!(
+        e.contains("specimen.objects[0].dyes[1]: no such dye"),
+        "{e}"
+    );
+    assert!(
+        e.contains("specimen.objects[0].arbor_radius_um: must be within 5–2000 µm, got -3"),
+        "{e}"
+    );
+    let e = prepare(
+        dir,
+        r#"[ { "type": "tissue", "dyes": ["EGFP"], "concentration_uM": 1 } ]"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("needs `files`, `directory` or `placement_csv`"),
+        "{e}"
+    );
+}
