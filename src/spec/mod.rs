@@ -323,6 +323,11 @@ pub enum Orientation {
     Upright,
 }
 
+/// Default seed of the neuron population that is object `i` of a job seeded `job_seed`.
+pub fn population_seed(job_seed: u64, i: usize) -> u64 {
+    job_seed ^ (i as u64).wrapping_mul(0x9e37)
+}
+
 fn unit_scale() -> f64 {
     1.0
 }
@@ -684,6 +689,17 @@ impl JobSpec {
             let l = o.label_mut();
             if l.is_none() {
                 *l = Some(i as u32 + 1);
+            }
+            // neuron populations: the seed and region they will use (issue 4)
+            if let ObjectSpec::Tissue {
+                seed, region_um, ..
+            }
+            | ObjectSpec::ProceduralNeurons {
+                seed, region_um, ..
+            } = o
+            {
+                seed.get_or_insert(population_seed(self.seed, i));
+                region_um.get_or_insert([origin, [0, 1, 2].map(|k| origin[k] + sp.size_um[k])]);
             }
         }
         self.sheet.height_um.get_or_insert(sp.size_um[1]);

@@ -250,7 +250,7 @@ pub fn build_specimen(
                 ..
             } => {
                 let dyes = dye_list(dyes, &lookup, &path)?;
-                let tseed = own_seed.unwrap_or(seed ^ (i as u64).wrapping_mul(0x9e37));
+                let tseed = own_seed.unwrap_or(crate::spec::population_seed(seed, i));
                 let (sources, placed) = match placement_csv {
                     Some(csv) => {
                         let jp = format!("{path}.placement_csv");
@@ -360,7 +360,7 @@ pub fn build_specimen(
                 ..
             } => {
                 let dyes = dye_list(dyes, &lookup, &path)?;
-                let pseed = own_seed.unwrap_or(seed ^ (i as u64).wrapping_mul(0x9e37));
+                let pseed = own_seed.unwrap_or(crate::spec::population_seed(seed, i));
                 let mut placed = tissue::random_placement(
                     *count as usize,
                     *count as usize,
