@@ -669,7 +669,7 @@ fn defaults_are_written_out_in_job_json() {
     assert_eq!(d["objective"]["focus_offset_um"], 0.0);
     assert_eq!(
         d["outputs"],
-        json!({ "exr": true, "png": true, "spectra": true })
+        json!({ "exr": true, "png": true, "spectra": true, "ome_tiff": true })
     );
     // job.json is itself a valid job that reads back as the same spec
     let again = spec::load(&d.to_string(), &Limits::default()).expect("job.json is valid");
