@@ -274,22 +274,22 @@ impl<'a> ChannelPass<'a> {
         let mut sum = 0.0;
         let mut w = 1.0; // e^{τ_cam(s)}: optical depth at λ_b accumulated from s0
         let mut steps = 0u64;
-        walk(g, o, d, inv, s0, s1, |ix, _, _, sa, sb, (tag, c, slot)| {
+        for seg in VoxelWalk::new(g, o, d, inv, s0, s1) {
             steps += 1;
-            let l = sb - sa;
-            let dye = (tag >> 24) as usize;
+            let (sa, l) = (seg.s_enter, seg.s_leave - seg.s_enter);
+            let dye = (seg.tag >> 24) as usize;
             if dye == 0 {
                 if mu_m > 0.0 {
                     w *= exp_small(mu_m * l);
                 }
-                return true;
+                continue;
             }
-            let c = c as f64;
+            let c = seg.concentration as f64;
             let mu_cam = sig[dye - 1] * c + mu_m;
-            if let Some(cell) = exc.cell(slot) {
+            if let Some(cell) = exc.cell(seg.slot) {
                 let [att, mu_ex] = cell.map(f64::from);
                 let xa = o[0] + sa * d[0];
-                let face = g.origin_um[0] + ix as f64 * v;
+                let face = g.origin_um[0] + seg.ix as f64 * v;
                 let d0 = match sheet.propagation {
                     Propagation::PlusX => xa - face,
                     Propagation::MinusX => face + v - xa,
@@ -305,8 +305,7 @@ impl<'a> ChannelPass<'a> {
                 sum += em[dye - 1] * c * sheet_att * w * e_int;
             }
             w *= exp_small(mu_cam * l);
-            true
-        });
+        }
         *visited += steps;
         if sum == 0.0 {
             return 0.0;
@@ -354,14 +353,13 @@ impl<'a> ChannelPass<'a> {
             }
         } else {
             let mut tau = 0.0;
-            walk(g, o, d, inv, s1, s_exit, |_, _, _, sa, sb, (tag, c, _)| {
+            for seg in VoxelWalk::new(g, o, d, inv, s1, s_exit) {
                 *visited += 1;
-                let dye = (tag >> 24) as usize;
+                let dye = (seg.tag >> 24) as usize;
                 if dye > 0 {
-                    tau += sig[dye - 1] * c as f64 * (sb - sa);
+                    tau += sig[dye - 1] * seg.concentration as f64 * (seg.s_leave - seg.s_enter);
                 }
-                true
-            });
+            }
             sum *= (-tau).exp();
         }
         sum
@@ -391,137 +389,223 @@ fn gaussian_segment(
     pre * (c * c - 2.0 * c * zeta0).exp() * std::f64::consts::PI.sqrt() / 2.0 * diff / beta
 }
 
-/// Walks the voxels of a grid crossed by o + s d for s in [s0, s1] (Amanatides & Woo),
-/// calling `f(ix, iy, iz, s_enter, s_leave, (tag, concentration, pool slot))` for each, in order; stops
-/// early when `f` returns false. An absent (empty) brick is crossed in one call with tag 0,
-/// so the walk's cost follows the occupied bricks, not the block's size. `inv` is 1/d
-/// component-wise (infinite where d is 0).
-#[inline(always)]
-pub fn walk(
-    g: &Grid,
+/// One step of a [`VoxelWalk`]: a voxel (or a whole empty brick, with tag 0) and the ray
+/// parameters where the ray enters and leaves it.
+#[derive(Clone, Copy, Debug)]
+pub struct Segment {
+    pub ix: usize,
+    pub iy: usize,
+    pub iz: usize,
+    pub s_enter: f64,
+    pub s_leave: f64,
+    /// Dye << 24 | label of the voxel; 0 for empty space.
+    pub tag: u32,
+    /// Concentration, µM.
+    pub concentration: f32,
+    /// The voxel's slot in the grid's brick pool; `usize::MAX` for empty space.
+    pub slot: usize,
+}
+
+/// The voxels of a grid crossed by o + s d for s in [s0, s1], in order (Amanatides & Woo
+/// 3-D DDA). An absent (empty) brick is crossed in one step with tag 0, so the walk's cost
+/// follows the occupied bricks, not the block's size. An iterator, so the caller's loop body
+/// is compiled inline with its accumulators in registers.
+pub struct VoxelWalk<'g> {
+    g: &'g Grid,
     o: [f64; 3],
     d: [f64; 3],
     inv: [f64; 3],
-    s0: f64,
+    i: [i64; 3],
+    t_max: [f64; 3],
+    t_delta: [f64; 3],
+    step: [i64; 3],
+    s: f64,
     s1: f64,
-    mut f: impl FnMut(usize, usize, usize, f64, f64, (u32, f32, usize)) -> bool,
-) {
-    let (origin, v, dims) = (g.origin_um, g.voxel_um, g.dims);
-    let mut i = [0i64; 3];
-    let mut t_max = [f64::INFINITY; 3];
-    let mut t_delta = [f64::INFINITY; 3];
-    let mut step = [0i64; 3];
-    let sm = s0 + (s1 - s0) * 1e-9;
-    for k in 0..3 {
-        let t = (o[k] + sm * d[k] - origin[k]) / v;
-        // truncation equals floor for t ≥ 0; anything below is clamped to voxel 0 anyway
-        i[k] = (t as i64).clamp(0, dims[k] as i64 - 1);
-        if d[k] > 0.0 {
-            step[k] = 1;
-            t_delta[k] = v * inv[k];
-        } else if d[k] < 0.0 {
-            step[k] = -1;
-            t_delta[k] = -v * inv[k];
+    brick: Option<usize>,
+    refresh: bool,
+    done: bool,
+}
+
+impl<'g> VoxelWalk<'g> {
+    /// A walk from s0 to s1; `inv` is 1/d component-wise (infinite where d is 0).
+    #[inline]
+    pub fn new(g: &'g Grid, o: [f64; 3], d: [f64; 3], inv: [f64; 3], s0: f64, s1: f64) -> Self {
+        let (origin, v, dims) = (g.origin_um, g.voxel_um, g.dims);
+        let inv_v = 1.0 / v;
+        let mut w = Self {
+            g,
+            o,
+            d,
+            inv,
+            i: [0; 3],
+            t_max: [f64::INFINITY; 3],
+            t_delta: [f64::INFINITY; 3],
+            step: [0; 3],
+            s: s0,
+            s1,
+            brick: None,
+            refresh: true,
+            done: !(s1 > s0),
+        };
+        let sm = s0 + (s1 - s0) * 1e-9;
+        for k in 0..3 {
+            let t = (o[k] + sm * d[k] - origin[k]) * inv_v;
+            // truncation equals floor for t ≥ 0; anything below is clamped to voxel 0 anyway
+            w.i[k] = (t as i64).clamp(0, dims[k] as i64 - 1);
+            if d[k] > 0.0 {
+                w.step[k] = 1;
+                w.t_delta[k] = v * inv[k];
+            } else if d[k] < 0.0 {
+                w.step[k] = -1;
+                w.t_delta[k] = -v * inv[k];
+            }
+        }
+        w.next_faces();
+        w
+    }
+
+    /// t_max of every axis from the current voxel.
+    #[inline]
+    fn next_faces(&mut self) {
+        let (origin, v) = (self.g.origin_um, self.g.voxel_um);
+        for k in 0..3 {
+            if self.step[k] != 0 {
+                let face = if self.step[k] > 0 {
+                    self.i[k] + 1
+                } else {
+                    self.i[k]
+                };
+                self.t_max[k] = (origin[k] + face as f64 * v - self.o[k]) * self.inv[k];
+            }
         }
     }
-    let next_face = |i: &[i64; 3], t_max: &mut [f64; 3]| {
+
+    /// Crosses the current (absent) brick in one segment, through the face its exit axis
+    /// reaches first, and re-enters the grid one brick further on that axis.
+    #[inline(never)]
+    fn skip_brick(&mut self) -> Option<Segment> {
+        let (origin, v, dims) = (self.g.origin_um, self.g.voxel_um, self.g.dims);
+        let b = BRICK as i64;
+        let mut exit = [0i64; 3];
+        let mut s_exit = f64::INFINITY;
+        let mut axis = 0;
         for k in 0..3 {
-            if step[k] != 0 {
-                let face = if step[k] > 0 { i[k] + 1 } else { i[k] };
-                t_max[k] = (origin[k] + face as f64 * v - o[k]) * inv[k];
+            if self.step[k] == 0 {
+                continue;
+            }
+            let first = (self.i[k] / b) * b;
+            exit[k] = if self.step[k] > 0 {
+                (first + b).min(dims[k] as i64)
+            } else {
+                first - 1
+            };
+            let face = if self.step[k] > 0 {
+                exit[k]
+            } else {
+                exit[k] + 1
+            };
+            let t = (origin[k] + face as f64 * v - self.o[k]) * self.inv[k];
+            if t < s_exit {
+                s_exit = t;
+                axis = k;
             }
         }
-    };
-    next_face(&i, &mut t_max);
-    let mut s = s0;
-    let b = BRICK as i64;
-    // the brick of the current voxel, looked up again only when a step crosses its face
-    let mut brick = None;
-    let mut refresh = true;
-    loop {
-        let (ix, iy, iz) = (i[0] as usize, i[1] as usize, i[2] as usize);
-        if refresh {
-            brick = g.brick_base(ix, iy, iz);
-        }
-        let Some(base) = brick else {
-            // leave the empty brick in one step: through the face its exit axis reaches first
-            let mut exit = [0i64; 3];
-            let mut s_exit = f64::INFINITY;
-            let mut axis = 0;
-            for k in 0..3 {
-                if step[k] == 0 {
-                    continue;
-                }
-                let first = (i[k] / b) * b;
-                exit[k] = if step[k] > 0 {
-                    (first + b).min(dims[k] as i64)
-                } else {
-                    first - 1
-                };
-                let face = if step[k] > 0 { exit[k] } else { exit[k] + 1 };
-                let t = (origin[k] + face as f64 * v - o[k]) * inv[k];
-                if t < s_exit {
-                    s_exit = t;
-                    axis = k;
-                }
-            }
-            let s_next = s_exit.min(s1);
-            if s_next > s && !f(ix, iy, iz, s, s_next, (0, 0.0, usize::MAX)) {
-                return;
-            }
-            if s_next >= s1 {
-                return;
-            }
-            // re-enter the voxel grid at the exit point, inside the brick's range on the
-            // other axes, one brick further on the exit axis
+        let s_next = s_exit.min(self.s1);
+        let seg = Segment {
+            ix: self.i[0] as usize,
+            iy: self.i[1] as usize,
+            iz: self.i[2] as usize,
+            s_enter: self.s,
+            s_leave: s_next,
+            tag: 0,
+            concentration: 0.0,
+            slot: usize::MAX,
+        };
+        if s_next >= self.s1 {
+            self.done = true;
+        } else {
             for k in 0..3 {
                 if k == axis {
-                    i[k] = exit[k];
+                    self.i[k] = exit[k];
                 } else {
-                    let first = (i[k] / b) * b;
-                    let t = ((o[k] + s_next * d[k] - origin[k]) / v).max(0.0) as i64;
-                    i[k] = t.clamp(first, (first + b - 1).min(dims[k] as i64 - 1));
+                    let first = (self.i[k] / b) * b;
+                    let t = ((self.o[k] + s_next * self.d[k] - origin[k]) / v).max(0.0) as i64;
+                    self.i[k] = t.clamp(first, (first + b - 1).min(dims[k] as i64 - 1));
                 }
             }
-            if i[axis] < 0 || i[axis] >= dims[axis] as i64 {
-                return;
+            if self.i[axis] < 0 || self.i[axis] >= dims[axis] as i64 {
+                self.done = true;
+            } else {
+                self.next_faces();
+                self.refresh = true;
             }
-            next_face(&i, &mut t_max);
-            s = s_next;
-            refresh = true;
-            continue;
-        };
-        let axis = if t_max[0] < t_max[1] {
-            if t_max[0] < t_max[2] {
-                0
+        }
+        self.s = s_next;
+        (s_next > seg.s_enter).then_some(seg)
+    }
+}
+
+impl Iterator for VoxelWalk<'_> {
+    type Item = Segment;
+
+    #[inline]
+    fn next(&mut self) -> Option<Segment> {
+        while !self.done {
+            let (ix, iy, iz) = (self.i[0] as usize, self.i[1] as usize, self.i[2] as usize);
+            if self.refresh {
+                self.brick = self.g.brick_base(ix, iy, iz);
+                self.refresh = false;
+            }
+            let Some(base) = self.brick else {
+                match self.skip_brick() {
+                    Some(seg) => return Some(seg),
+                    None => continue,
+                }
+            };
+            let t = &self.t_max;
+            let axis = if t[0] < t[1] {
+                if t[0] < t[2] {
+                    0
+                } else {
+                    2
+                }
+            } else if t[1] < t[2] {
+                1
             } else {
                 2
+            };
+            let s_enter = self.s;
+            let s_next = self.t_max[axis].min(self.s1);
+            if s_next >= self.s1 {
+                self.done = true;
+            } else {
+                let dims = self.g.dims;
+                self.i[axis] += self.step[axis];
+                if self.i[axis] < 0 || self.i[axis] >= dims[axis] as i64 {
+                    self.done = true;
+                }
+                let b = BRICK as i64;
+                self.refresh =
+                    self.i[axis] & (b - 1) == if self.step[axis] > 0 { 0 } else { b - 1 };
+                self.t_max[axis] += self.t_delta[axis];
+                self.s = s_next;
             }
-        } else if t_max[1] < t_max[2] {
-            1
-        } else {
-            2
-        };
-        let s_next = t_max[axis].min(s1);
-        let slot = base + Grid::offset_in_brick(ix, iy, iz);
-        if s_next > s
-            && !f(ix, iy, iz, s, s_next, {
-                let (t, c) = g.raw_at(slot);
-                (t, c, slot)
-            })
-        {
-            return;
+            if s_next > s_enter {
+                let slot = base + Grid::offset_in_brick(ix, iy, iz);
+                let (tag, concentration) = self.g.raw_at(slot);
+                return Some(Segment {
+                    ix,
+                    iy,
+                    iz,
+                    s_enter,
+                    s_leave: s_next,
+                    tag,
+                    concentration,
+                    slot,
+                });
+            }
         }
-        if s_next >= s1 {
-            return;
-        }
-        i[axis] += step[axis];
-        if i[axis] < 0 || i[axis] >= dims[axis] as i64 {
-            return;
-        }
-        refresh = i[axis] & (b - 1) == if step[axis] > 0 { 0 } else { b - 1 };
-        t_max[axis] += t_delta[axis];
-        s = s_next;
+        None
     }
 }
 
@@ -537,20 +621,9 @@ mod tests {
 
     fn segments(g: &Grid, s1: f64) -> Vec<(usize, usize, usize, f64, f64, u32)> {
         let (o, d) = ray();
-        let mut segs = Vec::new();
-        walk(
-            g,
-            o,
-            d,
-            d.map(|c| 1.0 / c),
-            0.0,
-            s1,
-            |x, y, z, a, b, (t, _, _)| {
-                segs.push((x, y, z, a, b, t));
-                true
-            },
-        );
-        segs
+        VoxelWalk::new(g, o, d, d.map(|c| 1.0 / c), 0.0, s1)
+            .map(|q| (q.ix, q.iy, q.iz, q.s_enter, q.s_leave, q.tag))
+            .collect()
     }
 
     #[test]
