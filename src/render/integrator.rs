@@ -445,7 +445,7 @@ impl<'g> VoxelWalk<'g> {
             s1,
             brick: None,
             refresh: true,
-            done: !(s1 > s0),
+            done: s1.partial_cmp(&s0) != Some(std::cmp::Ordering::Greater),
         };
         let sm = s0 + (s1 - s0) * 1e-9;
         for k in 0..3 {
@@ -468,6 +468,7 @@ impl<'g> VoxelWalk<'g> {
     #[inline]
     fn next_faces(&mut self) {
         let (origin, v) = (self.g.origin_um, self.g.voxel_um);
+        #[allow(clippy::needless_range_loop)] // four arrays indexed by axis
         for k in 0..3 {
             if self.step[k] != 0 {
                 let face = if self.step[k] > 0 {
