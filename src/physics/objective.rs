@@ -81,17 +81,11 @@ impl Objective {
         self.film_point(col, row, 0.5, 0.5)
     }
 
-    /// Direction inside the cone, cosine-distributed (pdf cos θ / (π sin² θ_max)), from two
-    /// uniform numbers: a uniform point of the disc of radius sin θ_max projected onto the
-    /// hemisphere (Malley's method). Returned pointing toward the objective.
+    /// Direction inside the cone, cosine-distributed (pdf cos θ / (π sin² θ_max)), drawing
+    /// uniform numbers from `uniform` (see [`cone_direction`]).
     #[inline]
-    pub fn sample_direction(&self, u1: f64, u2: f64) -> [f64; 3] {
-        let r = (self.sin2_theta_max() * u1).sqrt();
-        let phi = std::f64::consts::TAU * u2;
-        let (s, c) = phi.sin_cos();
-        let (dx, dy) = (r * c, r * s);
-        let dz = (1.0 - dx * dx - dy * dy).max(0.0).sqrt();
-        [dx, dy, dz * self.side.sign()]
+    pub fn sample_direction(&self, uniform: impl FnMut() -> f64) -> [f64; 3] {
+        cone_direction(self.sin2_theta_max().sqrt(), self.side.sign(), uniform)
     }
 
     /// The estimator's constant a² · π sin² θ_max (MODEL.md, "Detection"): Φ̂ = this · ∫ j T ds.
@@ -101,9 +95,26 @@ impl Objective {
     }
 }
 
+/// A direction in the cone of half-angle asin(`sin_theta_max`), cosine-distributed
+/// (pdf cos θ / (π sin² θ_max), MODEL.md "Detection"): a uniform point of the disc of radius
+/// sin θ_max, found by rejection from its square (no trigonometry), lifted onto the
+/// hemisphere (Malley's method). `side` is the z-sign of the result (toward the objective).
+#[inline]
+pub fn cone_direction(sin_theta_max: f64, side: f64, mut uniform: impl FnMut() -> f64) -> [f64; 3] {
+    let (x, y) = loop {
+        let (x, y) = (2.0 * uniform() - 1.0, 2.0 * uniform() - 1.0);
+        if x * x + y * y < 1.0 {
+            break (x, y);
+        }
+    };
+    let (dx, dy) = (x * sin_theta_max, y * sin_theta_max);
+    [dx, dy, (1.0 - dx * dx - dy * dy).sqrt() * side]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::sampler::{pixel_key, SampleStream};
 
     fn obj() -> Objective {
         Objective {
@@ -134,24 +145,25 @@ mod tests {
     fn sampled_directions_are_cosine_distributed_in_the_cone() {
         // Histogram of cos θ against the pdf: P(cos θ ≥ t) = (1 − t²)/sin²θmax·… check the
         // mean of cos θ: E[cos θ] = (2/3)(1 − cos³θm)/sin²θm for the cosine-weighted cone.
+        // (the sampler the renderer uses, fed by the renderer's counter-based stream)
         let o = obj();
-        let n = 200_000;
+        let n = 1_000_000;
         let mut sum = 0.0;
         let ct_max = o.theta_max().cos();
-        for i in 0..n {
-            let u1 = (i as f64 + 0.5) / n as f64;
-            let u2 = ((i as f64) * 0.618_033_988_7).fract();
-            let d = o.sample_direction(u1, u2);
+        let mut rng = SampleStream::new(pixel_key(1, 2, 3, 4), 5);
+        for _ in 0..n {
+            let d = o.sample_direction(|| rng.uniform());
             assert!(d[2] >= ct_max - 1e-12);
             sum += d[2];
         }
+        // cos θ spans [0.927, 1] with σ ≈ 0.02, so the mean's standard error is ≈ 2e-5
+        // relative: 1e-4 is 5 standard errors
         let expect = 2.0 / 3.0 * (1.0 - ct_max.powi(3)) / o.sin2_theta_max();
         assert!((sum / n as f64 / expect - 1.0).abs() < 1e-4);
-        assert!(o.sample_direction(0.3, 0.2)[2] > 0.0);
         let down = Objective {
             side: Side::MinusZ,
             ..o
         };
-        assert!(down.sample_direction(0.3, 0.2)[2] < 0.0);
+        assert!(down.sample_direction(|| rng.uniform())[2] < 0.0);
     }
 }

@@ -20,6 +20,7 @@
 use super::excitation::{exp_small, phi1, Excitation};
 use super::sampler::{AliasTable, SampleStream};
 use super::scene::{Channel, Scene};
+use crate::physics::objective::cone_direction;
 use crate::physics::sheet::{erf_diff, Propagation};
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
@@ -168,7 +169,7 @@ impl<'a> ChannelPass<'a> {
             self.corner[1] - (row as f64 + u2) * self.pixel_um,
             self.z_f,
         ];
-        let w = self.sample_direction(rng);
+        let w = cone_direction(self.sin_theta_max, self.side, || rng.uniform());
         let b = alias.sample(rng.uniform());
         let s = self.trace(q, w, b, rng, visited);
         if s == 0.0 {
@@ -184,21 +185,6 @@ impl<'a> ChannelPass<'a> {
             unfiltered: phi * self.w_unf[b],
             filtered: phi * self.w_filt[b],
         }
-    }
-
-    /// A direction in the cone, cosine-distributed (pdf cos θ / (π sin² θ_max)): a uniform
-    /// point of the disc of radius sin θ_max (by rejection from its square, which needs no
-    /// trigonometry) lifted onto the hemisphere (Malley's method), pointing to the objective.
-    #[inline]
-    fn sample_direction(&self, rng: &mut SampleStream) -> [f64; 3] {
-        let (x, y) = loop {
-            let (x, y) = (2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0);
-            if x * x + y * y < 1.0 {
-                break (x, y);
-            }
-        };
-        let (dx, dy) = (x * self.sin_theta_max, y * self.sin_theta_max);
-        [dx, dy, (1.0 - dx * dx - dy * dy).sqrt() * self.side]
     }
 
     /// Parameter range [s0, s1] of the ray inside the block, if any (`inv` = 1/d).
