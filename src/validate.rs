@@ -264,13 +264,12 @@ pub fn check_spectrum(e: Effort) -> Vec<CheckResult> {
                 f.iter().map(|v| v / sum).collect()
             })
             .collect();
-        let p = prepare(&json!({ "version": 1,
-            "specimen": { "voxel_size_um": 1, "size_um": [1, 1, 1],
-                          "objects": [{ "type": "box", "center_um": [0, 0, 0], "size_um": [1, 1, 1], "dye": dye, "concentration_uM": 1 }] },
-            "sheet": { "thickness_um": 1 }, "objective": { "na": 0.5, "magnification": 1, "pixel_pitch_um": 1, "pixels": [1, 1] },
-            "channels": [{ "name": "c", "excitation_nm": ex, "photons": 1 }], "stack": { "z_um": [0] },
-            "sampling": { "samples_per_pixel": 1 } }));
-        let em = p.scene.dyes[0].emission.values().to_vec();
+        // the scene's dye is this built-in one
+        let em = crate::physics::dye::find_builtin(dye)
+            .unwrap_or_else(|| panic!("validation dye {dye} is built in"))
+            .emission
+            .values()
+            .to_vec();
         let peak = em.iter().cloned().fold(0.0, f64::max);
         let mut worst = 0.0f64;
         let mut worst_sem = 0.0f64;
@@ -363,21 +362,24 @@ fn peak_nm(s: &[f64]) -> f64 {
 pub fn check_defocus(e: Effort) -> Vec<CheckResult> {
     let dz = 10.0;
     let v = 0.25;
+    let job = |seed: u64| {
+        prepare(&json!({
+            "version": 1, "name": "defocus", "seed": seed,
+            "specimen": { "voxel_size_um": v, "size_um": [4, 4, 4], "origin_um": [-2, -2, -2],
+                          "objects": [{ "type": "beads", "count": 1, "radius_um": 0.05, "dye": "flat-test",
+                                        "concentration_uM": 100.0, "positions_um": [[0.125, 0.125, 0.125]] }] },
+            "dyes": [flat_dye()],
+            "sheet": { "profile": "uniform", "thickness_um": 8.0 },
+            "objective": { "na": 0.8, "magnification": 26, "pixel_pitch_um": 6.5, "pixels": [64, 64],
+                           "focus_offset_um": dz, "center_um": [0.125, 0.125] },
+            "channels": [{ "name": "c", "excitation_nm": 480, "photons": 1e12 }],
+            "stack": { "z_um": [0.125] },
+            "sampling": { "samples_per_pixel": e.spp * 16 }
+        }))
+    };
     let radii: Vec<(f64, f64, f64)> = (0..e.seeds)
         .map(|seed| {
-            let p = prepare(&json!({
-                "version": 1, "name": "defocus", "seed": seed + 1,
-                "specimen": { "voxel_size_um": v, "size_um": [4, 4, 4], "origin_um": [-2, -2, -2],
-                              "objects": [{ "type": "beads", "count": 1, "radius_um": 0.05, "dye": "flat-test",
-                                            "concentration_uM": 100.0, "positions_um": [[0.125, 0.125, 0.125]] }] },
-                "dyes": [flat_dye()],
-                "sheet": { "profile": "uniform", "thickness_um": 8.0 },
-                "objective": { "na": 0.8, "magnification": 26, "pixel_pitch_um": 6.5, "pixels": [64, 64],
-                               "focus_offset_um": dz, "center_um": [0.125, 0.125] },
-                "channels": [{ "name": "c", "excitation_nm": 480, "photons": 1e12 }],
-                "stack": { "z_um": [0.125] },
-                "sampling": { "samples_per_pixel": e.spp * 16 }
-            }));
+            let p = job(seed + 1);
             let r = render(&p, 0);
             let o = &p.scene.objective;
             let img = &r.channels[0].expected_e;
@@ -403,11 +405,7 @@ pub fn check_defocus(e: Effort) -> Vec<CheckResult> {
             (r_est, outside / s, m2 / (rr * rr))
         })
         .collect();
-    let p = prepare(&json!({ "version": 1,
-        "specimen": { "voxel_size_um": 1, "size_um": [1, 1, 1], "objects": [] },
-        "sheet": { "thickness_um": 1 }, "objective": { "na": 0.8, "magnification": 26, "pixel_pitch_um": 6.5, "pixels": [1, 1] },
-        "channels": [{ "name": "c", "excitation_nm": 480, "photons": 1 }], "stack": { "z_um": [0] },
-        "sampling": { "samples_per_pixel": 1 } }));
+    let p = job(1);
     let o = &p.scene.objective;
     let expect_r = dz * o.theta_max().tan();
     let c = o.theta_max().cos();

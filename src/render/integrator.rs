@@ -189,26 +189,11 @@ impl<'a> ChannelPass<'a> {
 
     /// Parameter range [s0, s1] of the ray inside the block, if any (`inv` = 1/d).
     #[inline]
-    fn clip_block(
-        &self,
-        o: [f64; 3],
-        inv: [f64; 3],
-        mut s0: f64,
-        mut s1: f64,
-    ) -> Option<(f64, f64)> {
+    fn clip_block(&self, o: [f64; 3], inv: [f64; 3], mut s: (f64, f64)) -> Option<(f64, f64)> {
         for k in 0..3 {
-            if inv[k].is_infinite() {
-                if o[k] < self.lo[k] || o[k] > self.hi[k] {
-                    return None;
-                }
-                continue;
-            }
-            let (a, b) = ((self.lo[k] - o[k]) * inv[k], (self.hi[k] - o[k]) * inv[k]);
-            let (a, b) = if a < b { (a, b) } else { (b, a) };
-            s0 = s0.max(a);
-            s1 = s1.min(b);
+            s = clip_slab(o[k], inv[k], self.lo[k], self.hi[k], s);
         }
-        (s0 < s1).then_some((s0, s1))
+        (s.0 < s.1).then_some(s)
     }
 
     /// ∫ Σ_d σ_d(λ_ex) N_d φ_d em_d(λ_b) E T_cam ds along the ray o + s d (d toward the
@@ -226,23 +211,11 @@ impl<'a> ChannelPass<'a> {
         let sheet = &exc.sheet;
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
         // emission range: the sheet's support in z, the sheet's height in y, the block
-        let (za, zb) = (
-            (exc.z_s - exc.half_support - o[2]) * inv[2],
-            (exc.z_s + exc.half_support - o[2]) * inv[2],
-        );
-        let (mut s0, mut s1) = if za < zb { (za, zb) } else { (zb, za) };
-        if inv[1].is_finite() {
-            let (a, c) = (
-                (self.y_band[0] - o[1]) * inv[1],
-                (self.y_band[1] - o[1]) * inv[1],
-            );
-            let (a, c) = if a < c { (a, c) } else { (c, a) };
-            s0 = s0.max(a);
-            s1 = s1.min(c);
-        } else if o[1] < self.y_band[0] || o[1] > self.y_band[1] {
-            return 0.0;
-        }
-        let Some((s0, s1)) = self.clip_block(o, inv, s0, s1) else {
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        let z_band = (exc.z_s - exc.half_support, exc.z_s + exc.half_support);
+        let s = clip_slab(o[2], inv[2], z_band.0, z_band.1, all);
+        let s = clip_slab(o[1], inv[1], self.y_band[0], self.y_band[1], s);
+        let Some((s0, s1)) = self.clip_block(o, inv, s) else {
             return 0.0;
         };
 
@@ -298,7 +271,7 @@ impl<'a> ChannelPass<'a> {
         }
         sum /= w;
         // past the sheet: to the block's exit
-        let Some((_, s_exit)) = self.clip_block(o, inv, s1, f64::INFINITY) else {
+        let Some((_, s_exit)) = self.clip_block(o, inv, (s1, f64::INFINITY)) else {
             return sum;
         };
         let len = s_exit - s1;
@@ -350,6 +323,23 @@ impl<'a> ChannelPass<'a> {
         }
         sum
     }
+}
+
+/// Intersects the parameter range `s` with the slab lo ≤ o + s·d ≤ hi of one axis
+/// (`inv` = 1/d; a ray parallel to the slab keeps `s` inside it and is empty outside).
+/// An empty result has s.0 ≥ s.1.
+#[inline]
+fn clip_slab(o: f64, inv: f64, lo: f64, hi: f64, s: (f64, f64)) -> (f64, f64) {
+    if inv.is_infinite() {
+        return if o < lo || o > hi {
+            (f64::INFINITY, f64::NEG_INFINITY)
+        } else {
+            s
+        };
+    }
+    let (a, b) = ((lo - o) * inv, (hi - o) * inv);
+    let (a, b) = if a < b { (a, b) } else { (b, a) };
+    (s.0.max(a), s.1.min(b))
 }
 
 /// ∫₀ˡ E_gauss(s_a + u) e^{slope·u} du for the Gaussian sheet: with ζ = √2 (z − z_s)/w the
