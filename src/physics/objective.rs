@@ -82,9 +82,9 @@ impl Objective {
     }
 
     /// Direction inside the cone, cosine-distributed (pdf cos θ / (π sin² θ_max)), drawing
-    /// uniform numbers from `uniform` (see [`cone_direction`]).
+    /// pairs of uniform numbers from `uniform` (see [`cone_direction`]).
     #[inline]
-    pub fn sample_direction(&self, uniform: impl FnMut() -> f64) -> [f64; 3] {
+    pub fn sample_direction(&self, uniform: impl FnMut() -> (f64, f64)) -> [f64; 3] {
         cone_direction(self.sin2_theta_max().sqrt(), self.side.sign(), uniform)
     }
 
@@ -100,9 +100,14 @@ impl Objective {
 /// sin θ_max, found by rejection from its square (no trigonometry), lifted onto the
 /// hemisphere (Malley's method). `side` is the z-sign of the result (toward the objective).
 #[inline]
-pub fn cone_direction(sin_theta_max: f64, side: f64, mut uniform: impl FnMut() -> f64) -> [f64; 3] {
+pub fn cone_direction(
+    sin_theta_max: f64,
+    side: f64,
+    mut uniform: impl FnMut() -> (f64, f64),
+) -> [f64; 3] {
     let (x, y) = loop {
-        let (x, y) = (2.0 * uniform() - 1.0, 2.0 * uniform() - 1.0);
+        let (u, v) = uniform();
+        let (x, y) = (2.0 * u - 1.0, 2.0 * v - 1.0);
         if x * x + y * y < 1.0 {
             break (x, y);
         }
@@ -152,7 +157,7 @@ mod tests {
         let ct_max = o.theta_max().cos();
         let mut rng = SampleStream::new(pixel_key(1, 2, 3, 4), 5);
         for _ in 0..n {
-            let d = o.sample_direction(|| rng.uniform());
+            let d = o.sample_direction(|| rng.uniform_pair());
             assert!(d[2] >= ct_max - 1e-12);
             sum += d[2];
         }
@@ -164,6 +169,6 @@ mod tests {
             side: Side::MinusZ,
             ..o
         };
-        assert!(down.sample_direction(|| rng.uniform())[2] < 0.0);
+        assert!(down.sample_direction(|| rng.uniform_pair())[2] < 0.0);
     }
 }

@@ -24,27 +24,100 @@ pub struct Excitation {
     /// Voxel ranges [lo, hi) along z and y where the sheet is non-zero.
     pub iz: (usize, usize),
     pub iy: (usize, usize),
-    /// For each brick of the grid's pool: its block of cells in `field`, or NONE.
-    brick_field: Vec<u32>,
-    /// Per voxel of the bricks the sheet reaches: [exp(−τ) at the face where the sheet enters
-    /// it, μ_ext(λ_ex) in µm⁻¹], 512 cells per brick in the grid's in-brick order.
-    field: Vec<[f32; 2]>,
+    /// The voxels of the bricks the sheet reaches, with everything the integrator reads.
+    pub field: SheetField,
     /// σ_d(λ_ex) of each scene dye, µm².
     pub sigma_ex: Vec<f64>,
     /// Photons emitted (into 4π) by each dye over the section's exposure.
     pub emitted_per_dye: Vec<f64>,
     /// Largest photons absorbed per molecule over the exposure (E · σ), for the saturation check.
     pub max_absorbed_per_molecule: f64,
+    /// Largest μ_ext(λ_ex) of the field's cells, µm⁻¹.
+    pub max_mu_ex: f64,
 }
 
 const NONE: u32 = u32::MAX;
-const CELLS: usize = BRICK * BRICK * BRICK;
+/// Voxels per brick.
+pub const CELLS: usize = BRICK * BRICK * BRICK;
+
+/// One voxel of the sheet's field: 16 bytes, one aligned load for the integrator, which
+/// then needs neither the grid's arrays nor its brick table inside the sheet.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(16))]
+pub struct SheetCell {
+    /// exp(−τ) at the face where the sheet enters the voxel.
+    pub att: f32,
+    /// μ_ext(λ_ex) of the voxel (dyes + medium), µm⁻¹.
+    pub mu_ex: f32,
+    /// Dye concentration, µM (0 where the voxel holds no dye).
+    pub conc: f32,
+    /// Scene dye index + 1; 0 for no dye.
+    pub dye: u32,
+}
+
+/// The sheet's field over the bricks it reaches: a table over the bricks of the slab
+/// (every brick column along x, the brick rows of the sheet's y band and z support) that
+/// points at 512 cells for each occupied brick, in the grid's in-brick order. Cells
+/// 0..512 are a brick of zeros, [`SheetField::EMPTY`]: what the integrator reads where the
+/// sheet excites nothing, so that case needs no branch.
+#[derive(Clone, Debug)]
+pub struct SheetField {
+    /// Brick coordinates of the table's first brick, and the table's size in bricks.
+    b0: [usize; 3],
+    bn: [usize; 3],
+    /// Index in `cells` of each brick's first cell, or NONE.
+    table: Vec<u32>,
+    cells: Vec<SheetCell>,
+}
+
+impl SheetField {
+    /// Index of a cell of zeros: no dye, no attenuation coefficient, no excitation.
+    pub const EMPTY: u32 = 0;
+
+    /// Index in [`SheetField::cells`] of the first cell of the brick holding voxel
+    /// (ix, iy, iz), if the sheet reaches it and it is occupied.
+    #[inline]
+    pub fn brick_start(&self, ix: usize, iy: usize, iz: usize) -> Option<u32> {
+        let b = [ix / BRICK, iy / BRICK, iz / BRICK];
+        let (ry, rz) = (b[1].wrapping_sub(self.b0[1]), b[2].wrapping_sub(self.b0[2]));
+        if b[0] >= self.bn[0] || ry >= self.bn[1] || rz >= self.bn[2] {
+            return None;
+        }
+        let f = self.table[(rz * self.bn[1] + ry) * self.bn[0] + b[0]];
+        (f != NONE).then_some(f)
+    }
+
+    /// The cells of the brick holding voxel (ix, iy, iz), if the sheet reaches it and it is
+    /// occupied.
+    #[inline]
+    pub fn brick(&self, ix: usize, iy: usize, iz: usize) -> Option<&[SheetCell; CELLS]> {
+        let start = self.brick_start(ix, iy, iz)? as usize;
+        self.cells.get(start..start + CELLS)?.try_into().ok()
+    }
+
+    /// Every cell, indexed by [`SheetField::brick_start`] + the in-brick offset.
+    #[inline]
+    pub fn cells(&self) -> &[SheetCell] {
+        &self.cells
+    }
+
+    /// The cell of voxel (ix, iy, iz), if its brick is in the field.
+    pub fn cell(&self, ix: usize, iy: usize, iz: usize) -> Option<SheetCell> {
+        self.brick(ix, iy, iz)
+            .map(|b| b[Grid::offset_in_brick(ix, iy, iz)])
+    }
+
+    /// Bricks stored (not counting the brick of zeros).
+    pub fn bricks(&self) -> usize {
+        self.cells.len() / CELLS - 1
+    }
+}
 
 /// φ₁(x) = (eˣ − 1)/x, exact to double precision (series near 0).
 #[inline]
 pub fn phi1(x: f64) -> f64 {
-    if x.abs() < 1e-4 {
-        1.0 + x * (0.5 + x * (1.0 / 6.0 + x / 24.0))
+    if x.abs() < SERIES_MAX {
+        phi1_series(x)
     } else {
         x.exp_m1() / x
     }
@@ -53,29 +126,39 @@ pub fn phi1(x: f64) -> f64 {
 /// eˣ, with the series near 0 (no libm call for optically thin voxels).
 #[inline]
 pub fn exp_small(x: f64) -> f64 {
-    if x.abs() < 1e-4 {
-        1.0 + x * (1.0 + x * (0.5 + x / 6.0))
+    if x.abs() < SERIES_MAX {
+        exp_series(x)
     } else {
         x.exp()
     }
 }
 
+/// Below this |x|, [`exp_small`] and [`phi1`] use their series, whose first omitted term
+/// (x⁴/24, x⁴/120) is under 5 × 10⁻¹⁸: exact in double precision.
+pub const SERIES_MAX: f64 = 1e-4;
+
+/// eˣ by its series to x³, for |x| < [`SERIES_MAX`].
+#[inline(always)]
+pub fn exp_series(x: f64) -> f64 {
+    1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0)))
+}
+
+/// φ₁(x) by its series to x³, for |x| < [`SERIES_MAX`].
+#[inline(always)]
+pub fn phi1_series(x: f64) -> f64 {
+    1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0)))
+}
+
 /// What one brick row (fixed brick y and z) of the slab produced.
 struct BrickRow {
-    /// (grid pool brick, its 512 cells)
-    bricks: Vec<(usize, Vec<[f32; 2]>)>,
+    /// (brick x, its 512 cells)
+    bricks: Vec<(usize, Vec<SheetCell>)>,
     emitted: Vec<f64>,
     max_abs: f64,
+    max_mu: f64,
 }
 
 impl Excitation {
-    /// [exp(−τ_face), μ_ex] of the voxel in grid pool slot `slot`, if the sheet reaches its brick.
-    #[inline]
-    pub fn cell(&self, slot: usize) -> Option<[f32; 2]> {
-        let f = *self.brick_field.get(slot / CELLS)?;
-        (f != NONE).then(|| self.field[f as usize * CELLS + slot % CELLS])
-    }
-
     /// Total photons emitted in the section over the exposure.
     pub fn emitted_total(&self) -> f64 {
         // fold from +0.0: an empty float sum is −0.0
@@ -133,15 +216,16 @@ impl Excitation {
                     bricks: Vec::new(),
                     emitted: vec![0.0; nd],
                     max_abs: 0.0,
+                    max_mu: 0.0,
                 };
                 let present: Vec<Option<usize>> = (0..nbx)
                     .map(|bx| g.brick_base(bx * BRICK, by * BRICK, bz * BRICK))
                     .collect();
-                let mut cells: Vec<Vec<[f32; 2]>> = present
+                let mut cells: Vec<Vec<SheetCell>> = present
                     .iter()
                     .map(|p| {
                         if p.is_some() {
-                            vec![[0f32; 2]; CELLS]
+                            vec![SheetCell::default(); CELLS]
                         } else {
                             Vec::new()
                         }
@@ -179,7 +263,13 @@ impl Excitation {
                                 let n = units::number_density(c as f64);
                                 let m = if dye > 0 { sigma_ex[dye - 1] * n } else { 0.0 } + mu_m;
                                 let a = (-tau).exp();
-                                cells[bx][Grid::offset_in_brick(jx, jy, jz)] = [a as f32, m as f32];
+                                out.max_mu = out.max_mu.max(m as f32 as f64);
+                                cells[bx][Grid::offset_in_brick(jx, jy, jz)] = SheetCell {
+                                    att: a as f32,
+                                    mu_ex: m as f32,
+                                    conc: if dye > 0 { c } else { 0.0 },
+                                    dye: dye as u32,
+                                };
                                 if dye > 0 && oy > 0.0 {
                                     let xc = lo[0] + (jx as f64 + 0.5) * v;
                                     // ∫_voxel E dV = N_ph · overlap_y · ∫ profile dz / H · ∫ exp(−τ) dx
@@ -204,26 +294,38 @@ impl Excitation {
                     }
                 }
                 for (bx, p) in present.iter().enumerate() {
-                    if let Some(base) = p {
-                        out.bricks
-                            .push((base / CELLS, std::mem::take(&mut cells[bx])));
+                    if p.is_some() {
+                        out.bricks.push((bx, std::mem::take(&mut cells[bx])));
                     }
                 }
                 out
             })
             .collect();
-        let mut brick_field = vec![NONE; g.bricks_present()];
-        let mut field = Vec::new();
+        let (b0, bn) = match (brick_rows.first(), brick_rows.last()) {
+            (Some(&(by0, bz0)), Some(&(by1, bz1))) => {
+                ([0, by0, bz0], [nbx, by1 + 1 - by0, bz1 + 1 - bz0])
+            }
+            _ => ([0; 3], [0; 3]),
+        };
+        let mut field = SheetField {
+            b0,
+            bn,
+            table: vec![NONE; bn[0] * bn[1] * bn[2]],
+            cells: vec![SheetCell::default(); CELLS],
+        };
         let mut emitted_per_dye = vec![0.0; nd];
         let mut max_absorbed_per_molecule: f64 = 0.0;
-        for r in rows {
+        let mut max_mu_ex: f64 = 0.0;
+        for (r, &(by, bz)) in rows.into_iter().zip(&brick_rows) {
+            max_mu_ex = max_mu_ex.max(r.max_mu);
             for (d, e) in r.emitted.iter().enumerate() {
                 emitted_per_dye[d] += e;
             }
             max_absorbed_per_molecule = max_absorbed_per_molecule.max(r.max_abs);
-            for (b, cells) in r.bricks {
-                brick_field[b] = (field.len() / CELLS) as u32;
-                field.extend_from_slice(&cells);
+            for (bx, cells) in r.bricks {
+                let t = ((bz - b0[2]) * bn[1] + (by - b0[1])) * bn[0] + bx;
+                field.table[t] = field.cells.len() as u32;
+                field.cells.extend_from_slice(&cells);
             }
         }
         Self {
@@ -233,11 +335,11 @@ impl Excitation {
             half_support,
             iz,
             iy,
-            brick_field,
             field,
             sigma_ex,
             emitted_per_dye,
             max_absorbed_per_molecule,
+            max_mu_ex,
         }
     }
 
@@ -279,8 +381,8 @@ mod tests {
         // exp(−τ) at the entry face of the cube's first and last voxels along x, mid-row
         let g = &a.scene.grid;
         let att = |e: &Excitation, ix: usize| {
-            let base = g.brick_base(ix, 20, 20).unwrap();
-            e.cell(base + Grid::offset_in_brick(ix, 20, 20)).unwrap()[0]
+            assert!(g.brick_base(ix, 20, 20).is_some());
+            e.field.cell(ix, 20, 20).unwrap().att
         };
         assert!(att(&ea, 29) < att(&ea, 10) && att(&eb, 10) < att(&eb, 29));
         // the emitted total is the absorbed fraction of the photons reaching the cube:
@@ -301,6 +403,6 @@ mod tests {
         let p = cube("-x", 400.0);
         let e = Excitation::compute(&p.scene, &p.scene.channels[0], 0.0);
         // only the bricks of the cube inside the slab (a 4 µm slab over a 10 µm cube)
-        assert!(e.field.len() <= 3 * 3 * 2 * CELLS, "{}", e.field.len());
+        assert!(e.field.bricks() <= 3 * 3 * 2, "{}", e.field.bricks());
     }
 }

@@ -17,7 +17,7 @@
 //! estimated without bias by ratio tracking against a majorant (Novák et al. 2014) when the
 //! majorant's optical depth is below 1, and walked exactly otherwise.
 
-use super::excitation::{exp_small, phi1, Excitation};
+use super::excitation::{exp_series, exp_small, phi1, phi1_series, Excitation, SERIES_MAX};
 use super::sampler::{AliasTable, SampleStream};
 use super::scene::{Channel, Scene};
 use crate::physics::objective::cone_direction;
@@ -52,12 +52,18 @@ pub struct ChannelPass<'a> {
     pub scene: &'a Scene,
     pub exc: &'a Excitation,
     n_dyes: usize,
-    /// σ_d(λ_ex) φ_d em_d(λ_b) · 602.214: emission per µM per unit irradiance, per nm.
+    /// σ_d(λ_ex) φ_d em_d(λ_b) · 602.214: emission per µM per unit irradiance, per nm; at
+    /// [b (n_dyes + 1) + d + 1], with a zero at index 0 of each bin for voxels without dye.
     em_coef: Vec<f64>,
-    /// σ_d(λ_b) · 602.214: extinction per µM at the emission bin.
+    /// σ_d(λ_b) · 602.214: extinction per µM at the emission bin, laid out as `em_coef`.
     sig_cam: Vec<f64>,
     mu_m: Vec<f64>,
     majorant: Vec<f64>,
+    /// Per bin: whether every exponent of the walk through the sheet stays below
+    /// [`SERIES_MAX`] (bounded from the largest μ of the field and of the dyes at the bin),
+    /// so its exponentials are their series with no test and no libm call. The same values
+    /// as the tested path, which takes the series in exactly these cases.
+    thin: Vec<bool>,
     w_pixel: Vec<f64>,
     w_unf: Vec<f64>,
     w_filt: Vec<f64>,
@@ -82,8 +88,9 @@ impl<'a> ChannelPass<'a> {
         let nd = scene.dyes.len();
         let f = channel.transmission.values();
         let q = scene.qe.values();
-        let mut em_coef = vec![0.0; N_BINS * nd];
-        let mut sig_cam = vec![0.0; N_BINS * nd];
+        // per bin, index 0 is "no dye" (zero), index d + 1 dye d
+        let mut em_coef = vec![0.0; N_BINS * (nd + 1)];
+        let mut sig_cam = vec![0.0; N_BINS * (nd + 1)];
         let mut majorant = vec![0.0; N_BINS];
         let mu_m = scene.medium.mu_ext().values().to_vec();
         let total: f64 = exc.emitted_total();
@@ -92,8 +99,9 @@ impl<'a> ChannelPass<'a> {
             let sig = dye.sigma_spectrum();
             let em = dye.emission.values();
             for b in 0..N_BINS {
-                em_coef[b * nd + d] = exc.sigma_ex[d] * dye.phi * em[b] * MOLECULES_PER_UM3_PER_UM;
-                sig_cam[b * nd + d] = sig.bin(b) * MOLECULES_PER_UM3_PER_UM;
+                em_coef[b * (nd + 1) + d + 1] =
+                    exc.sigma_ex[d] * dye.phi * em[b] * MOLECULES_PER_UM3_PER_UM;
+                sig_cam[b * (nd + 1) + d + 1] = sig.bin(b) * MOLECULES_PER_UM3_PER_UM;
                 majorant[b] = f64::max(majorant[b], sig.bin(b) * scene.max_density[d]);
             }
             let w = if total > 0.0 {
@@ -118,6 +126,18 @@ impl<'a> ChannelPass<'a> {
             .map(|a| a.pmf.clone())
             .unwrap_or_else(|| vec![0.0; N_BINS]);
         let inv = |b: usize| if pmf[b] > 0.0 { 1.0 / pmf[b] } else { 0.0 };
+        // the walk's exponents: μ_ex d0 with d0 ≤ v; (μ_cam − μ_ex κ) l and μ_cam l with
+        // |κ| ≤ sin θ_max and l ≤ v√3, the longest chord of a voxel (10 % margin for the
+        // rounding of the products the bounds stand for)
+        let (v, sin_max) = (scene.grid.voxel_um, scene.objective.sin2_theta_max().sqrt());
+        let limit = 0.9 * SERIES_MAX;
+        let thin: Vec<bool> = (0..N_BINS)
+            .map(|b| {
+                let mu_cam = majorant[b] + mu_m[b];
+                exc.max_mu_ex * v < limit
+                    && (mu_cam + exc.max_mu_ex * sin_max) * v * 3f64.sqrt() < limit
+            })
+            .collect();
         let o = &scene.objective;
         Self {
             scene,
@@ -126,6 +146,7 @@ impl<'a> ChannelPass<'a> {
             em_coef,
             sig_cam,
             mu_m,
+            thin,
             majorant,
             w_pixel: (0..N_BINS).map(|b| f[b] * q[b] * inv(b)).collect(),
             w_unf: (0..N_BINS).map(inv).collect(),
@@ -163,13 +184,13 @@ impl<'a> ChannelPass<'a> {
         let Some(alias) = &self.alias else {
             return SampleValue::default();
         };
-        let (u1, u2) = (rng.uniform(), rng.uniform());
+        let (u1, u2) = rng.uniform_pair();
         let q = [
             self.corner[0] + (col as f64 + u1) * self.pixel_um,
             self.corner[1] - (row as f64 + u2) * self.pixel_um,
             self.z_f,
         ];
-        let w = cone_direction(self.sin_theta_max, self.side, || rng.uniform());
+        let w = cone_direction(self.sin_theta_max, self.side, || rng.uniform_pair());
         let b = alias.sample(rng.uniform());
         let s = self.trace(q, w, b, rng, visited);
         if s == 0.0 {
@@ -208,7 +229,6 @@ impl<'a> ChannelPass<'a> {
         visited: &mut u64,
     ) -> f64 {
         let exc = self.exc;
-        let sheet = &exc.sheet;
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
         // emission range: the sheet's support in z, the sheet's height in y, the block
         let all = (f64::NEG_INFINITY, f64::INFINITY);
@@ -219,53 +239,46 @@ impl<'a> ChannelPass<'a> {
             return 0.0;
         };
 
-        let nd = self.n_dyes;
-        let em = &self.em_coef[b * nd..(b + 1) * nd];
-        let sig = &self.sig_cam[b * nd..(b + 1) * nd];
+        let stride = self.n_dyes + 1;
+        let em = &self.em_coef[b * stride..(b + 1) * stride];
+        let sig = &self.sig_cam[b * stride..(b + 1) * stride];
         let mu_m = self.mu_m[b];
-        let g = &self.scene.grid;
-        let v = g.voxel_um;
-        let kappa = match sheet.propagation {
-            Propagation::PlusX => d[0],
-            Propagation::MinusX => -d[0],
+        let span = (s0, s1);
+        let (mut sum, w) = match exc.uniform_irradiance() {
+            Some(e0) if self.thin[b] => self.walk_sheet::<true, true>(
+                o,
+                d,
+                inv,
+                span,
+                em,
+                sig,
+                mu_m,
+                visited,
+                |_, l, slope| e0 * l * phi1_series(slope * l),
+            ),
+            Some(e0) => self.walk_sheet::<true, false>(
+                o,
+                d,
+                inv,
+                span,
+                em,
+                sig,
+                mu_m,
+                visited,
+                |_, l, slope| e0 * l * phi1(slope * l),
+            ),
+            None => self.walk_sheet::<false, false>(
+                o,
+                d,
+                inv,
+                span,
+                em,
+                sig,
+                mu_m,
+                visited,
+                |sa, l, slope| gaussian_segment(exc, o, d, sa, l, slope),
+            ),
         };
-        let uniform_e = exc.uniform_irradiance();
-        let mut sum = 0.0;
-        let mut w = 1.0; // e^{τ_cam(s)}: optical depth at λ_b accumulated from s0
-        let mut steps = 0u64;
-        for seg in VoxelWalk::new(g, o, d, inv, s0, s1) {
-            steps += 1;
-            let (sa, l) = (seg.s_enter, seg.s_leave - seg.s_enter);
-            let dye = (seg.tag >> 24) as usize;
-            if dye == 0 {
-                if mu_m > 0.0 {
-                    w *= exp_small(mu_m * l);
-                }
-                continue;
-            }
-            let c = seg.concentration as f64;
-            let mu_cam = sig[dye - 1] * c + mu_m;
-            if let Some(cell) = exc.cell(seg.slot) {
-                let [att, mu_ex] = cell.map(f64::from);
-                let xa = o[0] + sa * d[0];
-                let face = g.origin_um[0] + seg.ix as f64 * v;
-                let d0 = match sheet.propagation {
-                    Propagation::PlusX => xa - face,
-                    Propagation::MinusX => face + v - xa,
-                }
-                .max(0.0)
-                .min(v);
-                let sheet_att = att * exp_small(-mu_ex * d0);
-                let slope = mu_cam - mu_ex * kappa;
-                let e_int = match uniform_e {
-                    Some(e0) => e0 * l * phi1(slope * l),
-                    None => gaussian_segment(exc, o, d, sa, l, slope),
-                };
-                sum += em[dye - 1] * c * sheet_att * w * e_int;
-            }
-            w *= exp_small(mu_cam * l);
-        }
-        *visited += steps;
         if sum == 0.0 {
             return 0.0;
         }
@@ -282,6 +295,7 @@ impl<'a> ChannelPass<'a> {
             sum *= (-mu_m * len).exp();
         }
         let maj = self.majorant[b];
+        let g = &self.scene.grid;
         if maj <= 0.0 {
             return sum;
         }
@@ -291,7 +305,9 @@ impl<'a> ChannelPass<'a> {
             // exactly when 1 − u < e^{−maj·len}, which needs no logarithm (the usual case).
             let mut t = s1;
             let mut u = 1.0 - rng.uniform();
-            if u < exp_small(-maj * len) {
+            // u < e^{−x}, decided by 1 − x ≤ e^{−x} ≤ 1 − x + x²/2 and libm only in between
+            let x = maj * len;
+            if u < 1.0 - x || (u < 1.0 - x + 0.5 * x * x && u < (-x).exp()) {
                 return sum;
             }
             loop {
@@ -305,7 +321,7 @@ impl<'a> ChannelPass<'a> {
                     let (tag, c) = g.raw(ix, iy, iz);
                     let dye = (tag >> 24) as usize;
                     if dye > 0 {
-                        sum *= 1.0 - (sig[dye - 1] * c as f64 / maj).min(1.0);
+                        sum *= 1.0 - (sig[dye] * c as f64 / maj).min(1.0);
                     }
                 }
                 u = 1.0 - rng.uniform();
@@ -316,12 +332,116 @@ impl<'a> ChannelPass<'a> {
                 *visited += 1;
                 let dye = (seg.tag >> 24) as usize;
                 if dye > 0 {
-                    tau += sig[dye - 1] * seg.concentration as f64 * (seg.s_leave - seg.s_enter);
+                    tau += sig[dye] * seg.concentration as f64 * (seg.s_leave - seg.s_enter);
                 }
             }
             sum *= (-tau).exp();
         }
         sum
+    }
+}
+
+impl ChannelPass<'_> {
+    /// The walk through the sheet's support, s0 to s1, over the excitation field's cells:
+    /// returns Σ_voxels em_d c exp(−τ_ex(s_a)) e^{τ_cam(s_a)} ∫₀ˡ E(s_a + u) e^{slope·u} du
+    /// and e^{τ_cam(s1)}, the optical depth at λ_b accumulated from s0 (so the sum over the
+    /// second is the inner-filtered integral). `e_int(s_a, l, slope)` is the sheet's
+    /// integral over one segment; `CHEAP` says it may be evaluated for voxels without dye
+    /// (it is then multiplied by zero) rather than branched around; `THIN` that every
+    /// exponent is below [`SERIES_MAX`] (see `thin`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn walk_sheet<const CHEAP: bool, const THIN: bool>(
+        &self,
+        o: [f64; 3],
+        d: [f64; 3],
+        inv: [f64; 3],
+        (s0, s1): (f64, f64),
+        em: &[f64],
+        sig: &[f64],
+        mu_m: f64,
+        visited: &mut u64,
+        e_int: impl Fn(f64, f64, f64) -> f64,
+    ) -> (f64, f64) {
+        let g = &self.scene.grid;
+        let field = &self.exc.field;
+        let v = g.voxel_um;
+        // distance from the voxel's entry face for the sheet: sx·x − x_ref − sv·ix
+        let (sx, x_ref, kappa) = match self.exc.sheet.propagation {
+            Propagation::PlusX => (1.0, g.origin_um[0], d[0]),
+            Propagation::MinusX => (-1.0, -(g.origin_um[0] + v), -d[0]),
+        };
+        let sv = sx * v;
+        let mut dda = Dda::new(g, o, d, inv, s0, s1);
+        let mut sum = 0.0;
+        let mut w = 1.0; // e^{τ_cam(s)}: optical depth at λ_b accumulated from s0
+        let mut steps = 0u64;
+        if !dda.nonempty() {
+            return (sum, w);
+        }
+        let (ix, iy, iz) = dda.voxel();
+        let mut brick = field.brick(ix, iy, iz);
+        loop {
+            let s_enter = dda.s;
+            let Some(cells) = brick else {
+                // nothing the sheet excites: the medium only, across the whole brick
+                let (next, s_next, more) = dda.skip_brick();
+                dda = next;
+                steps += 1;
+                if mu_m > 0.0 {
+                    w *= exp_small(mu_m * (s_next - s_enter));
+                }
+                if !more {
+                    break;
+                }
+                let (ix, iy, iz) = dda.voxel();
+                brick = field.brick(ix, iy, iz);
+                continue;
+            };
+            let (ix, iy, iz) = dda.voxel();
+            let (s_next, more, new_brick) = dda.advance();
+            let l = s_next - s_enter;
+            if l > 0.0 {
+                steps += 1;
+                let cell = cells[Grid::offset_in_brick(ix, iy, iz)];
+                let dye = cell.dye as usize;
+                let c = cell.conc as f64;
+                let mu_ex = cell.mu_ex as f64;
+                let mu_cam = sig[dye] * c + mu_m;
+                let k = em[dye] * c;
+                if CHEAP || k != 0.0 {
+                    let xa = o[0] + s_enter * d[0];
+                    let d0 = clamp(sx * xa - x_ref - sv * ix as f64, 0.0, v);
+                    let x = -mu_ex * d0;
+                    let sheet_att =
+                        cell.att as f64 * if THIN { exp_series(x) } else { exp_small(x) };
+                    let slope = mu_cam - mu_ex * kappa;
+                    sum += k * sheet_att * w * e_int(s_enter, l, slope);
+                }
+                let x = mu_cam * l;
+                w *= if THIN { exp_series(x) } else { exp_small(x) };
+            }
+            if !more {
+                break;
+            }
+            if new_brick {
+                let (ix, iy, iz) = dda.voxel();
+                brick = field.brick(ix, iy, iz);
+            }
+        }
+        *visited += steps;
+        (sum, w)
+    }
+}
+
+/// min(max(x, lo), hi) as two compares (no NaN handling: x is finite here).
+#[inline(always)]
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    let x = if x > lo { x } else { lo };
+    if x < hi {
+        x
+    } else {
+        hi
     }
 }
 
@@ -382,12 +502,14 @@ pub struct Segment {
     pub slot: usize,
 }
 
-/// The voxels of a grid crossed by o + s d for s in [s0, s1], in order (Amanatides & Woo
-/// 3-D DDA). An absent (empty) brick is crossed in one step with tag 0, so the walk's cost
-/// follows the occupied bricks, not the block's size. An iterator, so the caller's loop body
-/// is compiled inline with its accumulators in registers.
-pub struct VoxelWalk<'g> {
-    g: &'g Grid,
+/// The state of a 3-D DDA (Amanatides & Woo) along o + s d over a grid's voxels: the
+/// current voxel, the parameters of the next face on each axis, and where the walk is.
+/// Plain data, so a walk kept in a local variable lives in registers.
+#[derive(Clone, Copy, Debug)]
+struct Dda {
+    origin: [f64; 3],
+    v: f64,
+    dims: [i64; 3],
     o: [f64; 3],
     d: [f64; 3],
     inv: [f64; 3],
@@ -395,21 +517,24 @@ pub struct VoxelWalk<'g> {
     t_max: [f64; 3],
     t_delta: [f64; 3],
     step: [i64; 3],
+    /// In-brick index of the first voxel of a brick entered along each axis (0 or 7).
+    edge: [i64; 3],
+    /// Where the current voxel is entered, and the end of the walk.
     s: f64,
     s1: f64,
-    brick: Option<usize>,
-    refresh: bool,
-    done: bool,
 }
 
-impl<'g> VoxelWalk<'g> {
-    /// A walk from s0 to s1; `inv` is 1/d component-wise (infinite where d is 0).
-    #[inline]
-    pub fn new(g: &'g Grid, o: [f64; 3], d: [f64; 3], inv: [f64; 3], s0: f64, s1: f64) -> Self {
-        let (origin, v, dims) = (g.origin_um, g.voxel_um, g.dims);
-        let inv_v = 1.0 / v;
+impl Dda {
+    /// A walk from s0 to s1 (`inv` = 1/d, infinite where d is 0), in the voxel holding a
+    /// point just past s0.
+    #[inline(always)]
+    fn new(g: &Grid, o: [f64; 3], d: [f64; 3], inv: [f64; 3], s0: f64, s1: f64) -> Self {
+        let v = g.voxel_um;
+        let dims = g.dims.map(|n| n as i64);
         let mut w = Self {
-            g,
+            origin: g.origin_um,
+            v,
+            dims,
             o,
             d,
             inv,
@@ -417,33 +542,43 @@ impl<'g> VoxelWalk<'g> {
             t_max: [f64::INFINITY; 3],
             t_delta: [f64::INFINITY; 3],
             step: [0; 3],
+            edge: [0; 3],
             s: s0,
             s1,
-            brick: None,
-            refresh: true,
-            done: s1.partial_cmp(&s0) != Some(std::cmp::Ordering::Greater),
         };
+        let inv_v = 1.0 / v;
         let sm = s0 + (s1 - s0) * 1e-9;
         for k in 0..3 {
-            let t = (o[k] + sm * d[k] - origin[k]) * inv_v;
+            let t = (o[k] + sm * d[k] - w.origin[k]) * inv_v;
             // truncation equals floor for t ≥ 0; anything below is clamped to voxel 0 anyway
-            w.i[k] = (t as i64).clamp(0, dims[k] as i64 - 1);
+            w.i[k] = (t as i64).clamp(0, dims[k] - 1);
             if d[k] > 0.0 {
                 w.step[k] = 1;
                 w.t_delta[k] = v * inv[k];
             } else if d[k] < 0.0 {
                 w.step[k] = -1;
                 w.t_delta[k] = -v * inv[k];
+                w.edge[k] = BRICK as i64 - 1;
             }
         }
         w.next_faces();
         w
     }
 
+    /// Whether there is anything to walk.
+    #[inline(always)]
+    fn nonempty(&self) -> bool {
+        self.s1 > self.s
+    }
+
+    #[inline(always)]
+    fn voxel(&self) -> (usize, usize, usize) {
+        (self.i[0] as usize, self.i[1] as usize, self.i[2] as usize)
+    }
+
     /// t_max of every axis from the current voxel.
-    #[inline]
+    #[inline(always)]
     fn next_faces(&mut self) {
-        let (origin, v) = (self.g.origin_um, self.g.voxel_um);
         #[allow(clippy::needless_range_loop)] // four arrays indexed by axis
         for k in 0..3 {
             if self.step[k] != 0 {
@@ -452,16 +587,46 @@ impl<'g> VoxelWalk<'g> {
                 } else {
                     self.i[k]
                 };
-                self.t_max[k] = (origin[k] + face as f64 * v - self.o[k]) * self.inv[k];
+                self.t_max[k] = (self.origin[k] + face as f64 * self.v - self.o[k]) * self.inv[k];
             }
         }
     }
 
-    /// Crosses the current (absent) brick in one segment, through the face its exit axis
-    /// reaches first, and re-enters the grid one brick further on that axis.
+    /// Leaves the current voxel: returns where the ray leaves it (capped at s1), whether
+    /// the walk goes on, and whether the next voxel is in another brick.
+    #[inline(always)]
+    fn advance(&mut self) -> (f64, bool, bool) {
+        let t = &self.t_max;
+        let axis = if t[0] < t[1] {
+            if t[0] < t[2] {
+                0
+            } else {
+                2
+            }
+        } else if t[1] < t[2] {
+            1
+        } else {
+            2
+        };
+        let s_next = self.t_max[axis];
+        if s_next >= self.s1 {
+            self.s = self.s1;
+            return (self.s1, false, false);
+        }
+        let i = self.i[axis] + self.step[axis];
+        self.i[axis] = i;
+        self.t_max[axis] += self.t_delta[axis];
+        self.s = s_next;
+        let inside = (i as u64) < self.dims[axis] as u64;
+        (s_next, inside, i & (BRICK as i64 - 1) == self.edge[axis])
+    }
+
+    /// Crosses the current (absent) brick in one step, through the face its exit axis
+    /// reaches first, and re-enters the grid one brick further on that axis. Returns where
+    /// the ray leaves the brick (capped at s1) and whether the walk goes on.
     #[inline(never)]
-    fn skip_brick(&mut self) -> Option<Segment> {
-        let (origin, v, dims) = (self.g.origin_um, self.g.voxel_um, self.g.dims);
+    fn skip_brick(mut self) -> (Self, f64, bool) {
+        let (origin, v, dims) = (self.origin, self.v, self.dims);
         let b = BRICK as i64;
         let mut exit = [0i64; 3];
         let mut s_exit = f64::INFINITY;
@@ -472,7 +637,7 @@ impl<'g> VoxelWalk<'g> {
             }
             let first = (self.i[k] / b) * b;
             exit[k] = if self.step[k] > 0 {
-                (first + b).min(dims[k] as i64)
+                (first + b).min(dims[k])
             } else {
                 first - 1
             };
@@ -488,85 +653,87 @@ impl<'g> VoxelWalk<'g> {
             }
         }
         let s_next = s_exit.min(self.s1);
-        let seg = Segment {
-            ix: self.i[0] as usize,
-            iy: self.i[1] as usize,
-            iz: self.i[2] as usize,
-            s_enter: self.s,
-            s_leave: s_next,
-            tag: 0,
-            concentration: 0.0,
-            slot: usize::MAX,
-        };
-        if s_next >= self.s1 {
-            self.done = true;
-        } else {
+        let mut more = false;
+        if s_next < self.s1 {
             for k in 0..3 {
                 if k == axis {
                     self.i[k] = exit[k];
                 } else {
                     let first = (self.i[k] / b) * b;
                     let t = ((self.o[k] + s_next * self.d[k] - origin[k]) / v).max(0.0) as i64;
-                    self.i[k] = t.clamp(first, (first + b - 1).min(dims[k] as i64 - 1));
+                    self.i[k] = t.clamp(first, (first + b - 1).min(dims[k] - 1));
                 }
             }
-            if self.i[axis] < 0 || self.i[axis] >= dims[axis] as i64 {
-                self.done = true;
-            } else {
+            if self.i[axis] >= 0 && self.i[axis] < dims[axis] {
                 self.next_faces();
-                self.refresh = true;
+                more = true;
             }
         }
         self.s = s_next;
-        (s_next > seg.s_enter).then_some(seg)
+        (self, s_next, more)
+    }
+}
+
+/// The voxels of a grid crossed by o + s d for s in [s0, s1], in order (a 3-D DDA). An
+/// absent (empty) brick is crossed in one step with tag 0, so the walk's cost follows the
+/// occupied bricks, not the block's size.
+pub struct VoxelWalk<'g> {
+    g: &'g Grid,
+    dda: Dda,
+    brick: Option<usize>,
+    refresh: bool,
+    done: bool,
+}
+
+impl<'g> VoxelWalk<'g> {
+    /// A walk from s0 to s1; `inv` is 1/d component-wise (infinite where d is 0).
+    #[inline(always)]
+    pub fn new(g: &'g Grid, o: [f64; 3], d: [f64; 3], inv: [f64; 3], s0: f64, s1: f64) -> Self {
+        let dda = Dda::new(g, o, d, inv, s0, s1);
+        Self {
+            g,
+            dda,
+            brick: None,
+            refresh: true,
+            done: !dda.nonempty(),
+        }
     }
 }
 
 impl Iterator for VoxelWalk<'_> {
     type Item = Segment;
 
-    #[inline]
+    #[inline(always)]
     fn next(&mut self) -> Option<Segment> {
         while !self.done {
-            let (ix, iy, iz) = (self.i[0] as usize, self.i[1] as usize, self.i[2] as usize);
+            let (ix, iy, iz) = self.dda.voxel();
             if self.refresh {
                 self.brick = self.g.brick_base(ix, iy, iz);
                 self.refresh = false;
             }
+            let s_enter = self.dda.s;
             let Some(base) = self.brick else {
-                match self.skip_brick() {
-                    Some(seg) => return Some(seg),
-                    None => continue,
+                let (dda, s_next, more) = self.dda.skip_brick();
+                self.dda = dda;
+                self.done = !more;
+                self.refresh = true;
+                if s_next > s_enter {
+                    return Some(Segment {
+                        ix,
+                        iy,
+                        iz,
+                        s_enter,
+                        s_leave: s_next,
+                        tag: 0,
+                        concentration: 0.0,
+                        slot: usize::MAX,
+                    });
                 }
+                continue;
             };
-            let t = &self.t_max;
-            let axis = if t[0] < t[1] {
-                if t[0] < t[2] {
-                    0
-                } else {
-                    2
-                }
-            } else if t[1] < t[2] {
-                1
-            } else {
-                2
-            };
-            let s_enter = self.s;
-            let s_next = self.t_max[axis].min(self.s1);
-            if s_next >= self.s1 {
-                self.done = true;
-            } else {
-                let dims = self.g.dims;
-                self.i[axis] += self.step[axis];
-                if self.i[axis] < 0 || self.i[axis] >= dims[axis] as i64 {
-                    self.done = true;
-                }
-                let b = BRICK as i64;
-                self.refresh =
-                    self.i[axis] & (b - 1) == if self.step[axis] > 0 { 0 } else { b - 1 };
-                self.t_max[axis] += self.t_delta[axis];
-                self.s = s_next;
-            }
+            let (s_next, more, new_brick) = self.dda.advance();
+            self.done = !more;
+            self.refresh = new_brick;
             if s_next > s_enter {
                 let slot = base + Grid::offset_in_brick(ix, iy, iz);
                 let (tag, concentration) = self.g.raw_at(slot);

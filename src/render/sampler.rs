@@ -61,6 +61,18 @@ impl SampleStream {
     }
 }
 
+impl SampleStream {
+    /// The next two uniform numbers in [0, 1), 32 bits each from one hash: for the
+    /// dimensions (pixel position, disc point) where 2⁻³² is far below any length scale.
+    #[inline]
+    pub fn uniform_pair(&mut self) -> (f64, f64) {
+        self.next_dim += 1;
+        let x = mix64(self.base.wrapping_add(self.next_dim.wrapping_mul(GOLDEN)));
+        const UNIT32: f64 = 1.0 / (1u64 << 32) as f64;
+        ((x >> 32) as f64 * UNIT32, (x & 0xffff_ffff) as f64 * UNIT32)
+    }
+}
+
 /// Key of a pixel of a section and channel of a job.
 #[inline]
 pub fn pixel_key(seed: u64, section: u64, channel: u64, pixel: u64) -> u64 {
