@@ -137,6 +137,20 @@ pub fn exp_small(x: f64) -> f64 {
 /// (x⁴/24, x⁴/120) is under 5 × 10⁻¹⁸: exact in double precision.
 pub const SERIES_MAX: f64 = 1e-4;
 
+/// eˣ to second order, for the walks whose every exponent is below [`SERIES_MAX`]: the
+/// relative error, under x³/6 < 1.7 × 10⁻¹³, is far below the f32 precision (6 × 10⁻⁸) at
+/// which the attenuation and the image are stored.
+#[inline(always)]
+pub fn exp_thin(x: f64) -> f64 {
+    1.0 + x * (1.0 + x * 0.5)
+}
+
+/// φ₁(x) to second order, for |x| < [`SERIES_MAX`] (relative error under x³/24).
+#[inline(always)]
+pub fn phi1_thin(x: f64) -> f64 {
+    1.0 + x * (0.5 + x * (1.0 / 6.0))
+}
+
 /// eˣ by its series to x³, for |x| < [`SERIES_MAX`].
 #[inline(always)]
 pub fn exp_series(x: f64) -> f64 {

@@ -17,7 +17,7 @@
 //! estimated without bias by ratio tracking against a majorant (Novák et al. 2014) when the
 //! majorant's optical depth is below 1, and walked exactly otherwise.
 
-use super::excitation::{exp_series, exp_small, phi1, phi1_series, Excitation, SERIES_MAX};
+use super::excitation::{exp_small, exp_thin, phi1, phi1_thin, Excitation, SERIES_MAX};
 use super::sampler::{AliasTable, SampleStream};
 use super::scene::{Channel, Scene};
 use crate::physics::objective::cone_direction;
@@ -61,8 +61,8 @@ pub struct ChannelPass<'a> {
     majorant: Vec<f64>,
     /// Per bin: whether every exponent of the walk through the sheet stays below
     /// [`SERIES_MAX`] (bounded from the largest μ of the field and of the dyes at the bin),
-    /// so its exponentials are their series with no test and no libm call. The same values
-    /// as the tested path, which takes the series in exactly these cases.
+    /// so its exponentials are their second-order series with no test and no libm call
+    /// (within 2 × 10⁻¹³ of the tested path, which takes its third-order series there).
     thin: Vec<bool>,
     w_pixel: Vec<f64>,
     w_unf: Vec<f64>,
@@ -233,11 +233,14 @@ impl<'a> ChannelPass<'a> {
         // emission range: the sheet's support in z, the sheet's height in y, the block
         let all = (f64::NEG_INFINITY, f64::INFINITY);
         let z_band = (exc.z_s - exc.half_support, exc.z_s + exc.half_support);
-        let s = clip_slab(o[2], inv[2], z_band.0, z_band.1, all);
-        let s = clip_slab(o[1], inv[1], self.y_band[0], self.y_band[1], s);
-        let Some((s0, s1)) = self.clip_block(o, inv, s) else {
+        let Some(block) = self.clip_block(o, inv, all) else {
             return 0.0;
         };
+        let s = clip_slab(o[2], inv[2], z_band.0, z_band.1, block);
+        let (s0, s1) = clip_slab(o[1], inv[1], self.y_band[0], self.y_band[1], s);
+        if s0 >= s1 {
+            return 0.0;
+        }
 
         let stride = self.n_dyes + 1;
         let em = &self.em_coef[b * stride..(b + 1) * stride];
@@ -254,7 +257,7 @@ impl<'a> ChannelPass<'a> {
                 sig,
                 mu_m,
                 visited,
-                |_, l, slope| e0 * l * phi1_series(slope * l),
+                |_, l, slope| e0 * l * phi1_thin(slope * l),
             ),
             Some(e0) => self.walk_sheet::<true, false>(
                 o,
@@ -284,9 +287,7 @@ impl<'a> ChannelPass<'a> {
         }
         sum /= w;
         // past the sheet: to the block's exit
-        let Some((_, s_exit)) = self.clip_block(o, inv, (s1, f64::INFINITY)) else {
-            return sum;
-        };
+        let s_exit = block.1;
         let len = s_exit - s1;
         if len <= 0.0 {
             return sum;
@@ -411,15 +412,19 @@ impl ChannelPass<'_> {
                 let k = em[dye] * c;
                 if CHEAP || k != 0.0 {
                     let xa = o[0] + s_enter * d[0];
-                    let d0 = clamp(sx * xa - x_ref - sv * ix as f64, 0.0, v);
-                    let x = -mu_ex * d0;
-                    let sheet_att =
-                        cell.att as f64 * if THIN { exp_series(x) } else { exp_small(x) };
+                    let d0 = sx * xa - x_ref - sv * ix as f64;
+                    let sheet_att = cell.att as f64
+                        * if THIN {
+                            // d0 is in [0, v] up to rounding, which only the tested path guards
+                            exp_thin(-mu_ex * d0)
+                        } else {
+                            exp_small(-mu_ex * clamp(d0, 0.0, v))
+                        };
                     let slope = mu_cam - mu_ex * kappa;
                     sum += k * sheet_att * w * e_int(s_enter, l, slope);
                 }
                 let x = mu_cam * l;
-                w *= if THIN { exp_series(x) } else { exp_small(x) };
+                w *= if THIN { exp_thin(x) } else { exp_small(x) };
             }
             if !more {
                 break;
@@ -625,6 +630,7 @@ impl Dda {
     /// reaches first, and re-enters the grid one brick further on that axis. Returns where
     /// the ray leaves the brick (capped at s1) and whether the walk goes on.
     #[inline(never)]
+    #[cold]
     fn skip_brick(mut self) -> (Self, f64, bool) {
         let (origin, v, dims) = (self.origin, self.v, self.dims);
         let b = BRICK as i64;
@@ -801,6 +807,64 @@ mod tests {
             let m = (a + b) / 2.0;
             let p = [o[0] + m * d[0], o[1] + m * d[1], o[2] + m * d[2]];
             assert_eq!([x, y, z], p.map(|c| (c / 0.5).floor() as usize));
+        }
+    }
+
+    #[test]
+    fn walk_tiles_random_rays_with_voxels_that_hold_their_pieces() {
+        // rays in every direction class, including axis-parallel ones and ones through
+        // voxel edges, over a dense grid: the pieces are contiguous, sum to the range, and
+        // each piece's midpoint lies in the voxel the walk names
+        let mut g = Grid::new([24, 24, 24], 0.5, [-6.0, -6.0, -6.0]);
+        for z in 0..24 {
+            for y in 0..24 {
+                for x in 0..24 {
+                    let v = Voxel {
+                        dye: 1,
+                        concentration: 1.0,
+                        label: 1,
+                    };
+                    g.set(x, y, z, v);
+                }
+            }
+        }
+        for k in 0..500u64 {
+            let u = crate::render::sampler::hash_uniforms::<6>(&[k]);
+            let mut d = [u[0] - 0.5, u[1] - 0.5, u[2] - 0.5];
+            match k % 5 {
+                0 => d[0] = 0.0,
+                1 => (d[0], d[1]) = (0.0, 0.0),
+                2 => d[1] = d[0], // through edges when o is on a voxel corner
+                _ => {}
+            }
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let d = d.map(|c| c / n);
+            let mut o = [u[3] * 4.0 - 2.0, u[4] * 4.0 - 2.0, u[5] * 4.0 - 2.0];
+            if k % 5 == 2 {
+                o = o.map(|c| (c * 2.0).round() / 2.0);
+            }
+            let (s0, s1) = (-3.0, 3.0);
+            let segs: Vec<Segment> = VoxelWalk::new(&g, o, d, d.map(|c| 1.0 / c), s0, s1).collect();
+            assert!((segs[0].s_enter - s0).abs() < 1e-12, "ray {k}");
+            assert!((segs[segs.len() - 1].s_leave - s1).abs() < 1e-12, "ray {k}");
+            for w in segs.windows(2) {
+                assert!((w[0].s_leave - w[1].s_enter).abs() < 1e-12, "ray {k}");
+            }
+            for q in &segs {
+                assert!(q.s_leave > q.s_enter, "ray {k}");
+                let m = (q.s_enter + q.s_leave) / 2.0;
+                let p = [o[0] + m * d[0], o[1] + m * d[1], o[2] + m * d[2]];
+                let v = p.map(|c| ((c + 6.0) / 0.5).floor() as usize);
+                // a piece shorter than rounding may sit on a face: accept either side
+                let near =
+                    |a: usize, b: usize| a.abs_diff(b) <= usize::from(q.s_leave - q.s_enter < 1e-9);
+                assert!(
+                    near(v[0], q.ix) && near(v[1], q.iy) && near(v[2], q.iz),
+                    "ray {k}: {:?} vs {:?}",
+                    v,
+                    (q.ix, q.iy, q.iz)
+                );
+            }
         }
     }
 
