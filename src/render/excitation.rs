@@ -163,10 +163,8 @@ pub fn phi1_series(x: f64) -> f64 {
     1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0)))
 }
 
-/// What one brick row (fixed brick y and z) of the slab produced.
+/// What one brick row (fixed brick y and z) of the slab produced, besides its cells.
 struct BrickRow {
-    /// (brick x, its 512 cells)
-    bricks: Vec<(usize, Vec<SheetCell>)>,
     emitted: Vec<f64>,
     max_abs: f64,
     max_mu: f64,
@@ -221,28 +219,57 @@ impl Excitation {
         } else {
             Vec::new()
         };
-        // One brick row (8 × 8 voxel rows along x) per task; results are merged in task
-        // order, so the sums do not depend on the thread count.
-        let rows: Vec<BrickRow> = brick_rows
-            .par_iter()
-            .map(|&(by, bz)| {
+        // The table first: the field's occupied bricks, row by row in the order below, each
+        // at its place in one allocation of cells; then each brick row (8 × 8 voxel rows
+        // along x) fills its own part in parallel, and the sums are merged in row order, so
+        // they do not depend on the thread count.
+        let (t0, tn) = match (brick_rows.first(), brick_rows.last()) {
+            (Some(&(by0, bz0)), Some(&(by1, bz1))) => {
+                ([0, by0, bz0], [nbx, by1 + 1 - by0, bz1 + 1 - bz0])
+            }
+            _ => ([0; 3], [0; 3]),
+        };
+        let mut table = vec![NONE; tn[0] * tn[1] * tn[2]];
+        let mut row_bricks = Vec::with_capacity(brick_rows.len());
+        let mut next = CELLS; // after the brick of zeros
+        for &(by, bz) in &brick_rows {
+            let mut n = 0;
+            for bx in 0..nbx {
+                if g.brick_base(bx * BRICK, by * BRICK, bz * BRICK).is_some() {
+                    table[((bz - t0[2]) * tn[1] + (by - t0[1])) * tn[0] + bx] = next as u32;
+                    next += CELLS;
+                    n += 1;
+                }
+            }
+            row_bricks.push(n);
+        }
+        let mut cells = vec![SheetCell::default(); next];
+        let mut parts: Vec<&mut [SheetCell]> = Vec::with_capacity(brick_rows.len());
+        let mut rest = &mut cells[CELLS..];
+        for &n in &row_bricks {
+            let (part, tail) = rest.split_at_mut(n * CELLS);
+            parts.push(part);
+            rest = tail;
+        }
+        let rows: Vec<BrickRow> = parts
+            .into_par_iter()
+            .zip(brick_rows.par_iter())
+            .map(|(part, &(by, bz))| {
                 let mut out = BrickRow {
-                    bricks: Vec::new(),
                     emitted: vec![0.0; nd],
                     max_abs: 0.0,
                     max_mu: 0.0,
                 };
-                let present: Vec<Option<usize>> = (0..nbx)
-                    .map(|bx| g.brick_base(bx * BRICK, by * BRICK, bz * BRICK))
-                    .collect();
-                let mut cells: Vec<Vec<SheetCell>> = present
-                    .iter()
-                    .map(|p| {
-                        if p.is_some() {
-                            vec![SheetCell::default(); CELLS]
-                        } else {
-                            Vec::new()
-                        }
+                // by brick x: the grid's pool base of each present brick, and where its
+                // cells start in this row's part
+                let mut k = 0;
+                let present: Vec<Option<(usize, usize)>> = (0..nbx)
+                    .map(|bx| {
+                        g.brick_base(bx * BRICK, by * BRICK, bz * BRICK)
+                            .map(|base| {
+                                k += 1;
+                                (base, (k - 1) * CELLS)
+                            })
                     })
                     .collect();
                 for jz in bz * BRICK..((bz + 1) * BRICK).min(g.dims[2]) {
@@ -263,7 +290,7 @@ impl Excitation {
                             };
                             let x_lo = bx * BRICK;
                             let x_hi = (x_lo + BRICK).min(nx);
-                            let Some(base) = present[bx] else {
+                            let Some((base, start)) = present[bx] else {
                                 tau += mu_m * (x_hi - x_lo) as f64 * v;
                                 continue;
                             };
@@ -278,7 +305,7 @@ impl Excitation {
                                 let m = if dye > 0 { sigma_ex[dye - 1] * n } else { 0.0 } + mu_m;
                                 let a = (-tau).exp();
                                 out.max_mu = out.max_mu.max(m as f32 as f64);
-                                cells[bx][Grid::offset_in_brick(jx, jy, jz)] = SheetCell {
+                                part[start + Grid::offset_in_brick(jx, jy, jz)] = SheetCell {
                                     att: a as f32,
                                     mu_ex: m as f32,
                                     conc: if dye > 0 { c } else { 0.0 },
@@ -307,40 +334,24 @@ impl Excitation {
                         }
                     }
                 }
-                for (bx, p) in present.iter().enumerate() {
-                    if p.is_some() {
-                        out.bricks.push((bx, std::mem::take(&mut cells[bx])));
-                    }
-                }
                 out
             })
             .collect();
-        let (b0, bn) = match (brick_rows.first(), brick_rows.last()) {
-            (Some(&(by0, bz0)), Some(&(by1, bz1))) => {
-                ([0, by0, bz0], [nbx, by1 + 1 - by0, bz1 + 1 - bz0])
-            }
-            _ => ([0; 3], [0; 3]),
-        };
-        let mut field = SheetField {
-            b0,
-            bn,
-            table: vec![NONE; bn[0] * bn[1] * bn[2]],
-            cells: vec![SheetCell::default(); CELLS],
+        let field = SheetField {
+            b0: t0,
+            bn: tn,
+            table,
+            cells,
         };
         let mut emitted_per_dye = vec![0.0; nd];
         let mut max_absorbed_per_molecule: f64 = 0.0;
         let mut max_mu_ex: f64 = 0.0;
-        for (r, &(by, bz)) in rows.into_iter().zip(&brick_rows) {
+        for r in rows {
             max_mu_ex = max_mu_ex.max(r.max_mu);
             for (d, e) in r.emitted.iter().enumerate() {
                 emitted_per_dye[d] += e;
             }
             max_absorbed_per_molecule = max_absorbed_per_molecule.max(r.max_abs);
-            for (bx, cells) in r.bricks {
-                let t = ((bz - b0[2]) * bn[1] + (by - b0[1])) * bn[0] + bx;
-                field.table[t] = field.cells.len() as u32;
-                field.cells.extend_from_slice(&cells);
-            }
         }
         Self {
             sheet,
