@@ -246,41 +246,26 @@ impl<'a> ChannelPass<'a> {
         let em = &self.em_coef[b * stride..(b + 1) * stride];
         let sig = &self.sig_cam[b * stride..(b + 1) * stride];
         let mu_m = self.mu_m[b];
-        let span = (s0, s1);
+        let ray = SheetRay {
+            o,
+            d,
+            inv,
+            span: (s0, s1),
+            em,
+            sig,
+            mu_m,
+        };
         let (mut sum, w) = match exc.uniform_irradiance() {
-            Some(e0) if self.thin[b] => self.walk_sheet::<true, true>(
-                o,
-                d,
-                inv,
-                span,
-                em,
-                sig,
-                mu_m,
-                visited,
-                |_, l, slope| e0 * l * phi1_thin(slope * l),
-            ),
-            Some(e0) => self.walk_sheet::<true, false>(
-                o,
-                d,
-                inv,
-                span,
-                em,
-                sig,
-                mu_m,
-                visited,
-                |_, l, slope| e0 * l * phi1(slope * l),
-            ),
-            None => self.walk_sheet::<false, false>(
-                o,
-                d,
-                inv,
-                span,
-                em,
-                sig,
-                mu_m,
-                visited,
-                |sa, l, slope| gaussian_segment(exc, o, d, sa, l, slope),
-            ),
+            Some(e0) if self.thin[b] => {
+                self.walk_sheet::<true, true>(&ray, visited, |_, l, slope| {
+                    e0 * l * phi1_thin(slope * l)
+                })
+            }
+            Some(e0) => self
+                .walk_sheet::<true, false>(&ray, visited, |_, l, slope| e0 * l * phi1(slope * l)),
+            None => self.walk_sheet::<false, false>(&ray, visited, |sa, l, slope| {
+                gaussian_segment(exc, o, d, sa, l, slope)
+            }),
         };
         if sum == 0.0 {
             return 0.0;
@@ -350,20 +335,22 @@ impl ChannelPass<'_> {
     /// integral over one segment; `CHEAP` says it may be evaluated for voxels without dye
     /// (it is then multiplied by zero) rather than branched around; `THIN` that every
     /// exponent is below [`SERIES_MAX`] (see `thin`).
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn walk_sheet<const CHEAP: bool, const THIN: bool>(
         &self,
-        o: [f64; 3],
-        d: [f64; 3],
-        inv: [f64; 3],
-        (s0, s1): (f64, f64),
-        em: &[f64],
-        sig: &[f64],
-        mu_m: f64,
+        ray: &SheetRay<'_>,
         visited: &mut u64,
         e_int: impl Fn(f64, f64, f64) -> f64,
     ) -> (f64, f64) {
+        let SheetRay {
+            o,
+            d,
+            inv,
+            span: (s0, s1),
+            em,
+            sig,
+            mu_m,
+        } = *ray;
         let g = &self.scene.grid;
         let field = &self.exc.field;
         let v = g.voxel_um;
@@ -437,6 +424,19 @@ impl ChannelPass<'_> {
         *visited += steps;
         (sum, w)
     }
+}
+
+/// A ray through the sheet at one wavelength bin: o + s d (`inv` = 1/d) for s in `span`,
+/// and the bin's rows of the emission and extinction tables and the medium's μ.
+#[derive(Clone, Copy)]
+struct SheetRay<'t> {
+    o: [f64; 3],
+    d: [f64; 3],
+    inv: [f64; 3],
+    span: (f64, f64),
+    em: &'t [f64],
+    sig: &'t [f64],
+    mu_m: f64,
 }
 
 /// min(max(x, lo), hi) as two compares (no NaN handling: x is finite here).
@@ -718,31 +718,25 @@ impl Iterator for VoxelWalk<'_> {
                 self.refresh = false;
             }
             let s_enter = self.dda.s;
-            let Some(base) = self.brick else {
-                let (dda, s_next, more) = self.dda.skip_brick();
-                self.dda = dda;
-                self.done = !more;
-                self.refresh = true;
-                if s_next > s_enter {
-                    return Some(Segment {
-                        ix,
-                        iy,
-                        iz,
-                        s_enter,
-                        s_leave: s_next,
-                        tag: 0,
-                        concentration: 0.0,
-                        slot: usize::MAX,
-                    });
+            // the piece's end, and its voxel's (tag, concentration, pool slot)
+            let (s_next, (tag, concentration, slot)) = match self.brick {
+                None => {
+                    let (dda, s_next, more) = self.dda.skip_brick();
+                    self.dda = dda;
+                    self.done = !more;
+                    self.refresh = true;
+                    (s_next, (0, 0.0, usize::MAX))
                 }
-                continue;
+                Some(base) => {
+                    let (s_next, more, new_brick) = self.dda.advance();
+                    self.done = !more;
+                    self.refresh = new_brick;
+                    let slot = base + Grid::offset_in_brick(ix, iy, iz);
+                    let (tag, c) = self.g.raw_at(slot);
+                    (s_next, (tag, c, slot))
+                }
             };
-            let (s_next, more, new_brick) = self.dda.advance();
-            self.done = !more;
-            self.refresh = new_brick;
             if s_next > s_enter {
-                let slot = base + Grid::offset_in_brick(ix, iy, iz);
-                let (tag, concentration) = self.g.raw_at(slot);
                 return Some(Segment {
                     ix,
                     iy,
