@@ -57,9 +57,7 @@ pub struct SheetCell {
 
 /// The sheet's field over the bricks it reaches: a table over the bricks of the slab
 /// (every brick column along x, the brick rows of the sheet's y band and z support) that
-/// points at 512 cells for each occupied brick, in the grid's in-brick order. Cells
-/// 0..512 are a brick of zeros, [`SheetField::EMPTY`]: what the integrator reads where the
-/// sheet excites nothing, so that case needs no branch.
+/// points at 512 cells for each occupied brick, in the grid's in-brick order.
 #[derive(Clone, Debug)]
 pub struct SheetField {
     /// Brick coordinates of the table's first brick, and the table's size in bricks.
@@ -71,34 +69,24 @@ pub struct SheetField {
 }
 
 impl SheetField {
-    /// Index of a cell of zeros: no dye, no attenuation coefficient, no excitation.
-    pub const EMPTY: u32 = 0;
-
-    /// Index in [`SheetField::cells`] of the first cell of the brick holding voxel
-    /// (ix, iy, iz), if the sheet reaches it and it is occupied.
+    /// Where brick (bx, by, bz) stands in the table, if inside it.
     #[inline]
-    pub fn brick_start(&self, ix: usize, iy: usize, iz: usize) -> Option<u32> {
-        let b = [ix / BRICK, iy / BRICK, iz / BRICK];
-        let (ry, rz) = (b[1].wrapping_sub(self.b0[1]), b[2].wrapping_sub(self.b0[2]));
-        if b[0] >= self.bn[0] || ry >= self.bn[1] || rz >= self.bn[2] {
-            return None;
-        }
-        let f = self.table[(rz * self.bn[1] + ry) * self.bn[0] + b[0]];
-        (f != NONE).then_some(f)
+    fn entry(&self, bx: usize, by: usize, bz: usize) -> Option<usize> {
+        let (ry, rz) = (by.wrapping_sub(self.b0[1]), bz.wrapping_sub(self.b0[2]));
+        (bx < self.bn[0] && ry < self.bn[1] && rz < self.bn[2])
+            .then(|| (rz * self.bn[1] + ry) * self.bn[0] + bx)
     }
 
     /// The cells of the brick holding voxel (ix, iy, iz), if the sheet reaches it and it is
     /// occupied.
     #[inline]
     pub fn brick(&self, ix: usize, iy: usize, iz: usize) -> Option<&[SheetCell; CELLS]> {
-        let start = self.brick_start(ix, iy, iz)? as usize;
+        let f = self.table[self.entry(ix / BRICK, iy / BRICK, iz / BRICK)?];
+        if f == NONE {
+            return None;
+        }
+        let start = f as usize;
         self.cells.get(start..start + CELLS)?.try_into().ok()
-    }
-
-    /// Every cell, indexed by [`SheetField::brick_start`] + the in-brick offset.
-    #[inline]
-    pub fn cells(&self) -> &[SheetCell] {
-        &self.cells
     }
 
     /// The cell of voxel (ix, iy, iz), if its brick is in the field.
@@ -107,9 +95,9 @@ impl SheetField {
             .map(|b| b[Grid::offset_in_brick(ix, iy, iz)])
     }
 
-    /// Bricks stored (not counting the brick of zeros).
+    /// Bricks stored.
     pub fn bricks(&self) -> usize {
-        self.cells.len() / CELLS - 1
+        self.cells.len() / CELLS
     }
 }
 
@@ -117,7 +105,7 @@ impl SheetField {
 #[inline]
 pub fn phi1(x: f64) -> f64 {
     if x.abs() < SERIES_MAX {
-        phi1_series(x)
+        1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0)))
     } else {
         x.exp_m1() / x
     }
@@ -127,7 +115,7 @@ pub fn phi1(x: f64) -> f64 {
 #[inline]
 pub fn exp_small(x: f64) -> f64 {
     if x.abs() < SERIES_MAX {
-        exp_series(x)
+        1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0)))
     } else {
         x.exp()
     }
@@ -149,18 +137,6 @@ pub fn exp_thin(x: f64) -> f64 {
 #[inline(always)]
 pub fn phi1_thin(x: f64) -> f64 {
     1.0 + x * (0.5 + x * (1.0 / 6.0))
-}
-
-/// eˣ by its series to x³, for |x| < [`SERIES_MAX`].
-#[inline(always)]
-pub fn exp_series(x: f64) -> f64 {
-    1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0)))
-}
-
-/// φ₁(x) by its series to x³, for |x| < [`SERIES_MAX`].
-#[inline(always)]
-pub fn phi1_series(x: f64) -> f64 {
-    1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0)))
 }
 
 /// What one brick row (fixed brick y and z) of the slab produced, besides its cells.
@@ -223,53 +199,56 @@ impl Excitation {
         // at its place in one allocation of cells; then each brick row (8 × 8 voxel rows
         // along x) fills its own part in parallel, and the sums are merged in row order, so
         // they do not depend on the thread count.
-        let (t0, tn) = match (brick_rows.first(), brick_rows.last()) {
+        let (first_brick, bn) = match (brick_rows.first(), brick_rows.last()) {
             (Some(&(by0, bz0)), Some(&(by1, bz1))) => {
                 ([0, by0, bz0], [nbx, by1 + 1 - by0, bz1 + 1 - bz0])
             }
             _ => ([0; 3], [0; 3]),
         };
-        let mut table = vec![NONE; tn[0] * tn[1] * tn[2]];
-        let mut row_bricks = Vec::with_capacity(brick_rows.len());
-        let mut next = CELLS; // after the brick of zeros
+        let mut field = SheetField {
+            b0: first_brick,
+            bn,
+            table: vec![NONE; bn[0] * bn[1] * bn[2]],
+            cells: Vec::new(),
+        };
+        let mut row_start = Vec::with_capacity(brick_rows.len() + 1);
+        let mut next = 0;
         for &(by, bz) in &brick_rows {
-            let mut n = 0;
+            row_start.push(next);
             for bx in 0..nbx {
                 if g.brick_base(bx * BRICK, by * BRICK, bz * BRICK).is_some() {
-                    table[((bz - t0[2]) * tn[1] + (by - t0[1])) * tn[0] + bx] = next as u32;
-                    next += CELLS;
-                    n += 1;
+                    if let Some(e) = field.entry(bx, by, bz) {
+                        field.table[e] = next as u32;
+                        next += CELLS;
+                    }
                 }
             }
-            row_bricks.push(n);
         }
+        row_start.push(next);
         let mut cells = vec![SheetCell::default(); next];
         let mut parts: Vec<&mut [SheetCell]> = Vec::with_capacity(brick_rows.len());
-        let mut rest = &mut cells[CELLS..];
-        for &n in &row_bricks {
-            let (part, tail) = rest.split_at_mut(n * CELLS);
+        let mut rest = cells.as_mut_slice();
+        for w in row_start.windows(2) {
+            let (part, tail) = rest.split_at_mut(w[1] - w[0]);
             parts.push(part);
             rest = tail;
         }
+        let index = &field;
         let rows: Vec<BrickRow> = parts
             .into_par_iter()
-            .zip(brick_rows.par_iter())
-            .map(|(part, &(by, bz))| {
+            .zip(brick_rows.par_iter().zip(&row_start))
+            .map(|(part, (&(by, bz), &first))| {
                 let mut out = BrickRow {
                     emitted: vec![0.0; nd],
                     max_abs: 0.0,
                     max_mu: 0.0,
                 };
                 // by brick x: the grid's pool base of each present brick, and where its
-                // cells start in this row's part
-                let mut k = 0;
+                // cells start in this row's part (from the table)
                 let present: Vec<Option<(usize, usize)>> = (0..nbx)
                     .map(|bx| {
-                        g.brick_base(bx * BRICK, by * BRICK, bz * BRICK)
-                            .map(|base| {
-                                k += 1;
-                                (base, (k - 1) * CELLS)
-                            })
+                        let base = g.brick_base(bx * BRICK, by * BRICK, bz * BRICK)?;
+                        Some((base, index.table[index.entry(bx, by, bz)?] as usize - first))
                     })
                     .collect();
                 for jz in bz * BRICK..((bz + 1) * BRICK).min(g.dims[2]) {
@@ -337,12 +316,7 @@ impl Excitation {
                 out
             })
             .collect();
-        let field = SheetField {
-            b0: t0,
-            bn: tn,
-            table,
-            cells,
-        };
+        field.cells = cells;
         let mut emitted_per_dye = vec![0.0; nd];
         let mut max_absorbed_per_molecule: f64 = 0.0;
         let mut max_mu_ex: f64 = 0.0;

@@ -367,8 +367,11 @@ impl ChannelPass<'_> {
         if !dda.nonempty() {
             return (sum, w);
         }
-        let (ix, iy, iz) = dda.voxel();
-        let mut brick = field.brick(ix, iy, iz);
+        let brick_at = |dda: &Dda| {
+            let (ix, iy, iz) = dda.voxel();
+            field.brick(ix, iy, iz)
+        };
+        let mut brick = brick_at(&dda);
         loop {
             let s_enter = dda.s;
             let Some(cells) = brick else {
@@ -382,8 +385,7 @@ impl ChannelPass<'_> {
                 if !more {
                     break;
                 }
-                let (ix, iy, iz) = dda.voxel();
-                brick = field.brick(ix, iy, iz);
+                brick = brick_at(&dda);
                 continue;
             };
             let (ix, iy, iz) = dda.voxel();
@@ -405,7 +407,7 @@ impl ChannelPass<'_> {
                             // d0 is in [0, v] up to rounding, which only the tested path guards
                             exp_thin(-mu_ex * d0)
                         } else {
-                            exp_small(-mu_ex * clamp(d0, 0.0, v))
+                            exp_small(-mu_ex * d0.clamp(0.0, v))
                         };
                     let slope = mu_cam - mu_ex * kappa;
                     sum += k * sheet_att * w * e_int(s_enter, l, slope);
@@ -417,8 +419,7 @@ impl ChannelPass<'_> {
                 break;
             }
             if new_brick {
-                let (ix, iy, iz) = dda.voxel();
-                brick = field.brick(ix, iy, iz);
+                brick = brick_at(&dda);
             }
         }
         *visited += steps;
@@ -437,17 +438,6 @@ struct SheetRay<'t> {
     em: &'t [f64],
     sig: &'t [f64],
     mu_m: f64,
-}
-
-/// min(max(x, lo), hi) as two compares (no NaN handling: x is finite here).
-#[inline(always)]
-fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
-    let x = if x > lo { x } else { lo };
-    if x < hi {
-        x
-    } else {
-        hi
-    }
 }
 
 /// Intersects the parameter range `s` with the slab lo ≤ o + s·d ≤ hi of one axis

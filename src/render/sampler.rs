@@ -51,23 +51,24 @@ impl SampleStream {
         }
     }
 
+    /// The hash of the next dimension.
+    #[inline]
+    fn next_hash(&mut self) -> u64 {
+        self.next_dim += 1;
+        mix64(self.base.wrapping_add(self.next_dim.wrapping_mul(GOLDEN)))
+    }
+
     /// The next uniform number in [0, 1).
     #[inline]
     pub fn uniform(&mut self) -> f64 {
-        self.next_dim += 1;
-        to_unit(mix64(
-            self.base.wrapping_add(self.next_dim.wrapping_mul(GOLDEN)),
-        ))
+        to_unit(self.next_hash())
     }
-}
 
-impl SampleStream {
     /// The next two uniform numbers in [0, 1), 32 bits each from one hash: for the
     /// dimensions (pixel position, disc point) where 2⁻³² is far below any length scale.
     #[inline]
     pub fn uniform_pair(&mut self) -> (f64, f64) {
-        self.next_dim += 1;
-        let x = mix64(self.base.wrapping_add(self.next_dim.wrapping_mul(GOLDEN)));
+        let x = self.next_hash();
         const UNIT32: f64 = 1.0 / (1u64 << 32) as f64;
         ((x >> 32) as f64 * UNIT32, (x & 0xffff_ffff) as f64 * UNIT32)
     }
@@ -151,6 +152,22 @@ mod tests {
         // standard error of the mean: sqrt(1/12/n) = 6.5e-4; 5 sigma
         assert!((m - 0.5).abs() < 3.3e-3, "{m}");
         assert!((var - 1.0 / 12.0).abs() < 2e-3, "{var}");
+        // both halves of a pair: same mean, and uncorrelated (standard error of the
+        // covariance: sqrt((1/9 − 1/16)/n) = 4.9e-4; 5 sigma)
+        let (mut su, mut sv, mut suv) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            let (u, v) = SampleStream::new(pixel_key(1, 2, 3, k), k).uniform_pair();
+            su += u;
+            sv += v;
+            suv += u * v;
+        }
+        let (mu, mv) = (su / n as f64, sv / n as f64);
+        assert!(
+            (mu - 0.5).abs() < 3.3e-3 && (mv - 0.5).abs() < 3.3e-3,
+            "{mu} {mv}"
+        );
+        let cov = suv / n as f64 - mu * mv;
+        assert!(cov.abs() < 2.5e-3, "{cov}");
     }
 
     #[test]
