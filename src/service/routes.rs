@@ -168,10 +168,11 @@ async fn read_limited(body: Body, headers: &HeaderMap, limit: usize) -> Result<V
         .get(header::CONTENT_LENGTH)
         .and_then(|v| v.to_str().ok())
         .and_then(|v| v.parse::<u64>().ok());
+    let mut stream = body.into_data_stream();
     if declared.is_some_and(|n| n > limit as u64) {
+        drain(&mut stream).await;
         return Err(ApiError::TooLarge { limit });
     }
-    let mut stream = body.into_data_stream();
     let mut buf = Vec::new();
     while let Some(chunk) = stream.next().await {
         let chunk = chunk.map_err(|e| ApiError::BadRequest {
@@ -179,11 +180,32 @@ async fn read_limited(body: Body, headers: &HeaderMap, limit: usize) -> Result<V
             issues: Vec::new(),
         })?;
         if buf.len() + chunk.len() > limit {
+            drain(&mut stream).await;
             return Err(ApiError::TooLarge { limit });
         }
         buf.extend_from_slice(&chunk);
     }
     Ok(buf)
+}
+
+/// Most of a refused body read and thrown away, and for how long at most.
+const DRAIN_BYTES: usize = 16 << 20;
+const DRAIN_TIME: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// Reads and discards what is left of a refused body, up to [`DRAIN_BYTES`] and
+/// [`DRAIN_TIME`]: a client still sending then reads the 413, where closing the socket on
+/// unread data would reset the connection under it.
+async fn drain(stream: &mut axum::body::BodyDataStream) {
+    let read = async {
+        let mut n = 0;
+        while let Some(Ok(chunk)) = stream.next().await {
+            n += chunk.len();
+            if n > DRAIN_BYTES {
+                break;
+            }
+        }
+    };
+    let _ = tokio::time::timeout(DRAIN_TIME, read).await;
 }
 
 /// `POST /v1/jobs`.
