@@ -164,17 +164,12 @@ impl Excitation {
         let lo = g.origin_um;
         let hi = g.max_um();
         let half_support = sheet.max_half_support(lo[0], hi[0]);
-        let range = |k: usize, a: f64, b: f64| -> (usize, usize) {
-            let t0 = ((a - lo[k]) / v).floor().clamp(0.0, g.dims[k] as f64) as usize;
-            let t1 = ((b - lo[k]) / v).ceil().clamp(0.0, g.dims[k] as f64) as usize;
-            (t0, t1.max(t0))
-        };
-        let iz = range(2, z_s - half_support, z_s + half_support);
+        let iz = g.index_range(2, z_s - half_support, z_s + half_support);
         let (b0, b1) = (
             sheet.center_y_um - sheet.height_um / 2.0,
             sheet.center_y_um + sheet.height_um / 2.0,
         );
-        let iy = range(1, b0, b1);
+        let iy = g.index_range(1, b0, b1);
         let sigma_ex: Vec<f64> = scene
             .dyes
             .iter()

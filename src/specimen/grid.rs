@@ -43,7 +43,23 @@ pub struct Grid {
     tag: Vec<u32>,
 }
 
+/// Voxel index range [lo, hi) whose voxels intersect [p0, p1] along one axis of a lattice
+/// whose first face is at `origin`, with spacing `voxel` and `n` voxels; (0, 0) when none does.
+pub fn index_range(origin: f64, voxel: f64, n: usize, p0: f64, p1: f64) -> (usize, usize) {
+    let t0 = ((p0 - origin) / voxel).floor().max(0.0);
+    let t1 = ((p1 - origin) / voxel).ceil().min(n as f64);
+    if t1 <= t0 || t1.is_nan() {
+        return (0, 0);
+    }
+    (t0 as usize, t1 as usize)
+}
+
 impl Grid {
+    /// Voxel index range [lo, hi) whose voxels intersect [p0, p1] along axis k.
+    pub fn index_range(&self, k: usize, p0: f64, p1: f64) -> (usize, usize) {
+        index_range(self.origin_um[k], self.voxel_um, self.dims[k], p0, p1)
+    }
+
     /// An empty grid.
     pub fn new(dims: [usize; 3], voxel_um: f64, origin_um: [f64; 3]) -> Self {
         let bdims = [

@@ -684,17 +684,7 @@ pub fn fill(g: &mut Grid, m: &TriMesh, fill: Fill, _salt: u64) -> Result<(), Mes
     let v = lat.voxel;
     let h = v * 3f64.sqrt() / 2.0;
     let root = &bvh.nodes[0];
-    let r = [0, 1, 2].map(|k| {
-        let t0 = ((root.lo[k] - h - lat.origin[k]) / v).floor().max(0.0);
-        let t1 = ((root.hi[k] + h - lat.origin[k]) / v)
-            .ceil()
-            .min(lat.dims[k] as f64);
-        if t1 > t0 {
-            (t0 as usize, t1 as usize)
-        } else {
-            (0, 0)
-        }
-    });
+    let r = [0, 1, 2].map(|k| lat.range(k, root.lo[k] - h, root.hi[k] + h));
     // per z slice in parallel: (voxel, coverage), and the count of ambiguous voxels
     let slices: Vec<Slice> = (r[2].0..r[2].1)
         .into_par_iter()

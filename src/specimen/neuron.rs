@@ -11,7 +11,7 @@
 //! A segment whose parent is a soma point is a cylinder of the child's radius (the soma's
 //! radius belongs to the soma, not to the neurite leaving it), as NEURON and NeuroM read it.
 
-use super::grid::{Grid, BRICK};
+use super::grid::{index_range, Grid, BRICK};
 use super::swc::{kind, Morphology, Soma};
 use crate::render::sampler::{mix64, to_unit};
 
@@ -383,15 +383,8 @@ impl Lattice {
     }
 
     /// Voxel index range [lo, hi) whose voxels intersect [p0, p1] along axis k.
-    fn range(&self, k: usize, p0: f64, p1: f64) -> (usize, usize) {
-        let t0 = ((p0 - self.origin[k]) / self.voxel).floor().max(0.0);
-        let t1 = ((p1 - self.origin[k]) / self.voxel)
-            .ceil()
-            .min(self.dims[k] as f64);
-        if t1 <= t0 || t1.is_nan() {
-            return (0, 0);
-        }
-        (t0 as usize, t1 as usize)
+    pub(crate) fn range(&self, k: usize, p0: f64, p1: f64) -> (usize, usize) {
+        index_range(self.origin[k], self.voxel, self.dims[k], p0, p1)
     }
 }
 

@@ -22,18 +22,6 @@ fn overlap(a0: f64, a1: f64, b0: f64, b1: f64) -> f64 {
     (a1.min(b1) - a0.max(b0)).max(0.0)
 }
 
-/// Voxel index range [lo, hi) covering [p0, p1] along axis k, clamped to the grid.
-fn index_range(g: &Grid, k: usize, p0: f64, p1: f64) -> (usize, usize) {
-    let t0 = ((p0 - g.origin_um[k]) / g.voxel_um).floor().max(0.0);
-    let t1 = ((p1 - g.origin_um[k]) / g.voxel_um)
-        .ceil()
-        .min(g.dims[k] as f64);
-    if t1 <= t0 {
-        return (0, 0);
-    }
-    (t0 as usize, t1 as usize)
-}
-
 /// Writes `fill` × `coverage` into voxel `i` under the overlap rule (module doc).
 pub(crate) fn write(g: &mut Grid, i: [usize; 3], fill: Fill, coverage: f64) {
     if coverage <= 0.0 || fill.concentration <= 0.0 {
@@ -58,7 +46,7 @@ pub(crate) fn write(g: &mut Grid, i: [usize; 3], fill: Fill, coverage: f64) {
 pub fn fill_box(g: &mut Grid, center: [f64; 3], size: [f64; 3], fill: Fill) {
     let lo = [0, 1, 2].map(|k| center[k] - size[k] / 2.0);
     let hi = [0, 1, 2].map(|k| center[k] + size[k] / 2.0);
-    let r = [0, 1, 2].map(|k| index_range(g, k, lo[k], hi[k]));
+    let r = [0, 1, 2].map(|k| g.index_range(k, lo[k], hi[k]));
     let v = g.voxel_um;
     for iz in r[2].0..r[2].1 {
         for iy in r[1].0..r[1].1 {
@@ -79,7 +67,7 @@ pub fn fill_box(g: &mut Grid, center: [f64; 3], size: [f64; 3], fill: Fill) {
 /// Sphere: voxels wholly inside or outside are decided by distance; boundary voxels are
 /// sub-sampled on a 6³ lattice.
 pub fn fill_sphere(g: &mut Grid, center: [f64; 3], radius: f64, fill: Fill) {
-    let r = [0, 1, 2].map(|k| index_range(g, k, center[k] - radius, center[k] + radius));
+    let r = [0, 1, 2].map(|k| g.index_range(k, center[k] - radius, center[k] + radius));
     let v = g.voxel_um;
     let half_diag = v * 3f64.sqrt() / 2.0;
     for iz in r[2].0..r[2].1 {
@@ -123,7 +111,7 @@ pub fn fill_sphere(g: &mut Grid, center: [f64; 3], radius: f64, fill: Fill) {
 /// A layer normal to z spanning the block: exact overlap along z.
 pub fn fill_layer(g: &mut Grid, z: f64, thickness: f64, fill: Fill) {
     let (z0, z1) = (z - thickness / 2.0, z + thickness / 2.0);
-    let (lo, hi) = index_range(g, 2, z0, z1);
+    let (lo, hi) = g.index_range(2, z0, z1);
     let v = g.voxel_um;
     for iz in lo..hi {
         let a = g.origin_um[2] + iz as f64 * v;

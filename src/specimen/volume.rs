@@ -193,18 +193,7 @@ pub fn fill(
     }
     let ext = [0, 1, 2].map(|k| vol.dims[k] as f64 * m.voxel_size_um[k]);
     let corner = m.position_um.unwrap_or(ext.map(|x| -x / 2.0));
-    let v = g.voxel_um;
-    let range = |k: usize| {
-        let t0 = ((corner[k] - g.origin_um[k]) / v).floor().max(0.0);
-        let t1 = ((corner[k] + ext[k] - g.origin_um[k]) / v)
-            .ceil()
-            .min(g.dims[k] as f64);
-        if t1 > t0 {
-            (t0 as usize, t1 as usize)
-        } else {
-            (0, 0)
-        }
-    };
+    let range = |k: usize| g.index_range(k, corner[k], corner[k] + ext[k]);
     let r = [range(0), range(1), range(2)];
     for iz in r[2].0..r[2].1 {
         for iy in r[1].0..r[1].1 {
