@@ -356,14 +356,7 @@ async fn a_panicking_render_fails_its_job_and_the_server_keeps_serving() {
         v["status"] == "done"
     })
     .await;
-    let m = c
-        .get(srv.url("/metrics"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let m = get_text(&c, &srv.url("/metrics")).await;
     assert!(m.contains("lsfm_job_panics_total 1"), "{m}");
     srv.stop().await;
 }
@@ -483,14 +476,7 @@ async fn fifty_concurrent_submissions_are_all_answered_none_lost_none_duplicated
         .collect();
     listed.sort();
     assert_eq!(listed, unique);
-    let m = c
-        .get(srv.url("/metrics"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let m = get_text(&c, &srv.url("/metrics")).await;
     assert!(m.contains("lsfm_queue_depth 20"), "{m}");
     let r = c
         .delete(srv.url(&format!("/v1/jobs/{busy}")))
@@ -504,14 +490,7 @@ async fn fifty_concurrent_submissions_are_all_answered_none_lost_none_duplicated
         })
         .await;
     }
-    let m = c
-        .get(srv.url("/metrics"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let m = get_text(&c, &srv.url("/metrics")).await;
     assert!(
         m.contains(&format!("lsfm_jobs_submitted_total {}", accepted.len() + 1)),
         "{m}"

@@ -101,14 +101,7 @@ async fn kill_9_mid_job_then_restart_serves_finished_sections_and_completes() {
     assert!(resumed >= 2, "{v}");
     assert_eq!(v["attempts"], 2, "{v}");
     // only the missing sections were rendered by the new process
-    let m = c
-        .get(format!("{base}/metrics"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let m = get_text(&c, &format!("{base}/metrics")).await;
     assert!(
         m.contains(&format!(
             "lsfm_sections_rendered_total {}",

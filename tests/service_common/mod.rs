@@ -118,6 +118,10 @@ pub async fn get_json(c: &reqwest::Client, url: &str) -> Value {
     c.get(url).send().await.unwrap().json().await.unwrap()
 }
 
+pub async fn get_text(c: &reqwest::Client, url: &str) -> String {
+    c.get(url).send().await.unwrap().text().await.unwrap()
+}
+
 /// Polls a job until `pred` holds on its record, or panics after `limit`.
 pub async fn wait_job(
     c: &reqwest::Client,
