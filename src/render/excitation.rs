@@ -24,8 +24,8 @@ pub struct Excitation {
     /// Voxel ranges [lo, hi) along z and y where the sheet is non-zero.
     pub iz: (usize, usize),
     pub iy: (usize, usize),
-    /// The voxels of the bricks the sheet reaches, with everything the integrator reads.
-    pub field: SheetField,
+    /// The voxels the sheet reaches, with everything the integrator reads.
+    pub field: Field,
     /// σ_d(λ_ex) of each scene dye, µm².
     pub sigma_ex: Vec<f64>,
     /// Photons emitted (into 4π) by each dye over the section's exposure.
@@ -101,6 +101,231 @@ impl SheetField {
     }
 }
 
+/// The bricks of the slab (see [`SheetField`]) and where each brick row's cells start,
+/// counted before anything is built.
+struct BrickBuild {
+    rows: Vec<(usize, usize)>,
+    field: SheetField,
+    row_start: Vec<usize>,
+    cells: usize,
+}
+
+impl BrickBuild {
+    /// The table: the slab's occupied bricks, brick row by brick row (fixed brick y and z),
+    /// each at its place in one allocation of cells.
+    fn plan(g: &Grid, iz: (usize, usize), iy: (usize, usize)) -> Self {
+        let [nbx, _, _] = g.brick_dims();
+        let rows: Vec<(usize, usize)> = if iz.0 < iz.1 && iy.0 < iy.1 {
+            let (bz0, bz1) = (iz.0 / BRICK, (iz.1 - 1) / BRICK + 1);
+            let (by0, by1) = (iy.0 / BRICK, (iy.1 - 1) / BRICK + 1);
+            (bz0..bz1)
+                .flat_map(|bz| (by0..by1).map(move |by| (by, bz)))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let (b0, bn) = match (rows.first(), rows.last()) {
+            (Some(&(by0, bz0)), Some(&(by1, bz1))) => {
+                ([0, by0, bz0], [nbx, by1 + 1 - by0, bz1 + 1 - bz0])
+            }
+            _ => ([0; 3], [0; 3]),
+        };
+        let mut field = SheetField {
+            b0,
+            bn,
+            table: vec![NONE; bn[0] * bn[1] * bn[2]],
+            cells: Vec::new(),
+        };
+        let mut row_start = Vec::with_capacity(rows.len() + 1);
+        let mut next = 0;
+        for &(by, bz) in &rows {
+            row_start.push(next);
+            for bx in 0..nbx {
+                if g.brick_base(bx * BRICK, by * BRICK, bz * BRICK).is_some() {
+                    if let Some(e) = field.entry(bx, by, bz) {
+                        field.table[e] = next as u32;
+                        next += CELLS;
+                    }
+                }
+            }
+        }
+        row_start.push(next);
+        Self {
+            rows,
+            field,
+            row_start,
+            cells: next,
+        }
+    }
+
+    /// Each brick row (8 × 8 voxel rows along x) fills its own part of the cells in
+    /// parallel; the sums come back in row order, so they do not depend on the thread count.
+    fn build(self, b: &RowBuild<'_>) -> (SheetField, Vec<RowSums>) {
+        let Self {
+            rows,
+            mut field,
+            row_start,
+            cells: n,
+        } = self;
+        let g = b.g;
+        let mut cells = vec![SheetCell::default(); n];
+        let mut parts: Vec<&mut [SheetCell]> = Vec::with_capacity(rows.len());
+        let mut rest = cells.as_mut_slice();
+        for w in row_start.windows(2) {
+            let (part, tail) = rest.split_at_mut(w[1] - w[0]);
+            parts.push(part);
+            rest = tail;
+        }
+        let index = &field;
+        let sums: Vec<RowSums> = parts
+            .into_par_iter()
+            .zip(rows.par_iter().zip(&row_start))
+            .map(|(part, (&(by, bz), &first))| {
+                let mut out = b.sums();
+                let bases = b.bases(by * BRICK, bz * BRICK);
+                // where each present brick's cells start in this row's part (from the table)
+                let starts: Vec<Option<usize>> = (0..bases.len())
+                    .map(|bx| {
+                        bases[bx]?;
+                        Some(index.table[index.entry(bx, by, bz)?] as usize - first)
+                    })
+                    .collect();
+                for jz in bz * BRICK..((bz + 1) * BRICK).min(g.dims[2]) {
+                    for jy in by * BRICK..((by + 1) * BRICK).min(g.dims[1]) {
+                        b.fill_row(jy, jz, &bases, &mut out, |jx, cell| {
+                            if let Some(st) = starts[jx / BRICK] {
+                                part[st + Grid::offset_in_brick(jx, jy, jz)] = cell;
+                            }
+                        });
+                    }
+                }
+                out
+            })
+            .collect();
+        field.cells = cells;
+        (field, sums)
+    }
+}
+
+/// The sheet's field as one dense array over the slab's voxels (every x, the y band, the z
+/// support), padded by one voxel of empty cells on every side: the layer walk's neighbours
+/// are ±1 and ±row and ±plane away, and a step that rounding takes one voxel too far still
+/// reads an empty cell.
+#[derive(Clone, Debug)]
+pub struct SheetSlab {
+    /// Grid voxel index of cell 0 on each axis (the padding: one below the slab).
+    first: [i64; 3],
+    n: [usize; 3],
+    cells: Vec<SheetCell>,
+}
+
+impl SheetSlab {
+    /// Cells a slab over voxel ranges `iz`, `iy` (and every x) takes.
+    fn cells_for(g: &Grid, iz: (usize, usize), iy: (usize, usize)) -> usize {
+        if iz.0 < iz.1 && iy.0 < iy.1 {
+            (g.dims[0] + 2) * (iy.1 - iy.0 + 2) * (iz.1 - iz.0 + 2)
+        } else {
+            0
+        }
+    }
+
+    /// Each voxel row fills its own row of cells in parallel; the sums come back in row
+    /// order, so they do not depend on the thread count. Voxels of absent bricks keep the
+    /// empty cell (no dye: the walk takes only the medium's μ there).
+    fn build(b: &RowBuild<'_>, iz: (usize, usize), iy: (usize, usize)) -> (Self, Vec<RowSums>) {
+        if Self::cells_for(b.g, iz, iy) == 0 {
+            let empty = Self {
+                first: [0; 3],
+                n: [0; 3],
+                cells: Vec::new(),
+            };
+            return (empty, Vec::new());
+        }
+        let n = [b.g.dims[0] + 2, iy.1 - iy.0 + 2, iz.1 - iz.0 + 2];
+        let mut cells = vec![SheetCell::default(); n[0] * n[1] * n[2]];
+        let sums: Vec<RowSums> = cells
+            .par_chunks_mut(n[0])
+            .enumerate()
+            .filter_map(|(r, row)| {
+                let (pz, py) = (r / n[1], r % n[1]);
+                if pz == 0 || pz == n[2] - 1 || py == 0 || py == n[1] - 1 {
+                    return None;
+                }
+                let (jy, jz) = (iy.0 + py - 1, iz.0 + pz - 1);
+                let mut out = b.sums();
+                b.fill_row(jy, jz, &b.bases(jy, jz), &mut out, |jx, cell| {
+                    row[jx + 1] = cell
+                });
+                Some(out)
+            })
+            .collect();
+        let first = [-1, iy.0 as i64 - 1, iz.0 as i64 - 1];
+        (Self { first, n, cells }, sums)
+    }
+
+    /// Index steps of +1 voxel along x, y and z.
+    #[inline]
+    pub fn strides(&self) -> [i64; 3] {
+        [1, self.n[0] as i64, (self.n[0] * self.n[1]) as i64]
+    }
+
+    /// Index of voxel `i` (grid indices; meaningful inside the slab and its padding).
+    #[inline]
+    pub fn index(&self, i: [i64; 3]) -> i64 {
+        let [sx, sy, sz] = self.strides();
+        (i[0] - self.first[0]) * sx + (i[1] - self.first[1]) * sy + (i[2] - self.first[2]) * sz
+    }
+
+    /// The cell at `index`, or the empty cell outside the array.
+    #[inline]
+    pub fn at(&self, index: i64) -> SheetCell {
+        usize::try_from(index)
+            .ok()
+            .and_then(|i| self.cells.get(i))
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Cells stored, padding included.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+}
+
+/// The sheet's field in one of its two layouts.
+#[derive(Clone, Debug)]
+pub enum Field {
+    Bricks(SheetField),
+    Slab(SheetSlab),
+}
+
+impl Field {
+    /// The cell of voxel (ix, iy, iz), if the field stores it (the slab's padding and an
+    /// absent brick's voxels read as empty cells or nothing).
+    pub fn cell(&self, ix: usize, iy: usize, iz: usize) -> Option<SheetCell> {
+        match self {
+            Field::Bricks(f) => f.cell(ix, iy, iz),
+            Field::Slab(s) => {
+                let i = [ix as i64, iy as i64, iz as i64];
+                let inside =
+                    (0..3).all(|k| i[k] > s.first[k] && i[k] < s.first[k] + s.n[k] as i64 - 1);
+                inside.then(|| s.at(s.index(i)))
+            }
+        }
+    }
+
+    pub fn layout(&self) -> Layout {
+        match self {
+            Field::Bricks(_) => Layout::Bricks,
+            Field::Slab(_) => Layout::Slab,
+        }
+    }
+}
+
 /// φ₁(x) = (eˣ − 1)/x, exact to double precision (series near 0).
 #[inline]
 pub fn phi1(x: f64) -> f64 {
@@ -139,11 +364,132 @@ pub fn phi1_thin(x: f64) -> f64 {
     1.0 + x * (0.5 + x * (1.0 / 6.0))
 }
 
-/// What one brick row (fixed brick y and z) of the slab produced, besides its cells.
-struct BrickRow {
+/// What one part of the field's build (a brick row, or a voxel row) produced, besides its
+/// cells.
+struct RowSums {
     emitted: Vec<f64>,
     max_abs: f64,
     max_mu: f64,
+}
+
+/// Largest sin²θ_max for which the integrator may walk the sheet layer by layer (at most
+/// one x face and one y face per z layer needs |ω_x|, |ω_y| ≤ |ω_z|, i.e. θ ≤ 45°; 0.49
+/// leaves a margin for rounding).
+pub const LAYER_SIN2_MAX: f64 = 0.49;
+
+/// Which layout to store the field in: chosen by [`Excitation::compute`], or forced (tests
+/// compare the two walks on the same rays).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    Bricks,
+    Slab,
+}
+
+/// Everything the build of one voxel row along x needs.
+struct RowBuild<'a> {
+    g: &'a Grid,
+    sheet: &'a Sheet,
+    sigma_ex: &'a [f64],
+    phi: &'a [f64],
+    mu_m: f64,
+    n_ph: f64,
+    z_s: f64,
+    iz: (usize, usize),
+    band: (f64, f64),
+}
+
+impl RowBuild<'_> {
+    /// Fills voxel row (jy, jz): walks it brick by brick in the sheet's direction of travel,
+    /// accumulating τ voxel by voxel (an absent brick adds the medium's μ over its length),
+    /// hands every voxel of a present brick to `put` (x index, cell), and adds each dye
+    /// voxel's emission ∫_voxel E σ N φ dV to `out` (MODEL.md, "Light sheet" and
+    /// "Fluorescence emission"). `bases` holds the grid's pool base of each brick along x.
+    fn fill_row(
+        &self,
+        jy: usize,
+        jz: usize,
+        bases: &[Option<usize>],
+        out: &mut RowSums,
+        mut put: impl FnMut(usize, SheetCell),
+    ) {
+        let (g, sheet) = (self.g, self.sheet);
+        let (v, lo, nx) = (g.voxel_um, g.origin_um, g.dims[0]);
+        let nbx = bases.len();
+        let (z0, z1) = (lo[2] + jz as f64 * v, lo[2] + (jz + 1) as f64 * v);
+        let (y0, y1) = (lo[1] + jy as f64 * v, lo[1] + (jy + 1) as f64 * v);
+        let oy = if (self.iz.0..self.iz.1).contains(&jz) {
+            (y1.min(self.band.1) - y0.max(self.band.0)).max(0.0)
+        } else {
+            0.0
+        };
+        let mut tau = 0.0f64;
+        for step in 0..nbx {
+            let bx = match sheet.propagation {
+                Propagation::PlusX => step,
+                Propagation::MinusX => nbx - 1 - step,
+            };
+            let x_lo = bx * BRICK;
+            let x_hi = (x_lo + BRICK).min(nx);
+            let Some(base) = bases[bx] else {
+                tau += self.mu_m * (x_hi - x_lo) as f64 * v;
+                continue;
+            };
+            for k in 0..(x_hi - x_lo) {
+                let jx = match sheet.propagation {
+                    Propagation::PlusX => x_lo + k,
+                    Propagation::MinusX => x_hi - 1 - k,
+                };
+                let (tag, c) = g.raw_in(base, jx, jy, jz);
+                let dye = (tag >> 24) as usize;
+                let n = units::number_density(c as f64);
+                let m = if dye > 0 {
+                    self.sigma_ex[dye - 1] * n
+                } else {
+                    0.0
+                } + self.mu_m;
+                let a = (-tau).exp();
+                out.max_mu = out.max_mu.max(m as f32 as f64);
+                put(
+                    jx,
+                    SheetCell {
+                        att: a as f32,
+                        mu_ex: m as f32,
+                        conc: if dye > 0 { c } else { 0.0 },
+                        dye: dye as u32,
+                    },
+                );
+                if dye > 0 && oy > 0.0 {
+                    let xc = lo[0] + (jx as f64 + 0.5) * v;
+                    // ∫_voxel E dV = N_ph · overlap_y · ∫ profile dz / H · ∫ exp(−τ) dx
+                    // (the beam radius w(x) taken at the voxel centre)
+                    let ez = sheet.z_integral_per_photon(xc, z0, z1, self.z_s);
+                    let e_dv = self.n_ph * oy * ez * a * v * phi1(-m * v);
+                    out.emitted[dye - 1] += self.sigma_ex[dye - 1] * n * self.phi[dye - 1] * e_dv;
+                    let zc = self.z_s.clamp(z0, z1);
+                    let peak = self.n_ph
+                        * sheet.irradiance_per_photon(xc, sheet.center_y_um, zc, self.z_s)
+                        * a;
+                    out.max_abs = out.max_abs.max(peak * self.sigma_ex[dye - 1]);
+                }
+                tau += m * v;
+            }
+        }
+    }
+
+    /// The grid's pool base of each brick along x in the brick row holding (jy, jz).
+    fn bases(&self, jy: usize, jz: usize) -> Vec<Option<usize>> {
+        (0..self.g.brick_dims()[0])
+            .map(|bx| self.g.brick_base(bx * BRICK, jy, jz))
+            .collect()
+    }
+
+    fn sums(&self) -> RowSums {
+        RowSums {
+            emitted: vec![0.0; self.sigma_ex.len()],
+            max_abs: 0.0,
+            max_mu: 0.0,
+        }
+    }
 }
 
 impl Excitation {
@@ -154,164 +500,71 @@ impl Excitation {
     }
 
     /// Computes the field of the section at z_s for `channel`: for every voxel row along x
-    /// inside the sheet's support, τ accumulates voxel by voxel in the direction of travel
-    /// (empty bricks add the medium's μ over their length), and each dye voxel's emission
-    /// ∫_voxel E σ N φ dV is summed exactly (MODEL.md, "Light sheet" and "Fluorescence emission").
+    /// inside the sheet's support, τ accumulates voxel by voxel in the direction of travel,
+    /// and each dye voxel's emission ∫_voxel E σ N φ dV is summed exactly (MODEL.md, "Light
+    /// sheet" and "Fluorescence emission"). The layout is the dense slab where the
+    /// integrator can walk it layer by layer (θ_max ≤ 45°) and it takes at most twice the
+    /// cells of the occupied bricks; the bricks otherwise.
     pub fn compute(scene: &Scene, channel: &Channel, z_s: f64) -> Self {
+        Self::compute_with(scene, channel, z_s, None)
+    }
+
+    /// [`Excitation::compute`] with the layout forced when `layout` is given.
+    pub fn compute_with(
+        scene: &Scene,
+        channel: &Channel,
+        z_s: f64,
+        layout: Option<Layout>,
+    ) -> Self {
         let g = &scene.grid;
         let sheet = scene.sheet_for(channel);
-        let v = g.voxel_um;
         let lo = g.origin_um;
         let hi = g.max_um();
         let half_support = sheet.max_half_support(lo[0], hi[0]);
         let iz = g.index_range(2, z_s - half_support, z_s + half_support);
-        let (b0, b1) = (
+        let band = (
             sheet.center_y_um - sheet.height_um / 2.0,
             sheet.center_y_um + sheet.height_um / 2.0,
         );
-        let iy = g.index_range(1, b0, b1);
+        let iy = g.index_range(1, band.0, band.1);
         let sigma_ex: Vec<f64> = scene
             .dyes
             .iter()
             .map(|d| d.sigma(channel.lambda_ex_nm))
             .collect();
         let phi: Vec<f64> = scene.dyes.iter().map(|d| d.phi).collect();
-        let mu_m = scene.medium.mu_ext_at(channel.lambda_ex_nm);
-        let n_ph = channel.photons;
-        let nd = scene.dyes.len();
-        let [nx, _, _] = g.dims;
-        let [nbx, _, _] = g.brick_dims();
-        let brick_rows: Vec<(usize, usize)> = if iz.0 < iz.1 && iy.0 < iy.1 {
-            let (bz0, bz1) = (iz.0 / BRICK, (iz.1 - 1) / BRICK + 1);
-            let (by0, by1) = (iy.0 / BRICK, (iy.1 - 1) / BRICK + 1);
-            (bz0..bz1)
-                .flat_map(|bz| (by0..by1).map(move |by| (by, bz)))
-                .collect()
-        } else {
-            Vec::new()
+        let build = RowBuild {
+            g,
+            sheet: &sheet,
+            sigma_ex: &sigma_ex,
+            phi: &phi,
+            mu_m: scene.medium.mu_ext_at(channel.lambda_ex_nm),
+            n_ph: channel.photons,
+            z_s,
+            iz,
+            band,
         };
-        // The table first: the field's occupied bricks, row by row in the order below, each
-        // at its place in one allocation of cells; then each brick row (8 × 8 voxel rows
-        // along x) fills its own part in parallel, and the sums are merged in row order, so
-        // they do not depend on the thread count.
-        let (first_brick, bn) = match (brick_rows.first(), brick_rows.last()) {
-            (Some(&(by0, bz0)), Some(&(by1, bz1))) => {
-                ([0, by0, bz0], [nbx, by1 + 1 - by0, bz1 + 1 - bz0])
+        let bricks = BrickBuild::plan(g, iz, iy);
+        let slab_cells = SheetSlab::cells_for(g, iz, iy);
+        let layout = layout.unwrap_or(
+            if scene.objective.sin2_theta_max() <= LAYER_SIN2_MAX && slab_cells <= 2 * bricks.cells
+            {
+                Layout::Slab
+            } else {
+                Layout::Bricks
+            },
+        );
+        let (field, rows) = match layout {
+            Layout::Bricks => {
+                let (f, rows) = bricks.build(&build);
+                (Field::Bricks(f), rows)
             }
-            _ => ([0; 3], [0; 3]),
-        };
-        let mut field = SheetField {
-            b0: first_brick,
-            bn,
-            table: vec![NONE; bn[0] * bn[1] * bn[2]],
-            cells: Vec::new(),
-        };
-        let mut row_start = Vec::with_capacity(brick_rows.len() + 1);
-        let mut next = 0;
-        for &(by, bz) in &brick_rows {
-            row_start.push(next);
-            for bx in 0..nbx {
-                if g.brick_base(bx * BRICK, by * BRICK, bz * BRICK).is_some() {
-                    if let Some(e) = field.entry(bx, by, bz) {
-                        field.table[e] = next as u32;
-                        next += CELLS;
-                    }
-                }
+            Layout::Slab => {
+                let (s, rows) = SheetSlab::build(&build, iz, iy);
+                (Field::Slab(s), rows)
             }
-        }
-        row_start.push(next);
-        let mut cells = vec![SheetCell::default(); next];
-        let mut parts: Vec<&mut [SheetCell]> = Vec::with_capacity(brick_rows.len());
-        let mut rest = cells.as_mut_slice();
-        for w in row_start.windows(2) {
-            let (part, tail) = rest.split_at_mut(w[1] - w[0]);
-            parts.push(part);
-            rest = tail;
-        }
-        let index = &field;
-        let rows: Vec<BrickRow> = parts
-            .into_par_iter()
-            .zip(brick_rows.par_iter().zip(&row_start))
-            .map(|(part, (&(by, bz), &first))| {
-                let mut out = BrickRow {
-                    emitted: vec![0.0; nd],
-                    max_abs: 0.0,
-                    max_mu: 0.0,
-                };
-                // by brick x: the grid's pool base of each present brick, and where its
-                // cells start in this row's part (from the table)
-                let present: Vec<Option<(usize, usize)>> = (0..nbx)
-                    .map(|bx| {
-                        let base = g.brick_base(bx * BRICK, by * BRICK, bz * BRICK)?;
-                        Some((base, index.table[index.entry(bx, by, bz)?] as usize - first))
-                    })
-                    .collect();
-                for jz in bz * BRICK..((bz + 1) * BRICK).min(g.dims[2]) {
-                    let (z0, z1) = (lo[2] + jz as f64 * v, lo[2] + (jz + 1) as f64 * v);
-                    let in_z = (iz.0..iz.1).contains(&jz);
-                    for jy in by * BRICK..((by + 1) * BRICK).min(g.dims[1]) {
-                        let (y0, y1) = (lo[1] + jy as f64 * v, lo[1] + (jy + 1) as f64 * v);
-                        let oy = if in_z {
-                            (y1.min(b1) - y0.max(b0)).max(0.0)
-                        } else {
-                            0.0
-                        };
-                        let mut tau = 0.0f64;
-                        for step in 0..nbx {
-                            let bx = match sheet.propagation {
-                                Propagation::PlusX => step,
-                                Propagation::MinusX => nbx - 1 - step,
-                            };
-                            let x_lo = bx * BRICK;
-                            let x_hi = (x_lo + BRICK).min(nx);
-                            let Some((base, start)) = present[bx] else {
-                                tau += mu_m * (x_hi - x_lo) as f64 * v;
-                                continue;
-                            };
-                            for k in 0..(x_hi - x_lo) {
-                                let jx = match sheet.propagation {
-                                    Propagation::PlusX => x_lo + k,
-                                    Propagation::MinusX => x_hi - 1 - k,
-                                };
-                                let (tag, c) = g.raw_in(base, jx, jy, jz);
-                                let dye = (tag >> 24) as usize;
-                                let n = units::number_density(c as f64);
-                                let m = if dye > 0 { sigma_ex[dye - 1] * n } else { 0.0 } + mu_m;
-                                let a = (-tau).exp();
-                                out.max_mu = out.max_mu.max(m as f32 as f64);
-                                part[start + Grid::offset_in_brick(jx, jy, jz)] = SheetCell {
-                                    att: a as f32,
-                                    mu_ex: m as f32,
-                                    conc: if dye > 0 { c } else { 0.0 },
-                                    dye: dye as u32,
-                                };
-                                if dye > 0 && oy > 0.0 {
-                                    let xc = lo[0] + (jx as f64 + 0.5) * v;
-                                    // ∫_voxel E dV = N_ph · overlap_y · ∫ profile dz / H · ∫ exp(−τ) dx
-                                    // (the beam radius w(x) taken at the voxel centre)
-                                    let ez = sheet.z_integral_per_photon(xc, z0, z1, z_s);
-                                    let e_dv = n_ph * oy * ez * a * v * phi1(-m * v);
-                                    out.emitted[dye - 1] +=
-                                        sigma_ex[dye - 1] * n * phi[dye - 1] * e_dv;
-                                    let zc = z_s.clamp(z0, z1);
-                                    let peak =
-                                        n_ph * sheet.irradiance_per_photon(
-                                            xc,
-                                            sheet.center_y_um,
-                                            zc,
-                                            z_s,
-                                        ) * a;
-                                    out.max_abs = out.max_abs.max(peak * sigma_ex[dye - 1]);
-                                }
-                                tau += m * v;
-                            }
-                        }
-                    }
-                }
-                out
-            })
-            .collect();
-        field.cells = cells;
+        };
+        let nd = sigma_ex.len();
         let mut emitted_per_dye = vec![0.0; nd];
         let mut max_absorbed_per_molecule: f64 = 0.0;
         let mut max_mu_ex: f64 = 0.0;
@@ -325,7 +578,7 @@ impl Excitation {
         Self {
             sheet,
             z_s,
-            photons: n_ph,
+            photons: channel.photons,
             half_support,
             iz,
             iy,
@@ -396,7 +649,44 @@ mod tests {
     fn an_empty_block_stores_no_field() {
         let p = cube("-x", 400.0);
         let e = Excitation::compute(&p.scene, &p.scene.channels[0], 0.0);
-        // only the bricks of the cube inside the slab (a 4 µm slab over a 10 µm cube)
-        assert!(e.field.bricks() <= 3 * 3 * 2, "{}", e.field.bricks());
+        // only the bricks of the cube inside the slab (a 4 µm slab over a 10 µm cube): the
+        // dense slab would take far more than twice their cells, so the bricks are chosen
+        let Field::Bricks(f) = &e.field else {
+            panic!("a mostly empty slab is stored as bricks");
+        };
+        assert!(f.bricks() <= 3 * 3 * 2, "{}", f.bricks());
+        // a block the cube mostly fills is stored as the dense slab (θ_max = 22° here): at
+        // z_s = 2 µm the slab's 8 voxel layers span two brick layers of 3 × 3 occupied
+        // bricks (9 216 cells), the padded slab takes 26 × 42 × 10 = 10 920
+        let p = cube("-x", 12.0);
+        let e = Excitation::compute(&p.scene, &p.scene.channels[0], 2.0);
+        assert_eq!(e.field.layout(), Layout::Slab);
+    }
+
+    #[test]
+    fn both_layouts_hold_the_same_cells() {
+        let p = cube("+x", 20.0);
+        let ch = &p.scene.channels[0];
+        let b = Excitation::compute_with(&p.scene, ch, 0.3, Some(Layout::Bricks));
+        let s = Excitation::compute_with(&p.scene, ch, 0.3, Some(Layout::Slab));
+        let g = &p.scene.grid;
+        let mut seen = 0;
+        for iz in s.iz.0..s.iz.1 {
+            for iy in s.iy.0..s.iy.1 {
+                for ix in 0..g.dims[0] {
+                    let cs = s.field.cell(ix, iy, iz).unwrap_or_default();
+                    match b.field.cell(ix, iy, iz) {
+                        Some(cb) => {
+                            assert_eq!(cs, cb, "({ix}, {iy}, {iz})");
+                            seen += (cb.dye > 0) as usize;
+                        }
+                        // an absent brick: the slab holds an empty cell
+                        None => assert_eq!(cs.dye, 0),
+                    }
+                }
+            }
+        }
+        assert!(seen > 1000, "{seen}");
+        assert!((b.emitted_total() / s.emitted_total() - 1.0).abs() < 1e-12);
     }
 }

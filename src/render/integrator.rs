@@ -17,7 +17,10 @@
 //! estimated without bias by ratio tracking against a majorant (Novák et al. 2014) when the
 //! majorant's optical depth is below 1, and walked exactly otherwise.
 
-use super::excitation::{exp_small, exp_thin, phi1, phi1_thin, Excitation, SERIES_MAX};
+use super::excitation::{
+    exp_small, exp_thin, phi1, phi1_thin, Excitation, Field, SheetCell, SheetField, SheetSlab,
+    SERIES_MAX,
+};
 use super::sampler::{AliasTable, SampleStream};
 use super::scene::{Channel, Scene};
 use crate::physics::objective::cone_direction;
@@ -255,22 +258,43 @@ impl<'a> ChannelPass<'a> {
             sig,
             mu_m,
         };
-        let (mut sum, w) = match exc.uniform_irradiance() {
-            Some(e0) if self.thin[b] => {
-                self.walk_sheet::<true, true>(&ray, visited, |_, l, slope| {
-                    e0 * l * phi1_thin(slope * l)
+        // the uniform slab's irradiance E₀ is constant in it, so its walks integrate 1 and
+        // the sum takes E₀ once at the end; the Gaussian's integral carries its own
+        let e0 = exc.uniform_irradiance();
+        let (sum, w) = match (&exc.field, e0) {
+            (Field::Slab(slab), Some(_)) if self.thin[b] => {
+                self.walk_layers::<true, true>(&ray, slab, visited, |_, l, slope| {
+                    l * phi1_thin(slope * l)
                 })
             }
-            Some(e0) => self
-                .walk_sheet::<true, false>(&ray, visited, |_, l, slope| e0 * l * phi1(slope * l)),
-            None => self.walk_sheet::<false, false>(&ray, visited, |sa, l, slope| {
-                gaussian_segment(exc, o, d, sa, l, slope)
-            }),
+            (Field::Slab(slab), Some(_)) => {
+                self.walk_layers::<true, false>(&ray, slab, visited, |_, l, slope| {
+                    l * phi1(slope * l)
+                })
+            }
+            (Field::Slab(slab), None) => {
+                self.walk_layers::<false, false>(&ray, slab, visited, |sa, l, slope| {
+                    gaussian_segment(exc, o, d, sa, l, slope)
+                })
+            }
+            (Field::Bricks(f), Some(_)) if self.thin[b] => {
+                self.walk_sheet::<true, true>(&ray, f, visited, |_, l, slope| {
+                    l * phi1_thin(slope * l)
+                })
+            }
+            (Field::Bricks(f), Some(_)) => {
+                self.walk_sheet::<true, false>(&ray, f, visited, |_, l, slope| l * phi1(slope * l))
+            }
+            (Field::Bricks(f), None) => {
+                self.walk_sheet::<false, false>(&ray, f, visited, |sa, l, slope| {
+                    gaussian_segment(exc, o, d, sa, l, slope)
+                })
+            }
         };
         if sum == 0.0 {
             return 0.0;
         }
-        sum /= w;
+        let mut sum = sum * e0.unwrap_or(1.0) / w;
         // past the sheet: to the block's exit
         let s_exit = block.1;
         let len = s_exit - s1;
@@ -328,7 +352,30 @@ impl<'a> ChannelPass<'a> {
 }
 
 impl ChannelPass<'_> {
-    /// The walk through the sheet's support, s0 to s1, over the excitation field's cells:
+    /// What every piece of the walk through the sheet needs besides its cell: see
+    /// [`SheetPieces::add`].
+    #[inline(always)]
+    fn pieces<'t>(&self, ray: &SheetRay<'t>) -> SheetPieces<'t> {
+        let g = &self.scene.grid;
+        let v = g.voxel_um;
+        // distance from the voxel's entry face for the sheet: sx·x − x_ref − sv·ix
+        let (sx, x_ref, kappa) = match self.exc.sheet.propagation {
+            Propagation::PlusX => (1.0, g.origin_um[0], ray.d[0]),
+            Propagation::MinusX => (-1.0, -(g.origin_um[0] + v), -ray.d[0]),
+        };
+        SheetPieces {
+            d0_at_0: sx * ray.o[0] - x_ref,
+            d0_per_s: sx * ray.d[0],
+            sv: sx * v,
+            v,
+            kappa,
+            em: ray.em,
+            sig: ray.sig,
+            mu_m: ray.mu_m,
+        }
+    }
+
+    /// The walk through the sheet's support, s0 to s1, over the bricked field's cells:
     /// returns Σ_voxels em_d c exp(−τ_ex(s_a)) e^{τ_cam(s_a)} ∫₀ˡ E(s_a + u) e^{slope·u} du
     /// and e^{τ_cam(s1)}, the optical depth at λ_b accumulated from s0 (so the sum over the
     /// second is the inner-filtered integral). `e_int(s_a, l, slope)` is the sheet's
@@ -339,6 +386,7 @@ impl ChannelPass<'_> {
     fn walk_sheet<const CHEAP: bool, const THIN: bool>(
         &self,
         ray: &SheetRay<'_>,
+        field: &SheetField,
         visited: &mut u64,
         e_int: impl Fn(f64, f64, f64) -> f64,
     ) -> (f64, f64) {
@@ -347,19 +395,11 @@ impl ChannelPass<'_> {
             d,
             inv,
             span: (s0, s1),
-            em,
-            sig,
             mu_m,
+            ..
         } = *ray;
         let g = &self.scene.grid;
-        let field = &self.exc.field;
-        let v = g.voxel_um;
-        // distance from the voxel's entry face for the sheet: sx·x − x_ref − sv·ix
-        let (sx, x_ref, kappa) = match self.exc.sheet.propagation {
-            Propagation::PlusX => (1.0, g.origin_um[0], d[0]),
-            Propagation::MinusX => (-1.0, -(g.origin_um[0] + v), -d[0]),
-        };
-        let sv = sx * v;
+        let pieces = self.pieces(ray);
         let mut dda = Dda::new(g, o, d, inv, s0, s1);
         let mut sum = 0.0;
         let mut w = 1.0; // e^{τ_cam(s)}: optical depth at λ_b accumulated from s0
@@ -394,26 +434,7 @@ impl ChannelPass<'_> {
             if l > 0.0 {
                 steps += 1;
                 let cell = cells[Grid::offset_in_brick(ix, iy, iz)];
-                let dye = cell.dye as usize;
-                let c = cell.conc as f64;
-                let mu_ex = cell.mu_ex as f64;
-                let mu_cam = sig[dye] * c + mu_m;
-                let k = em[dye] * c;
-                if CHEAP || k != 0.0 {
-                    let xa = o[0] + s_enter * d[0];
-                    let d0 = sx * xa - x_ref - sv * ix as f64;
-                    let sheet_att = cell.att as f64
-                        * if THIN {
-                            // d0 is in [0, v] up to rounding, which only the tested path guards
-                            exp_thin(-mu_ex * d0)
-                        } else {
-                            exp_small(-mu_ex * d0.clamp(0.0, v))
-                        };
-                    let slope = mu_cam - mu_ex * kappa;
-                    sum += k * sheet_att * w * e_int(s_enter, l, slope);
-                }
-                let x = mu_cam * l;
-                w *= if THIN { exp_thin(x) } else { exp_small(x) };
+                pieces.add::<CHEAP, THIN>(cell, ix as f64, s_enter, l, &mut sum, &mut w, &e_int);
             }
             if !more {
                 break;
@@ -424,6 +445,171 @@ impl ChannelPass<'_> {
         }
         *visited += steps;
         (sum, w)
+    }
+
+    /// The same walk and sum as [`Self::walk_sheet`] over the dense slab, z layer by z
+    /// layer: with |ω_x|, |ω_y| ≤ |ω_z| (the slab is built only for θ_max ≤ 45°) a ray
+    /// crosses at most one x face and one y face inside a layer, so each layer is three
+    /// pieces, [s_a, t₁], [t₁, t₂], [t₂, s_b] with t₁ ≤ t₂ the two crossings (each the
+    /// layer's end s_b where it does not happen); a piece that does not exist has length 0
+    /// and adds nothing (e^0 = 1 for the transmittance). The voxel of each piece follows from
+    /// which crossings came before it, so the loop has no branch but its end.
+    #[inline(always)]
+    fn walk_layers<const CHEAP: bool, const THIN: bool>(
+        &self,
+        ray: &SheetRay<'_>,
+        slab: &SheetSlab,
+        visited: &mut u64,
+        e_int: impl Fn(f64, f64, f64) -> f64,
+    ) -> (f64, f64) {
+        let SheetRay {
+            o,
+            d,
+            inv,
+            span: (s0, s1),
+            ..
+        } = *ray;
+        let g = &self.scene.grid;
+        let pieces = self.pieces(ray);
+        let dda = Dda::new(g, o, d, inv, s0, s1);
+        let mut sum = 0.0;
+        let mut w = 1.0;
+        if !dda.nonempty() {
+            return (sum, w);
+        }
+        let [jx, jy, jz] = slab.strides();
+        let (jx, jy, jz) = (dda.step[0] * jx, dda.step[1] * jy, dda.step[2] * jz);
+        let step_x = dda.step[0] as f64;
+        let [mut tx, mut ty, mut tz] = dda.t_max;
+        let [dtx, dty, dtz] = dda.t_delta;
+        let mut idx = slab.index(dda.i);
+        let mut ix = dda.i[0] as f64;
+        let mut s_a = s0;
+        let mut steps = 0u64;
+        // (a macro, not a closure: a closure called three times is not inlined)
+        macro_rules! piece {
+            ($idx:expr, $ix:expr, $s:expr, $l:expr) => {{
+                let l = $l;
+                steps += (l > 0.0) as u64;
+                if CHEAP || l > 0.0 {
+                    let cell = slab.at($idx);
+                    pieces.add::<CHEAP, THIN>(cell, $ix, $s, l, &mut sum, &mut w, &e_int);
+                }
+            }};
+        }
+        loop {
+            let s_b = lesser(tz, s1);
+            let (cx, cy) = (tx < s_b, ty < s_b);
+            if !(cx || cy) {
+                // the usual layer: one voxel from face to face
+                piece!(idx, ix, s_a, s_b - s_a);
+            } else {
+                // the crossings inside [s_a, s_b] (rounding may leave one a hair before s_a)
+                let ax = if cx { greater(tx, s_a) } else { s_b };
+                let ay = if cy { greater(ty, s_a) } else { s_b };
+                let (ox, oy) = (if cx { jx } else { 0 }, if cy { jy } else { 0 });
+                let ix_c = if cx { ix + step_x } else { ix };
+                let (t1, t2, idx_b, ix_b) = if ax < ay {
+                    (ax, ay, idx + ox, ix_c)
+                } else {
+                    (ay, ax, idx + oy, ix)
+                };
+                piece!(idx, ix, s_a, t1 - s_a);
+                piece!(idx_b, ix_b, t1, t2 - t1);
+                if cx && cy {
+                    piece!(idx + ox + oy, ix_c, t2, s_b - t2);
+                }
+                idx += ox + oy;
+                ix = ix_c;
+                tx = if cx { tx + dtx } else { tx };
+                ty = if cy { ty + dty } else { ty };
+            }
+            if s_b >= s1 {
+                break;
+            }
+            tz += dtz;
+            idx += jz;
+            s_a = s_b;
+        }
+        *visited += steps;
+        (sum, w)
+    }
+}
+
+/// The lesser of two numbers that are not NaN (one comparison, where `f64::min` also
+/// sorts out NaNs).
+#[inline(always)]
+fn lesser(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The greater of two numbers that are not NaN.
+#[inline(always)]
+fn greater(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The parts of one piece of the walk through the sheet that do not depend on its cell.
+struct SheetPieces<'t> {
+    /// d₀ = d0_at_0 + s · d0_per_s − sv · ix: the distance of o + s ω from the entry face
+    /// (for the sheet) of the voxel with x index ix.
+    d0_at_0: f64,
+    d0_per_s: f64,
+    sv: f64,
+    v: f64,
+    kappa: f64,
+    em: &'t [f64],
+    sig: &'t [f64],
+    mu_m: f64,
+}
+
+impl SheetPieces<'_> {
+    /// Adds the piece [s_a, s_a + l] in voxel `cell` (x index `ix`) to the walk's sum and
+    /// transmittance: with μ_cam = σ_d(λ_b) c + μ_m toward the objective and the sheet's
+    /// attenuation exp(−τ) = att · exp(−μ_ex d₀) at the piece's start (d₀ its distance from
+    /// the voxel's entry face for the sheet, MODEL.md "Light sheet"), it adds
+    /// em_d c · att e^{−μ_ex d₀} · w · e_int(s_a, l, μ_cam − μ_ex κ) (κ = the ray's
+    /// direction cosine along the sheet's travel, so the sheet's own attenuation inside the
+    /// voxel enters the slope) and multiplies w by e^{μ_cam l} (MODEL.md, "Detection").
+    #[allow(clippy::too_many_arguments)] // the walk's running state, kept in registers
+    #[inline(always)]
+    fn add<const CHEAP: bool, const THIN: bool>(
+        &self,
+        cell: SheetCell,
+        ix: f64,
+        s_a: f64,
+        l: f64,
+        sum: &mut f64,
+        w: &mut f64,
+        e_int: &impl Fn(f64, f64, f64) -> f64,
+    ) {
+        let dye = cell.dye as usize;
+        let c = cell.conc as f64;
+        let mu_ex = cell.mu_ex as f64;
+        let mu_cam = self.sig[dye] * c + self.mu_m;
+        let k = self.em[dye] * c;
+        if CHEAP || k != 0.0 {
+            let d0 = self.d0_at_0 + s_a * self.d0_per_s - self.sv * ix;
+            let sheet_att = cell.att as f64
+                * if THIN {
+                    // d0 is in [0, v] up to rounding, which only the tested path guards
+                    exp_thin(-mu_ex * d0)
+                } else {
+                    exp_small(-mu_ex * d0.clamp(0.0, self.v))
+                };
+            let slope = mu_cam - mu_ex * self.kappa;
+            *sum += k * sheet_att * *w * e_int(s_a, l, slope);
+        }
+        let x = mu_cam * l;
+        *w *= if THIN { exp_thin(x) } else { exp_small(x) };
     }
 }
 
@@ -747,6 +933,74 @@ impl Iterator for VoxelWalk<'_> {
 mod tests {
     use super::*;
     use crate::specimen::Voxel;
+
+    /// Two dyes in spheres and a box with gaps between them (absent bricks), in a sheet of
+    /// `profile` from `from`, at concentration × `scale`.
+    fn two_dye_block(profile: &str, from: &str, scale: f64, side: &str) -> crate::job::Prepared {
+        crate::validate::prepare(&serde_json::json!({
+            "version": 1,
+            "specimen": { "voxel_size_um": 0.5, "size_um": [40, 40, 16],
+                "objects": [
+                    { "type": "sphere", "center_um": [-9, 5, 0.3], "radius_um": 7,
+                      "dye": "EGFP", "concentration_uM": 2.0 * scale },
+                    { "type": "box", "center_um": [10, -8, -0.2], "size_um": [9, 7, 6],
+                      "dye": "mCherry", "concentration_uM": 3.0 * scale },
+                    { "type": "sphere", "center_um": [12, 12, 1], "radius_um": 3,
+                      "dye": "EGFP", "concentration_uM": 1.0 * scale }]},
+            "sheet": { "profile": profile, "thickness_um": 3.0, "from": from },
+            "objective": { "na": 0.85, "immersion_index": 1.33, "magnification": 10, "side": side,
+                           "pixel_pitch_um": 6.5, "pixels": [64, 64] },
+            "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
+            "stack": { "z_um": [0.4] }, "sampling": { "samples_per_pixel": 1 }
+        }))
+    }
+
+    #[test]
+    fn layer_walk_over_the_slab_equals_the_dda_over_the_bricks_ray_by_ray() {
+        use crate::render::excitation::Layout;
+        // thin bins (µM) and thick ones (mM, where the exact exponentials run); uniform and
+        // Gaussian sheets; both propagation directions and both camera sides
+        let cases = [
+            ("uniform", "-x", 1.0, "+z"),
+            ("uniform", "+x", 1000.0, "-z"),
+            ("gaussian", "+x", 1.0, "-z"),
+            ("gaussian", "-x", 1000.0, "+z"),
+        ];
+        for (profile, from, scale, side) in cases {
+            let p = two_dye_block(profile, from, scale, side);
+            let sc = &p.scene;
+            let ch = &sc.channels[0];
+            let eb = Excitation::compute_with(sc, ch, 0.4, Some(Layout::Bricks));
+            let es = Excitation::compute_with(sc, ch, 0.4, Some(Layout::Slab));
+            assert_eq!(eb.field.layout(), Layout::Bricks);
+            assert_eq!(es.field.layout(), Layout::Slab);
+            let rel = (eb.emitted_total() / es.emitted_total() - 1.0).abs();
+            assert!(rel < 1e-12, "{profile} {from}: emitted {rel:e}");
+            let pb = ChannelPass::new(sc, ch, &eb, 0.4);
+            let ps = ChannelPass::new(sc, ch, &es, 0.4);
+            let (mut vb, mut vs) = (0u64, 0u64);
+            let (mut nonzero, mut worst) = (0, 0.0f64);
+            for i in 0..20_000u64 {
+                let (col, row) = ((i % 64) as u32, ((i / 64) % 64) as u32);
+                let a = pb.sample(col, row, &mut SampleStream::new(i, 7), &mut vb);
+                let b = ps.sample(col, row, &mut SampleStream::new(i, 7), &mut vs);
+                assert_eq!(a.bin, b.bin);
+                let scale = a.pixel.abs().max(b.pixel.abs()).max(a.unfiltered.abs());
+                if scale > 0.0 {
+                    nonzero += 1;
+                    worst = worst.max((a.unfiltered - b.unfiltered).abs() / scale);
+                }
+            }
+            assert!(
+                nonzero > 2000,
+                "{profile} {from}: {nonzero} samples hit the dyes"
+            );
+            assert!(
+                worst < 1e-11,
+                "{profile} {from} {scale}: worst relative {worst:e}"
+            );
+        }
+    }
 
     fn ray() -> ([f64; 3], [f64; 3]) {
         let n = (0.3f64 * 0.3 + 0.2 * 0.2 + 1.0).sqrt();
