@@ -276,14 +276,14 @@ impl SheetSlab {
         (i[0] - self.first[0]) * sx + (i[1] - self.first[1]) * sy + (i[2] - self.first[2]) * sz
     }
 
-    /// The cell at `index`, or the empty cell outside the array.
+    /// The cell at `index`, or the empty cell outside the array (a negative index wraps
+    /// to far outside it).
     #[inline]
     pub fn at(&self, index: i64) -> SheetCell {
-        usize::try_from(index)
-            .ok()
-            .and_then(|i| self.cells.get(i))
-            .copied()
-            .unwrap_or_default()
+        match self.cells.get(index as usize) {
+            Some(c) => *c,
+            None => SheetCell::default(),
+        }
     }
 
     /// Cells stored, padding included.

@@ -55,11 +55,11 @@ pub struct ChannelPass<'a> {
     pub scene: &'a Scene,
     pub exc: &'a Excitation,
     n_dyes: usize,
-    /// σ_d(λ_ex) φ_d em_d(λ_b) · 602.214: emission per µM per unit irradiance, per nm; at
-    /// [b (n_dyes + 1) + d + 1], with a zero at index 0 of each bin for voxels without dye.
-    em_coef: Vec<f64>,
-    /// σ_d(λ_b) · 602.214: extinction per µM at the emission bin, laid out as `em_coef`.
-    sig_cam: Vec<f64>,
+    /// Per bin b and dye d, at [b (n_dyes + 1) + d + 1]: [σ_d(λ_ex) φ_d em_d(λ_b), σ_d(λ_b)]
+    /// · 602.214, the emission per µM per unit irradiance (per nm) and the extinction per
+    /// µM at the emission bin; index 0 of each bin is zero, for voxels without dye (one
+    /// look-up and one bounds check per voxel for both).
+    coef: Vec<[f64; 2]>,
     mu_m: Vec<f64>,
     majorant: Vec<f64>,
     /// Per bin: whether every exponent of the walk through the sheet stays below
@@ -92,8 +92,7 @@ impl<'a> ChannelPass<'a> {
         let f = channel.transmission.values();
         let q = scene.qe.values();
         // per bin, index 0 is "no dye" (zero), index d + 1 dye d
-        let mut em_coef = vec![0.0; N_BINS * (nd + 1)];
-        let mut sig_cam = vec![0.0; N_BINS * (nd + 1)];
+        let mut coef = vec![[0.0; 2]; N_BINS * (nd + 1)];
         let mut majorant = vec![0.0; N_BINS];
         let mu_m = scene.medium.mu_ext().values().to_vec();
         let total: f64 = exc.emitted_total();
@@ -102,9 +101,10 @@ impl<'a> ChannelPass<'a> {
             let sig = dye.sigma_spectrum();
             let em = dye.emission.values();
             for b in 0..N_BINS {
-                em_coef[b * (nd + 1) + d + 1] =
-                    exc.sigma_ex[d] * dye.phi * em[b] * MOLECULES_PER_UM3_PER_UM;
-                sig_cam[b * (nd + 1) + d + 1] = sig.bin(b) * MOLECULES_PER_UM3_PER_UM;
+                coef[b * (nd + 1) + d + 1] = [
+                    exc.sigma_ex[d] * dye.phi * em[b] * MOLECULES_PER_UM3_PER_UM,
+                    sig.bin(b) * MOLECULES_PER_UM3_PER_UM,
+                ];
                 majorant[b] = f64::max(majorant[b], sig.bin(b) * scene.max_density[d]);
             }
             let w = if total > 0.0 {
@@ -146,8 +146,7 @@ impl<'a> ChannelPass<'a> {
             scene,
             exc,
             n_dyes: nd,
-            em_coef,
-            sig_cam,
+            coef,
             mu_m,
             thin,
             majorant,
@@ -246,16 +245,14 @@ impl<'a> ChannelPass<'a> {
         }
 
         let stride = self.n_dyes + 1;
-        let em = &self.em_coef[b * stride..(b + 1) * stride];
-        let sig = &self.sig_cam[b * stride..(b + 1) * stride];
+        let coef = &self.coef[b * stride..(b + 1) * stride];
         let mu_m = self.mu_m[b];
         let ray = SheetRay {
             o,
             d,
             inv,
             span: (s0, s1),
-            em,
-            sig,
+            coef,
             mu_m,
         };
         // the uniform slab's irradiance E₀ is constant in it, so its walks integrate 1 and
@@ -331,7 +328,7 @@ impl<'a> ChannelPass<'a> {
                     let (tag, c) = g.raw(ix, iy, iz);
                     let dye = (tag >> 24) as usize;
                     if dye > 0 {
-                        sum *= 1.0 - (sig[dye] * c as f64 / maj).min(1.0);
+                        sum *= 1.0 - (coef[dye][1] * c as f64 / maj).min(1.0);
                     }
                 }
                 u = 1.0 - rng.uniform();
@@ -342,7 +339,7 @@ impl<'a> ChannelPass<'a> {
                 *visited += 1;
                 let dye = (seg.tag >> 24) as usize;
                 if dye > 0 {
-                    tau += sig[dye] * seg.concentration as f64 * (seg.s_leave - seg.s_enter);
+                    tau += coef[dye][1] * seg.concentration as f64 * (seg.s_leave - seg.s_enter);
                 }
             }
             sum *= (-tau).exp();
@@ -369,8 +366,7 @@ impl ChannelPass<'_> {
             sv: sx * v,
             v,
             kappa,
-            em: ray.em,
-            sig: ray.sig,
+            coef: ray.coef,
             mu_m: ray.mu_m,
         }
     }
@@ -490,7 +486,7 @@ impl ChannelPass<'_> {
         macro_rules! piece {
             ($idx:expr, $ix:expr, $s:expr, $l:expr) => {{
                 let l = $l;
-                steps += (l > 0.0) as u64;
+                steps += 1;
                 if CHEAP || l > 0.0 {
                     let cell = slab.at($idx);
                     pieces.add::<CHEAP, THIN>(cell, $ix, $s, l, &mut sum, &mut w, &e_int);
@@ -566,8 +562,7 @@ struct SheetPieces<'t> {
     sv: f64,
     v: f64,
     kappa: f64,
-    em: &'t [f64],
-    sig: &'t [f64],
+    coef: &'t [[f64; 2]],
     mu_m: f64,
 }
 
@@ -594,8 +589,9 @@ impl SheetPieces<'_> {
         let dye = cell.dye as usize;
         let c = cell.conc as f64;
         let mu_ex = cell.mu_ex as f64;
-        let mu_cam = self.sig[dye] * c + self.mu_m;
-        let k = self.em[dye] * c;
+        let [em, sig] = self.coef[dye];
+        let mu_cam = sig * c + self.mu_m;
+        let k = em * c;
         if CHEAP || k != 0.0 {
             let d0 = self.d0_at_0 + s_a * self.d0_per_s - self.sv * ix;
             let sheet_att = cell.att as f64
@@ -614,15 +610,14 @@ impl SheetPieces<'_> {
 }
 
 /// A ray through the sheet at one wavelength bin: o + s d (`inv` = 1/d) for s in `span`,
-/// and the bin's rows of the emission and extinction tables and the medium's μ.
+/// and the bin's row of the emission and extinction table and the medium's μ.
 #[derive(Clone, Copy)]
 struct SheetRay<'t> {
     o: [f64; 3],
     d: [f64; 3],
     inv: [f64; 3],
     span: (f64, f64),
-    em: &'t [f64],
-    sig: &'t [f64],
+    coef: &'t [[f64; 2]],
     mu_m: f64,
 }
 
