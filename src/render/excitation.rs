@@ -276,14 +276,26 @@ impl SheetSlab {
         (i[0] - self.first[0]) * sx + (i[1] - self.first[1]) * sy + (i[2] - self.first[2]) * sz
     }
 
-    /// The cell at `index`, or the empty cell outside the array (a negative index wraps
-    /// to far outside it).
+    /// The cells, for [`SheetSlab::cell_at`] (a slice in a local stays in registers).
     #[inline]
-    pub fn at(&self, index: i64) -> SheetCell {
-        match self.cells.get(index as usize) {
+    pub fn cells(&self) -> &[SheetCell] {
+        &self.cells
+    }
+
+    /// The cell at `index` of `cells`, or the empty cell outside the array (a negative
+    /// index wraps to far outside it).
+    #[inline(always)]
+    pub fn cell_at(cells: &[SheetCell], index: i64) -> SheetCell {
+        match cells.get(index as usize) {
             Some(c) => *c,
             None => SheetCell::default(),
         }
+    }
+
+    /// The cell at `index`, or the empty cell outside the array.
+    #[inline]
+    pub fn at(&self, index: i64) -> SheetCell {
+        Self::cell_at(&self.cells, index)
     }
 
     /// Cells stored, padding included.

@@ -430,7 +430,8 @@ impl ChannelPass<'_> {
             if l > 0.0 {
                 steps += 1;
                 let cell = cells[Grid::offset_in_brick(ix, iy, iz)];
-                pieces.add::<CHEAP, THIN>(cell, ix as f64, s_enter, l, &mut sum, &mut w, &e_int);
+                let face = pieces.sv * ix as f64;
+                pieces.add::<CHEAP, THIN>(cell, face, s_enter, l, &mut sum, &mut w, &e_int);
             }
             if !more {
                 break;
@@ -475,21 +476,23 @@ impl ChannelPass<'_> {
         }
         let [jx, jy, jz] = slab.strides();
         let (jx, jy, jz) = (dda.step[0] * jx, dda.step[1] * jy, dda.step[2] * jz);
-        let step_x = dda.step[0] as f64;
+        // sv·ix, the entry face's term of d₀, steps by ±sv with ix
+        let step_face = dda.step[0] as f64 * pieces.sv;
         let [mut tx, mut ty, mut tz] = dda.t_max;
         let [dtx, dty, dtz] = dda.t_delta;
         let mut idx = slab.index(dda.i);
-        let mut ix = dda.i[0] as f64;
+        let mut face = pieces.sv * dda.i[0] as f64;
+        let cells = slab.cells();
         let mut s_a = s0;
         let mut steps = 0u64;
         // (a macro, not a closure: a closure called three times is not inlined)
         macro_rules! piece {
-            ($idx:expr, $ix:expr, $s:expr, $l:expr) => {{
+            ($idx:expr, $face:expr, $s:expr, $l:expr) => {{
                 let l = $l;
                 steps += 1;
                 if CHEAP || l > 0.0 {
-                    let cell = slab.at($idx);
-                    pieces.add::<CHEAP, THIN>(cell, $ix, $s, l, &mut sum, &mut w, &e_int);
+                    let cell = SheetSlab::cell_at(cells, $idx);
+                    pieces.add::<CHEAP, THIN>(cell, $face, $s, l, &mut sum, &mut w, &e_int);
                 }
             }};
         }
@@ -498,25 +501,25 @@ impl ChannelPass<'_> {
             let (cx, cy) = (tx < s_b, ty < s_b);
             if !(cx || cy) {
                 // the usual layer: one voxel from face to face
-                piece!(idx, ix, s_a, s_b - s_a);
+                piece!(idx, face, s_a, s_b - s_a);
             } else {
                 // the crossings inside [s_a, s_b] (rounding may leave one a hair before s_a)
                 let ax = if cx { greater(tx, s_a) } else { s_b };
                 let ay = if cy { greater(ty, s_a) } else { s_b };
                 let (ox, oy) = (if cx { jx } else { 0 }, if cy { jy } else { 0 });
-                let ix_c = if cx { ix + step_x } else { ix };
-                let (t1, t2, idx_b, ix_b) = if ax < ay {
-                    (ax, ay, idx + ox, ix_c)
+                let face_c = if cx { face + step_face } else { face };
+                let (t1, t2, idx_b, face_b) = if ax < ay {
+                    (ax, ay, idx + ox, face_c)
                 } else {
-                    (ay, ax, idx + oy, ix)
+                    (ay, ax, idx + oy, face)
                 };
-                piece!(idx, ix, s_a, t1 - s_a);
-                piece!(idx_b, ix_b, t1, t2 - t1);
+                piece!(idx, face, s_a, t1 - s_a);
+                piece!(idx_b, face_b, t1, t2 - t1);
                 if cx && cy {
-                    piece!(idx + ox + oy, ix_c, t2, s_b - t2);
+                    piece!(idx + ox + oy, face_c, t2, s_b - t2);
                 }
                 idx += ox + oy;
-                ix = ix_c;
+                face = face_c;
                 tx = if cx { tx + dtx } else { tx };
                 ty = if cy { ty + dty } else { ty };
             }
@@ -567,7 +570,8 @@ struct SheetPieces<'t> {
 }
 
 impl SheetPieces<'_> {
-    /// Adds the piece [s_a, s_a + l] in voxel `cell` (x index `ix`) to the walk's sum and
+    /// Adds the piece [s_a, s_a + l] in voxel `cell` (x index ix, `face` = sv · ix) to the
+    /// walk's sum and
     /// transmittance: with μ_cam = σ_d(λ_b) c + μ_m toward the objective and the sheet's
     /// attenuation exp(−τ) = att · exp(−μ_ex d₀) at the piece's start (d₀ its distance from
     /// the voxel's entry face for the sheet, MODEL.md "Light sheet"), it adds
@@ -579,7 +583,7 @@ impl SheetPieces<'_> {
     fn add<const CHEAP: bool, const THIN: bool>(
         &self,
         cell: SheetCell,
-        ix: f64,
+        face: f64,
         s_a: f64,
         l: f64,
         sum: &mut f64,
@@ -593,7 +597,7 @@ impl SheetPieces<'_> {
         let mu_cam = sig * c + self.mu_m;
         let k = em * c;
         if CHEAP || k != 0.0 {
-            let d0 = self.d0_at_0 + s_a * self.d0_per_s - self.sv * ix;
+            let d0 = self.d0_at_0 + s_a * self.d0_per_s - face;
             let sheet_att = cell.att as f64
                 * if THIN {
                     // d0 is in [0, v] up to rounding, which only the tested path guards
