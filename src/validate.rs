@@ -285,15 +285,35 @@ pub fn check_spectrum(e: Effort) -> Vec<CheckResult> {
                 worst_sem = sem / peak;
             }
         }
+        // the peak of the seeds' mean spectrum, with its jackknife standard error (the
+        // peaks of the leave-one-seed-out means); tolerance 4 × that, at most the issue's
+        // "same nm" (0.5 nm)
         let (pe, pm) = (peak_nm(&em), peak_nm(&mean_spec));
+        let n = spectra.len() as f64;
+        let loo: Vec<f64> = spectra
+            .iter()
+            .map(|s| {
+                let m: Vec<f64> = (0..N_BINS)
+                    .map(|b| (n * mean_spec[b] - s[b]) / (n - 1.0))
+                    .collect();
+                peak_nm(&m)
+            })
+            .collect();
+        let loo_mean = loo.iter().sum::<f64>() / n;
+        let peak_sem =
+            ((n - 1.0) / n * loo.iter().map(|p| (p - loo_mean).powi(2)).sum::<f64>()).sqrt();
+        let tol_nm = (4.0 * peak_sem).min(0.5);
         let mut r = row(
             &format!("2 film spectrum peak = emission peak, {dye}"),
             pe,
             pm,
-            0.5 / pe,
-            "peak located by a parabola through the 9 bins around the largest; same nm = within 0.5 nm".into(),
+            tol_nm / pe,
+            format!(
+                "peak located by a parabola through the 17 bins around the smoothed largest; jackknife standard error {peak_sem:.2} nm over {} seeds; tolerance 4 × that, at most 0.5 nm (same nm)",
+                e.seeds
+            ),
         );
-        r.pass = (pe - pm).abs() <= 0.5;
+        r.pass = (pe - pm).abs() <= tol_nm;
         out.push(r);
         let tol = 4.0 * max_sem / peak;
         let mut r = row(
@@ -312,12 +332,30 @@ pub fn check_spectrum(e: Effort) -> Vec<CheckResult> {
     out
 }
 
+/// Half-width, in bins, of the window [`peak_nm`] fits its parabola over.
+const PEAK_HALF_WIDTH: usize = 8;
+
 /// Peak wavelength to a fraction of a nm: the vertex of the least-squares parabola through the
-/// 9 bins around the largest bin (robust to the noise of a flat top).
+/// 2·8 + 1 bins around the largest bin of the 5-bin moving average, refitted once around the
+/// bin of that vertex. The window's place does not jump with the noise of a flat top (as
+/// mCherry's is); the parabola's bias on a real band is the same for the emission spectrum
+/// and the film's, which the check compares with the same function.
 fn peak_nm(s: &[f64]) -> f64 {
-    let i = (0..s.len()).fold(0, |a, b| if s[b] > s[a] { b } else { a });
-    let lo = i.saturating_sub(4);
-    let hi = (i + 4).min(s.len() - 1);
+    let smooth = |b: usize| {
+        let (lo, hi) = (b.saturating_sub(2), (b + 2).min(s.len() - 1));
+        s[lo..=hi].iter().sum::<f64>() / (hi + 1 - lo) as f64
+    };
+    let i = (0..s.len()).fold(0, |a, b| if smooth(b) > smooth(a) { b } else { a });
+    let t = parabola_vertex(s, i);
+    let j = (i as f64 + t).round().clamp(0.0, (s.len() - 1) as f64) as usize;
+    bin_wavelength(j) + parabola_vertex(s, j)
+}
+
+/// Vertex (bins from `i`, within the window) of the least-squares parabola through the bins
+/// within [`PEAK_HALF_WIDTH`] of `i`; 0 where the fit is not concave.
+fn parabola_vertex(s: &[f64], i: usize) -> f64 {
+    let lo = i.saturating_sub(PEAK_HALF_WIDTH);
+    let hi = (i + PEAK_HALF_WIDTH).min(s.len() - 1);
     // fit y = c0 + c1 t + c2 t² with t = bin − i
     let mut m = [[0.0f64; 3]; 3];
     let mut r = [0.0f64; 3];
@@ -346,12 +384,12 @@ fn peak_nm(s: &[f64]) -> f64 {
         det(a) / d
     };
     let (c1, c2) = (solve(1), solve(2));
-    let t = if c2 < 0.0 {
-        (-c1 / (2.0 * c2)).clamp(-4.0, 4.0)
+    let h = PEAK_HALF_WIDTH as f64;
+    if c2 < 0.0 {
+        (-c1 / (2.0 * c2)).clamp(-h, h)
     } else {
         0.0
-    };
-    bin_wavelength(i) + t
+    }
 }
 
 /// Check 3: a sub-resolution bead at Δz from the focal plane images as a disc of radius
@@ -770,4 +808,28 @@ pub fn run_all(quick: bool) -> Report {
         checks.extend(f(e));
     }
     Report { checks }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn peak_finder_locates_an_off_grid_band_and_ignores_a_noisy_flat_top() {
+        let band = |centre: f64, width: f64| -> Vec<f64> {
+            (0..N_BINS)
+                .map(|b| (-0.5 * ((bin_wavelength(b) - centre) / width).powi(2)).exp())
+                .collect()
+        };
+        // a symmetric band between bins: the parabola's vertex is the band's centre
+        let s = band(600.3, 15.0);
+        assert!((peak_nm(&s) - 600.3).abs() < 0.02, "{}", peak_nm(&s));
+        // a broad band with ±0.5 % ripple on its top (argmax several bins off the centre):
+        // the window stays on the band, and the ripple moves the vertex by a fraction of a nm
+        let mut s = band(610.0, 30.0);
+        for (b, v) in s.iter_mut().enumerate() {
+            *v *= 1.0 + 0.005 * ((b * 7919 % 13) as f64 / 6.0 - 1.0);
+        }
+        assert!((peak_nm(&s) - 610.0).abs() < 0.5, "{}", peak_nm(&s));
+    }
 }
