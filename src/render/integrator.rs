@@ -504,8 +504,9 @@ impl ChannelPass<'_> {
                 piece!(idx, face, s_a, s_b - s_a);
             } else {
                 // the crossings inside [s_a, s_b] (rounding may leave one a hair before s_a)
-                let ax = if cx { greater(tx, s_a) } else { s_b };
-                let ay = if cy { greater(ty, s_a) } else { s_b };
+                // (a face not crossed lies at or past s_b, so the clamp gives s_b: no branch)
+                let ax = lesser(greater(tx, s_a), s_b);
+                let ay = lesser(greater(ty, s_a), s_b);
                 let (ox, oy) = (if cx { jx } else { 0 }, if cy { jy } else { 0 });
                 let face_c = if cx { face + step_face } else { face };
                 let (t1, t2, idx_b, face_b) = if ax < ay {
@@ -728,20 +729,19 @@ impl Dda {
         };
         let inv_v = 1.0 / v;
         let sm = s0 + (s1 - s0) * 1e-9;
+        // the signs of d decide the steps, without branches (they are random per ray)
         for k in 0..3 {
             let t = (o[k] + sm * d[k] - w.origin[k]) * inv_v;
             // truncation equals floor for t ≥ 0; anything below is clamped to voxel 0 anyway
             w.i[k] = (t as i64).clamp(0, dims[k] - 1);
-            if d[k] > 0.0 {
-                w.step[k] = 1;
-                w.t_delta[k] = v * inv[k];
-            } else if d[k] < 0.0 {
-                w.step[k] = -1;
-                w.t_delta[k] = -v * inv[k];
-                w.edge[k] = BRICK as i64 - 1;
-            }
+            let (up, down) = (d[k] > 0.0, d[k] < 0.0);
+            w.step[k] = up as i64 - down as i64;
+            w.t_delta[k] = (v * inv[k]).abs();
+            w.edge[k] = if down { BRICK as i64 - 1 } else { 0 };
+            let face = (w.i[k] + up as i64) as f64;
+            let t_face = (w.origin[k] + face * v - o[k]) * inv[k];
+            w.t_max[k] = if up || down { t_face } else { f64::INFINITY };
         }
-        w.next_faces();
         w
     }
 
