@@ -55,9 +55,14 @@ pub fn render_tile(
                 let (col, row) = (x0 + tx, y0 + ty);
                 let key = pixel_key(keys.0, keys.1, keys.2, row as u64 * width + col as u64);
                 let mut acc = 0.0;
+                // each sample's ray is drawn one sample ahead (see `ChannelPass::draw`)
+                let mut next = pass.draw(col, row, SampleStream::new(key, 0));
                 for k in 0..spp {
-                    let mut rng = SampleStream::new(key, k as u64);
-                    let s = pass.sample(col, row, &mut rng, &mut visited);
+                    let Some(ray) = next else { break };
+                    if k + 1 < spp {
+                        next = pass.draw(col, row, SampleStream::new(key, k as u64 + 1));
+                    }
+                    let s = pass.evaluate(ray, &mut visited);
                     if s.unfiltered != 0.0 {
                         acc += s.pixel;
                         unf[s.bin] += s.unfiltered * inv;

@@ -50,6 +50,22 @@ pub struct SampleValue {
     pub filtered: f64,
 }
 
+/// A drawn camera sample: its point q on the focal plane, direction ω and the ray's ranges,
+/// wavelength bin, and its random stream where the draw left it.
+#[derive(Clone, Copy, Debug)]
+pub struct CameraRay {
+    q: [f64; 3],
+    w: [f64; 3],
+    /// 1/ω per axis.
+    inv: [f64; 3],
+    /// The ray's range in the sheet's support (empty where it misses: s.0 ≥ s.1), and where
+    /// it leaves the block.
+    span: (f64, f64),
+    s_exit: f64,
+    b: usize,
+    rng: SampleStream,
+}
+
 /// Everything fixed for one section and channel, precomputed per wavelength bin.
 pub struct ChannelPass<'a> {
     pub scene: &'a Scene,
@@ -183,9 +199,20 @@ impl<'a> ChannelPass<'a> {
         rng: &mut SampleStream,
         visited: &mut u64,
     ) -> SampleValue {
-        let Some(alias) = &self.alias else {
-            return SampleValue::default();
-        };
+        match self.draw(col, row, *rng) {
+            Some(ray) => self.evaluate(ray, visited),
+            None => SampleValue::default(),
+        }
+    }
+
+    /// Draws a camera sample's ray of pixel (col, row) from its stream: q uniform in the
+    /// pixel, ω cosine-distributed in the cone, the wavelength bin from p(λ). `None` when
+    /// nothing emits. Apart from [`Self::evaluate`] so that a tile can draw the next
+    /// sample's ray before it walks this one's: the draw is a chain of latencies (hashes,
+    /// the disc's rejection, a square root) that then overlaps the walk.
+    #[inline]
+    pub fn draw(&self, col: u32, row: u32, mut rng: SampleStream) -> Option<CameraRay> {
+        let alias = self.alias.as_ref()?;
         let (u1, u2) = rng.uniform_pair();
         let q = [
             self.corner[0] + (col as f64 + u1) * self.pixel_um,
@@ -194,7 +221,38 @@ impl<'a> ChannelPass<'a> {
         ];
         let w = cone_direction(self.sin_theta_max, self.side, || rng.uniform_pair());
         let b = alias.sample(rng.uniform());
-        let s = self.trace(q, w, b, rng, visited);
+        let inv = [1.0 / w[0], 1.0 / w[1], 1.0 / w[2]];
+        // emission range: the sheet's support in z, the sheet's height in y, the block
+        let exc = self.exc;
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        let z_band = (exc.z_s - exc.half_support, exc.z_s + exc.half_support);
+        let (span, s_exit) = match self.clip_block(q, inv, all) {
+            Some(block) => {
+                let s = clip_slab(q[2], inv[2], z_band.0, z_band.1, block);
+                (
+                    clip_slab(q[1], inv[1], self.y_band[0], self.y_band[1], s),
+                    block.1,
+                )
+            }
+            None => ((0.0, 0.0), 0.0),
+        };
+        Some(CameraRay {
+            q,
+            w,
+            inv,
+            span,
+            s_exit,
+            b,
+            rng,
+        })
+    }
+
+    /// The value of a drawn camera sample (its stream goes on in the walk past the sheet).
+    #[inline]
+    pub fn evaluate(&self, ray: CameraRay, visited: &mut u64) -> SampleValue {
+        let b = ray.b;
+        let mut rng = ray.rng;
+        let s = self.trace(&ray, &mut rng, visited);
         if s == 0.0 {
             return SampleValue {
                 bin: b,
@@ -222,24 +280,10 @@ impl<'a> ChannelPass<'a> {
     /// ∫ Σ_d σ_d(λ_ex) N_d φ_d em_d(λ_b) E T_cam ds along the ray o + s d (d toward the
     /// objective), photons/µm² per nm per unit solid angle × 4π. Counts the voxels it looks at
     /// in `visited`.
-    pub fn trace(
-        &self,
-        o: [f64; 3],
-        d: [f64; 3],
-        b: usize,
-        rng: &mut SampleStream,
-        visited: &mut u64,
-    ) -> f64 {
+    fn trace(&self, cam: &CameraRay, rng: &mut SampleStream, visited: &mut u64) -> f64 {
         let exc = self.exc;
-        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
-        // emission range: the sheet's support in z, the sheet's height in y, the block
-        let all = (f64::NEG_INFINITY, f64::INFINITY);
-        let z_band = (exc.z_s - exc.half_support, exc.z_s + exc.half_support);
-        let Some(block) = self.clip_block(o, inv, all) else {
-            return 0.0;
-        };
-        let s = clip_slab(o[2], inv[2], z_band.0, z_band.1, block);
-        let (s0, s1) = clip_slab(o[1], inv[1], self.y_band[0], self.y_band[1], s);
+        let (o, d, inv, b) = (cam.q, cam.w, cam.inv, cam.b);
+        let (s0, s1) = cam.span;
         if s0 >= s1 {
             return 0.0;
         }
@@ -293,7 +337,7 @@ impl<'a> ChannelPass<'a> {
         }
         let mut sum = sum * e0.unwrap_or(1.0) / w;
         // past the sheet: to the block's exit
-        let s_exit = block.1;
+        let s_exit = cam.s_exit;
         let len = s_exit - s1;
         if len <= 0.0 {
             return sum;
