@@ -683,8 +683,9 @@ fn clip_slab(o: f64, inv: f64, lo: f64, hi: f64, s: (f64, f64)) -> (f64, f64) {
         };
     }
     let (a, b) = ((lo - o) * inv, (hi - o) * inv);
-    let (a, b) = if a < b { (a, b) } else { (b, a) };
-    (s.0.max(a), s.1.min(b))
+    // a finite `inv` makes both finite (no NaN for `f64::max`'s extra care to sort out)
+    let (a, b) = (lesser(a, b), greater(a, b));
+    (greater(s.0, a), lesser(s.1, b))
 }
 
 /// ∫₀ˡ E_gauss(s_a + u) e^{slope·u} du for the Gaussian sheet: with ζ = √2 (z − z_s)/w the
