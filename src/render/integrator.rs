@@ -430,17 +430,9 @@ impl ChannelPass<'_> {
         visited: &mut u64,
         e_int: impl Fn(f64, f64, f64) -> f64,
     ) -> (f64, f64) {
-        let SheetRay {
-            o,
-            d,
-            inv,
-            span: (s0, s1),
-            mu_m,
-            ..
-        } = *ray;
-        let g = &self.scene.grid;
+        let mu_m = ray.mu_m;
         let pieces = self.pieces(ray);
-        let mut dda = Dda::new(g, o, d, inv, s0, s1);
+        let mut dda = ray.dda(&self.scene.grid);
         let mut sum = 0.0;
         let mut w = 1.0; // e^{τ_cam(s)}: optical depth at λ_b accumulated from s0
         let mut steps = 0u64;
@@ -490,11 +482,10 @@ impl ChannelPass<'_> {
 
     /// The same walk and sum as [`Self::walk_sheet`] over the dense slab, z layer by z
     /// layer: with |ω_x|, |ω_y| ≤ |ω_z| (the slab is built only for θ_max ≤ 45°) a ray
-    /// crosses at most one x face and one y face inside a layer, so each layer is three
-    /// pieces, [s_a, t₁], [t₁, t₂], [t₂, s_b] with t₁ ≤ t₂ the two crossings (each the
-    /// layer's end s_b where it does not happen); a piece that does not exist has length 0
-    /// and adds nothing (e^0 = 1 for the transmittance). The voxel of each piece follows from
-    /// which crossings came before it, so the loop has no branch but its end.
+    /// crosses at most one x face and one y face inside a layer. The usual layer is one
+    /// piece from z face to z face; a layer with crossings is the pieces [s_a, t₁], [t₁, t₂]
+    /// and, where both faces are crossed, [t₂, s_b] (t₁ ≤ t₂ the crossings, each s_b where it
+    /// does not happen). The voxel of each piece follows from which crossings came before it.
     #[inline(always)]
     fn walk_layers<const CHEAP: bool, const THIN: bool>(
         &self,
@@ -503,16 +494,9 @@ impl ChannelPass<'_> {
         visited: &mut u64,
         e_int: impl Fn(f64, f64, f64) -> f64,
     ) -> (f64, f64) {
-        let SheetRay {
-            o,
-            d,
-            inv,
-            span: (s0, s1),
-            ..
-        } = *ray;
-        let g = &self.scene.grid;
+        let (s0, s1) = ray.span;
         let pieces = self.pieces(ray);
-        let dda = Dda::new(g, o, d, inv, s0, s1);
+        let dda = ray.dda(&self.scene.grid);
         let mut sum = 0.0;
         let mut w = 1.0;
         if !dda.nonempty() {
@@ -668,6 +652,14 @@ struct SheetRay<'t> {
     span: (f64, f64),
     coef: &'t [[f64; 2]],
     mu_m: f64,
+}
+
+impl SheetRay<'_> {
+    /// The voxel walk's state at the start of the span.
+    #[inline(always)]
+    fn dda(&self, g: &Grid) -> Dda {
+        Dda::new(g, self.o, self.d, self.inv, self.span.0, self.span.1)
+    }
 }
 
 /// Intersects the parameter range `s` with the slab lo ≤ o + s·d ≤ hi of one axis
