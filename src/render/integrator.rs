@@ -448,8 +448,7 @@ impl ChannelPass<'_> {
             let s_enter = dda.s;
             let Some(cells) = brick else {
                 // nothing the sheet excites: the medium only, across the whole brick
-                let (next, s_next, more) = dda.skip_brick();
-                dda = next;
+                let (s_next, more) = dda.skip_brick();
                 steps += 1;
                 if mu_m > 0.0 {
                     w *= exp_small(mu_m * (s_next - s_enter));
@@ -840,10 +839,11 @@ impl Dda {
 
     /// Crosses the current (absent) brick in one step, through the face its exit axis
     /// reaches first, and re-enters the grid one brick further on that axis. Returns where
-    /// the ray leaves the brick (capped at s1) and whether the walk goes on.
-    #[inline(never)]
-    #[cold]
-    fn skip_brick(mut self) -> (Self, f64, bool) {
+    /// the ray leaves the brick (capped at s1) and whether the walk goes on. In place: the
+    /// walk's state is a few hundred bytes, and a copy in and out per brick crossed cost
+    /// as much as the crossing in sparse specimens, where this is the walk's hot path.
+    #[inline]
+    fn skip_brick(&mut self) -> (f64, bool) {
         let (origin, v, dims) = (self.origin, self.v, self.dims);
         let b = BRICK as i64;
         let mut exit = [0i64; 3];
@@ -888,7 +888,7 @@ impl Dda {
             }
         }
         self.s = s_next;
-        (self, s_next, more)
+        (s_next, more)
     }
 }
 
@@ -933,8 +933,7 @@ impl Iterator for VoxelWalk<'_> {
             // the piece's end, and its voxel's (tag, concentration, pool slot)
             let (s_next, (tag, concentration, slot)) = match self.brick {
                 None => {
-                    let (dda, s_next, more) = self.dda.skip_brick();
-                    self.dda = dda;
+                    let (s_next, more) = self.dda.skip_brick();
                     self.done = !more;
                     self.refresh = true;
                     (s_next, (0, 0.0, usize::MAX))
