@@ -726,6 +726,7 @@ pub struct Segment {
 struct Dda {
     origin: [f64; 3],
     v: f64,
+    inv_v: f64,
     dims: [i64; 3],
     o: [f64; 3],
     d: [f64; 3],
@@ -751,6 +752,7 @@ impl Dda {
         let mut w = Self {
             origin: g.origin_um,
             v,
+            inv_v: 1.0 / v,
             dims,
             o,
             d,
@@ -846,40 +848,41 @@ impl Dda {
     fn skip_brick(&mut self) -> (f64, bool) {
         let (origin, v, dims) = (self.origin, self.v, self.dims);
         let b = BRICK as i64;
+        // the brick's exit face on each axis, and where the ray reaches it (no branches:
+        // the signs are random per ray; an axis the ray does not move along never exits)
         let mut exit = [0i64; 3];
-        let mut s_exit = f64::INFINITY;
-        let mut axis = 0;
+        let mut t = [f64::INFINITY; 3];
         for k in 0..3 {
-            if self.step[k] == 0 {
-                continue;
-            }
-            let first = (self.i[k] / b) * b;
-            exit[k] = if self.step[k] > 0 {
+            let up = self.step[k] > 0;
+            // the brick's first voxel (i ≥ 0 inside the grid)
+            let first = self.i[k] & !(b - 1);
+            exit[k] = if up {
                 (first + b).min(dims[k])
             } else {
                 first - 1
             };
-            let face = if self.step[k] > 0 {
-                exit[k]
-            } else {
-                exit[k] + 1
-            };
-            let t = (origin[k] + face as f64 * v - self.o[k]) * self.inv[k];
-            if t < s_exit {
-                s_exit = t;
-                axis = k;
-            }
+            let face = (exit[k] + !up as i64) as f64;
+            let tk = (origin[k] + face * v - self.o[k]) * self.inv[k];
+            t[k] = if self.step[k] != 0 { tk } else { f64::INFINITY };
         }
-        let s_next = s_exit.min(self.s1);
+        // the first axis of the nearest exit (on a brick edge, the lower axis goes first)
+        let axis = if t[0] <= t[1] && t[0] <= t[2] {
+            0
+        } else if t[1] <= t[2] {
+            1
+        } else {
+            2
+        };
+        let s_next = t[axis].min(self.s1);
         let mut more = false;
         if s_next < self.s1 {
             for k in 0..3 {
                 if k == axis {
                     self.i[k] = exit[k];
                 } else {
-                    let first = (self.i[k] / b) * b;
-                    let t = ((self.o[k] + s_next * self.d[k] - origin[k]) / v).max(0.0) as i64;
-                    self.i[k] = t.clamp(first, (first + b - 1).min(dims[k] - 1));
+                    let first = self.i[k] & !(b - 1);
+                    let p = (self.o[k] + s_next * self.d[k] - origin[k]) * self.inv_v;
+                    self.i[k] = (p.max(0.0) as i64).clamp(first, (first + b - 1).min(dims[k] - 1));
                 }
             }
             if self.i[axis] >= 0 && self.i[axis] < dims[axis] {
