@@ -447,9 +447,10 @@ impl ChannelPass<'_> {
         loop {
             let s_enter = dda.s;
             let Some(cells) = brick else {
-                // nothing the sheet excites: the medium only, across the whole brick
-                let (s_next, more) = dda.skip_brick();
-                steps += 1;
+                // nothing the sheet excites: the medium only, across the absent bricks
+                let (s_next, more, crossed) =
+                    dda.skip_absent(|[ix, iy, iz]| field.brick(ix, iy, iz).is_some());
+                steps += crossed;
                 if mu_m > 0.0 {
                     w *= exp_small(mu_m * (s_next - s_enter));
                 }
@@ -702,8 +703,8 @@ fn gaussian_segment(
     pre * (c * c - 2.0 * c * zeta0).exp() * std::f64::consts::PI.sqrt() / 2.0 * diff / beta
 }
 
-/// One step of a [`VoxelWalk`]: a voxel (or a whole empty brick, with tag 0) and the ray
-/// parameters where the ray enters and leaves it.
+/// One step of a [`VoxelWalk`]: a voxel (or a run of empty bricks, with tag 0, named by
+/// the voxel where it starts) and the ray parameters where the ray enters and leaves it.
 #[derive(Clone, Copy, Debug)]
 pub struct Segment {
     pub ix: usize,
@@ -839,65 +840,74 @@ impl Dda {
         (s_next, inside, i & (BRICK as i64 - 1) == self.edge[axis])
     }
 
-    /// Crosses the current (absent) brick in one step, through the face its exit axis
-    /// reaches first, and re-enters the grid one brick further on that axis. Returns where
-    /// the ray leaves the brick (capped at s1) and whether the walk goes on. In place: the
-    /// walk's state is a few hundred bytes, and a copy in and out per brick crossed cost
-    /// as much as the crossing in sparse specimens, where this is the walk's hot path.
+    /// Crosses the current (absent) brick and every absent brick after it, each in one
+    /// step through the face its exit axis reaches first, until the walk enters a brick
+    /// that `present` (given the brick's first voxel) says is there, leaves the grid, or
+    /// reaches s1. Returns where it stopped (capped at s1), whether the walk goes on, and
+    /// the bricks crossed. Works at brick resolution inside the run (only the stepped
+    /// axis's exit moves) and sets the voxel indices once, on entering a present brick.
     #[inline]
-    fn skip_brick(&mut self) -> (f64, bool) {
+    fn skip_absent(&mut self, present: impl Fn([usize; 3]) -> bool) -> (f64, bool, u64) {
         let (origin, v, dims) = (self.origin, self.v, self.dims);
         let b = BRICK as i64;
-        // the brick's exit face on each axis, and where the ray reaches it (no branches:
-        // the signs are random per ray; an axis the ray does not move along never exits)
-        let mut exit = [0i64; 3];
-        let mut t = [f64::INFINITY; 3];
-        for k in 0..3 {
-            let up = self.step[k] > 0;
-            // the brick's first voxel (i ≥ 0 inside the grid)
-            let first = self.i[k] & !(b - 1);
-            exit[k] = if up {
+        // each axis's brick (by its first voxel; i ≥ 0 inside the grid), the voxel beyond
+        // its exit face, and where the ray reaches that face (never, on an axis the ray
+        // does not move along); no branches on the ray's signs, which are random per ray
+        let mut first = self.i.map(|i| i & !(b - 1));
+        let exit_of = |k: usize, first: i64, step: i64| {
+            let up = step > 0;
+            let exit = if up {
                 (first + b).min(dims[k])
             } else {
                 first - 1
             };
-            let face = (exit[k] + !up as i64) as f64;
-            let tk = (origin[k] + face * v - self.o[k]) * self.inv[k];
-            t[k] = if self.step[k] != 0 { tk } else { f64::INFINITY };
-        }
-        // the first axis of the nearest exit (on a brick edge, the lower axis goes first)
-        let axis = if t[0] <= t[1] && t[0] <= t[2] {
-            0
-        } else if t[1] <= t[2] {
-            1
-        } else {
-            2
+            let face = (exit + !up as i64) as f64;
+            let t = (origin[k] + face * v - self.o[k]) * self.inv[k];
+            (exit, if step != 0 { t } else { f64::INFINITY })
         };
-        let s_next = t[axis].min(self.s1);
-        let mut more = false;
-        if s_next < self.s1 {
-            for k in 0..3 {
-                if k == axis {
-                    self.i[k] = exit[k];
-                } else {
-                    let first = self.i[k] & !(b - 1);
-                    let p = (self.o[k] + s_next * self.d[k] - origin[k]) * self.inv_v;
-                    self.i[k] = (p.max(0.0) as i64).clamp(first, (first + b - 1).min(dims[k] - 1));
-                }
-            }
-            if self.i[axis] >= 0 && self.i[axis] < dims[axis] {
-                self.next_faces();
-                more = true;
-            }
+        let mut exit = [0i64; 3];
+        let mut t = [f64::INFINITY; 3];
+        for k in 0..3 {
+            (exit[k], t[k]) = exit_of(k, first[k], self.step[k]);
         }
-        self.s = s_next;
-        (s_next, more)
+        let mut crossed = 0;
+        loop {
+            crossed += 1;
+            // the first axis of the nearest exit (on a brick edge, the lower axis goes first)
+            let axis = if t[0] <= t[1] && t[0] <= t[2] {
+                0
+            } else if t[1] <= t[2] {
+                1
+            } else {
+                2
+            };
+            let s_next = lesser(t[axis], self.s1);
+            self.s = s_next;
+            let e = exit[axis];
+            if s_next >= self.s1 || e < 0 || e >= dims[axis] {
+                return (s_next, false, crossed);
+            }
+            first[axis] = e & !(b - 1);
+            if present(first.map(|f| f as usize)) {
+                for k in 0..3 {
+                    self.i[k] = if k == axis {
+                        e
+                    } else {
+                        let p = (self.o[k] + s_next * self.d[k] - origin[k]) * self.inv_v;
+                        (p.max(0.0) as i64).clamp(first[k], (first[k] + b - 1).min(dims[k] - 1))
+                    };
+                }
+                self.next_faces();
+                return (s_next, true, crossed);
+            }
+            (exit[axis], t[axis]) = exit_of(axis, first[axis], self.step[axis]);
+        }
     }
 }
 
-/// The voxels of a grid crossed by o + s d for s in [s0, s1], in order (a 3-D DDA). An
-/// absent (empty) brick is crossed in one step with tag 0, so the walk's cost follows the
-/// occupied bricks, not the block's size.
+/// The voxels of a grid crossed by o + s d for s in [s0, s1], in order (a 3-D DDA). A run
+/// of absent (empty) bricks is crossed in one step with tag 0, so the walk's cost follows
+/// the occupied bricks, not the block's size.
 pub struct VoxelWalk<'g> {
     g: &'g Grid,
     dda: Dda,
@@ -936,7 +946,10 @@ impl Iterator for VoxelWalk<'_> {
             // the piece's end, and its voxel's (tag, concentration, pool slot)
             let (s_next, (tag, concentration, slot)) = match self.brick {
                 None => {
-                    let (s_next, more) = self.dda.skip_brick();
+                    let g = self.g;
+                    let (s_next, more, _) = self
+                        .dda
+                        .skip_absent(|[x, y, z]| g.brick_base(x, y, z).is_some());
                     self.done = !more;
                     self.refresh = true;
                     (s_next, (0, 0.0, usize::MAX))
@@ -1140,6 +1153,80 @@ mod tests {
                     v,
                     (q.ix, q.iy, q.iz)
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn walk_over_random_absent_bricks_sees_the_voxels_of_the_dense_walk() {
+        // half the bricks absent at random: every ray, in every direction class, meets the
+        // same occupied voxels over the same pieces as over the grid with every brick
+        // present, and covers the range with contiguous pieces
+        let (mut sparse, mut dense) = (
+            Grid::new([40, 40, 40], 0.5, [-10.0; 3]),
+            Grid::new([40, 40, 40], 0.5, [-10.0; 3]),
+        );
+        for z in 0..40 {
+            for y in 0..40 {
+                for x in 0..40 {
+                    let brick = crate::render::sampler::hash_uniforms::<1>(&[
+                        (x / 8) as u64,
+                        (y / 8) as u64,
+                        (z / 8) as u64,
+                    ])[0];
+                    let v = Voxel {
+                        dye: 1,
+                        concentration: 1.0,
+                        label: 1,
+                    };
+                    if brick < 0.5 {
+                        sparse.set(x, y, z, v);
+                        dense.set(x, y, z, v);
+                    } else {
+                        dense.set(
+                            x,
+                            y,
+                            z,
+                            Voxel {
+                                label: 1,
+                                ..Voxel::default()
+                            },
+                        );
+                    }
+                }
+            }
+        }
+        for k in 0..400u64 {
+            let u = crate::render::sampler::hash_uniforms::<6>(&[k, 1]);
+            let mut d = [u[0] - 0.5, u[1] - 0.5, u[2] - 0.5];
+            match k % 4 {
+                0 => d[0] = 0.0,
+                1 => (d[0], d[1]) = (0.0, 0.0),
+                _ => {}
+            }
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let d = d.map(|c| c / n);
+            let o = [u[3] * 8.0 - 4.0, u[4] * 8.0 - 4.0, u[5] * 8.0 - 4.0];
+            let walk = |g: &Grid| -> Vec<Segment> {
+                VoxelWalk::new(g, o, d, d.map(|c| 1.0 / c), -9.0, 9.0).collect()
+            };
+            let (a, b) = (walk(&sparse), walk(&dense));
+            // the same voxels, over the same pieces up to rounding (re-entering the grid
+            // after a run of absent bricks computes the next faces afresh, where the dense
+            // walk adds up its steps)
+            let dyed = |s: &[Segment]| -> Vec<Segment> {
+                s.iter().filter(|q| q.tag >> 24 == 1).copied().collect()
+            };
+            let (da, db) = (dyed(&a), dyed(&b));
+            assert_eq!(da.len(), db.len(), "ray {k}");
+            for (p, q) in da.iter().zip(&db) {
+                assert_eq!((p.ix, p.iy, p.iz), (q.ix, q.iy, q.iz), "ray {k}");
+                assert!((p.s_enter - q.s_enter).abs() < 1e-12, "ray {k}");
+                assert!((p.s_leave - q.s_leave).abs() < 1e-12, "ray {k}");
+            }
+            assert!((a[0].s_enter + 9.0).abs() < 1e-12, "ray {k}");
+            for w in a.windows(2) {
+                assert!((w[0].s_leave - w[1].s_enter).abs() < 1e-12, "ray {k}");
             }
         }
     }
