@@ -297,15 +297,6 @@ impl SheetSlab {
     pub fn at(&self, index: i64) -> SheetCell {
         Self::cell_at(&self.cells, index)
     }
-
-    /// Cells stored, padding included.
-    pub fn len(&self) -> usize {
-        self.cells.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.cells.is_empty()
-    }
 }
 
 /// The sheet's field in one of its two layouts.
