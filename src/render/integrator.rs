@@ -302,35 +302,25 @@ impl<'a> ChannelPass<'a> {
         // the uniform slab's irradiance E₀ is constant in it, so its walks integrate 1 and
         // the sum takes E₀ once at the end; the Gaussian's integral carries its own
         let e0 = exc.uniform_irradiance();
+        // the sheet's integral over one piece (s_a, l, slope), per profile and bin
+        let thin = |_: f64, l: f64, slope: f64| l * phi1_thin(slope * l);
+        let thick = |_: f64, l: f64, slope: f64| l * phi1(slope * l);
+        let gaussian = |sa: f64, l: f64, slope: f64| gaussian_segment(exc, o, d, sa, l, slope);
         let (sum, w) = match (&exc.field, e0) {
             (Field::Slab(slab), Some(_)) if self.thin[b] => {
-                self.walk_layers::<true, true>(&ray, slab, visited, |_, l, slope| {
-                    l * phi1_thin(slope * l)
-                })
+                self.walk_layers::<true, true>(&ray, slab, visited, thin)
             }
             (Field::Slab(slab), Some(_)) => {
-                self.walk_layers::<true, false>(&ray, slab, visited, |_, l, slope| {
-                    l * phi1(slope * l)
-                })
+                self.walk_layers::<true, false>(&ray, slab, visited, thick)
             }
             (Field::Slab(slab), None) => {
-                self.walk_layers::<false, false>(&ray, slab, visited, |sa, l, slope| {
-                    gaussian_segment(exc, o, d, sa, l, slope)
-                })
+                self.walk_layers::<false, false>(&ray, slab, visited, gaussian)
             }
             (Field::Bricks(f), Some(_)) if self.thin[b] => {
-                self.walk_sheet::<true, true>(&ray, f, visited, |_, l, slope| {
-                    l * phi1_thin(slope * l)
-                })
+                self.walk_sheet::<true, true>(&ray, f, visited, thin)
             }
-            (Field::Bricks(f), Some(_)) => {
-                self.walk_sheet::<true, false>(&ray, f, visited, |_, l, slope| l * phi1(slope * l))
-            }
-            (Field::Bricks(f), None) => {
-                self.walk_sheet::<false, false>(&ray, f, visited, |sa, l, slope| {
-                    gaussian_segment(exc, o, d, sa, l, slope)
-                })
-            }
+            (Field::Bricks(f), Some(_)) => self.walk_sheet::<true, false>(&ray, f, visited, thick),
+            (Field::Bricks(f), None) => self.walk_sheet::<false, false>(&ray, f, visited, gaussian),
         };
         if sum == 0.0 {
             return 0.0;
@@ -600,8 +590,7 @@ struct SheetPieces<'t> {
 
 impl SheetPieces<'_> {
     /// Adds the piece [s_a, s_a + l] in voxel `cell` (x index ix, `face` = sv · ix) to the
-    /// walk's sum and
-    /// transmittance: with μ_cam = σ_d(λ_b) c + μ_m toward the objective and the sheet's
+    /// walk's sum and transmittance: with μ_cam = σ_d(λ_b) c + μ_m toward the objective and the sheet's
     /// attenuation exp(−τ) = att · exp(−μ_ex d₀) at the piece's start (d₀ its distance from
     /// the voxel's entry face for the sheet, MODEL.md "Light sheet"), it adds
     /// em_d c · att e^{−μ_ex d₀} · w · e_int(s_a, l, μ_cam − μ_ex κ) (κ = the ray's
@@ -766,21 +755,18 @@ impl Dda {
             s: s0,
             s1,
         };
-        let inv_v = 1.0 / v;
         let sm = s0 + (s1 - s0) * 1e-9;
         // the signs of d decide the steps, without branches (they are random per ray)
         for k in 0..3 {
-            let t = (o[k] + sm * d[k] - w.origin[k]) * inv_v;
+            let t = (o[k] + sm * d[k] - w.origin[k]) * w.inv_v;
             // truncation equals floor for t ≥ 0; anything below is clamped to voxel 0 anyway
             w.i[k] = (t as i64).clamp(0, dims[k] - 1);
             let (up, down) = (d[k] > 0.0, d[k] < 0.0);
             w.step[k] = up as i64 - down as i64;
             w.t_delta[k] = (v * inv[k]).abs();
             w.edge[k] = if down { BRICK as i64 - 1 } else { 0 };
-            let face = (w.i[k] + up as i64) as f64;
-            let t_face = (w.origin[k] + face * v - o[k]) * inv[k];
-            w.t_max[k] = if up || down { t_face } else { f64::INFINITY };
         }
+        w.next_faces();
         w
     }
 
@@ -798,16 +784,13 @@ impl Dda {
     /// t_max of every axis from the current voxel.
     #[inline(always)]
     fn next_faces(&mut self) {
-        #[allow(clippy::needless_range_loop)] // four arrays indexed by axis
+        // no branches on the steps' signs (random per ray); an axis the ray does not move
+        // along keeps t_max infinite
+        #[allow(clippy::needless_range_loop)] // five arrays indexed by axis
         for k in 0..3 {
-            if self.step[k] != 0 {
-                let face = if self.step[k] > 0 {
-                    self.i[k] + 1
-                } else {
-                    self.i[k]
-                };
-                self.t_max[k] = (self.origin[k] + face as f64 * self.v - self.o[k]) * self.inv[k];
-            }
+            let face = (self.i[k] + (self.step[k] > 0) as i64) as f64;
+            let t = (self.origin[k] + face * self.v - self.o[k]) * self.inv[k];
+            self.t_max[k] = if self.step[k] != 0 { t } else { f64::INFINITY };
         }
     }
 
