@@ -3,6 +3,8 @@
 //! A pixel's samples are summed by one thread in sample order; tiles are reduced in tile
 //! order. So the bytes of a section depend only on (job, seed), never on the thread count.
 
+use multiversion::multiversion;
+
 use super::integrator::ChannelPass;
 use super::sampler::{pixel_key, SampleStream};
 use crate::physics::spectrum::N_BINS;
@@ -36,8 +38,17 @@ pub fn tiles(width: u32, height: u32) -> Vec<(u32, u32, u32, u32)> {
 }
 
 /// Renders one tile of a channel pass: `spp` samples per pixel, averaged.
-pub fn render_tile(
-    pass: &ChannelPass<'_>,
+///
+/// Compiled for x86-64-v4 (AVX-512) and x86-64-v3 (AVX2, FMA) besides the baseline, and the
+/// best the CPU has is picked at run time (the samples' code is inlined into it, so it all
+/// gets the wider instructions). Rust never fuses a multiply and an add on its own, so every
+/// version computes the same bits: outputs do not depend on the CPU.
+#[multiversion(targets(
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+sse3+ssse3+sse4.1+sse4.2",
+))]
+pub fn render_tile<'a>(
+    pass: &ChannelPass<'a>,
     keys: (u64, u64, u64),
     tile: (u32, u32, u32, u32),
     spp: u32,

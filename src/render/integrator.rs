@@ -210,7 +210,7 @@ impl<'a> ChannelPass<'a> {
     /// nothing emits. Apart from [`Self::evaluate`] so that a tile can draw the next
     /// sample's ray before it walks this one's: the draw is a chain of latencies (hashes,
     /// the disc's rejection, a square root) that then overlaps the walk.
-    #[inline]
+    #[inline(always)]
     pub fn draw(&self, col: u32, row: u32, mut rng: SampleStream) -> Option<CameraRay> {
         let alias = self.alias.as_ref()?;
         let (u1, u2) = rng.uniform_pair();
@@ -248,7 +248,7 @@ impl<'a> ChannelPass<'a> {
     }
 
     /// The value of a drawn camera sample (its stream goes on in the walk past the sheet).
-    #[inline]
+    #[inline(always)]
     pub fn evaluate(&self, ray: CameraRay, visited: &mut u64) -> SampleValue {
         let b = ray.b;
         let mut rng = ray.rng;
@@ -280,6 +280,7 @@ impl<'a> ChannelPass<'a> {
     /// ∫ Σ_d σ_d(λ_ex) N_d φ_d em_d(λ_b) E T_cam ds along the ray o + s d (d toward the
     /// objective), photons/µm² per nm per unit solid angle × 4π. Counts the voxels it looks at
     /// in `visited`.
+    #[inline(always)]
     fn trace(&self, cam: &CameraRay, rng: &mut SampleStream, visited: &mut u64) -> f64 {
         let exc = self.exc;
         let (o, d, inv, b) = (cam.q, cam.w, cam.inv, cam.b);
