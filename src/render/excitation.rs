@@ -57,15 +57,81 @@ pub struct SheetCell {
 
 /// The sheet's field over the bricks it reaches: a table over the bricks of the slab
 /// (every brick column along x, the brick rows of the sheet's y band and z support) that
-/// points at 512 cells for each occupied brick, in the grid's in-brick order.
+/// points at an index of each occupied brick, which points at the cells of its dye voxels
+/// only. A voxel without dye reads as the empty cell (no dye: the walk takes only the
+/// medium's μ there), so a sparse specimen's field takes memory by its dye voxels, not by
+/// its bricks.
 #[derive(Clone, Debug)]
 pub struct SheetField {
     /// Brick coordinates of the table's first brick, and the table's size in bricks.
     b0: [usize; 3],
     bn: [usize; 3],
-    /// Index in `cells` of each brick's first cell, or NONE.
+    /// Index in `bricks` of each table entry, or NONE.
     table: Vec<u32>,
+    bricks: Vec<BrickCells>,
     cells: Vec<SheetCell>,
+}
+
+/// Which voxels of a field brick hold dye, and where their cells are: the cell of in-brick
+/// offset o (if bit o of `mask` is set) is at base + rank[o / 64] + the set bits of
+/// mask[o / 64] below bit o % 64.
+#[derive(Clone, Copy, Debug, Default)]
+struct BrickCells {
+    mask: [u64; CELLS / 64],
+    rank: [u16; CELLS / 64],
+    base: u32,
+}
+
+impl BrickCells {
+    /// The dye voxels of the grid's brick at pool slot base `grid_base` (ranks from 0).
+    fn of(g: &Grid, grid_base: usize) -> Self {
+        let mut b = Self::default();
+        for o in 0..CELLS {
+            if g.raw_at(grid_base + o).0 >> 24 != 0 {
+                b.mask[o / 64] |= 1 << (o % 64);
+            }
+        }
+        let mut r = 0u16;
+        for (rank, m) in b.rank.iter_mut().zip(&b.mask) {
+            *rank = r;
+            r += m.count_ones() as u16;
+        }
+        b
+    }
+
+    /// Cells the brick stores.
+    fn count(&self) -> usize {
+        self.rank[CELLS / 64 - 1] as usize + self.mask[CELLS / 64 - 1].count_ones() as usize
+    }
+
+    /// Index of offset `o`'s cell among the brick's (from 0), if it has one.
+    #[inline(always)]
+    fn rank_of(&self, o: usize) -> Option<usize> {
+        let (w, bit) = ((o >> 6) & (CELLS / 64 - 1), o & 63);
+        let m = self.mask[w];
+        ((m >> bit) & 1 != 0)
+            .then(|| self.rank[w] as usize + (m & ((1u64 << bit) - 1)).count_ones() as usize)
+    }
+}
+
+/// One brick of a [`SheetField`], for reading its cells.
+#[derive(Clone, Copy)]
+pub struct FieldBrick<'f> {
+    index: &'f BrickCells,
+    cells: &'f [SheetCell],
+}
+
+impl FieldBrick<'_> {
+    /// The cell at in-brick offset `o` ([`Grid::offset_in_brick`]); the empty cell where
+    /// the voxel holds no dye.
+    #[inline(always)]
+    pub fn cell(&self, o: usize) -> SheetCell {
+        self.index
+            .rank_of(o)
+            .and_then(|r| self.cells.get(self.index.base as usize + r))
+            .copied()
+            .unwrap_or_default()
+    }
 }
 
 impl SheetField {
@@ -77,42 +143,50 @@ impl SheetField {
             .then(|| (rz * self.bn[1] + ry) * self.bn[0] + bx)
     }
 
-    /// The cells of the brick holding voxel (ix, iy, iz), if the sheet reaches it and it is
-    /// occupied.
+    /// The brick holding voxel (ix, iy, iz), if the sheet reaches it and it is occupied.
     #[inline]
-    pub fn brick(&self, ix: usize, iy: usize, iz: usize) -> Option<&[SheetCell; CELLS]> {
+    pub fn brick(&self, ix: usize, iy: usize, iz: usize) -> Option<FieldBrick<'_>> {
         let f = self.table[self.entry(ix / BRICK, iy / BRICK, iz / BRICK)?];
-        if f == NONE {
-            return None;
-        }
-        let start = f as usize;
-        self.cells.get(start..start + CELLS)?.try_into().ok()
+        let index = self.bricks.get(f as usize)?;
+        Some(FieldBrick {
+            index,
+            cells: &self.cells,
+        })
     }
 
     /// The cell of voxel (ix, iy, iz), if its brick is in the field.
     pub fn cell(&self, ix: usize, iy: usize, iz: usize) -> Option<SheetCell> {
         self.brick(ix, iy, iz)
-            .map(|b| b[Grid::offset_in_brick(ix, iy, iz)])
+            .map(|b| b.cell(Grid::offset_in_brick(ix, iy, iz)))
     }
 
     /// Bricks stored.
     pub fn bricks(&self) -> usize {
-        self.cells.len() / CELLS
+        self.bricks.len()
+    }
+
+    /// Bytes the table, the bricks' indices and the cells take.
+    pub fn memory_bytes(&self) -> usize {
+        self.table.len() * 4
+            + self.bricks.len() * std::mem::size_of::<BrickCells>()
+            + self.cells.len() * std::mem::size_of::<SheetCell>()
     }
 }
 
-/// The bricks of the slab (see [`SheetField`]) and where each brick row's cells start,
-/// counted before anything is built.
+/// The bricks of the slab (see [`SheetField`]), counted before anything is built.
 struct BrickBuild {
     rows: Vec<(usize, usize)>,
     field: SheetField,
-    row_start: Vec<usize>,
-    cells: usize,
+    /// Index of each row's first brick in the field's bricks (and their count, last).
+    row_first: Vec<usize>,
+    /// Each field brick's slot base in the grid's pool.
+    grid_base: Vec<usize>,
+    /// Voxels of the occupied bricks (the slab's cells are weighed against these).
+    slots: usize,
 }
 
 impl BrickBuild {
-    /// The table: the slab's occupied bricks, brick row by brick row (fixed brick y and z),
-    /// each at its place in one allocation of cells.
+    /// The table: the slab's occupied bricks, brick row by brick row (fixed brick y and z).
     fn plan(g: &Grid, iz: (usize, usize), iy: (usize, usize)) -> Self {
         let [nbx, _, _] = g.brick_dims();
         let rows: Vec<(usize, usize)> = if iz.0 < iz.1 && iy.0 < iy.1 {
@@ -134,41 +208,59 @@ impl BrickBuild {
             b0,
             bn,
             table: vec![NONE; bn[0] * bn[1] * bn[2]],
+            bricks: Vec::new(),
             cells: Vec::new(),
         };
-        let mut row_start = Vec::with_capacity(rows.len() + 1);
-        let mut next = 0;
+        let mut row_first = Vec::with_capacity(rows.len() + 1);
+        let mut grid_base = Vec::new();
         for &(by, bz) in &rows {
-            row_start.push(next);
+            row_first.push(grid_base.len());
             for bx in 0..nbx {
-                if g.brick_base(bx * BRICK, by * BRICK, bz * BRICK).is_some() {
+                if let Some(base) = g.brick_base(bx * BRICK, by * BRICK, bz * BRICK) {
                     if let Some(e) = field.entry(bx, by, bz) {
-                        field.table[e] = next as u32;
-                        next += CELLS;
+                        field.table[e] = grid_base.len() as u32;
+                        grid_base.push(base);
                     }
                 }
             }
         }
-        row_start.push(next);
+        row_first.push(grid_base.len());
+        let slots = grid_base.len() * CELLS;
         Self {
             rows,
             field,
-            row_start,
-            cells: next,
+            row_first,
+            grid_base,
+            slots,
         }
     }
 
-    /// Each brick row (8 × 8 voxel rows along x) fills its own part of the cells in
-    /// parallel; the sums come back in row order, so they do not depend on the thread count.
+    /// Finds each brick's dye voxels (in parallel), places their cells in one allocation,
+    /// then each brick row (8 × 8 voxel rows along x) fills its own part of it in parallel;
+    /// the sums come back in row order, so they do not depend on the thread count.
     fn build(self, b: &RowBuild<'_>) -> (SheetField, Vec<RowSums>) {
         let Self {
             rows,
             mut field,
-            row_start,
-            cells: n,
+            row_first,
+            grid_base,
+            slots: _,
         } = self;
         let g = b.g;
-        let mut cells = vec![SheetCell::default(); n];
+        let mut bricks: Vec<BrickCells> = grid_base
+            .par_iter()
+            .map(|&base| BrickCells::of(g, base))
+            .collect();
+        let mut next = 0usize;
+        for brick in &mut bricks {
+            brick.base = next as u32;
+            next += brick.count();
+        }
+        let row_start: Vec<usize> = row_first
+            .iter()
+            .map(|&i| bricks.get(i).map_or(next, |b| b.base as usize))
+            .collect();
+        let mut cells = vec![SheetCell::default(); next];
         let mut parts: Vec<&mut [SheetCell]> = Vec::with_capacity(rows.len());
         let mut rest = cells.as_mut_slice();
         for w in row_start.windows(2) {
@@ -176,25 +268,30 @@ impl BrickBuild {
             parts.push(part);
             rest = tail;
         }
-        let index = &field;
+        let table = &field;
+        let bricks_ref = &bricks;
         let sums: Vec<RowSums> = parts
             .into_par_iter()
             .zip(rows.par_iter().zip(&row_start))
             .map(|(part, (&(by, bz), &first))| {
                 let mut out = b.sums();
                 let bases = b.bases(by * BRICK, bz * BRICK);
-                // where each present brick's cells start in this row's part (from the table)
-                let starts: Vec<Option<usize>> = (0..bases.len())
+                // each present brick's index, and where its cells start in this row's part
+                let here: Vec<Option<(&BrickCells, usize)>> = (0..bases.len())
                     .map(|bx| {
                         bases[bx]?;
-                        Some(index.table[index.entry(bx, by, bz)?] as usize - first)
+                        let c = bricks_ref.get(table.table[table.entry(bx, by, bz)?] as usize)?;
+                        Some((c, c.base as usize - first))
                     })
                     .collect();
                 for jz in bz * BRICK..((bz + 1) * BRICK).min(g.dims[2]) {
                     for jy in by * BRICK..((by + 1) * BRICK).min(g.dims[1]) {
                         b.fill_row(jy, jz, &bases, &mut out, |jx, cell| {
-                            if let Some(st) = starts[jx / BRICK] {
-                                part[st + Grid::offset_in_brick(jx, jy, jz)] = cell;
+                            if let Some((c, st)) = here[jx / BRICK] {
+                                // (every voxel `put` gets holds dye, so it has its cell)
+                                if let Some(r) = c.rank_of(Grid::offset_in_brick(jx, jy, jz)) {
+                                    part[st + r] = cell;
+                                }
                             }
                         });
                     }
@@ -202,6 +299,7 @@ impl BrickBuild {
                 out
             })
             .collect();
+        field.bricks = bricks;
         field.cells = cells;
         (field, sums)
     }
@@ -230,8 +328,8 @@ impl SheetSlab {
     }
 
     /// Each voxel row fills its own row of cells in parallel; the sums come back in row
-    /// order, so they do not depend on the thread count. Voxels of absent bricks keep the
-    /// empty cell (no dye: the walk takes only the medium's μ there).
+    /// order, so they do not depend on the thread count. Voxels of absent bricks and voxels
+    /// without dye keep the empty cell (no dye: the walk takes only the medium's μ there).
     fn build(b: &RowBuild<'_>, iz: (usize, usize), iy: (usize, usize)) -> (Self, Vec<RowSums>) {
         if Self::cells_for(b.g, iz, iy) == 0 {
             let empty = Self {
@@ -321,6 +419,14 @@ impl Field {
         }
     }
 
+    /// Bytes the field's cells and brick table take.
+    pub fn memory_bytes(&self) -> usize {
+        match self {
+            Field::Bricks(f) => f.memory_bytes(),
+            Field::Slab(s) => s.cells.len() * std::mem::size_of::<SheetCell>(),
+        }
+    }
+
     pub fn layout(&self) -> Layout {
         match self {
             Field::Bricks(_) => Layout::Bricks,
@@ -404,7 +510,8 @@ struct RowBuild<'a> {
 impl RowBuild<'_> {
     /// Fills voxel row (jy, jz): walks it brick by brick in the sheet's direction of travel,
     /// accumulating τ voxel by voxel (an absent brick adds the medium's μ over its length),
-    /// hands every voxel of a present brick to `put` (x index, cell), and adds each dye
+    /// hands every dye voxel to `put` (x index, cell; the others keep the empty cell, with
+    /// which the walk takes only the medium's μ), and adds each dye
     /// voxel's emission ∫_voxel E σ N φ dV to `out` (MODEL.md, "Light sheet" and
     /// "Fluorescence emission"). `bases` holds the grid's pool base of each brick along x.
     fn fill_row(
@@ -444,12 +551,14 @@ impl RowBuild<'_> {
                 };
                 let (tag, c) = g.raw_in(base, jx, jy, jz);
                 let dye = (tag >> 24) as usize;
+                if dye == 0 {
+                    // the empty cell: the walk takes only the medium's μ there
+                    out.max_mu = out.max_mu.max(self.mu_m as f32 as f64);
+                    tau += self.mu_m * v;
+                    continue;
+                }
                 let n = units::number_density(c as f64);
-                let m = if dye > 0 {
-                    self.sigma_ex[dye - 1] * n
-                } else {
-                    0.0
-                } + self.mu_m;
+                let m = self.sigma_ex[dye - 1] * n + self.mu_m;
                 let a = (-tau).exp();
                 out.max_mu = out.max_mu.max(m as f32 as f64);
                 put(
@@ -457,11 +566,11 @@ impl RowBuild<'_> {
                     SheetCell {
                         att: a as f32,
                         mu_ex: m as f32,
-                        conc: if dye > 0 { c } else { 0.0 },
+                        conc: c,
                         dye: dye as u32,
                     },
                 );
-                if dye > 0 && oy > 0.0 {
+                if oy > 0.0 {
                     let xc = lo[0] + (jx as f64 + 0.5) * v;
                     // ∫_voxel E dV = N_ph · overlap_y · ∫ profile dz / H · ∫ exp(−τ) dx
                     // (the beam radius w(x) taken at the voxel centre)
@@ -550,7 +659,7 @@ impl Excitation {
         let bricks = BrickBuild::plan(g, iz, iy);
         let slab_cells = SheetSlab::cells_for(g, iz, iy);
         let layout = layout.unwrap_or(
-            if scene.objective.sin2_theta_max() <= LAYER_SIN2_MAX && slab_cells <= 2 * bricks.cells
+            if scene.objective.sin2_theta_max() <= LAYER_SIN2_MAX && slab_cells <= 2 * bricks.slots
             {
                 Layout::Slab
             } else {
@@ -691,5 +800,58 @@ mod tests {
         }
         assert!(seen > 1000, "{seen}");
         assert!((b.emitted_total() / s.emitted_total() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_bricked_field_stores_a_cell_per_dye_voxel_only() {
+        // sub-voxel beads: most voxels of their bricks hold no dye
+        let p = crate::validate::prepare(&json!({
+            "version": 1,
+            "specimen": { "voxel_size_um": 0.5, "size_um": [40, 20, 20],
+                          "objects": [{ "type": "beads", "count": 300, "radius_um": 0.2,
+                                        "dye": "EGFP", "concentration_uM": 50, "seed": 3 }] },
+            "sheet": { "profile": "gaussian", "thickness_um": 3 },
+            "objective": { "na": 0.5, "magnification": 10, "pixel_pitch_um": 6.5, "pixels": [8, 8] },
+            "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
+            "stack": { "z_um": [0.0] }, "sampling": { "samples_per_pixel": 1 }
+        }));
+        let ch = &p.scene.channels[0];
+        let b = Excitation::compute_with(&p.scene, ch, 0.0, Some(Layout::Bricks));
+        let s = Excitation::compute_with(&p.scene, ch, 0.0, Some(Layout::Slab));
+        let g = &p.scene.grid;
+        let (mut dye_voxels, mut empty_in_bricks) = (0usize, 0usize);
+        for iz in s.iz.0..s.iz.1 {
+            for iy in s.iy.0..s.iy.1 {
+                for ix in 0..g.dims[0] {
+                    let cs = s.field.cell(ix, iy, iz).unwrap_or_default();
+                    let cb = b.field.cell(ix, iy, iz);
+                    assert_eq!(cs, cb.unwrap_or_default(), "({ix}, {iy}, {iz})");
+                    dye_voxels += (cs.dye > 0) as usize;
+                    empty_in_bricks += (cb.is_some_and(|c| c.dye == 0)) as usize;
+                }
+            }
+        }
+        let Field::Bricks(f) = &b.field else {
+            panic!("forced layout")
+        };
+        assert!(dye_voxels > 100, "{dye_voxels}");
+        assert!(empty_in_bricks > 10 * dye_voxels, "{empty_in_bricks}");
+        // a cell for each dye voxel of the bricks stored (over their whole z range), and
+        // for no other voxel
+        let mut in_bricks = 0;
+        for iz in 0..g.dims[2] {
+            for iy in 0..g.dims[1] {
+                for ix in 0..g.dims[0] {
+                    if let Some(c) = b.field.cell(ix, iy, iz) {
+                        let dye = g.get(ix, iy, iz).dye as u32;
+                        assert_eq!(c.dye, dye, "({ix}, {iy}, {iz})");
+                        in_bricks += (dye > 0) as usize;
+                    }
+                }
+            }
+        }
+        assert!(in_bricks >= dye_voxels);
+        let stored: usize = f.bricks.iter().map(BrickCells::count).sum();
+        assert_eq!((stored, f.cells.len()), (in_bricks, in_bricks));
     }
 }

@@ -456,7 +456,7 @@ impl ChannelPass<'_> {
             let l = s_next - s_enter;
             if l > 0.0 {
                 steps += 1;
-                let cell = cells[Grid::offset_in_brick(ix, iy, iz)];
+                let cell = cells.cell(Grid::offset_in_brick(ix, iy, iz));
                 let face = pieces.sv * ix as f64;
                 pieces.add::<CHEAP, THIN>(cell, face, s_enter, l, &mut sum, &mut w, &e_int);
             }

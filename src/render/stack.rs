@@ -162,6 +162,13 @@ pub fn render_section(
     for (c, ch) in scene.channels.iter().enumerate() {
         let tc = Instant::now();
         let exc = Excitation::compute(scene, ch, z_s);
+        tracing::debug!(
+            channel = %ch.name,
+            layout = ?exc.field.layout(),
+            field_mib = exc.field.memory_bytes() as f64 / (1u64 << 20) as f64,
+            seconds = tc.elapsed().as_secs_f64(),
+            "excitation field built"
+        );
         let pass = ChannelPass::new(scene, ch, &exc, z_f);
         let keys = (scene.seed, k as u64, c as u64);
         let results: Vec<Option<TileResult>> = tile_list
