@@ -641,33 +641,59 @@ pub fn check_energy(e: Effort) -> Vec<CheckResult> {
             .into(),
     )];
     // the film check needs the emission unabsorbed: a medium absorbing only at λ_ex
-    let mut d0 = doc.clone();
-    d0["specimen"]["medium"] =
+    let unabsorbed =
         json!({ "absorption_per_um": [[350, 0.02], [495, 0.02], [496, 0.0], [800, 0.0]] });
-    let films0: Vec<f64> = (0..e.seeds)
+    let mut d0 = doc.clone();
+    d0["specimen"]["medium"] = unabsorbed.clone();
+    out.push(film_total_row(
+        "5 film total = emitted × (1−cosθ)/2",
+        "medium absorbing only at λ_ex",
+        &d0,
+        e,
+    ));
+    // the same over a block 6.6 Rayleigh ranges wide (x_R = 9 µm), where the support
+    // ±3 w(x) that a ray walks near the waist is 3.5 times narrower than at the block's ends
+    let mut wide = d0;
+    wide["specimen"]["size_um"] = json!([60, 12, 12]);
+    wide["specimen"]["objects"] = json!([{ "type": "box", "center_um": [0, 0, 0], "size_um": [56, 8, 8],
+                                           "dye": "flat-test", "concentration_uM": 2000.0 }]);
+    wide["sheet"] = json!({ "profile": "gaussian", "thickness_um": 1.2, "waist_x_um": 0.0 });
+    wide["objective"] =
+        json!({ "na": 0.8, "magnification": 10, "pixel_pitch_um": 6.5, "pixels": [128, 32] });
+    out.push(film_total_row(
+        "5 film total, Gaussian over 6.6 x_R",
+        "per-ray support ±3 w(x): waist 1.2 µm FWHM, 60 µm block",
+        &wide,
+        e,
+    ));
+    out
+}
+
+/// The unfiltered film total of `doc` over `e.seeds` seeds against the emitted photons
+/// times the collection fraction (1 − cos θ_max)/2: `doc` must absorb none of the emission.
+fn film_total_row(name: &str, what: &str, doc: &Value, e: Effort) -> CheckResult {
+    let films: Vec<f64> = (0..e.seeds)
         .map(|seed| {
-            let mut d = d0.clone();
+            let mut d = doc.clone();
             d["seed"] = json!(seed + 1);
             r_film(&prepare(&d))
         })
         .collect();
-    let (m0, sem0) = mean_sem(&films0);
-    let p0 = prepare(&d0);
-    let exc0 =
-        crate::render::excitation::Excitation::compute(&p0.scene, &p0.scene.channels[0], 0.7);
-    let expect0 = exc0.emitted_total() * p0.scene.objective.collection_fraction();
-    out.push(row(
-        "5 film total = emitted × (1−cosθ)/2",
-        expect0,
-        m0,
-        (4.0 * sem0 / expect0).max(1e-4),
+    let (m, sem) = mean_sem(&films);
+    let p = prepare(doc);
+    let exc = crate::render::excitation::Excitation::compute(&p.scene, &p.scene.channels[0], 0.7);
+    let expect = exc.emitted_total() * p.scene.objective.collection_fraction();
+    row(
+        name,
+        expect,
+        m,
+        (4.0 * sem / expect).max(1e-4),
         format!(
-            "medium absorbing only at λ_ex; {} seeds; MC standard error {:.1e}",
+            "{what}; {} seeds; MC standard error {:.1e}",
             e.seeds,
-            sem0 / expect0
+            sem / expect
         ),
-    ));
-    out
+    )
 }
 
 fn r_film(p: &Prepared) -> f64 {

@@ -82,11 +82,19 @@ impl Sheet {
         }
     }
 
-    /// Largest half-support over an x-range (w(x) is largest far from the waist).
+    /// Largest half-support over the x-range between x0 and x1: w(x) grows with the
+    /// distance from the waist, so it is the half-support at the end farther from it.
+    #[inline]
     pub fn max_half_support(&self, x0: f64, x1: f64) -> f64 {
-        self.half_support(x0)
-            .max(self.half_support(x1))
-            .max(self.half_support((x0 + x1) / 2.0))
+        let far = match self.profile {
+            SheetProfile::Gaussian { waist_x_um, .. }
+                if (x0 - waist_x_um).abs() > (x1 - waist_x_um).abs() =>
+            {
+                x0
+            }
+            _ => x1,
+        };
+        self.half_support(far)
     }
 
     /// Whether y lies in the sheet's height.

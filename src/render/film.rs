@@ -41,8 +41,8 @@ pub fn tiles(width: u32, height: u32) -> Vec<(u32, u32, u32, u32)> {
 ///
 /// Compiled for x86-64-v4 (AVX-512) and x86-64-v3 (AVX2, FMA) besides the baseline, and the
 /// best the CPU has is picked at run time (the samples' code is inlined into it, so it all
-/// gets the wider instructions). Rust never fuses a multiply and an add on its own, so every
-/// version computes the same bits: outputs do not depend on the CPU.
+/// gets the wider instructions). Rust never fuses a multiply and an add or reorders
+/// floating-point sums on its own, so the version picked changes no bit of the output.
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+sse3+ssse3+sse4.1+sse4.2",

@@ -100,6 +100,8 @@ pub struct ChannelPass<'a> {
     side: f64,
     /// The sheet's extent in y.
     y_band: [f64; 2],
+    /// Whether the sheet is Gaussian (its support depends on x).
+    gaussian: bool,
 }
 
 impl<'a> ChannelPass<'a> {
@@ -182,6 +184,7 @@ impl<'a> ChannelPass<'a> {
                 exc.sheet.center_y_um - exc.sheet.height_um / 2.0,
                 exc.sheet.center_y_um + exc.sheet.height_um / 2.0,
             ],
+            gaussian: exc.uniform_irradiance().is_none(),
         }
     }
 
@@ -229,10 +232,8 @@ impl<'a> ChannelPass<'a> {
         let (span, s_exit) = match self.clip_block(q, inv, all) {
             Some(block) => {
                 let s = clip_slab(q[2], inv[2], z_band.0, z_band.1, block);
-                (
-                    clip_slab(q[1], inv[1], self.y_band[0], self.y_band[1], s),
-                    block.1,
-                )
+                let s = clip_slab(q[1], inv[1], self.y_band[0], self.y_band[1], s);
+                (self.local_support(q, w, inv, s), block.1)
             }
             None => ((0.0, 0.0), 0.0),
         };
@@ -266,6 +267,22 @@ impl<'a> ChannelPass<'a> {
             unfiltered: phi * self.w_unf[b],
             filtered: phi * self.w_filt[b],
         }
+    }
+
+    /// The ray's range `s` in the sheet's support over the whole block, narrowed to the
+    /// support ±3 w(x) over the x the ray spans in it (w grows away from the waist, so its
+    /// largest value there is at an end): a Gaussian sheet's support is widest far from the
+    /// waist, and a ray near the waist need not walk the width it has there. Past the
+    /// narrowed range the transmittance to the objective is taken from the grid as before
+    /// (MODEL.md, "Light sheet"; the renderer integrates the sheet over ±3 w(x)).
+    #[inline(always)]
+    fn local_support(&self, q: [f64; 3], w: [f64; 3], inv: [f64; 3], s: (f64, f64)) -> (f64, f64) {
+        if !self.gaussian || s.0 >= s.1 {
+            return s;
+        }
+        let h = (self.exc.sheet).max_half_support(q[0] + s.0 * w[0], q[0] + s.1 * w[0]);
+        let z_s = self.exc.z_s;
+        clip_slab(q[2], inv[2], z_s - h, z_s + h, s)
     }
 
     /// Parameter range [s0, s1] of the ray inside the block, if any (`inv` = 1/d).
