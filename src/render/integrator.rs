@@ -280,7 +280,10 @@ impl<'a> ChannelPass<'a> {
         if !self.gaussian || s.0 >= s.1 {
             return s;
         }
-        let h = (self.exc.sheet).max_half_support(q[0] + s.0 * w[0], q[0] + s.1 * w[0]);
+        let h = self
+            .exc
+            .sheet
+            .max_half_support(q[0] + s.0 * w[0], q[0] + s.1 * w[0]);
         let z_s = self.exc.z_s;
         clip_slab(q[2], inv[2], z_s - h, z_s + h, s)
     }
