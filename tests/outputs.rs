@@ -322,6 +322,61 @@ fn cli_render_writes_the_same_bytes_as_the_library() {
 }
 
 #[test]
+fn the_simd_builds_of_the_renderer_write_the_baselines_bytes() {
+    // film::render_tile picks an AVX-512 or AVX2 build of the tile loop at run time;
+    // LSFM_SIMD=off keeps the baseline build. Both must give the same bytes: the tiny job
+    // (uniform sheet, dense slab walk) and a Gaussian sheet at NA 1.0 over beads (the
+    // bricks' DDA walk, per-ray supports). On a CPU without AVX2 both runs are the baseline.
+    let mut gaussian = tiny_job([W, H], 6);
+    gaussian["sheet"] = json!({ "profile": "gaussian", "thickness_um": 1.5 });
+    gaussian["objective"]["na"] = json!(1.0);
+    gaussian["specimen"]["objects"]
+        .as_array_mut()
+        .unwrap()
+        .push(
+            json!({ "type": "beads", "count": 40, "radius_um": 0.2, "dye": "EGFP",
+                      "concentration_uM": 100.0, "seed": 2 }),
+        );
+    for (name, job) in [("uniform", tiny_job([W, H], 5)), ("gaussian", gaussian)] {
+        let dir = scratch(&format!("simd-{name}"));
+        let job_path = dir.join("job.json");
+        std::fs::write(&job_path, job.to_string()).unwrap();
+        let run = |out: &str, simd_off: bool| {
+            let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_lsfm"));
+            c.args(["render", job_path.to_str().unwrap(), "--out"])
+                .arg(dir.join(out))
+                .env_remove("LSFM_SIMD");
+            if simd_off {
+                c.env("LSFM_SIMD", "off");
+            }
+            let o = c.output().unwrap();
+            assert_eq!(
+                o.status.code(),
+                Some(0),
+                "{}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        };
+        run("best", false);
+        run("baseline", true);
+        let mut files: Vec<String> = (0..SECTIONS_Z.len())
+            .map(|k| format!("section-{k:04}.exr"))
+            .collect();
+        files.push("spectra.json".into());
+        for f in files {
+            let (a, b) = (
+                std::fs::read(dir.join("best").join(&f)).unwrap(),
+                std::fs::read(dir.join("baseline").join(&f)).unwrap(),
+            );
+            assert!(
+                a == b,
+                "{name}: {f} differs between the SIMD and the baseline builds"
+            );
+        }
+    }
+}
+
+#[test]
 fn summary_json_has_pixel_size_and_pixel_00_centre() {
     let dir = scratch("summary");
     render(&tiny_job([W, H], 1), &dir);

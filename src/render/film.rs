@@ -39,16 +39,57 @@ pub fn tiles(width: u32, height: u32) -> Vec<(u32, u32, u32, u32)> {
 
 /// Renders one tile of a channel pass: `spp` samples per pixel, averaged.
 ///
-/// Compiled for x86-64-v4 (AVX-512) and x86-64-v3 (AVX2, FMA) besides the baseline, and the
-/// best the CPU has is picked at run time (the samples' code is inlined into it, so it all
-/// gets the wider instructions). Rust never fuses a multiply and an add or reorders
-/// floating-point sums on its own, so the version picked changes no bit of the output.
+/// The tile loop, with everything a sample does inlined into it, is compiled for
+/// x86-64-v4 (AVX-512) and x86-64-v3 (AVX2, FMA) besides the baseline, and the best the CPU
+/// has is picked at run time; `LSFM_SIMD=off` in the environment keeps the baseline. Rust
+/// never fuses a multiply and an add or reorders floating-point sums on its own, so the
+/// version picked changes no bit of the output (a test renders both ways).
+pub fn render_tile(
+    pass: &ChannelPass<'_>,
+    keys: (u64, u64, u64),
+    tile: (u32, u32, u32, u32),
+    spp: u32,
+) -> TileResult {
+    if simd_off() {
+        tile_portable(pass, keys, tile, spp)
+    } else {
+        tile_dispatched(pass, keys, tile, spp)
+    }
+}
+
+/// Whether `LSFM_SIMD=off` asks for the baseline build of the tile loop (read once).
+fn simd_off() -> bool {
+    static OFF: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *OFF.get_or_init(|| std::env::var("LSFM_SIMD").is_ok_and(|v| v == "off"))
+}
+
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+sse3+ssse3+sse4.1+sse4.2",
 ))]
-pub fn render_tile<'a>(
+fn tile_dispatched<'a>(
     pass: &ChannelPass<'a>,
+    keys: (u64, u64, u64),
+    tile: (u32, u32, u32, u32),
+    spp: u32,
+) -> TileResult {
+    tile_loop(pass, keys, tile, spp)
+}
+
+/// The tile loop for the baseline target only.
+fn tile_portable(
+    pass: &ChannelPass<'_>,
+    keys: (u64, u64, u64),
+    tile: (u32, u32, u32, u32),
+    spp: u32,
+) -> TileResult {
+    tile_loop(pass, keys, tile, spp)
+}
+
+/// The tile loop itself, inlined into each build of it.
+#[inline(always)]
+fn tile_loop(
+    pass: &ChannelPass<'_>,
     keys: (u64, u64, u64),
     tile: (u32, u32, u32, u32),
     spp: u32,
