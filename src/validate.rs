@@ -669,8 +669,9 @@ pub fn check_energy(e: Effort) -> Vec<CheckResult> {
     out
 }
 
-/// The unfiltered film total of `doc` over `e.seeds` seeds against the emitted photons
-/// times the collection fraction (1 − cos θ_max)/2: `doc` must absorb none of the emission.
+/// The unfiltered film total of `doc`'s first section over `e.seeds` seeds against the
+/// photons it emits times the collection fraction (1 − cos θ_max)/2: `doc` must absorb none
+/// of the emission.
 fn film_total_row(name: &str, what: &str, doc: &Value, e: Effort) -> CheckResult {
     let films: Vec<f64> = (0..e.seeds)
         .map(|seed| {
@@ -681,7 +682,8 @@ fn film_total_row(name: &str, what: &str, doc: &Value, e: Effort) -> CheckResult
         .collect();
     let (m, sem) = mean_sem(&films);
     let p = prepare(doc);
-    let exc = crate::render::excitation::Excitation::compute(&p.scene, &p.scene.channels[0], 0.7);
+    let z_s = p.scene.sections_z[0];
+    let exc = crate::render::excitation::Excitation::compute(&p.scene, &p.scene.channels[0], z_s);
     let expect = exc.emitted_total() * p.scene.objective.collection_fraction();
     row(
         name,

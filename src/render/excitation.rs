@@ -181,8 +181,6 @@ struct BrickBuild {
     row_first: Vec<usize>,
     /// Each field brick's slot base in the grid's pool.
     grid_base: Vec<usize>,
-    /// Voxels of the occupied bricks (the slab's cells are weighed against these).
-    slots: usize,
 }
 
 impl BrickBuild {
@@ -225,14 +223,17 @@ impl BrickBuild {
             }
         }
         row_first.push(grid_base.len());
-        let slots = grid_base.len() * CELLS;
         Self {
             rows,
             field,
             row_first,
             grid_base,
-            slots,
         }
+    }
+
+    /// Voxels of the occupied bricks (the slab's cells are weighed against these).
+    fn slots(&self) -> usize {
+        self.grid_base.len() * CELLS
     }
 
     /// Finds each brick's dye voxels (in parallel), places their cells in one allocation,
@@ -244,7 +245,6 @@ impl BrickBuild {
             mut field,
             row_first,
             grid_base,
-            slots: _,
         } = self;
         let g = b.g;
         let mut bricks: Vec<BrickCells> = grid_base
@@ -659,7 +659,8 @@ impl Excitation {
         let bricks = BrickBuild::plan(g, iz, iy);
         let slab_cells = SheetSlab::cells_for(g, iz, iy);
         let layout = layout.unwrap_or(
-            if scene.objective.sin2_theta_max() <= LAYER_SIN2_MAX && slab_cells <= 2 * bricks.slots
+            if scene.objective.sin2_theta_max() <= LAYER_SIN2_MAX
+                && slab_cells <= 2 * bricks.slots()
             {
                 Layout::Slab
             } else {

@@ -51,7 +51,7 @@ pub fn render_tile(
     spp: u32,
 ) -> TileResult {
     if simd_off() {
-        tile_portable(pass, keys, tile, spp)
+        tile_loop(pass, keys, tile, spp)
     } else {
         tile_dispatched(pass, keys, tile, spp)
     }
@@ -69,16 +69,6 @@ fn simd_off() -> bool {
 ))]
 fn tile_dispatched<'a>(
     pass: &ChannelPass<'a>,
-    keys: (u64, u64, u64),
-    tile: (u32, u32, u32, u32),
-    spp: u32,
-) -> TileResult {
-    tile_loop(pass, keys, tile, spp)
-}
-
-/// The tile loop for the baseline target only.
-fn tile_portable(
-    pass: &ChannelPass<'_>,
     keys: (u64, u64, u64),
     tile: (u32, u32, u32, u32),
     spp: u32,

@@ -24,7 +24,7 @@ use super::excitation::{
 use super::sampler::{AliasTable, SampleStream};
 use super::scene::{Channel, Scene};
 use crate::physics::objective::cone_direction;
-use crate::physics::sheet::{erf_diff, Propagation};
+use crate::physics::sheet::{erf_diff, Propagation, SheetProfile};
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::specimen::grid::BRICK;
@@ -100,8 +100,6 @@ pub struct ChannelPass<'a> {
     side: f64,
     /// The sheet's extent in y.
     y_band: [f64; 2],
-    /// Whether the sheet is Gaussian (its support depends on x).
-    gaussian: bool,
 }
 
 impl<'a> ChannelPass<'a> {
@@ -184,7 +182,6 @@ impl<'a> ChannelPass<'a> {
                 exc.sheet.center_y_um - exc.sheet.height_um / 2.0,
                 exc.sheet.center_y_um + exc.sheet.height_um / 2.0,
             ],
-            gaussian: exc.uniform_irradiance().is_none(),
         }
     }
 
@@ -277,7 +274,8 @@ impl<'a> ChannelPass<'a> {
     /// (MODEL.md, "Light sheet"; the renderer integrates the sheet over ±3 w(x)).
     #[inline(always)]
     fn local_support(&self, q: [f64; 3], w: [f64; 3], inv: [f64; 3], s: (f64, f64)) -> (f64, f64) {
-        if !self.gaussian || s.0 >= s.1 {
+        let gaussian = matches!(self.exc.sheet.profile, SheetProfile::Gaussian { .. });
+        if !gaussian || s.0 >= s.1 {
             return s;
         }
         let h = self
