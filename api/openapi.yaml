@@ -4,9 +4,9 @@ info:
   version: 1.0.0
   summary: Queue light sheet microscopy render jobs over HTTP; fetch EXR sections, previews, spectra and the whole stack.
   description: |
-    `lsfm serve` renders job specs (the document of JOBSPEC.md, the same one `lsfm render`
-    takes) on a bounded pool of workers and gives back the same bytes as `lsfm render` for
-    the same job and seed. Jobs, their status and their finished sections are on disk
+    `lsfm serve` renders job specs (the document docs/jobspec.md describes, the same one
+    `lsfm render` takes) on a bounded pool of workers and gives back the same bytes as
+    `lsfm render` for the same job and seed. Jobs, their status and their finished sections are on disk
     before they are reported; after a crash and a restart, unfinished jobs resume.
 
     When the server runs with `--token` (or `LSFM_TOKEN`), every `/v1` route needs
@@ -195,7 +195,7 @@ paths:
       summary: spectra.json, for the sections done so far
       responses:
         '200':
-          description: The spectra document of JOBSPEC.md (`sections_done` tells how many sections it covers).
+          description: The spectra document of docs/formats.md §5 (`sections_done` tells how many sections it covers).
           content:
             application/json:
               schema: { type: object }
@@ -337,7 +337,7 @@ components:
           schema: { $ref: '#/components/schemas/Error' }
   schemas:
     JobSpec:
-      description: The job spec, version 1 (JOBSPEC.md). Unknown fields are refused.
+      description: The job spec, version 1 (docs/jobspec.md has every field, default and range). Unknown fields are refused.
       type: object
       required: [version, specimen, sheet, objective, channels, stack, sampling]
       properties:
