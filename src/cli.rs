@@ -2,7 +2,8 @@
 
 use crate::job::{self, JobError};
 use crate::physics::dye;
-use crate::render::{Control, DataDir};
+use crate::files::DataDir;
+use crate::render::Control;
 use crate::spec::Limits;
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
@@ -40,7 +41,7 @@ pub enum Command {
     },
     /// Check a job spec without rendering it.
     Check { job: PathBuf },
-    /// Run the physics checks of MODEL.md on scenes built for them, and print a table.
+    /// Run the physics checks (docs/physics.md §12) on scenes built for them, and print a table.
     Validate {
         /// Also write validation.json here.
         #[arg(long)]
@@ -212,7 +213,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
         }
         Command::Validate { out, quick } => {
-            let report = crate::validate::run_all(quick);
+            let report = crate::commands::checks::run_all(quick);
             print!("{}", report.table());
             if let Some(dir) = out {
                 std::fs::create_dir_all(&dir)?;
@@ -228,7 +229,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             })
         }
         Command::Bench { json, quick } => {
-            let r = crate::bench::run(quick);
+            let r = crate::commands::bench::run(quick);
             if json {
                 println!("{}", serde_json::to_string_pretty(&r.json())?);
             } else {
@@ -249,13 +250,13 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             },
         ),
         Command::BenchService { quick } => {
-            let r = crate::service::bench::run(quick)?;
+            let r = crate::commands::bench_service::run(quick)?;
             println!("{}", serde_json::to_string_pretty(&r)?);
             Ok(ExitCode::SUCCESS)
         }
         Command::Specimen { job, out, threads } => specimen(&job, &out, threads),
         Command::BenchSpecimen { json, quick } => {
-            let r = crate::specimen::bench::run(quick);
+            let r = crate::commands::bench_specimen::run(quick);
             if json {
                 println!("{}", serde_json::to_string_pretty(&r.json())?);
             } else {
@@ -313,7 +314,7 @@ fn specimen(job_path: &Path, out: &Path, threads: Option<usize>) -> anyhow::Resu
         .num_threads(threads.unwrap_or(0))
         .build()?;
     let data = data_dir_of(job_path);
-    match pool.install(|| crate::specimen::export::export(&spec, &data, out)) {
+    match pool.install(|| crate::commands::specimen::export(&spec, &data, out)) {
         Ok(summary) => {
             println!(
                 "{}: {} × {} × {} voxels of {} µm, {} bricks present ({:.1} MiB), {} labels, {} neurons; voxelized in {:.2} s; files in {}",
@@ -331,7 +332,7 @@ fn specimen(job_path: &Path, out: &Path, threads: Option<usize>) -> anyhow::Resu
             );
             Ok(ExitCode::SUCCESS)
         }
-        Err(crate::specimen::export::ExportError::Build(b)) => {
+        Err(crate::commands::specimen::ExportError::Build(b)) => {
             Ok(report_bad_job(job_path, &JobError::Build(b)))
         }
         Err(e) => Err(e.into()),

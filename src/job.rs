@@ -2,7 +2,9 @@
 //! the service both go through here, so the same job gives the same bytes through either.
 
 use crate::output::{JobWriter, OutputError};
-use crate::render::{self, Control, DataDir, RenderError, Scene};
+use crate::files::{BuildError, DataDir};
+use crate::render::{self, Control, RenderError};
+use crate::scene::{self, Scene};
 use crate::spec::{self, JobSpec, Limits, SpecError, SpecIssue};
 use std::path::Path;
 use thiserror::Error;
@@ -13,7 +15,7 @@ pub enum JobError {
     #[error("{0}")]
     Spec(#[from] SpecError),
     #[error("{0}")]
-    Build(#[from] render::scene::BuildError),
+    Build(#[from] BuildError),
     #[error("{0}")]
     Render(#[from] RenderError),
     #[error("{0}")]
@@ -50,7 +52,7 @@ pub struct Prepared {
 /// Parses, validates and builds a job document.
 pub fn prepare(text: &str, limits: &Limits, data: &DataDir) -> Result<Prepared, JobError> {
     let spec = spec::load(text, limits)?;
-    let scene = render::build(&spec, data)?;
+    let scene = scene::build(&spec, data)?;
     Ok(Prepared { spec, scene })
 }
 

@@ -1,20 +1,23 @@
 //! `lsfm`, the in silico light sheet fluorescence microscope.
 //!
-//! A job spec ([`spec`], JSON, ../shared/JOBSPEC.md) is validated, then built into a
+//! A job spec ([`spec`], JSON, docs/jobspec.md) is validated, then built into a
 //! [`render::Scene`]: the annotated fluorescent volume ([`specimen`]) with its dyes, the
 //! light sheet, the objective and camera ([`physics`]). The renderer ([`render`]) forward-
 //! computes each section of the z-stack with the camera-side Monte Carlo estimator of
-//! MODEL.md, counted in photons, and the [`output`] writers turn sections into EXR, PNG and
-//! JSON files. [`validate`] runs MODEL.md's checks; [`bench`] measures the renderer; the
-//! command line lives in [`cli`].
+//! docs/physics.md §10, counted in photons, and the [`output`] writers turn sections into
+//! EXR, PNG and JSON files. [`validate`] runs the checks of docs/physics.md §12; [`bench`]
+//! measures the renderer; the command line lives in [`cli`].
 
-pub mod bench;
-pub mod cli;
-pub mod job;
-pub mod output;
+// The layers, bottom to top (ARCHITECTURE.md, "Layers"; tests/layering.rs keeps it true):
+pub mod rng;
 pub mod physics;
-pub mod render;
-pub mod service;
 pub mod spec;
+pub mod files;
 pub mod specimen;
-pub mod validate;
+pub mod scene;
+pub mod render;
+pub mod output;
+pub mod job;
+pub mod service;
+pub mod commands;
+pub mod cli;

@@ -1,5 +1,5 @@
-//! What a job writes (JOBSPEC.md, "What a job writes"), read back from the files: the
-//! section EXRs (channels looked up by name, FORMATS.md), the label image and its
+//! What a job writes (docs/jobspec.md §17), read back from the files: the
+//! section EXRs (channels looked up by name, docs/formats.md §2), the label image and its
 //! orientation, spectra.json, summary.json, PNG previews, camera counts, byte-for-byte
 //! determinism across runs and thread counts, and the scenes shipped in scenes/.
 
@@ -8,7 +8,8 @@ mod common;
 use common::{read_json, scratch};
 use exr::prelude::{read_all_flat_layers_from_file, FlatSamples};
 use lsfm::job::{self, Prepared};
-use lsfm::render::{Control, DataDir};
+use lsfm::files::DataDir;
+use lsfm::render::Control;
 use lsfm::spec::Limits;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -105,8 +106,8 @@ fn read_section(path: &Path) -> Section {
     s
 }
 
-/// Specimen (x, y) of pixel (col, row)'s centre per JOBSPEC.md: columns along +x, rows
-/// along −y, the image centred on the optical axis at x = y = 0.
+/// Specimen (x, y) of pixel (col, row)'s centre per docs/physics.md, eq. (22): columns
+/// along +x, rows along −y, the image centred on the optical axis at x = y = 0.
 fn pixel_centre(col: usize, row: usize) -> [f64; 2] {
     [
         -(W as f64) * A / 2.0 + (col as f64 + 0.5) * A,
@@ -233,7 +234,7 @@ fn centroid(img: &[f32]) -> [f64; 2] {
 
 #[test]
 fn channel_images_put_each_dye_where_its_object_is_for_either_objective_side() {
-    // JOBSPEC.md: columns along +x and rows along −y "for either objective side" — an
+    // docs/formats.md §1: columns along +x and rows along −y "for either objective side" — an
     // objective looking from −z must not mirror the image
     for side in ["+z", "-z"] {
         let dir = scratch(&format!("centroids{side}"));
@@ -285,7 +286,7 @@ fn image_is_centred_on_the_objective_axis() {
 
 #[test]
 fn cli_render_writes_the_same_bytes_as_the_library() {
-    // JOBSPEC.md: the same job and seed give the same bytes through any front end
+    // docs/jobspec.md: the same job and seed give the same bytes through any front end
     let dir = scratch("cli-render");
     let job_path = dir.join("tiny.json");
     std::fs::write(&job_path, tiny_job([W, H], 4).to_string()).unwrap();

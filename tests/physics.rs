@@ -1,8 +1,9 @@
-//! MODEL.md's checks, asserted: each runs the same code as `lsfm validate --quick` (its scenes
-//! go through the job spec like a user's), with tolerances set from the Monte Carlo error each
-//! check measures over independent seeds (see src/validate.rs).
+//! The checks C1–C7 of docs/physics.md §12, asserted: each runs the same code as
+//! `lsfm validate --quick` (its scenes go through the job spec like a user's), with
+//! tolerances set from the Monte Carlo error each check measures over independent seeds
+//! (see src/commands/checks.rs).
 
-use lsfm::validate::{self, CheckResult, Effort};
+use lsfm::commands::checks::{self, CheckResult, Effort};
 
 fn assert_all(rows: Vec<CheckResult>) {
     assert!(!rows.is_empty());
@@ -27,44 +28,44 @@ fn quick() -> Effort {
 
 #[test]
 fn brightness_matches_fbe_both_sides_and_is_linear() {
-    assert_all(validate::check_brightness(quick()));
+    assert_all(checks::check_brightness(quick()));
 }
 
 #[test]
 fn unfiltered_film_spectrum_matches_emission_spectrum() {
-    assert_all(validate::check_spectrum(quick()));
+    assert_all(checks::check_spectrum(quick()));
 }
 
 #[test]
 fn defocused_bead_images_as_disc_of_radius_dz_tan_theta() {
-    assert_all(validate::check_defocus(quick()));
+    assert_all(checks::check_defocus(quick()));
 }
 
 #[test]
 fn layer_scan_reproduces_sheet_profile_and_thicker_sheet_blurs_more() {
-    assert_all(validate::check_sheet_profile(quick()));
+    assert_all(checks::check_sheet_profile(quick()));
 }
 
 #[test]
 fn emitted_photons_match_quadrature_and_film_total_matches_collection() {
-    assert_all(validate::check_energy(quick()));
+    assert_all(checks::check_energy(quick()));
 }
 
 #[test]
 fn error_falls_as_inverse_sqrt_of_samples() {
-    assert_all(validate::check_convergence(quick()));
+    assert_all(checks::check_convergence(quick()));
 }
 
 #[test]
 fn same_seed_gives_same_exr_bytes_for_1_and_2_threads() {
-    assert_all(validate::check_determinism(quick()));
+    assert_all(checks::check_determinism(quick()));
 }
 
 #[test]
 fn a_check_can_fail_brightness_against_a_wrong_expectation() {
     // the same measurement against F_det with φ doubled must fail the 1 % bound
-    let p = validate::prepare(&validate::brightness_job("+z", 1e12, 1, 4));
-    let expect = validate::brightness_expected(&p, 1e12) * 2.0;
+    let p = checks::prepare(&checks::brightness_job("+z", 1e12, 1, 4));
+    let expect = checks::brightness_expected(&p, 1e12) * 2.0;
     let r = lsfm::render::render_section(&p.scene, 0, &lsfm::render::Control::default()).unwrap();
     let measured = r.channels[0].detected_photoelectrons;
     assert!((measured / expect - 1.0).abs() > 0.4);

@@ -1,7 +1,8 @@
 //! The built-in dyes against the measured curves they were fitted to, and real filter and
 //! camera QE curves loaded through the job spec. The measured data live in
-//! `$LSFM_REFERENCE_DIR` (CI: ../shared/reference) and are not the project's to ship:
-//! tests that need them say they were skipped when the variable is unset.
+//! `$LSFM_REFERENCE_DIR` (the reference data set, kept outside the repository) and are not
+//! the project's to ship: tests that need them say they were skipped when the variable is
+//! unset.
 //!
 //! Which dye is compared to which file, and why (dyes.tsv, column `spectra_fitted_to`):
 //! each dye is compared with the very curves its log-normal bands were fitted to. The fit's
@@ -23,12 +24,12 @@
 //! | mRFP1 | `spekcheck_mRFP_abs.csv` | `spekcheck_mRFP_em.csv` |
 //! | AlexaFluor488/568/647 | `spekcheck_Alexa-<n>_abs.csv` | `spekcheck_Alexa-<n>_em.csv` |
 //! | DAPI | `spekcheck_DAPI_abs.csv` | `spekcheck_DAPI_em.csv` |
-//! | DsRed | `ultraliser_rfp_ex.csv` (the paper group's "rfp", 555/583 nm) | `ultraliser_rfp_em.csv` |
+//! | DsRed | `ultraliser_rfp_ex.csv` (the "rfp" of the Abdellah et al. 2015 group, see docs/physics.md; 555/583 nm) | `ultraliser_rfp_em.csv` |
 //! | tdTomato | `ultraliser_tdTomato_ex.csv` | `ultraliser_tdTomato_em.csv` |
 //!
 //! SpekCheck's curves are absorption spectra, which for one-photon excitation have the
-//! excitation spectrum's shape (PROVENANCE.md); the fits were made to these same files, so
-//! no extra allowance is needed for that.
+//! excitation spectrum's shape ($LSFM_REFERENCE_DIR/PROVENANCE.md); the fits were made to
+//! these same files, so no extra allowance is needed for that.
 
 mod common;
 
@@ -36,7 +37,7 @@ use common::{read_csv, reference_dir};
 use lsfm::job;
 use lsfm::physics::dye::{builtin, find_builtin, Dye};
 use lsfm::physics::spectrum::Spectrum;
-use lsfm::render::DataDir;
+use lsfm::files::DataDir;
 use lsfm::spec::Limits;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -166,7 +167,7 @@ fn builtin_dyes_are_the_15_of_the_table_with_its_scalars_and_peaks() {
             d.emission.peak_nm(),
             row["em_peak_nm"]
         );
-        // MODEL.md's normalisations
+        // the normalisations of docs/physics.md, eqs. (5) and (6)
         assert!((d.excitation.max() - 1.0).abs() < 1e-12, "{name}");
         assert!((d.emission.integral() - 1.0).abs() < 1e-9, "{name}");
     }
@@ -348,7 +349,7 @@ fn measured_camera_qe_loads_through_the_job_spec() {
         // silicon: QE falls toward the near infrared
         assert!(q.at(800.0) < best, "{file}");
     }
-    // a QE curve that exists only from 400 nm is zero below it (JOBSPEC.md: zero outside)
+    // a QE curve that exists only from 400 nm is zero below it (docs/jobspec.md §1: zero outside)
     let (_, q) = load_curves(
         &dir,
         json!("none"),
@@ -404,7 +405,7 @@ fn cli_dyes_json_lists_the_15_dyes_with_peaks_and_brightness() {
 
 #[test]
 fn a_dye_from_a_measured_csv_keeps_its_peaks() {
-    // users add dyes from two-column CSVs such as FPbase exports (JOBSPEC.md `dyes`)
+    // users add dyes from two-column CSVs such as FPbase exports (docs/jobspec.md §7)
     let Some(root) = reference_dir("a_dye_from_a_measured_csv_keeps_its_peaks") else {
         return;
     };

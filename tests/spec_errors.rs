@@ -1,4 +1,4 @@
-//! The job spec contract (JOBSPEC.md): bad specs are refused before any rendering, every
+//! The job spec contract (docs/jobspec.md): bad specs are refused before any rendering, every
 //! error names the JSON path of the field with the expected range and the value given,
 //! defaults are written out in job.json, and files a spec names resolve inside the job's
 //! data directory.
@@ -7,7 +7,8 @@ mod common;
 
 use common::{minimal_job, read_json, remove, scratch, set};
 use lsfm::job;
-use lsfm::render::{Control, DataDir};
+use lsfm::files::DataDir;
+use lsfm::render::Control;
 use lsfm::spec::{self, Limits, SpecIssue};
 use serde_json::{json, Value};
 use std::path::Path;
@@ -55,7 +56,7 @@ fn minimal_job_is_valid() {
     .expect("builds");
 }
 
-/// The example job of JOBSPEC.md, verbatim: the contract's own example must be valid.
+/// The example job of docs/jobspec.md §2, verbatim: the contract's own example must be valid.
 const JOBSPEC_EXAMPLE: &str = r#"{
   "version": 1,
   "name": "gfp-beads",
@@ -100,7 +101,7 @@ const JOBSPEC_EXAMPLE: &str = r#"{
 #[test]
 fn jobspec_example_is_valid_and_keeps_its_values() {
     let p = job::prepare(JOBSPEC_EXAMPLE, &Limits::default(), &DataDir::confined("."))
-        .unwrap_or_else(|e| panic!("JOBSPEC.md example: {e}"));
+        .unwrap_or_else(|e| panic!("docs/jobspec.md example: {e}"));
     assert_eq!(p.spec.name, "gfp-beads");
     assert_eq!(p.scene.sections_z.len(), 21);
     assert_eq!(p.scene.sections_z[20], 10.0);
@@ -108,7 +109,8 @@ fn jobspec_example_is_valid_and_keeps_its_values() {
     // defined but unused)
     let names: Vec<&str> = p.scene.dyes.iter().map(|d| d.name.as_str()).collect();
     assert_eq!(names, ["EGFP", "mCherry"]);
-    // 0.01 W for 0.01 s at 488 nm: N = P t λ / (h c) = 2.456649e14 photons (MODEL.md)
+    // 0.01 W for 0.01 s at 488 nm: N = P t λ / (h c) = 2.456649e14 photons
+    // (docs/physics.md, eq. (3))
     let n = p.scene.channels[0].photons;
     assert!((n / 2.456649e14 - 1.0).abs() < 1e-6, "{n}");
 }
@@ -744,7 +746,8 @@ fn custom_dye_inline_is_normalised_and_used() {
     assert_eq!(p.scene.dyes.len(), 1);
     let d = &p.scene.dyes[0];
     assert_eq!(d.name, "my-dye");
-    // excitation peak-normalised (the 2.0 becomes 1), emission to unit area (MODEL.md)
+    // excitation peak-normalised (the 2.0 becomes 1), emission to unit area
+    // (docs/physics.md, eqs. (5), (6))
     assert!((d.excitation.max() - 1.0).abs() < 1e-12);
     assert_eq!(d.excitation.peak_nm(), 480.0);
     assert!((d.emission.integral() - 1.0).abs() < 1e-12);

@@ -3,7 +3,7 @@
 //! for a rendered z-stack; and `lsfm specimen`'s summary.
 
 use lsfm::output::ometiff;
-use lsfm::render::DataDir;
+use lsfm::files::DataDir;
 use lsfm::spec::Limits;
 use lsfm::specimen::{Grid, Voxel};
 use std::path::{Path, PathBuf};
@@ -189,7 +189,7 @@ fn rendered_stack_is_one_ome_tiff_with_pixel_size_and_z_step() {
 fn specimen_export_writes_tiffs_and_a_summary_per_label_and_neuron() {
     let dir = tmp("ome-export");
     let spec = lsfm::spec::load(JOB, &Limits::default()).unwrap();
-    let summary = lsfm::specimen::export::export(&spec, &DataDir::confined(&dir), &dir).unwrap();
+    let summary = lsfm::commands::specimen::export(&spec, &DataDir::confined(&dir), &dir).unwrap();
     assert!(dir.join(ometiff::SPECIMEN_CONCENTRATION).exists());
     assert!(dir.join(ometiff::SPECIMEN_LABEL).exists());
     let labels = summary["labels"].as_array().unwrap();

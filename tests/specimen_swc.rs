@@ -224,7 +224,7 @@ fn prepare(
     lsfm::job::prepare(
         &text,
         &lsfm::spec::Limits::default(),
-        &lsfm::render::DataDir::confined(dir),
+        &lsfm::files::DataDir::confined(dir),
     )
 }
 

@@ -2,7 +2,7 @@
 //! imported volumes, through a whole job: labels per neuron, sparse labelling, cropping at the
 //! block's faces, the TIFF volume's mapping to concentration and labels.
 
-use lsfm::render::DataDir;
+use lsfm::files::DataDir;
 use lsfm::spec::Limits;
 use std::path::{Path, PathBuf};
 
@@ -35,7 +35,7 @@ fn dir(name: &str) -> PathBuf {
 
 fn export(d: &Path, objects: &str) -> serde_json::Value {
     let spec = lsfm::spec::load(&format!("{HEAD}{objects} }} }}"), &Limits::default()).unwrap();
-    lsfm::specimen::export::export(&spec, &DataDir::confined(d), &d.join("out")).unwrap()
+    lsfm::commands::specimen::export(&spec, &DataDir::confined(d), &d.join("out")).unwrap()
 }
 
 #[test]
@@ -117,7 +117,7 @@ fn placement_csv_puts_neurons_where_it_says() {
     )
     .unwrap();
     let e =
-        lsfm::specimen::export::export(&spec, &DataDir::confined(&d), &d.join("out")).unwrap_err();
+        lsfm::commands::specimen::export(&spec, &DataDir::confined(&d), &d.join("out")).unwrap_err();
     assert!(e.to_string().contains("bad.csv: line 2"), "{e}");
 }
 

@@ -242,7 +242,7 @@ fn neuron_population_grid_does_not_depend_on_thread_count() {
           "axon_length_um": 40, "soma_radius_um": 4, "label": 10 } ] }"#;
     let spec: lsfm::spec::SpecimenSpec = serde_json::from_str(text).unwrap();
     let dye = |n: &str| Some(if n == "EGFP" { 1 } else { 2 });
-    let data = lsfm::render::DataDir::confined(".");
+    let data = lsfm::files::DataDir::confined(".");
     let grid_with = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

@@ -1,4 +1,4 @@
-//! Section EXRs (JOBSPEC.md): one float32 channel per acquisition channel (expected
+//! Section EXRs (docs/formats.md §2): one float32 channel per acquisition channel (expected
 //! photoelectrons per pixel), `counts.<channel>` float32 channels when the camera noise
 //! model is on, and `label`, a uint32 channel. ZIP-compressed scan lines in increasing
 //! order and no map-typed attributes, so the bytes depend only on the pixels.

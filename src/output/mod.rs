@@ -1,4 +1,4 @@
-//! The files a job writes (JOBSPEC.md, "What a job writes"): `job.json`, one
+//! The files a job writes (docs/jobspec.md §17, docs/formats.md): `job.json`, one
 //! `section-NNNN.exr` (and `.png` preview) per section, `spectra.json` and `summary.json`.
 //! Every file is written to a temporary name and renamed, so a reader never sees half a file.
 
@@ -9,7 +9,8 @@ pub mod report;
 
 pub use report::{ChannelRecord, JobReport, SectionRecord};
 
-use crate::render::{Scene, SectionResult};
+use crate::render::SectionResult;
+use crate::scene::Scene;
 use crate::spec::JobSpec;
 use std::path::{Path, PathBuf};
 use thiserror::Error;

@@ -1,5 +1,5 @@
 //! OME-TIFF stacks that Fiji (Bio-Formats) and napari open at the right scale
-//! (../shared/FORMATS.md): one IFD per plane in XYZCT order (z fastest, then channel), the
+//! (docs/formats.md §4): one IFD per plane in XYZCT order (z fastest, then channel), the
 //! OME-XML as raw UTF-8 bytes in the first IFD's ImageDescription (so `µm` stays `µm`),
 //! `<TiffData IFD="0" PlaneCount="C·Z"/>` without a UUID, physical sizes in µm, one file
 //! per pixel type, BigTIFF when the pixel data would pass 2³² − 2²⁵ bytes.

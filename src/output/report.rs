@@ -1,8 +1,9 @@
 //! spectra.json and summary.json: what each section and channel emitted, detected and cost.
 
 use crate::physics::spectrum::{LAMBDA_MIN_NM, STEP_NM};
-use crate::render::stack::SectionSpectra;
-use crate::render::{Scene, SectionResult};
+use crate::render::acquisition::SectionSpectra;
+use crate::render::SectionResult;
+use crate::scene::Scene;
 use crate::spec::JobSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -163,8 +164,8 @@ impl JobReport {
             .collect()
     }
 
-    /// spectra.json (JOBSPEC.md): per channel, totals and spectra for every section done and
-    /// summed over them.
+    /// spectra.json (docs/formats.md §5): per channel, totals and spectra for every section
+    /// done and summed over them.
     pub fn spectra_json(&self) -> Value {
         let channels: Vec<Value> = self
             .channels

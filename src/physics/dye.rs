@@ -1,4 +1,4 @@
-//! Fluorophores (MODEL.md, "Fluorophores (dyes)"): excitation spectrum ex(λ) peak-normalised,
+//! Fluorophores (docs/physics.md §3, eqs. (5)–(8)): excitation spectrum ex(λ) peak-normalised,
 //! emission spectrum em(λ) area-normalised per nm, extinction coefficient ε at the excitation
 //! peak, quantum yield φ. The built-in table is data/dyes.tsv (fits to FPbase, SpekCheck and
 //! Ultraliser curves; see NOTICE.md for the attribution).
@@ -40,7 +40,7 @@ pub struct Dye {
 }
 
 impl Dye {
-    /// Builds a dye from raw spectra, normalising them as MODEL.md says.
+    /// Builds a dye from raw spectra, normalising them by docs/physics.md, eqs. (5) and (6).
     pub fn new(
         name: &str,
         epsilon: f64,
@@ -70,7 +70,8 @@ impl Dye {
         })
     }
 
-    /// Absorption cross-section σ(λ) = 3.8235e-13 · ε · ex(λ), µm² (MODEL.md, units table).
+    /// Absorption cross-section σ(λ) = 3.8235e-13 · ε · ex(λ), µm²
+    /// (docs/physics.md, eq. (1)).
     pub fn sigma(&self, lambda_nm: f64) -> f64 {
         SIGMA_PER_EPSILON * self.epsilon * self.excitation.at(lambda_nm)
     }

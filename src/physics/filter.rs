@@ -1,4 +1,4 @@
-//! Spectral curves of the detection path (MODEL.md, "Detection"): the emission filter
+//! Spectral curves of the detection path (docs/physics.md, eq. (27)): the emission filter
 //! transmission F(λ) and the camera quantum efficiency Q(λ), both as per-bin factors on the
 //! 1 nm wavelength grid, so e_P = Σ_λ Φ_P(λ) F(λ) Q(λ) · 1 nm is exact for binned spectra.
 

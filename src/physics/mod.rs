@@ -1,4 +1,4 @@
-//! The physics of MODEL.md: units, spectra, dyes, the light sheet, the objective, the
+//! The physics of docs/physics.md: units, spectra, dyes, the light sheet, the objective, the
 //! detection path's filters and the camera's noise.
 
 pub mod dye;

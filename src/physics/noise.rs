@@ -1,9 +1,19 @@
-//! The camera noise model (MODEL.md, "Detection"): expected photoelectrons e become counts
+//! The camera noise model (docs/physics.md §8, eq. (29)): expected photoelectrons e become counts
 //! ADU = clamp(round(gain · (Poisson(e + dark) + Normal(0, read))) + offset, 0, 2^bits − 1).
 //! Random numbers come from a hash of (seed, section, channel, pixel): deterministic.
 
-use crate::render::sampler::{hash_key, mix64, to_unit};
-use crate::render::scene::NoiseModel;
+use crate::rng::{hash_key, mix64, to_unit};
+
+/// The camera noise model (docs/physics.md, eq. (29): shot, read, dark, gain, offset, bit depth).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NoiseModel {
+    pub read_noise_e: f64,
+    pub dark_e: f64,
+    pub gain_adu_per_e: f64,
+    pub offset_adu: f64,
+    pub bit_depth: u32,
+    pub seed: u64,
+}
 
 /// A small counter-based stream for one pixel.
 struct Stream(u64, u64);

@@ -1,4 +1,4 @@
-//! The detection objective (MODEL.md, "Detection"): a telecentric (orthographic) thin lens
+//! The detection objective (docs/physics.md §7): a telecentric (orthographic) thin lens
 //! with finite aperture, focused on z_f, with cone half-angle θ_max = asin(NA / n) and
 //! object-space pixel a = pitch / M.
 
@@ -47,7 +47,7 @@ impl Objective {
         s * s
     }
 
-    /// Fraction of isotropic emission collected: (1 − cos θ_max)/2 (MODEL.md, "Detection").
+    /// Fraction of isotropic emission collected: (1 − cos θ_max)/2 (docs/physics.md, eq. (28)).
     pub fn collection_fraction(&self) -> f64 {
         (1.0 - self.theta_max().cos()) / 2.0
     }
@@ -58,7 +58,8 @@ impl Objective {
     }
 
     /// Specimen (x, y) of the corner of pixel (0, 0) with the largest y and smallest x.
-    /// Columns run along +x, rows along −y (JOBSPEC.md), centred on the optical axis.
+    /// Columns run along +x, rows along −y (docs/physics.md, eq. (22)), centred on the optical
+    /// axis.
     pub fn corner_um(&self) -> [f64; 2] {
         let a = self.pixel_um();
         [
@@ -88,7 +89,8 @@ impl Objective {
         cone_direction(self.sin2_theta_max().sqrt(), self.side.sign(), uniform)
     }
 
-    /// The estimator's constant a² · π sin² θ_max (MODEL.md, "Detection"): Φ̂ = this · ∫ j T ds.
+    /// The estimator's constant a² · π sin² θ_max (docs/physics.md, eq. (26)):
+    /// Φ̂ = this · ∫ j T ds.
     pub fn estimator_scale(&self) -> f64 {
         let a = self.pixel_um();
         a * a * std::f64::consts::PI * self.sin2_theta_max()
@@ -96,8 +98,8 @@ impl Objective {
 }
 
 /// A direction in the cone of half-angle asin(`sin_theta_max`), cosine-distributed
-/// (pdf cos θ / (π sin² θ_max), MODEL.md "Detection"): a uniform point of the disc of radius
-/// sin θ_max, found by rejection from its square (no trigonometry), lifted onto the
+/// (pdf cos θ / (π sin² θ_max), docs/physics.md, eq. (25)): a uniform point of the disc of
+/// radius sin θ_max, found by rejection from its square (no trigonometry), lifted onto the
 /// hemisphere (Malley's method). `side` is the z-sign of the result (toward the objective).
 #[inline]
 pub fn cone_direction(
@@ -119,7 +121,7 @@ pub fn cone_direction(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::sampler::{pixel_key, SampleStream};
+    use crate::rng::{pixel_key, SampleStream};
 
     fn obj() -> Objective {
         Objective {

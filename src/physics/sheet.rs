@@ -1,4 +1,4 @@
-//! The light sheet (MODEL.md, "Light sheet"): N_ph photons at λ_ex over the exposure, spread
+//! The light sheet (docs/physics.md §5): N_ph photons at λ_ex over the exposure, spread
 //! over height H along y, propagating along ±x, thin along z.
 
 /// Fraction of a Gaussian sheet's energy outside |z − z_s| > GAUSSIAN_SUPPORT_W · w is
@@ -8,7 +8,8 @@ pub const GAUSSIAN_SUPPORT_W: f64 = 3.0;
 /// The profile across the sheet (along z).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SheetProfile {
-    /// Slab of thickness T: E = N_ph / (H T) inside |z − z_s| ≤ T/2 (the paper's model).
+    /// Slab of thickness T: E = N_ph / (H T) inside |z − z_s| ≤ T/2: the sheet of Abdellah
+    /// et al. 2015 (docs/physics.md, eq. (11)).
     Uniform { thickness_um: f64 },
     /// Gaussian beam: waist w₀ at x = x_f, Rayleigh range x_R = π w₀² n / λ_ex.
     Gaussian {
@@ -38,7 +39,7 @@ pub struct Sheet {
 
 impl SheetProfile {
     /// A Gaussian profile from its FWHM at the waist: w₀ = FWHM / √(2 ln 2), and
-    /// x_R = π w₀² n / λ_ex with λ_ex in µm (MODEL.md).
+    /// x_R = π w₀² n / λ_ex with λ_ex in µm (docs/physics.md, eqs. (14), (15)).
     pub fn gaussian_from_fwhm(fwhm_um: f64, waist_x_um: f64, n: f64, lambda_ex_nm: f64) -> Self {
         let w0 = fwhm_um / (2.0 * std::f64::consts::LN_2).sqrt();
         let rayleigh = std::f64::consts::PI * w0 * w0 * n / (lambda_ex_nm * 1e-3);
@@ -105,7 +106,7 @@ impl Sheet {
 
     /// Unattenuated irradiance per photon of the sheet, µm⁻² (multiply by N_ph): uniform
     /// 1/(H T) inside the slab; Gaussian (1/H) √(2/π)/w(x) · exp(−2 (z − z_s)²/w(x)²)
-    /// (MODEL.md, "Light sheet"). Zero outside the height.
+    /// (docs/physics.md, eqs. (10)–(12)). Zero outside the height.
     pub fn irradiance_per_photon(&self, x: f64, y: f64, z: f64, z_s: f64) -> f64 {
         if !self.covers_y(y) {
             return 0.0;

@@ -1,4 +1,4 @@
-//! Spectra on the project's wavelength grid (MODEL.md, "Frame and units": 350–800 nm at 1 nm).
+//! Spectra on the project's wavelength grid (docs/physics.md §2, eq. (4): 350–800 nm at 1 nm).
 //!
 //! A [`Spectrum`] holds one value per 1 nm bin centred on the integer wavelengths
 //! 350, 351, …, 800 nm. Integrals are sums of bin values times the 1 nm bin width, so a
@@ -65,7 +65,7 @@ impl Spectrum {
     }
 
     /// Linear interpolation of `[wavelength_nm, value]` points, zero outside their range
-    /// (JOBSPEC.md: "linearly interpolated, zero outside").
+    /// (linearly interpolated, zero outside: docs/jobspec.md §1, docs/physics.md §2).
     pub fn from_points(points: &[[f64; 2]]) -> Result<Self, SpectrumError> {
         if points.len() < 2 {
             return Err(SpectrumError::TooFewPoints(points.len()));
@@ -160,7 +160,7 @@ impl Spectrum {
         bin_wavelength(best)
     }
 
-    /// Scaled to peak 1 (the excitation convention of MODEL.md).
+    /// Scaled to peak 1 (the excitation convention, docs/physics.md, eq. (5)).
     pub fn peak_normalised(&self) -> Result<Self, SpectrumError> {
         let m = self.max();
         if m <= 0.0 {
@@ -169,7 +169,7 @@ impl Spectrum {
         Ok(self.scaled(1.0 / m))
     }
 
-    /// Scaled to unit area, per nm (the emission convention of MODEL.md).
+    /// Scaled to unit area, per nm (the emission convention, docs/physics.md, eq. (6)).
     pub fn area_normalised(&self) -> Result<Self, SpectrumError> {
         let a = self.integral();
         if a <= 0.0 {
@@ -215,7 +215,7 @@ fn interpolate(points: &[[f64; 2]], l: f64) -> f64 {
     a[1] + (b[1] - a[1]) * (l - a[0]) / (b[0] - a[0])
 }
 
-/// One log-normal band of the dye table (Siano & Metzler 1969; ../data/README.md):
+/// One log-normal band of the dye table (Siano & Metzler 1969; docs/physics.md, eq. (7)):
 /// with ν = 1e7/λ, x = 1 + (ν − ν₀)(ρ² − 1)/(ρ H), g = exp(−ln2 (ln x / ln ρ)²) for x > 0,
 /// and the Gaussian limit exp(−4 ln2 ((ν − ν₀)/H)²) when |ρ − 1| < 1e-4.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,16 +1,17 @@
-//! Physical constants and unit conversions of MODEL.md ("Frame and units").
+//! Physical constants and unit conversions (docs/physics.md §1, eqs. (1)–(3)).
 
-/// Molecules per µm³ at 1 µM: N_A · 1e-6 mol/L / 1e15 µm³/L (MODEL.md, units table).
+/// Molecules per µm³ at 1 µM: N_A · 1e-6 mol/L / 1e15 µm³/L (docs/physics.md, eq. (2)).
 pub const MOLECULES_PER_UM3_PER_UM: f64 = 602.214_076;
 
 /// σ(λ) [µm²] = SIGMA_PER_EPSILON · ε [M⁻¹ cm⁻¹] · ex(λ): ln 10 · 1000 / N_A in cm², times 1e8 µm²/cm²
-/// (MODEL.md, units table: 3.8235e-13).
+/// (docs/physics.md, eq. (1): 3.8235e-13).
 pub const SIGMA_PER_EPSILON: f64 = 3.823_5e-13;
 
 /// Planck constant times the speed of light, J·m (CODATA 2018 exact values).
 pub const HC_J_M: f64 = 6.626_070_15e-34 * 299_792_458.0;
 
-/// Photons in the exposure from laser power: N_ph = P · t · λ / (h c) (MODEL.md, units table).
+/// Photons in the exposure from laser power: N_ph = P · t · λ / (h c)
+/// (docs/physics.md, eq. (3)).
 pub fn photons_from_power(power_w: f64, exposure_s: f64, lambda_nm: f64) -> f64 {
     power_w * exposure_s * lambda_nm * 1e-9 / HC_J_M
 }

@@ -1,9 +1,9 @@
 //! The excitation field of one section and channel: the sheet attenuated along its path
-//! (MODEL.md, "Light sheet": E(p) · exp(−τ(p)), τ a prefix sum of μ_ext(λ_ex) along x per
+//! (docs/physics.md, eq. (16): E(p) · exp(−τ(p)), τ a prefix sum of μ_ext(λ_ex) along x per
 //! voxel row, exact for piecewise-constant voxels), and the photons the section emits,
-//! computed from the model voxel by voxel (MODEL.md, "Fluorescence emission").
+//! computed from the model voxel by voxel (docs/physics.md, eq. (18)).
 
-use super::scene::{Channel, Scene};
+use crate::scene::{Channel, Scene};
 use crate::physics::sheet::{Propagation, Sheet, SheetProfile};
 use crate::physics::units;
 use crate::specimen::grid::BRICK;
@@ -512,8 +512,8 @@ impl RowBuild<'_> {
     /// accumulating τ voxel by voxel (an absent brick adds the medium's μ over its length),
     /// hands every dye voxel to `put` (x index, cell; the others keep the empty cell, with
     /// which the walk takes only the medium's μ), and adds each dye
-    /// voxel's emission ∫_voxel E σ N φ dV to `out` (MODEL.md, "Light sheet" and
-    /// "Fluorescence emission"). `bases` holds the grid's pool base of each brick along x.
+    /// voxel's emission ∫_voxel E σ N φ dV to `out` (docs/physics.md, eqs. (16) and
+    /// (18)). `bases` holds the grid's pool base of each brick along x.
     fn fill_row(
         &self,
         jy: usize,
@@ -613,8 +613,8 @@ impl Excitation {
 
     /// Computes the field of the section at z_s for `channel`: for every voxel row along x
     /// inside the sheet's support, τ accumulates voxel by voxel in the direction of travel,
-    /// and each dye voxel's emission ∫_voxel E σ N φ dV is summed exactly (MODEL.md, "Light
-    /// sheet" and "Fluorescence emission"). The layout is the dense slab where the
+    /// and each dye voxel's emission ∫_voxel E σ N φ dV is summed exactly (docs/physics.md,
+    /// eqs. (16) and (18)). The layout is the dense slab where the
     /// integrator can walk it layer by layer (θ_max ≤ 45°) and it takes at most twice the
     /// cells of the occupied bricks; the bricks otherwise.
     pub fn compute(scene: &Scene, channel: &Channel, z_s: f64) -> Self {
@@ -719,8 +719,8 @@ mod tests {
     use super::*;
     use serde_json::json;
 
-    fn cube(from: &str, size: f64) -> crate::job::Prepared {
-        crate::validate::prepare(&json!({
+    fn cube(from: &str, size: f64) -> crate::scene::Scene {
+        crate::scene::from_test_json(&json!({
             "version": 1,
             "specimen": { "voxel_size_um": 0.5, "size_um": [size, 20, 20],
                           "objects": [{ "type": "box", "center_um": [0, 0, 0], "size_um": [10, 10, 10],
@@ -735,19 +735,20 @@ mod tests {
     #[test]
     fn sheet_attenuates_along_its_direction_of_travel_and_either_side_emits_the_same() {
         let (a, b) = (cube("-x", 20.0), cube("+x", 20.0));
-        let ea = Excitation::compute(&a.scene, &a.scene.channels[0], 0.0);
-        let eb = Excitation::compute(&b.scene, &b.scene.channels[0], 0.0);
+        let ea = Excitation::compute(&a, &a.channels[0], 0.0);
+        let eb = Excitation::compute(&b, &b.channels[0], 0.0);
         assert!((ea.emitted_total() / eb.emitted_total() - 1.0).abs() < 1e-9);
         // exp(−τ) at the entry face of the cube's first and last voxels along x, mid-row
-        let g = &a.scene.grid;
+        let g = &a.grid;
         let att = |e: &Excitation, ix: usize| {
             assert!(g.brick_base(ix, 20, 20).is_some());
             e.field.cell(ix, 20, 20).unwrap().att
         };
         assert!(att(&ea, 29) < att(&ea, 10) && att(&eb, 10) < att(&eb, 29));
         // the emitted total is the absorbed fraction of the photons reaching the cube:
-        // E · L² · (1 − e^{−σNL}) · φ per unit height, σN from the dye (MODEL.md check 1)
-        let d = &a.scene.dyes[0];
+        // E · L² · (1 − e^{−σNL}) · φ per unit height, σN from the dye (docs/physics.md,
+        // check C1)
+        let d = &a.dyes[0];
         let mu = d.sigma(488.0) * crate::physics::units::number_density(5000.0);
         let expect = 1e12 / (20.0 * 4.0) * 10.0 * 4.0 * (1.0 - (-mu * 10.0).exp()) * d.phi;
         assert!(
@@ -761,7 +762,7 @@ mod tests {
     #[test]
     fn an_empty_block_stores_no_field() {
         let p = cube("-x", 400.0);
-        let e = Excitation::compute(&p.scene, &p.scene.channels[0], 0.0);
+        let e = Excitation::compute(&p, &p.channels[0], 0.0);
         // only the bricks of the cube inside the slab (a 4 µm slab over a 10 µm cube): the
         // dense slab would take far more than twice their cells, so the bricks are chosen
         let Field::Bricks(f) = &e.field else {
@@ -772,17 +773,17 @@ mod tests {
         // z_s = 2 µm the slab's 8 voxel layers span two brick layers of 3 × 3 occupied
         // bricks (9 216 cells), the padded slab takes 26 × 42 × 10 = 10 920
         let p = cube("-x", 12.0);
-        let e = Excitation::compute(&p.scene, &p.scene.channels[0], 2.0);
+        let e = Excitation::compute(&p, &p.channels[0], 2.0);
         assert_eq!(e.field.layout(), Layout::Slab);
     }
 
     #[test]
     fn both_layouts_hold_the_same_cells() {
         let p = cube("+x", 20.0);
-        let ch = &p.scene.channels[0];
-        let b = Excitation::compute_with(&p.scene, ch, 0.3, Some(Layout::Bricks));
-        let s = Excitation::compute_with(&p.scene, ch, 0.3, Some(Layout::Slab));
-        let g = &p.scene.grid;
+        let ch = &p.channels[0];
+        let b = Excitation::compute_with(&p, ch, 0.3, Some(Layout::Bricks));
+        let s = Excitation::compute_with(&p, ch, 0.3, Some(Layout::Slab));
+        let g = &p.grid;
         let mut seen = 0;
         for iz in s.iz.0..s.iz.1 {
             for iy in s.iy.0..s.iy.1 {
@@ -806,7 +807,7 @@ mod tests {
     #[test]
     fn the_bricked_field_stores_a_cell_per_dye_voxel_only() {
         // sub-voxel beads: most voxels of their bricks hold no dye
-        let p = crate::validate::prepare(&json!({
+        let p = crate::scene::from_test_json(&json!({
             "version": 1,
             "specimen": { "voxel_size_um": 0.5, "size_um": [40, 20, 20],
                           "objects": [{ "type": "beads", "count": 300, "radius_um": 0.2,
@@ -816,10 +817,10 @@ mod tests {
             "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
             "stack": { "z_um": [0.0] }, "sampling": { "samples_per_pixel": 1 }
         }));
-        let ch = &p.scene.channels[0];
-        let b = Excitation::compute_with(&p.scene, ch, 0.0, Some(Layout::Bricks));
-        let s = Excitation::compute_with(&p.scene, ch, 0.0, Some(Layout::Slab));
-        let g = &p.scene.grid;
+        let ch = &p.channels[0];
+        let b = Excitation::compute_with(&p, ch, 0.0, Some(Layout::Bricks));
+        let s = Excitation::compute_with(&p, ch, 0.0, Some(Layout::Slab));
+        let g = &p.grid;
         let (mut dye_voxels, mut empty_in_bricks) = (0usize, 0usize);
         for iz in s.iz.0..s.iz.1 {
             for iy in s.iy.0..s.iy.1 {

@@ -6,7 +6,7 @@
 use multiversion::multiversion;
 
 use super::integrator::ChannelPass;
-use super::sampler::{pixel_key, SampleStream};
+use crate::rng::{pixel_key, SampleStream};
 use crate::physics::spectrum::N_BINS;
 
 /// Edge of a square tile of pixels, the unit of parallel work and of cancellation.

@@ -1,9 +1,9 @@
-//! The camera-side estimator (MODEL.md, "Detection"). Each camera sample picks q uniform in
+//! The camera-side estimator (docs/physics.md §7 and §10). Each camera sample picks q uniform in
 //! its pixel (on the focal plane), ω cosine-distributed in the objective's cone, and one
 //! emission wavelength bin λ* from a fixed pdf p(λ); it returns
 //!
 //!   Φ̂(λ*) = a² π sin²θ_max · ∫ j(q + sω, λ*) T_cam(q + sω, λ*) ds,
-//!   j = E(p) Σ_d σ_d(λ_ex) N_d(p) φ_d em_d(λ*) / (4π)            (MODEL.md, emission)
+//!   j = E(p) Σ_d σ_d(λ_ex) N_d(p) φ_d em_d(λ*) / (4π)            (docs/physics.md, eq. (17))
 //!
 //! and the pixel gets Φ̂ F Q / p(λ*), the film spectra Φ̂ / p(λ*) and Φ̂ F / p(λ*) in bin λ*:
 //! unbiased for e_P = ∫ Φ F Q dλ and for Φ(λ) itself.
@@ -21,8 +21,8 @@ use super::excitation::{
     exp_small, exp_thin, phi1, phi1_thin, Excitation, Field, SheetCell, SheetField, SheetSlab,
     SERIES_MAX,
 };
-use super::sampler::{AliasTable, SampleStream};
-use super::scene::{Channel, Scene};
+use crate::rng::{AliasTable, SampleStream};
+use crate::scene::{Channel, Scene};
 use crate::physics::objective::cone_direction;
 use crate::physics::sheet::{erf_diff, Propagation, SheetProfile};
 use crate::physics::spectrum::N_BINS;
@@ -271,7 +271,7 @@ impl<'a> ChannelPass<'a> {
     /// largest value there is at an end): a Gaussian sheet's support is widest far from the
     /// waist, and a ray near the waist need not walk the width it has there. Past the
     /// narrowed range the transmittance to the objective is taken from the grid as before
-    /// (MODEL.md, "Light sheet"; the renderer integrates the sheet over ±3 w(x)).
+    /// (docs/physics.md §11: the renderer integrates the sheet over ±3 w(x)).
     #[inline(always)]
     fn local_support(&self, q: [f64; 3], w: [f64; 3], inv: [f64; 3], s: (f64, f64)) -> (f64, f64) {
         let gaussian = matches!(self.exc.sheet.profile, SheetProfile::Gaussian { .. });
@@ -611,10 +611,10 @@ impl SheetPieces<'_> {
     /// Adds the piece [s_a, s_a + l] in voxel `cell` (x index ix, `face` = sv · ix) to the
     /// walk's sum and transmittance: with μ_cam = σ_d(λ_b) c + μ_m toward the objective and the sheet's
     /// attenuation exp(−τ) = att · exp(−μ_ex d₀) at the piece's start (d₀ its distance from
-    /// the voxel's entry face for the sheet, MODEL.md "Light sheet"), it adds
+    /// the voxel's entry face for the sheet, docs/physics.md, eq. (16)), it adds
     /// em_d c · att e^{−μ_ex d₀} · w · e_int(s_a, l, μ_cam − μ_ex κ) (κ = the ray's
     /// direction cosine along the sheet's travel, so the sheet's own attenuation inside the
-    /// voxel enters the slope) and multiplies w by e^{μ_cam l} (MODEL.md, "Detection").
+    /// voxel enters the slope) and multiplies w by e^{μ_cam l} (docs/physics.md, eq. (32)).
     #[allow(clippy::too_many_arguments)] // the walk's running state, kept in registers
     #[inline(always)]
     fn add<const CHEAP: bool, const THIN: bool>(
@@ -989,8 +989,8 @@ mod tests {
 
     /// Two dyes in spheres and a box with gaps between them (absent bricks), in a sheet of
     /// `profile` from `from`, at concentration × `scale`.
-    fn two_dye_block(profile: &str, from: &str, scale: f64, side: &str) -> crate::job::Prepared {
-        crate::validate::prepare(&serde_json::json!({
+    fn two_dye_block(profile: &str, from: &str, scale: f64, side: &str) -> crate::scene::Scene {
+        crate::scene::from_test_json(&serde_json::json!({
             "version": 1,
             "specimen": { "voxel_size_um": 0.5, "size_um": [40, 40, 16],
                 "objects": [
@@ -1020,8 +1020,7 @@ mod tests {
             ("gaussian", "-x", 1000.0, "+z"),
         ];
         for (profile, from, scale, side) in cases {
-            let p = two_dye_block(profile, from, scale, side);
-            let sc = &p.scene;
+            let sc = &two_dye_block(profile, from, scale, side);
             let ch = &sc.channels[0];
             let eb = Excitation::compute_with(sc, ch, 0.4, Some(Layout::Bricks));
             let es = Excitation::compute_with(sc, ch, 0.4, Some(Layout::Slab));
@@ -1120,7 +1119,7 @@ mod tests {
             }
         }
         for k in 0..500u64 {
-            let u = crate::render::sampler::hash_uniforms::<6>(&[k]);
+            let u = crate::rng::hash_uniforms::<6>(&[k]);
             let mut d = [u[0] - 0.5, u[1] - 0.5, u[2] - 0.5];
             match k % 5 {
                 0 => d[0] = 0.0,
@@ -1171,7 +1170,7 @@ mod tests {
         for z in 0..40 {
             for y in 0..40 {
                 for x in 0..40 {
-                    let brick = crate::render::sampler::hash_uniforms::<1>(&[
+                    let brick = crate::rng::hash_uniforms::<1>(&[
                         (x / 8) as u64,
                         (y / 8) as u64,
                         (z / 8) as u64,
@@ -1199,7 +1198,7 @@ mod tests {
             }
         }
         for k in 0..400u64 {
-            let u = crate::render::sampler::hash_uniforms::<6>(&[k, 1]);
+            let u = crate::rng::hash_uniforms::<6>(&[k, 1]);
             let mut d = [u[0] - 0.5, u[1] - 0.5, u[2] - 0.5];
             match k % 4 {
                 0 => d[0] = 0.0,

@@ -13,7 +13,6 @@
 //! [`bench`] (the service benchmark).
 
 pub mod auth;
-pub mod bench;
 pub mod error;
 pub mod events;
 pub mod jobs;
@@ -21,13 +20,13 @@ pub mod metrics;
 pub mod record;
 pub mod routes;
 pub mod sse;
-pub mod stack;
+pub mod stack_tar;
 pub mod store;
 pub mod worker;
 
 pub use error::{ApiError, ServiceError};
 
-use crate::render::DataDir;
+use crate::files::DataDir;
 use crate::spec::Limits;
 use std::net::SocketAddr;
 use std::path::PathBuf;

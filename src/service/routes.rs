@@ -6,7 +6,7 @@ use super::events::section_url;
 use super::jobs::CancelOutcome;
 use super::record::{now_ms, rfc3339, JobRecord, JobStatus};
 use super::store::valid_id;
-use super::{auth, sse, stack, Shared};
+use super::{auth, sse, stack_tar, Shared};
 use crate::job::{self, JobError};
 use crate::output::{section_exr_name, section_png_name};
 use axum::body::Body;
@@ -269,7 +269,7 @@ async fn submit(
         finished_unix_ms: None,
         error: None,
         sections_total: prepared.scene.sections_z.len(),
-        samples_per_section: crate::render::stack::samples_per_section(&prepared.scene),
+        samples_per_section: crate::render::acquisition::samples_per_section(&prepared.scene),
         outputs: super::record::Outputs {
             exr: o.exr,
             png: o.png,
@@ -537,7 +537,7 @@ async fn get_stack(
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
     let (rec, _) = find(&s, &id)?;
-    let body = stack::body(s.clone(), rec.id.clone());
+    let body = stack_tar::body(s.clone(), rec.id.clone());
     Ok((
         [
             (header::CONTENT_TYPE, "application/x-tar".to_string()),

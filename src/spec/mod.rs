@@ -1,4 +1,4 @@
-//! The job spec, version 1 (../shared/JOBSPEC.md): plain serde data, an API boundary.
+//! The job spec, version 1 (docs/jobspec.md): plain serde data, an API boundary.
 //!
 //! Parsing ([`parse`]) rejects unknown fields and wrong types with the JSON path; [`validate`]
 //! then checks every value's range and names the path, the expected range and the value
@@ -6,10 +6,10 @@
 //! understood. Nothing here renders or touches the file system.
 
 mod error;
-mod validate;
+mod constraints;
 
 pub use error::{SpecError, SpecIssue};
-pub use validate::{validate, Limits, MAX_LABEL};
+pub use constraints::{validate, Limits, MAX_LABEL};
 
 use serde::{Deserialize, Serialize};
 
@@ -56,7 +56,7 @@ pub struct SpecimenSpec {
     pub objects: Vec<ObjectSpec>,
 }
 
-/// The background medium (MODEL.md, "Specimen").
+/// The background medium (docs/physics.md §4, docs/jobspec.md §5).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MediumSpec {
@@ -156,7 +156,7 @@ pub enum ObjectSpec {
         #[serde(default)]
         label: Option<u32>,
     },
-    // ---- virtual specimens from morphologies, meshes and volumes (issue 4) ----
+    // ---- virtual specimens from morphologies, meshes and volumes (api/specimen.md) ----
     /// A neuron from an SWC file, its soma placed at `position_um`.
     Swc {
         /// Path relative to the job's data directory.
@@ -457,7 +457,7 @@ pub enum SpectrumSource {
     },
 }
 
-/// The light sheet (MODEL.md, "Light sheet").
+/// The light sheet (docs/physics.md §5, docs/jobspec.md §8).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SheetSpec {
@@ -496,7 +496,7 @@ pub enum SheetFrom {
     PlusX,
 }
 
-/// The detection objective and camera geometry (MODEL.md, "Detection").
+/// The detection objective and camera geometry (docs/physics.md §7, docs/jobspec.md §9).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectiveSpec {
@@ -690,7 +690,7 @@ impl JobSpec {
             if l.is_none() {
                 *l = Some(i as u32 + 1);
             }
-            // neuron populations: the seed and region they will use (issue 4)
+            // neuron populations: the seed and region they will use (docs/jobspec.md §15)
             if let ObjectSpec::Tissue {
                 seed, region_um, ..
             }

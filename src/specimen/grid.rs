@@ -1,4 +1,4 @@
-//! The annotated fluorescent volume (MODEL.md, "Specimen"): per voxel a dye index
+//! The annotated fluorescent volume (docs/physics.md §4): per voxel a dye index
 //! (0 = none), a concentration c (µM) and a label id, stored sparsely in bricks of 8³
 //! voxels. Empty bricks take no memory beyond one index entry; an occupied voxel takes
 //! 8 bytes (f32 concentration + u32 holding the dye in its top 8 bits and the label in the

@@ -4,8 +4,6 @@
 //! meshes ([`mesh`]) and imported volumes ([`volume`]). Files are read at build time through
 //! the job's data directory; the renderer does no I/O.
 
-pub mod bench;
-pub mod export;
 pub mod grid;
 pub mod mesh;
 pub mod neuron;
@@ -18,7 +16,7 @@ pub mod volume;
 pub use grid::{Grid, Voxel};
 
 use crate::physics::spectrum::Spectrum;
-use crate::render::scene::{BuildError, DataDir};
+use crate::files::{BuildError, DataDir};
 use crate::spec::{Compartment, NegativeRadii, ObjectSpec, SpecimenSpec};
 use neuron::{Compartments, Placement};
 use shapes::Fill;
@@ -32,7 +30,7 @@ pub struct SpecimenError {
     pub message: String,
 }
 
-/// The background medium (MODEL.md, "Specimen"): refractive index, absorption μ_a(λ) and
+/// The background medium (docs/physics.md §4, eq. (9)): refractive index, absorption μ_a(λ) and
 /// scattering μ_s(λ), µm⁻¹. Scattering only removes light here (no in-scattering yet).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Medium {
@@ -170,7 +168,7 @@ pub fn build_specimen(
                 label,
             })
         };
-        let salt = crate::render::sampler::hash_key(&[seed, i as u64, 0x5a17]);
+        let salt = crate::rng::hash_key(&[seed, i as u64, 0x5a17]);
         match o {
             ObjectSpec::Box {
                 center_um, size_um, ..
@@ -270,7 +268,7 @@ pub fn build_specimen(
                                     sources.len() - 1
                                 }
                             };
-                            let u = crate::render::sampler::hash_uniforms::<2>(&[
+                            let u = crate::rng::hash_uniforms::<2>(&[
                                 0x0071_550e,
                                 tseed,
                                 k as u64,

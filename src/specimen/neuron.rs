@@ -13,7 +13,7 @@
 
 use super::grid::{index_range, Grid, BRICK};
 use super::swc::{kind, Morphology, Soma};
-use crate::render::sampler::{mix64, to_unit};
+use crate::rng::{mix64, to_unit};
 
 /// Which SWC structure types to include: soma, axon, basal, apical, other.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -524,7 +524,7 @@ mod tests {
         assert!((f.signed_distance([-3.0, 0.0, 0.0]) - 3.0).abs() < 1e-12);
         assert!((f.signed_distance([12.0, 0.0, 0.0]) - 2.0).abs() < 1e-12);
         for k in 0..1000 {
-            let u = crate::render::sampler::hash_uniforms::<3>(&[k]);
+            let u = crate::rng::hash_uniforms::<3>(&[k]);
             let q = [u[0] * 14.0 - 2.0, u[1] * 6.0 - 3.0, u[2] * 6.0 - 3.0];
             assert_eq!(f.contains(q), f.signed_distance(q) <= 0.0, "{q:?}");
             let (b, d) = (f.distance_bound(q), f.signed_distance(q));

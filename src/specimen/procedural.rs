@@ -9,7 +9,7 @@
 //! not depend on how many others are generated or on threads.
 
 use super::swc::{kind, Morphology, Point, Soma};
-use crate::render::sampler::{hash_key, to_unit};
+use crate::rng::{hash_key, to_unit};
 
 /// Shape parameters of the generator.
 #[derive(Clone, Copy, Debug, PartialEq)]

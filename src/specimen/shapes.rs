@@ -5,7 +5,7 @@
 //! least half of (or one that is empty).
 
 use super::grid::{Grid, Voxel};
-use crate::render::sampler::hash_uniforms;
+use crate::rng::hash_uniforms;
 
 /// What an object writes: dye index, concentration (µM) and label.
 #[derive(Clone, Copy, Debug)]

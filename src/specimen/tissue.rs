@@ -10,7 +10,7 @@ use super::grid::Grid;
 use super::neuron::{self, Compartments, Lattice, Placement, Prim};
 use super::shapes::{self, Fill};
 use super::swc::Morphology;
-use crate::render::sampler::hash_uniforms;
+use crate::rng::hash_uniforms;
 use crate::spec::Orientation;
 use rayon::prelude::*;
 

@@ -9,7 +9,7 @@
 use super::grid::Grid;
 use super::shapes::{self, Fill};
 use super::SpecimenError;
-use crate::render::scene::DataDir;
+use crate::files::DataDir;
 
 /// A volume of samples, x fastest.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,5 +1,6 @@
 //! Helpers shared by the integration tests: a tiny valid job spec to mutate, scratch
-//! directories, and the reference-data directory (../shared/reference, never copied here).
+//! directories, and the reference-data directory ($LSFM_REFERENCE_DIR: the reference data
+//! set, kept outside the repository and never copied here).
 //!
 //! Each test binary uses a different subset of these helpers.
 #![allow(dead_code)]
@@ -7,8 +8,8 @@
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
-/// The smallest job that names only the required fields (JOBSPEC.md, "Required and
-/// optional"): one EGFP box, one channel given in photons, one section, 1 sample per pixel.
+/// The smallest job that names only the required fields (docs/jobspec.md §3): one EGFP
+/// box, one channel given in photons, one section, 1 sample per pixel.
 pub fn minimal_job() -> Value {
     json!({
         "version": 1,
@@ -83,7 +84,7 @@ pub fn reference_dir(test: &str) -> Option<PathBuf> {
         }
         _ => {
             eprintln!(
-                "SKIPPED {test}: LSFM_REFERENCE_DIR is not set (CI sets it to ../shared/reference)"
+                "SKIPPED {test}: LSFM_REFERENCE_DIR is not set (CI sets it to the reference data)"
             );
             None
         }

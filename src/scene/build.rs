@@ -2,8 +2,11 @@
 //! Files a spec names (spectra, filter and QE curves) are read here, through a [`DataDir`]
 //! that keeps every path inside the job's data directory; the renderer itself does no I/O.
 
+use super::{Channel, Scene};
+use crate::files::{err, BuildError, DataDir};
 use crate::physics::dye::{self, Dye};
 use crate::physics::filter::{curve_from_points, Filter};
+use crate::physics::noise::NoiseModel;
 use crate::physics::objective::{Objective, Side};
 use crate::physics::sheet::{Propagation, Sheet, SheetProfile};
 use crate::physics::spectrum::Spectrum;
@@ -12,135 +15,7 @@ use crate::spec::{
     CurveSpec, FilterSpec, JobSpec, NoiseSpec, ObjectiveSide, SheetFrom, SheetProfileSpec,
     SpectralValue, SpectrumSource,
 };
-use crate::specimen::{self, Grid, Medium};
-use std::path::{Component, Path, PathBuf};
-use thiserror::Error;
-
-/// A build failure, with the JSON path of the field at fault.
-#[derive(Debug, Error, Clone, PartialEq)]
-#[error("{path}: {message}")]
-pub struct BuildError {
-    pub path: String,
-    pub message: String,
-}
-
-fn err(path: impl Into<String>, message: impl Into<String>) -> BuildError {
-    BuildError {
-        path: path.into(),
-        message: message.into(),
-    }
-}
-
-/// Where a job's files live. Paths in a spec are relative to `root`; with `confined`, an
-/// absolute path or one that climbs out with `..` is refused (the service's rule).
-#[derive(Clone, Debug)]
-pub struct DataDir {
-    pub root: PathBuf,
-    pub confined: bool,
-}
-
-impl DataDir {
-    /// A data directory that refuses paths outside it.
-    pub fn confined(root: impl Into<PathBuf>) -> Self {
-        Self {
-            root: root.into(),
-            confined: true,
-        }
-    }
-
-    /// Resolves a spec path, naming `json_path` in errors.
-    pub fn resolve(&self, json_path: &str, rel: &str) -> Result<PathBuf, BuildError> {
-        let p = Path::new(rel);
-        if self.confined {
-            let bad = p.is_absolute()
-                || p.components().any(|c| {
-                    matches!(
-                        c,
-                        Component::ParentDir | Component::RootDir | Component::Prefix(_)
-                    )
-                });
-            if bad {
-                return Err(err(
-                    json_path,
-                    format!("must be a path inside the job's data directory (relative, without ..), got {rel:?}"),
-                ));
-            }
-        }
-        Ok(self.root.join(p))
-    }
-
-    /// Reads a binary file named by the spec.
-    pub fn read_bytes(&self, json_path: &str, rel: &str) -> Result<Vec<u8>, BuildError> {
-        let path = self.resolve(json_path, rel)?;
-        std::fs::read(&path)
-            .map_err(|e| err(json_path, format!("cannot read {}: {e}", path.display())))
-    }
-
-    /// Reads a text file named by the spec.
-    pub fn read_text(&self, json_path: &str, rel: &str) -> Result<String, BuildError> {
-        let path = self.resolve(json_path, rel)?;
-        std::fs::read_to_string(&path)
-            .map_err(|e| err(json_path, format!("cannot read {}: {e}", path.display())))
-    }
-
-    fn csv_points(&self, json_path: &str, rel: &str) -> Result<Vec<[f64; 2]>, BuildError> {
-        let text = self.read_text(json_path, rel)?;
-        Spectrum::parse_csv_points(&text).map_err(|e| err(json_path, format!("{rel}: {e}")))
-    }
-}
-
-/// One acquisition channel as the renderer sees it.
-#[derive(Clone, Debug)]
-pub struct Channel {
-    pub name: String,
-    pub lambda_ex_nm: f64,
-    /// Photons of the sheet over the exposure, N_ph.
-    pub photons: f64,
-    pub filter: Filter,
-    /// F(λ) per bin.
-    pub transmission: Spectrum,
-}
-
-/// The camera noise model (MODEL.md, "Detection": shot, read, dark, gain, offset, bit depth).
-#[derive(Clone, Debug, PartialEq)]
-pub struct NoiseModel {
-    pub read_noise_e: f64,
-    pub dark_e: f64,
-    pub gain_adu_per_e: f64,
-    pub offset_adu: f64,
-    pub bit_depth: u32,
-    pub seed: u64,
-}
-
-/// Everything the renderer needs, with no trace of JSON.
-#[derive(Clone, Debug)]
-pub struct Scene {
-    pub name: String,
-    pub seed: u64,
-    pub grid: Grid,
-    pub medium: Medium,
-    /// The dyes of the specimen; voxel dye index i refers to `dyes[i - 1]`.
-    pub dyes: Vec<Dye>,
-    /// Largest number density of each dye in the grid, molecules/µm³ (majorants).
-    pub max_density: Vec<f64>,
-    pub sheet: Sheet,
-    pub objective: Objective,
-    /// Camera quantum efficiency Q(λ) per bin.
-    pub qe: Spectrum,
-    pub channels: Vec<Channel>,
-    /// Sheet position z_s of each section.
-    pub sections_z: Vec<f64>,
-    pub samples_per_pixel: u32,
-    pub exposure_s: Option<f64>,
-    pub noise: Option<NoiseModel>,
-}
-
-impl Scene {
-    /// Focal plane of section k: z_f = z_s + focus offset.
-    pub fn focal_z(&self, k: usize) -> f64 {
-        self.sections_z[k] + self.objective.focus_offset_um
-    }
-}
+use crate::specimen::{self, Medium};
 
 fn spectral(v: &SpectralValue, path: &str) -> Result<Spectrum, BuildError> {
     match v {
@@ -358,26 +233,3 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
     })
 }
 
-impl Scene {
-    /// The sheet of a channel: a Gaussian beam's Rayleigh range x_R = π w₀² n / λ_ex depends
-    /// on the channel's excitation wavelength (MODEL.md, "Light sheet").
-    pub fn sheet_for(&self, ch: &Channel) -> Sheet {
-        match self.sheet.profile {
-            SheetProfile::Uniform { .. } => self.sheet,
-            SheetProfile::Gaussian {
-                w0_um, waist_x_um, ..
-            } => Sheet {
-                profile: SheetProfile::Gaussian {
-                    w0_um,
-                    waist_x_um,
-                    rayleigh_um: std::f64::consts::PI
-                        * w0_um
-                        * w0_um
-                        * self.medium.refractive_index
-                        / (ch.lambda_ex_nm * 1e-3),
-                },
-                ..self.sheet
-            },
-        }
-    }
-}

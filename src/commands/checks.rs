@@ -1,17 +1,20 @@
-//! MODEL.md's checks as code (`lsfm validate`): each builds its own scene through the job
-//! spec (the same path a user's job takes), renders it, and compares with the closed form.
+//! The checks C1–C7 of docs/physics.md §12 as code (`lsfm validate`): each builds its own
+//! scene through the job spec (the same path a user's job takes), renders it, and compares
+//! with the closed form.
 //!
 //! Tolerances come from the Monte Carlo error each check measures: the scene is rendered
 //! with K independent seeds, the standard error of the mean is s/√K, and a check passes when
-//! the deviation from the expectation is within 4 standard errors (and, where the issue
-//! sets one, within its fixed bound too: 1 % for brightness, 2 % for the defocus radius).
+//! the deviation from the expectation is within 4 standard errors (and, where the check
+//! has one, within its fixed bound too: 1 % for brightness (C1), 2 % for the defocus radius
+//! (C3); docs/physics.md, eq. (37)).
 //! Deterministic checks (linearity, determinism, quadrature) use fixed bounds stated below.
 
 use crate::job::{self, Prepared};
 use crate::output::exr::section_exr_bytes;
 use crate::physics::spectrum::{bin_wavelength, N_BINS};
 use crate::physics::units;
-use crate::render::{render_section, Control, DataDir, SectionResult};
+use crate::files::DataDir;
+use crate::render::{render_section, Control, SectionResult};
 use crate::spec::Limits;
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -120,7 +123,7 @@ pub fn mean_sem(xs: &[f64]) -> (f64, f64) {
 }
 
 /// A test dye that absorbs only at 470–490 nm and emits only at 500–540 nm: no inner-filter
-/// effect, so the brightness equation of MODEL.md holds exactly.
+/// effect, so the brightness equation (docs/physics.md, eq. (38)) holds exactly.
 fn flat_dye() -> Value {
     json!({ "name": "flat-test", "extinction_coefficient": 50000, "quantum_yield": 0.5,
             "excitation": [[470, 1.0], [490, 1.0]],
@@ -161,7 +164,7 @@ pub fn brightness_job(side: &str, photons: f64, seed: u64, spp: u32) -> Value {
     })
 }
 
-/// F_det of MODEL.md check 1.
+/// F_det of the brightness check (docs/physics.md, check C1, eq. (38)).
 pub fn brightness_expected(p: &Prepared, photons: f64) -> f64 {
     let s = &p.scene;
     let (l, h, t) = (10.0, 12.0, 12.0);
@@ -178,7 +181,7 @@ pub fn brightness_expected(p: &Prepared, photons: f64) -> f64 {
         * s.objective.collection_fraction()
 }
 
-/// Check 1: brightness equation for both camera sides, and linearity over 1e12–1e13 photons.
+/// Check C1: brightness equation for both camera sides, and linearity over 1e12–1e13 photons.
 pub fn check_brightness(e: Effort) -> Vec<CheckResult> {
     let mut out = Vec::new();
     let photons = 1e12;
@@ -192,7 +195,8 @@ pub fn check_brightness(e: Effort) -> Vec<CheckResult> {
         let (m, sem) = mean_sem(&totals);
         let expect =
             brightness_expected(&prepare(&brightness_job(side, photons, 1, e.spp)), photons);
-        // the MC error sets the tolerance, capped by the issue's 1 %
+        // the MC error sets the tolerance, capped by the 1 % bound of the brightness check
+        // (docs/physics.md, check C1)
         let tol = (4.0 * sem / expect).clamp(1e-6, 0.01);
         let r = row(
             &format!("1 brightness F_det, camera {side}"),
@@ -240,7 +244,7 @@ pub fn check_brightness(e: Effort) -> Vec<CheckResult> {
     out
 }
 
-/// Check 2: the unfiltered film spectrum, normalised, is the dye's emission spectrum.
+/// Check C2: the unfiltered film spectrum, normalised, is the dye's emission spectrum.
 pub fn check_spectrum(e: Effort) -> Vec<CheckResult> {
     let mut out = Vec::new();
     for dye in ["EGFP", "mCherry"] {
@@ -286,8 +290,8 @@ pub fn check_spectrum(e: Effort) -> Vec<CheckResult> {
             }
         }
         // the peak of the seeds' mean spectrum, with its jackknife standard error (the
-        // peaks of the leave-one-seed-out means); tolerance 4 × that, at most the issue's
-        // "same nm" (0.5 nm)
+        // peaks of the leave-one-seed-out means); tolerance 4 × that, at most 0.5 nm, the
+        // "same nm" bound of the spectrum check (docs/physics.md, check C2)
         let (pe, pm) = (peak_nm(&em), peak_nm(&mean_spec));
         let n = spectra.len() as f64;
         let loo: Vec<f64> = spectra
@@ -392,7 +396,7 @@ fn parabola_vertex(s: &[f64], i: usize) -> f64 {
     }
 }
 
-/// Check 3: a sub-resolution bead at Δz from the focal plane images as a disc of radius
+/// Check C3: a sub-resolution bead at Δz from the focal plane images as a disc of radius
 /// R = Δz tan θ_max. Its second moment: for the radiometric model the irradiance across the
 /// disc falls as cos³θ, so ⟨r²⟩ = R² · cos θ_max / (1 + cos θ_max) — the uniform disc's
 /// R²/2 in the small-angle limit (ARCHITECTURE.md says why). R is recovered from ⟨r²⟩ after
@@ -476,7 +480,7 @@ pub fn check_defocus(e: Effort) -> Vec<CheckResult> {
     vec![r1, r2]
 }
 
-/// The layer-scan job of check 4.
+/// The layer-scan job of check C4.
 fn layer_job(profile: &str, thickness: f64, zs: &[f64], seed: u64, spp: u32) -> Value {
     json!({
         "version": 1, "name": "sheet-scan", "seed": seed,
@@ -511,9 +515,10 @@ fn fwhm(z: &[f64], y: &[f64]) -> f64 {
     right - left
 }
 
-/// Check 4: a thin layer scanned through z reproduces the sheet profile E(z): the detected
-/// signal per section follows ∫_layer E dz (computed here by direct quadrature of MODEL.md's
-/// profile, independent of the renderer's erf), and a thicker sheet gives a wider profile.
+/// Check C4: a thin layer scanned through z reproduces the sheet profile E(z): the detected
+/// signal per section follows ∫_layer E dz (computed here by direct quadrature of the
+/// profile, docs/physics.md, eqs. (11), (12) and (41), independent of the renderer's erf),
+/// and a thicker sheet gives a wider profile.
 pub fn check_sheet_profile(e: Effort) -> Vec<CheckResult> {
     let zs: Vec<f64> = (0..33).map(|i| -8.0 + 0.5 * i as f64 + 0.125).collect();
     let mut out = Vec::new();
@@ -579,7 +584,7 @@ pub fn check_sheet_profile(e: Effort) -> Vec<CheckResult> {
     out
 }
 
-/// Check 5: the photons the renderer's model says a section emits equal ∫ E σ N φ dV by
+/// Check C5: the photons the renderer's model says a section emits equal ∫ E σ N φ dV by
 /// brute-force quadrature (8³ points per voxel, τ by a fine running sum along x), and the
 /// unfiltered film total equals emitted × (1 − cos θ_max)/2 when the field holds the whole
 /// specimen and nothing absorbs the emission.
@@ -706,7 +711,7 @@ fn r_film(p: &Prepared) -> f64 {
         .sum()
 }
 
-/// Check 6: the RMS pixel error against a high-sample reference falls as 1/√spp: the fitted
+/// Check C6: the RMS pixel error against a high-sample reference falls as 1/√spp: the fitted
 /// log-log slope is −0.5 within 0.05 (the slope's own scatter over 4096 pixels is ~0.01).
 pub fn check_convergence(e: Effort) -> Vec<CheckResult> {
     let job = |spp: u32, seed: u64| {
@@ -778,7 +783,7 @@ pub fn check_convergence(e: Effort) -> Vec<CheckResult> {
     vec![r]
 }
 
-/// Check 7: the same job and seed give the same EXR bytes with 1 and 2 threads.
+/// Check C7: the same job and seed give the same EXR bytes with 1 and 2 threads.
 pub fn check_determinism(e: Effort) -> Vec<CheckResult> {
     let p = prepare(&json!({
         "version": 1, "name": "determinism", "seed": 42,

@@ -6,7 +6,7 @@
 use super::excitation::Excitation;
 use super::film::{render_tile, tiles, TileResult};
 use super::integrator::ChannelPass;
-use super::scene::Scene;
+use crate::scene::Scene;
 use crate::physics::noise;
 use crate::physics::spectrum::N_BINS;
 use rayon::prelude::*;

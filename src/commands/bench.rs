@@ -1,17 +1,19 @@
-//! `lsfm bench`: the renderer on the issue's reference problem — a 100 µm block at 0.5 µm
+//! `lsfm bench`: the renderer on the reference benchmark problem — a 100 µm block at 0.5 µm
 //! voxels densely filled with labelled objects, a 5 µm sheet, 1024 × 1024 pixels at 32
 //! samples per pixel — with machine-readable figures (samples per second, seconds per
 //! section, CPU time per camera sample, voxels visited per sample, peak memory).
 
 use crate::job::{self, Prepared};
-use crate::render::sampler::hash_uniforms;
-use crate::render::{render_section, Control, DataDir};
+use crate::rng::hash_uniforms;
+use crate::files::DataDir;
+use crate::render::{render_section, Control};
 use crate::spec::Limits;
 use serde_json::{json, Value};
 use std::time::Instant;
 
-/// CPU seconds per camera sample of the founding paper's published code (lower bound of
-/// its 70–700 µs range), the baseline the issue compares against.
+/// CPU seconds per camera sample of the founding paper's published code (Abdellah et al.
+/// 2015, see docs/physics.md; the lower bound of its 70–700 µs range): the baseline the
+/// project's goal of a 1000× speed-up is measured against.
 pub const PAPER_CPU_SECONDS_PER_SAMPLE: f64 = 70e-6;
 
 /// Results of a benchmark run.

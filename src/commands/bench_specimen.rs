@@ -2,7 +2,8 @@
 //! neurons, the memory of a sparsely labelled 1 mm × 1 mm × 0.3 mm block at 0.5 µm, and the
 //! render time of one section of it against a dense 100 µm block.
 
-use crate::render::{self, Control, DataDir};
+use crate::files::DataDir;
+use crate::render::{self, Control};
 use crate::spec::Limits;
 use serde_json::{json, Value};
 use std::time::Instant;

@@ -2,9 +2,10 @@
 //! (concentration per dye, float32; labels, uint32) with `specimen.json`, a summary of
 //! voxels occupied per label and of the volume of each neuron.
 
-use super::{build_specimen, Grid, SpecimenReport};
+use crate::specimen::{build_specimen, Grid, SpecimenReport};
 use crate::output::{ometiff, write_atomic, OutputError};
-use crate::render::scene::{scene_dyes, BuildError, DataDir};
+use crate::files::{BuildError, DataDir};
+use crate::scene::scene_dyes;
 use crate::spec::JobSpec;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;

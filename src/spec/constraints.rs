@@ -29,7 +29,7 @@ impl Default for Limits {
 }
 
 /// Highest label id: labels share 32 bits with the dye index (24 + 8), and ImageJ shows
-/// uint32 labels exactly only below 2²⁴ (FORMATS.md).
+/// uint32 labels exactly only below 2²⁴ (docs/formats.md §4).
 pub const MAX_LABEL: u32 = (1 << 24) - 1;
 
 struct Checker {
@@ -588,7 +588,7 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     c.issues
 }
 
-// ---- virtual specimens from morphologies, meshes and volumes (issue 4) ----
+// ---- virtual specimens from morphologies, meshes and volumes (api/specimen.md) ----
 
 impl Checker {
     fn vec3_finite(&mut self, path: &str, v: &[f64; 3]) {

@@ -2,9 +2,10 @@
 //! render runs, and the service's overhead over `job::run_to_dir` (what `lsfm render` runs)
 //! for the same job. In process, over real loopback HTTP, printed as JSON.
 
-use super::{Config, Server};
+use crate::service::{self, Config, Server};
 use crate::job;
-use crate::render::{Control, DataDir};
+use crate::files::DataDir;
+use crate::render::Control;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -109,7 +110,7 @@ async fn start_server(dir: &Path, max_queued: usize, workers: usize) -> anyhow::
     let mut c = Config::new("127.0.0.1:0".parse()?, dir);
     c.max_queued = max_queued;
     c.workers = workers;
-    Ok(super::start(c).await?)
+    Ok(service::start(c).await?)
 }
 
 async fn submit(conn: &mut Conn, body: &str) -> anyhow::Result<String> {
@@ -144,7 +145,7 @@ async fn direct_seconds(text: &str, out: PathBuf) -> anyhow::Result<f64> {
     let text = text.to_string();
     tokio::task::spawn_blocking(move || -> anyhow::Result<f64> {
         let t0 = Instant::now();
-        let limits = super::default_limits();
+        let limits = service::default_limits();
         let p = job::prepare(&text, &limits, &DataDir::confined(&out))
             .map_err(|e| anyhow::anyhow!("{e}"))?;
         job::run_to_dir(&p, &out, &Control::default(), false, |_| {})

@@ -1,0 +1,92 @@
+//! The scene: everything the renderer needs of a job (the specimen's grid and medium, its
+//! dyes, the light sheet, the objective and camera, the channels and sections), with no
+//! trace of JSON. [`build`] makes one from a validated job spec.
+
+mod build;
+
+pub use build::{build, scene_dyes};
+
+use crate::physics::dye::Dye;
+use crate::physics::filter::Filter;
+use crate::physics::noise::NoiseModel;
+use crate::physics::objective::Objective;
+use crate::physics::sheet::{Sheet, SheetProfile};
+use crate::physics::spectrum::Spectrum;
+use crate::specimen::{Grid, Medium};
+
+/// One acquisition channel as the renderer sees it.
+#[derive(Clone, Debug)]
+pub struct Channel {
+    pub name: String,
+    pub lambda_ex_nm: f64,
+    /// Photons of the sheet over the exposure, N_ph.
+    pub photons: f64,
+    pub filter: Filter,
+    /// F(λ) per bin.
+    pub transmission: Spectrum,
+}
+
+/// Everything the renderer needs, with no trace of JSON.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub seed: u64,
+    pub grid: Grid,
+    pub medium: Medium,
+    /// The dyes of the specimen; voxel dye index i refers to `dyes[i - 1]`.
+    pub dyes: Vec<Dye>,
+    /// Largest number density of each dye in the grid, molecules/µm³ (majorants).
+    pub max_density: Vec<f64>,
+    pub sheet: Sheet,
+    pub objective: Objective,
+    /// Camera quantum efficiency Q(λ) per bin.
+    pub qe: Spectrum,
+    pub channels: Vec<Channel>,
+    /// Sheet position z_s of each section.
+    pub sections_z: Vec<f64>,
+    pub samples_per_pixel: u32,
+    pub exposure_s: Option<f64>,
+    pub noise: Option<NoiseModel>,
+}
+
+impl Scene {
+    /// Focal plane of section k: z_f = z_s + focus offset.
+    pub fn focal_z(&self, k: usize) -> f64 {
+        self.sections_z[k] + self.objective.focus_offset_um
+    }
+}
+
+impl Scene {
+    /// The sheet of a channel: a Gaussian beam's Rayleigh range x_R = π w₀² n / λ_ex depends
+    /// on the channel's excitation wavelength (docs/physics.md, eq. (15)).
+    pub fn sheet_for(&self, ch: &Channel) -> Sheet {
+        match self.sheet.profile {
+            SheetProfile::Uniform { .. } => self.sheet,
+            SheetProfile::Gaussian {
+                w0_um, waist_x_um, ..
+            } => Sheet {
+                profile: SheetProfile::Gaussian {
+                    w0_um,
+                    waist_x_um,
+                    rayleigh_um: std::f64::consts::PI
+                        * w0_um
+                        * w0_um
+                        * self.medium.refractive_index
+                        / (ch.lambda_ex_nm * 1e-3),
+                },
+                ..self.sheet
+            },
+        }
+    }
+}
+
+/// The scene of a job document the crate's own unit tests write: parsed, validated, its
+/// defaults filled and built, as `lsfm render` would. Panics on a bad document (a defect of
+/// the test that wrote it).
+#[cfg(test)]
+pub(crate) fn from_test_json(doc: &serde_json::Value) -> Scene {
+    let spec = crate::spec::load(&doc.to_string(), &crate::spec::Limits::default())
+        .unwrap_or_else(|e| panic!("test job spec: {e}"));
+    build(&spec, &crate::files::DataDir::confined("."))
+        .unwrap_or_else(|e| panic!("test scene: {e}"))
+}
