@@ -120,22 +120,22 @@ pub struct ServeArgs {
     #[arg(long, env = "LSFM_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
     /// Jobs waiting in the queue before submissions are refused with 429.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = crate::service::DEFAULT_MAX_QUEUED)]
     pub max_queued: usize,
     /// Largest request body, in bytes (413 above it).
-    #[arg(long, default_value_t = 1 << 20)]
+    #[arg(long, default_value_t = crate::service::DEFAULT_MAX_BODY_BYTES)]
     pub max_body_bytes: usize,
     /// Most voxels in a job's specimen grid (422 above it).
-    #[arg(long, default_value_t = crate::service::default_limits().max_voxels)]
+    #[arg(long, default_value_t = Limits::service().max_voxels)]
     pub max_voxels: u64,
     /// Most samples per job: pixels × samples_per_pixel × sections × channels (422 above it).
-    #[arg(long, default_value_t = crate::service::default_limits().max_samples)]
+    #[arg(long, default_value_t = Limits::service().max_samples)]
     pub max_samples: u64,
     /// Most sensor pixels along either axis (422 above it).
-    #[arg(long, default_value_t = crate::service::default_limits().max_pixels_per_axis)]
+    #[arg(long, default_value_t = Limits::service().max_pixels_per_axis)]
     pub max_pixels_per_axis: u32,
     /// Most sections in a job's stack (422 above it).
-    #[arg(long, default_value_t = crate::service::default_limits().max_sections)]
+    #[arg(long, default_value_t = Limits::service().max_sections)]
     pub max_sections: u32,
 }
 
@@ -196,7 +196,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Check { job } => {
             let text = std::fs::read_to_string(&job)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", job.display()))?;
-            match job::prepare(&text, &Limits::default(), &data_dir_of(&job)) {
+            match job::prepare(&text, &Limits::local(), &data_dir_of(&job)) {
                 Ok(p) => {
                     println!(
                         "{}: valid: {} sections × {} channels, {}×{} pixels, {} samples per pixel",
@@ -306,7 +306,7 @@ fn data_dir_of(job: &Path) -> DataDir {
 fn specimen(job_path: &Path, out: &Path, threads: Option<usize>) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(job_path)
         .map_err(|e| anyhow::anyhow!("{}: {e}", job_path.display()))?;
-    let spec = match crate::spec::load(&text, &Limits::default()) {
+    let spec = match crate::spec::load(&text, &Limits::local()) {
         Ok(s) => s,
         Err(e) => return Ok(report_bad_job(job_path, &JobError::Spec(e))),
     };
@@ -355,7 +355,7 @@ fn render(
 ) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(job_path)
         .map_err(|e| anyhow::anyhow!("{}: {e}", job_path.display()))?;
-    let job = match job::prepare(&text, &Limits::default(), &data_dir_of(job_path)) {
+    let job = match job::prepare(&text, &Limits::local(), &data_dir_of(job_path)) {
         Ok(j) => j,
         Err(e) => return Ok(report_bad_job(job_path, &e)),
     };

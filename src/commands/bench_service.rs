@@ -145,7 +145,7 @@ async fn direct_seconds(text: &str, out: PathBuf) -> anyhow::Result<f64> {
     let text = text.to_string();
     tokio::task::spawn_blocking(move || -> anyhow::Result<f64> {
         let t0 = Instant::now();
-        let limits = service::default_limits();
+        let limits = crate::spec::Limits::service();
         let p = job::prepare(&text, &limits, &DataDir::confined(&out))
             .map_err(|e| anyhow::anyhow!("{e}"))?;
         job::run_to_dir(&p, &out, &Control::default(), false, |_| {})

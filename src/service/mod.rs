@@ -69,15 +69,10 @@ pub struct TestHooks {
     pub panic_on_job_named: Option<String>,
 }
 
-/// Job limits of the service by default: a job of 10⁹ voxels and 10¹² samples at most.
-pub fn default_limits() -> Limits {
-    Limits {
-        max_voxels: 1_000_000_000,
-        max_samples: 1_000_000_000_000,
-        max_pixels_per_axis: 8192,
-        max_sections: 10_000,
-    }
-}
+/// Jobs waiting in the queue, by default, before submissions get 429.
+pub const DEFAULT_MAX_QUEUED: usize = 64;
+/// Largest request body by default, bytes.
+pub const DEFAULT_MAX_BODY_BYTES: usize = 1 << 20;
 
 impl Config {
     pub fn new(addr: SocketAddr, data: impl Into<PathBuf>) -> Self {
@@ -87,9 +82,9 @@ impl Config {
             files: None,
             workers: 1,
             token: None,
-            max_queued: 64,
-            max_body_bytes: 1 << 20,
-            limits: default_limits(),
+            max_queued: DEFAULT_MAX_QUEUED,
+            max_body_bytes: DEFAULT_MAX_BODY_BYTES,
+            limits: Limits::service(),
             shutdown_grace: Duration::from_secs(10),
             test_hooks: TestHooks::default(),
         }

@@ -4,30 +4,6 @@ use super::*;
 use crate::physics::dye;
 use crate::physics::spectrum::{LAMBDA_MAX_NM, LAMBDA_MIN_NM};
 
-/// Resource limits a job must respect (the service makes them configurable).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Limits {
-    /// Voxels in the specimen grid.
-    pub max_voxels: u64,
-    /// pixels × samples per pixel × sections × channels.
-    pub max_samples: u64,
-    /// Sensor pixels along either axis.
-    pub max_pixels_per_axis: u32,
-    /// Sections in a stack.
-    pub max_sections: u32,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Self {
-            max_voxels: 16_000_000_000,
-            max_samples: 1 << 44,
-            max_pixels_per_axis: 16384,
-            max_sections: 100_000,
-        }
-    }
-}
-
 /// Highest label id: labels share 32 bits with the dye index (24 + 8), and ImageJ shows
 /// uint32 labels exactly only below 2²⁴ (docs/formats.md §4).
 pub const MAX_LABEL: u32 = (1 << 24) - 1;

@@ -7,9 +7,11 @@
 
 mod error;
 mod constraints;
+mod limits;
 
 pub use error::{SpecError, SpecIssue};
-pub use constraints::{validate, Limits, MAX_LABEL};
+pub use constraints::{validate, MAX_LABEL};
+pub use limits::Limits;
 
 use serde::{Deserialize, Serialize};
 
