@@ -2,6 +2,7 @@
 //! `section-NNNN.exr` (and `.png` preview) per section, `spectra.json` and `summary.json`.
 //! Every file is written to a temporary name and renamed, so a reader never sees half a file.
 
+pub mod dye_table;
 pub mod exr;
 pub mod ometiff;
 pub mod png;
@@ -9,6 +10,7 @@ pub mod report;
 
 pub use report::{ChannelRecord, JobReport, SectionRecord};
 
+use crate::physics::filter::Filter;
 use crate::render::SectionResult;
 use crate::scene::Scene;
 use crate::spec::JobSpec;
@@ -71,31 +73,34 @@ pub fn stack_spill_name(k: usize) -> String {
     format!(".stack-{k:04}.f32")
 }
 
-fn stack_meta(spec: &JobSpec, scene: &Scene) -> ometiff::OmeMeta {
+/// What stack.ome.tif says about itself, all of it from the scene: the z step is the
+/// sections' spacing (a single section: the sheet's thickness), channels carry their
+/// excitation and, behind a band-pass filter, its centre as the emission wavelength.
+fn stack_meta(scene: &Scene) -> ometiff::OmeMeta {
     let z = &scene.sections_z;
     let step = if z.len() > 1 {
         ((z[z.len() - 1] - z[0]) / (z.len() - 1) as f64).abs()
     } else {
-        spec.sheet.thickness_um
+        scene.sheet.thickness_fwhm()
     };
     let a = scene.objective.pixel_um();
     ometiff::OmeMeta {
-        name: spec.name.clone(),
+        name: scene.name.clone(),
         size: [
             scene.objective.width,
             scene.objective.height,
             z.len() as u32,
         ],
-        channels: spec
+        channels: scene
             .channels
             .iter()
             .map(|c| ometiff::OmeChannel {
                 name: c.name.clone(),
                 emission_nm: match c.filter {
-                    crate::spec::FilterSpec::BandpassNm([centre, _]) => Some(centre),
+                    Filter::Bandpass { centre_nm, .. } => Some(centre_nm),
                     _ => None,
                 },
-                excitation_nm: Some(c.excitation_nm),
+                excitation_nm: Some(c.lambda_ex_nm),
             })
             .collect(),
         physical_um: [a, a, if step > 0.0 { step } else { 1.0 }],
@@ -118,7 +123,7 @@ impl JobWriter {
             dir: dir.to_path_buf(),
             outputs: spec.outputs.clone(),
             report: JobReport::new(spec, scene),
-            stack_meta: stack_meta(spec, scene),
+            stack_meta: stack_meta(scene),
         })
     }
 
@@ -265,24 +270,4 @@ impl JobWriter {
             &enc("summary.json", &self.report.summary_json())?,
         )
     }
-}
-
-/// The built-in dyes as JSON (for `lsfm dyes --json` and `GET /v1/dyes`).
-pub fn dyes_json() -> serde_json::Value {
-    let dyes: Vec<serde_json::Value> = crate::physics::dye::builtin()
-        .iter()
-        .map(|d| {
-            serde_json::json!({
-                "name": d.name,
-                "aliases": d.aliases,
-                "excitation_peak_nm": d.excitation.peak_nm(),
-                "emission_peak_nm": d.emission.peak_nm(),
-                "extinction_coefficient": d.epsilon,
-                "quantum_yield": d.phi,
-                "brightness": d.brightness(),
-                "source": d.source,
-            })
-        })
-        .collect();
-    serde_json::json!({ "dyes": dyes })
 }
