@@ -1,8 +1,8 @@
 //! The command line: `lsfm render | check | specimen | validate | bench | bench-specimen | dyes`.
 
+use crate::files::DataDir;
 use crate::job::{self, JobError};
 use crate::physics::dye;
-use crate::files::DataDir;
 use crate::render::Control;
 use crate::spec::Limits;
 use clap::{Parser, Subcommand};
@@ -268,7 +268,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             if json {
                 println!(
                     "{}",
-                    serde_json::to_string_pretty(&crate::output::dyes_json())?
+                    serde_json::to_string_pretty(&crate::output::dye_table::json())?
                 );
             } else {
                 println!(

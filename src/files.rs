@@ -78,4 +78,3 @@ impl DataDir {
         Spectrum::parse_csv_points(&text).map_err(|e| err(json_path, format!("{rel}: {e}")))
     }
 }
-

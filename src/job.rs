@@ -1,8 +1,8 @@
 //! A job end to end: JSON text → validated spec → scene → files in a directory. The CLI and
 //! the service both go through here, so the same job gives the same bytes through either.
 
-use crate::output::{JobWriter, OutputError};
 use crate::files::{BuildError, DataDir};
+use crate::output::{JobWriter, OutputError};
 use crate::render::{self, Control, RenderError};
 use crate::scene::{self, Scene};
 use crate::spec::{self, JobSpec, Limits, SpecError, SpecIssue};

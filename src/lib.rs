@@ -9,15 +9,15 @@
 //! measures the renderer; the command line lives in [`cli`].
 
 // The layers, bottom to top (ARCHITECTURE.md, "Layers"; tests/layering.rs keeps it true):
-pub mod rng;
-pub mod physics;
-pub mod spec;
-pub mod files;
-pub mod specimen;
-pub mod scene;
-pub mod render;
-pub mod output;
-pub mod job;
-pub mod service;
-pub mod commands;
 pub mod cli;
+pub mod commands;
+pub mod files;
+pub mod job;
+pub mod output;
+pub mod physics;
+pub mod render;
+pub mod rng;
+pub mod scene;
+pub mod service;
+pub mod spec;
+pub mod specimen;

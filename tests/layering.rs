@@ -132,7 +132,9 @@ fn every_module_imports_only_its_own_layer_or_those_below() {
                     "{} (layer {own}, {module}) uses crate::{used} (layer {l})",
                     f.strip_prefix(&src).unwrap().display()
                 )),
-                None => unplaced.insert(used, f.display().to_string()).map_or((), |_| ()),
+                None => unplaced
+                    .insert(used, f.display().to_string())
+                    .map_or((), |_| ()),
             }
         }
     }

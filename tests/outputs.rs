@@ -7,8 +7,8 @@ mod common;
 
 use common::{read_json, scratch};
 use exr::prelude::{read_all_flat_layers_from_file, FlatSamples};
-use lsfm::job::{self, Prepared};
 use lsfm::files::DataDir;
+use lsfm::job::{self, Prepared};
 use lsfm::render::Control;
 use lsfm::spec::Limits;
 use serde_json::{json, Value};

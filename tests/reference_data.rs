@@ -34,10 +34,10 @@
 mod common;
 
 use common::{read_csv, reference_dir};
+use lsfm::files::DataDir;
 use lsfm::job;
 use lsfm::physics::dye::{builtin, find_builtin, Dye};
 use lsfm::physics::spectrum::Spectrum;
-use lsfm::files::DataDir;
 use lsfm::spec::Limits;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;

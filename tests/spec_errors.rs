@@ -6,8 +6,8 @@
 mod common;
 
 use common::{minimal_job, read_json, remove, scratch, set};
-use lsfm::job;
 use lsfm::files::DataDir;
+use lsfm::job;
 use lsfm::render::Control;
 use lsfm::spec::{self, Limits, SpecIssue};
 use serde_json::{json, Value};

@@ -2,8 +2,8 @@
 //! OME-XML's dimensions and physical sizes (µm as raw UTF-8), for the specimen export and
 //! for a rendered z-stack; and `lsfm specimen`'s summary.
 
-use lsfm::output::ometiff;
 use lsfm::files::DataDir;
+use lsfm::output::ometiff;
 use lsfm::spec::Limits;
 use lsfm::specimen::{Grid, Voxel};
 use std::path::{Path, PathBuf};

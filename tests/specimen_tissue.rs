@@ -116,8 +116,8 @@ fn placement_csv_puts_neurons_where_it_says() {
         &Limits::default(),
     )
     .unwrap();
-    let e =
-        lsfm::commands::specimen::export(&spec, &DataDir::confined(&d), &d.join("out")).unwrap_err();
+    let e = lsfm::commands::specimen::export(&spec, &DataDir::confined(&d), &d.join("out"))
+        .unwrap_err();
     assert!(e.to_string().contains("bad.csv: line 2"), "{e}");
 }
 

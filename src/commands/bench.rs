@@ -3,10 +3,10 @@
 //! samples per pixel — with machine-readable figures (samples per second, seconds per
 //! section, CPU time per camera sample, voxels visited per sample, peak memory).
 
-use crate::job::{self, Prepared};
-use crate::rng::hash_uniforms;
 use crate::files::DataDir;
+use crate::job::{self, Prepared};
 use crate::render::{render_section, Control};
+use crate::rng::hash_uniforms;
 use crate::spec::Limits;
 use serde_json::{json, Value};
 use std::time::Instant;

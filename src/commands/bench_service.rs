@@ -2,10 +2,10 @@
 //! render runs, and the service's overhead over `job::run_to_dir` (what `lsfm render` runs)
 //! for the same job. In process, over real loopback HTTP, printed as JSON.
 
-use crate::service::{self, Config, Server};
-use crate::job;
 use crate::files::DataDir;
+use crate::job;
 use crate::render::Control;
+use crate::service::{self, Config, Server};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

@@ -9,11 +9,11 @@
 //! (C3); docs/physics.md, eq. (37)).
 //! Deterministic checks (linearity, determinism, quadrature) use fixed bounds stated below.
 
+use crate::files::DataDir;
 use crate::job::{self, Prepared};
 use crate::output::exr::section_exr_bytes;
 use crate::physics::spectrum::{bin_wavelength, N_BINS};
 use crate::physics::units;
-use crate::files::DataDir;
 use crate::render::{render_section, Control, SectionResult};
 use crate::spec::Limits;
 use serde::Serialize;

@@ -2,11 +2,11 @@
 //! (concentration per dye, float32; labels, uint32) with `specimen.json`, a summary of
 //! voxels occupied per label and of the volume of each neuron.
 
-use crate::specimen::{build_specimen, Grid, SpecimenReport};
-use crate::output::{ometiff, write_atomic, OutputError};
 use crate::files::{BuildError, DataDir};
+use crate::output::{ometiff, write_atomic, OutputError};
 use crate::scene::scene_dyes;
 use crate::spec::JobSpec;
+use crate::specimen::{build_specimen, Grid, SpecimenReport};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::path::Path;

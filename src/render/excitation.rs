@@ -3,9 +3,9 @@
 //! voxel row, exact for piecewise-constant voxels), and the photons the section emits,
 //! computed from the model voxel by voxel (docs/physics.md, eq. (18)).
 
-use crate::scene::{Channel, Scene};
 use crate::physics::sheet::{Propagation, Sheet, SheetProfile};
 use crate::physics::units;
+use crate::scene::{Channel, Scene};
 use crate::specimen::grid::BRICK;
 use crate::specimen::Grid;
 use rayon::prelude::*;

@@ -21,12 +21,12 @@ use super::excitation::{
     exp_small, exp_thin, phi1, phi1_thin, Excitation, Field, SheetCell, SheetField, SheetSlab,
     SERIES_MAX,
 };
-use crate::rng::{AliasTable, SampleStream};
-use crate::scene::{Channel, Scene};
 use crate::physics::objective::cone_direction;
 use crate::physics::sheet::{erf_diff, Propagation, SheetProfile};
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
+use crate::rng::{AliasTable, SampleStream};
+use crate::scene::{Channel, Scene};
 use crate::specimen::grid::BRICK;
 use crate::specimen::Grid;
 

@@ -232,4 +232,3 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
         noise,
     })
 }
-

@@ -18,10 +18,12 @@ pub mod events;
 pub mod jobs;
 pub mod metrics;
 pub mod record;
+pub mod request_body;
 pub mod routes;
 pub mod sse;
 pub mod stack_tar;
 pub mod store;
+pub mod submit;
 pub mod worker;
 
 pub use error::{ApiError, ServiceError};
@@ -102,8 +104,9 @@ pub struct Shared {
     /// The render threads (one per core, at a lower CPU priority than the API's threads).
     pub pool: rayon::ThreadPool,
     /// Submissions whose scene is being built at once (one per core): building fills the
-    /// specimen grid, so a burst of large jobs must not build them all in parallel.
-    pub checking: tokio::sync::Semaphore,
+    /// specimen grid, so a burst of large jobs must not build them all in parallel. A
+    /// permit is held by the build itself, until it ends, whether the client waits or not.
+    pub checking: Arc<tokio::sync::Semaphore>,
     pub shutdown: CancellationToken,
 }
 
@@ -192,9 +195,9 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         metrics: metrics::Metrics::default(),
         files: DataDir::confined(files_root),
         pool,
-        checking: tokio::sync::Semaphore::new(
+        checking: Arc::new(tokio::sync::Semaphore::new(
             std::thread::available_parallelism().map_or(2, |n| n.get()),
-        ),
+        )),
         shutdown: CancellationToken::new(),
     });
     let workers = (0..workers_n)

@@ -6,20 +6,18 @@ use super::events::section_url;
 use super::jobs::CancelOutcome;
 use super::record::{now_ms, rfc3339, JobRecord, JobStatus};
 use super::store::valid_id;
-use super::{auth, sse, stack_tar, Shared};
-use crate::job::{self, JobError};
+use super::{auth, sse, stack_tar, submit, Shared};
 use crate::output::{section_exr_name, section_png_name};
-use axum::body::Body;
 use axum::extract::rejection::QueryRejection;
 use axum::extract::{Path, Query, State};
-use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::http::{header, StatusCode};
 use axum::response::sse::Sse;
 use axum::response::{IntoResponse, Response};
 use axum::routing::{delete, get, post, MethodRouter};
 use axum::{Json, Router};
-use futures_util::{Stream, StreamExt};
+use futures_util::Stream;
 use serde_json::{json, Value};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::HashMap;
 use std::convert::Infallible;
 use std::sync::Arc;
 use std::time::Duration;
@@ -45,7 +43,7 @@ pub const ROUTES: &[(&str, &str)] = &[
 /// The handler of a route of [`ROUTES`] (None for a route that has none: a test forbids it).
 pub fn handler(method: &str, path: &str) -> Option<MethodRouter<AppState>> {
     Some(match (method, path) {
-        ("POST", "/v1/jobs") => post(submit),
+        ("POST", "/v1/jobs") => post(submit::submit),
         ("GET", "/v1/jobs") => get(list_jobs),
         ("GET", "/v1/jobs/{id}") => get(get_job),
         ("DELETE", "/v1/jobs/{id}") => delete(cancel_job),
@@ -140,194 +138,6 @@ fn view(rec: &JobRecord, percent: f64) -> Value {
     })
 }
 
-fn is_json(headers: &HeaderMap) -> Result<(), ApiError> {
-    let ct = headers
-        .get(header::CONTENT_TYPE)
-        .map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned());
-    let Some(ct) = ct else {
-        return Err(ApiError::UnsupportedMediaType("no Content-Type".into()));
-    };
-    let essence = ct
-        .split(';')
-        .next()
-        .unwrap_or("")
-        .trim()
-        .to_ascii_lowercase();
-    if essence == "application/json"
-        || (essence.starts_with("application/") && essence.ends_with("+json"))
-    {
-        Ok(())
-    } else {
-        Err(ApiError::UnsupportedMediaType(ct))
-    }
-}
-
-/// Reads the body, refusing it as soon as it passes `limit` bytes.
-async fn read_limited(body: Body, headers: &HeaderMap, limit: usize) -> Result<Vec<u8>, ApiError> {
-    let declared = headers
-        .get(header::CONTENT_LENGTH)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.parse::<u64>().ok());
-    let mut stream = body.into_data_stream();
-    if declared.is_some_and(|n| n > limit as u64) {
-        drain(&mut stream).await;
-        return Err(ApiError::TooLarge { limit });
-    }
-    let mut buf = Vec::new();
-    while let Some(chunk) = stream.next().await {
-        let chunk = chunk.map_err(|e| ApiError::BadRequest {
-            message: format!("could not read the request body: {e}"),
-            issues: Vec::new(),
-        })?;
-        if buf.len() + chunk.len() > limit {
-            drain(&mut stream).await;
-            return Err(ApiError::TooLarge { limit });
-        }
-        buf.extend_from_slice(&chunk);
-    }
-    Ok(buf)
-}
-
-/// Most of a refused body read and thrown away, and for how long at most.
-const DRAIN_BYTES: usize = 16 << 20;
-const DRAIN_TIME: std::time::Duration = std::time::Duration::from_secs(2);
-
-/// Reads and discards what is left of a refused body, up to [`DRAIN_BYTES`] and
-/// [`DRAIN_TIME`]: a client still sending then reads the 413, where closing the socket on
-/// unread data would reset the connection under it.
-async fn drain(stream: &mut axum::body::BodyDataStream) {
-    let read = async {
-        let mut n = 0;
-        while let Some(Ok(chunk)) = stream.next().await {
-            n += chunk.len();
-            if n > DRAIN_BYTES {
-                break;
-            }
-        }
-    };
-    let _ = tokio::time::timeout(DRAIN_TIME, read).await;
-}
-
-/// `POST /v1/jobs`.
-async fn submit(
-    State(s): State<AppState>,
-    headers: HeaderMap,
-    body: Body,
-) -> Result<Response, ApiError> {
-    is_json(&headers)?;
-    let bytes = read_limited(body, &headers, s.config.max_body_bytes).await?;
-    let text = String::from_utf8(bytes).map_err(|e| ApiError::BadRequest {
-        message: format!("the body is not UTF-8 text: {e}"),
-        issues: Vec::new(),
-    })?;
-    let retry = retry_after_s(&s);
-    s.jobs
-        .check_room(retry)
-        .inspect_err(|e| count_refusal(&s, e))?;
-    // parse, validate and build the scene off the runtime (the build fills the grid)
-    let permit = s
-        .checking
-        .acquire()
-        .await
-        .map_err(|_| ApiError::Unavailable)?;
-    let s2 = s.clone();
-    let (text, checked) = tokio::task::spawn_blocking(move || {
-        let r = job::prepare(&text, &s2.config.limits, &s2.files);
-        (text, r)
-    })
-    .await
-    .map_err(|e| ApiError::Internal(format!("checking the job: {e}")))?;
-    let prepared = match checked {
-        Ok(p) => p,
-        Err(e) => {
-            s.metrics
-                .jobs_rejected_invalid
-                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            return Err(match &e {
-                JobError::Spec(se) if se.is_syntax() => ApiError::BadRequest {
-                    message: format!("the body is not valid JSON: {e}"),
-                    issues: e.issues(),
-                },
-                _ if e.is_input_error() => ApiError::Invalid(e.issues()),
-                _ => ApiError::Internal(e.to_string()),
-            });
-        }
-    };
-    drop(permit);
-    let reservation = s
-        .jobs
-        .reserve(retry)
-        .inspect_err(|e| count_refusal(&s, e))?;
-    let o = &prepared.spec.outputs;
-    let created = now_ms();
-    let mut rec = JobRecord {
-        id: String::new(),
-        name: prepared.spec.name.clone(),
-        status: JobStatus::Queued,
-        created_unix_ms: created,
-        started_unix_ms: None,
-        finished_unix_ms: None,
-        error: None,
-        sections_total: prepared.scene.sections_z.len(),
-        samples_per_section: crate::render::acquisition::samples_per_section(&prepared.scene),
-        outputs: super::record::Outputs {
-            exr: o.exr,
-            png: o.png,
-            spectra: o.spectra,
-        },
-        attempts: 0,
-        resumed_sections: 0,
-        sections_done: BTreeSet::new(),
-        render_seconds: 0.0,
-    };
-    drop(prepared);
-    // durable before the 202
-    let s2 = s.clone();
-    let rec = tokio::task::spawn_blocking(move || {
-        rec.id = s2.store.allocate(created)?;
-        s2.store.create(&rec, &text)?;
-        Ok::<_, super::ServiceError>(rec)
-    })
-    .await
-    .map_err(|e| ApiError::Internal(format!("storing the job: {e}")))?
-    .map_err(|e| ApiError::Internal(e.to_string()))?;
-    let id = rec.id.clone();
-    tracing::info!(id = %id, name = %rec.name, sections = rec.sections_total, "job queued");
-    reservation.commit(rec);
-    s.metrics
-        .jobs_submitted
-        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let url = format!("/v1/jobs/{id}");
-    let mut resp = (
-        StatusCode::ACCEPTED,
-        Json(json!({
-            "id": id,
-            "status": "queued",
-            "status_url": url,
-            "events_url": format!("{url}/events"),
-        })),
-    )
-        .into_response();
-    if let Ok(v) = HeaderValue::from_str(&url) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    Ok(resp)
-}
-
-fn count_refusal(s: &Shared, e: &ApiError) {
-    if matches!(e, ApiError::QueueFull { .. }) {
-        s.metrics
-            .jobs_rejected_queue_full
-            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    }
-}
-
-/// Retry-After for a full queue: about the time a few sections take, 1–60 s.
-fn retry_after_s(s: &Shared) -> u64 {
-    let per_section = s.metrics.mean_section_seconds().unwrap_or(1.0);
-    (per_section * 4.0).ceil().clamp(1.0, 60.0) as u64
-}
-
 /// `GET /v1/jobs?status=&limit=`.
 async fn list_jobs(
     State(s): State<AppState>,
@@ -391,9 +201,8 @@ async fn cancel_job(
     find(&s, &id)?;
     match s.jobs.cancel(&id).ok_or_else(|| not_found(&id))? {
         CancelOutcome::WasQueued(rec) => {
-            let s2 = s.clone();
-            let r2 = rec.clone();
-            tokio::task::spawn_blocking(move || s2.store.save(&r2))
+            let (storer, cancelled) = (s.clone(), rec.clone());
+            tokio::task::spawn_blocking(move || storer.store.save(&cancelled))
                 .await
                 .map_err(|e| ApiError::Internal(e.to_string()))?
                 .map_err(|e| ApiError::Internal(e.to_string()))?;
@@ -563,7 +372,7 @@ async fn get_events(
     Ok(sse::stream(s.clone(), &rec, p, rx))
 }
 async fn get_dyes() -> Json<Value> {
-    Json(crate::output::dyes_json())
+    Json(crate::output::dye_table::json())
 }
 
 async fn healthz(State(s): State<AppState>) -> Response {

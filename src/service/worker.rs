@@ -52,15 +52,18 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
         sections = record.sections_total,
         "rendering"
     );
-    let (s2, rec2, ctl2) = (shared.clone(), record.clone(), control.clone());
+    // the blocking render's own handles on the shared state, the job and its control
+    let (renderer, job, job_control) = (shared.clone(), record.clone(), control.clone());
     let span = tracing::Span::current();
     let mut handle = tokio::task::spawn_blocking(move || {
         let _e = span.enter();
-        if let Err(e) = s2.store.save(&rec2) {
+        if let Err(e) = renderer.store.save(&job) {
             tracing::warn!(error = %e, "could not persist the running status");
         }
         std::panic::catch_unwind(AssertUnwindSafe(|| {
-            s2.pool.install(|| render(&s2, &rec2, &ctl2))
+            renderer
+                .pool
+                .install(|| render(&renderer, &job, &job_control))
         }))
     });
     let mut tick = tokio::time::interval(PROGRESS_EVERY);
@@ -108,9 +111,8 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
     rec.status = status;
     rec.error = error;
     rec.finished_unix_ms = status.is_terminal().then(now_ms);
-    let s2 = shared.clone();
-    let rec2 = rec.clone();
-    match tokio::task::spawn_blocking(move || s2.store.save(&rec2)).await {
+    let (storer, finished) = (shared.clone(), rec.clone());
+    match tokio::task::spawn_blocking(move || storer.store.save(&finished)).await {
         Ok(Ok(())) => {}
         Ok(Err(e)) => tracing::error!(error = %e, "could not persist the job's status"),
         Err(e) => tracing::error!(error = %e, "could not persist the job's status"),

@@ -5,12 +5,12 @@
 //! given; [`JobSpec::fill_defaults`] writes every default out so `job.json` shows the job as
 //! understood. Nothing here renders or touches the file system.
 
-mod error;
 mod constraints;
+mod error;
 mod limits;
 
-pub use error::{SpecError, SpecIssue};
 pub use constraints::{validate, MAX_LABEL};
+pub use error::{SpecError, SpecIssue};
 pub use limits::Limits;
 
 use serde::{Deserialize, Serialize};

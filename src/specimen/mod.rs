@@ -15,8 +15,8 @@ pub mod volume;
 
 pub use grid::{Grid, Voxel};
 
-use crate::physics::spectrum::Spectrum;
 use crate::files::{BuildError, DataDir};
+use crate::physics::spectrum::Spectrum;
 use crate::spec::{Compartment, NegativeRadii, ObjectSpec, SpecimenSpec};
 use neuron::{Compartments, Placement};
 use shapes::Fill;
@@ -268,11 +268,7 @@ pub fn build_specimen(
                                     sources.len() - 1
                                 }
                             };
-                            let u = crate::rng::hash_uniforms::<2>(&[
-                                0x0071_550e,
-                                tseed,
-                                k as u64,
-                            ]);
+                            let u = crate::rng::hash_uniforms::<2>(&[0x0071_550e, tseed, k as u64]);
                             placed.push(tissue::Placed {
                                 morphology: m,
                                 placement: Placement {

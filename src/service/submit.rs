@@ -1,0 +1,139 @@
+//! `POST /v1/jobs`: a job document checked (parsed, validated, its scene built) off the
+//! async runtime, one build per core at most, then stored durably before the 202.
+
+use super::error::ApiError;
+use super::record::{now_ms, JobRecord, JobStatus};
+use super::request_body::{is_json, read_limited};
+use super::Shared;
+use crate::job::{self, JobError};
+use axum::body::Body;
+use axum::extract::State;
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde_json::json;
+use std::collections::BTreeSet;
+use std::sync::Arc;
+
+/// `POST /v1/jobs`.
+pub async fn submit(
+    State(s): State<Arc<Shared>>,
+    headers: HeaderMap,
+    body: Body,
+) -> Result<Response, ApiError> {
+    is_json(&headers)?;
+    let bytes = read_limited(body, &headers, s.config.max_body_bytes).await?;
+    let text = String::from_utf8(bytes).map_err(|e| ApiError::BadRequest {
+        message: format!("the body is not UTF-8 text: {e}"),
+        issues: Vec::new(),
+    })?;
+    let retry = retry_after_s(&s);
+    s.jobs
+        .check_room(retry)
+        .inspect_err(|e| count_refusal(&s, e))?;
+    // parse, validate and build the scene off the runtime (the build fills the grid)
+    let permit = s
+        .checking
+        .clone()
+        .acquire_owned()
+        .await
+        .map_err(|_| ApiError::Unavailable)?;
+    // the permit moves into the build: it is held until the build ends, also when the
+    // client disconnects and this handler is dropped
+    let checker = s.clone();
+    let (text, checked) = tokio::task::spawn_blocking(move || {
+        let r = job::prepare(&text, &checker.config.limits, &checker.files);
+        drop(permit);
+        (text, r)
+    })
+    .await
+    .map_err(|e| ApiError::Internal(format!("checking the job: {e}")))?;
+    let prepared = match checked {
+        Ok(p) => p,
+        Err(e) => {
+            s.metrics
+                .jobs_rejected_invalid
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            return Err(match &e {
+                JobError::Spec(se) if se.is_syntax() => ApiError::BadRequest {
+                    message: format!("the body is not valid JSON: {e}"),
+                    issues: e.issues(),
+                },
+                _ if e.is_input_error() => ApiError::Invalid(e.issues()),
+                _ => ApiError::Internal(e.to_string()),
+            });
+        }
+    };
+    let reservation = s
+        .jobs
+        .reserve(retry)
+        .inspect_err(|e| count_refusal(&s, e))?;
+    let o = &prepared.spec.outputs;
+    let created = now_ms();
+    let mut rec = JobRecord {
+        id: String::new(),
+        name: prepared.spec.name.clone(),
+        status: JobStatus::Queued,
+        created_unix_ms: created,
+        started_unix_ms: None,
+        finished_unix_ms: None,
+        error: None,
+        sections_total: prepared.scene.sections_z.len(),
+        samples_per_section: crate::render::acquisition::samples_per_section(&prepared.scene),
+        outputs: super::record::Outputs {
+            exr: o.exr,
+            png: o.png,
+            spectra: o.spectra,
+        },
+        attempts: 0,
+        resumed_sections: 0,
+        sections_done: BTreeSet::new(),
+        render_seconds: 0.0,
+    };
+    drop(prepared);
+    // durable before the 202
+    let storer = s.clone();
+    let rec = tokio::task::spawn_blocking(move || {
+        rec.id = storer.store.allocate(created)?;
+        storer.store.create(&rec, &text)?;
+        Ok::<_, super::ServiceError>(rec)
+    })
+    .await
+    .map_err(|e| ApiError::Internal(format!("storing the job: {e}")))?
+    .map_err(|e| ApiError::Internal(e.to_string()))?;
+    let id = rec.id.clone();
+    tracing::info!(id = %id, name = %rec.name, sections = rec.sections_total, "job queued");
+    reservation.commit(rec);
+    s.metrics
+        .jobs_submitted
+        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let url = format!("/v1/jobs/{id}");
+    let mut resp = (
+        StatusCode::ACCEPTED,
+        Json(json!({
+            "id": id,
+            "status": "queued",
+            "status_url": url,
+            "events_url": format!("{url}/events"),
+        })),
+    )
+        .into_response();
+    if let Ok(v) = HeaderValue::from_str(&url) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    Ok(resp)
+}
+
+pub fn count_refusal(s: &Shared, e: &ApiError) {
+    if matches!(e, ApiError::QueueFull { .. }) {
+        s.metrics
+            .jobs_rejected_queue_full
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+/// Retry-After for a full queue: about the time a few sections take, 1–60 s.
+pub fn retry_after_s(s: &Shared) -> u64 {
+    let per_section = s.metrics.mean_section_seconds().unwrap_or(1.0);
+    (per_section * 4.0).ceil().clamp(1.0, 60.0) as u64
+}
