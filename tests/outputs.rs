@@ -360,6 +360,13 @@ fn the_simd_builds_of_the_renderer_write_the_baselines_bytes() {
         };
         run("best", false);
         run("baseline", true);
+        // which build each run took, as its summary.json says, against what this CPU has
+        let best = lsfm::render::film::tile_build();
+        let build =
+            |out: &str| read_json(&dir.join(out).join("summary.json"))["renderer_build"].clone();
+        eprintln!("{name}: the best build on this CPU is {best}; comparing it with the baseline");
+        assert_eq!(build("best"), json!(best));
+        assert_eq!(build("baseline"), json!("baseline"));
         let mut files: Vec<String> = (0..SECTIONS_Z.len())
             .map(|k| format!("section-{k:04}.exr"))
             .collect();
@@ -489,6 +496,72 @@ fn png_previews_exist_and_decode_at_the_sensor_size() {
         let p = dir.join(format!("section-{k:04}.png"));
         let img = image::open(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         assert_eq!((img.width() as usize, img.height() as usize), (W, H));
+    }
+}
+
+/// The preview's scale of one channel: its 99.9th percentile of positive values (docs/formats.md).
+fn p999(v: &[f32]) -> f32 {
+    let mut s: Vec<f32> = v.iter().copied().filter(|x| *x > 0.0).collect();
+    s.sort_by(f32::total_cmp);
+    let k = ((s.len() as f64 * 0.999) as usize).min(s.len() - 1);
+    s[k]
+}
+
+#[test]
+fn png_preview_is_the_sqrt_tone_curve_of_each_channel_tinted_and_summed() {
+    // two channels: GFP tinted green, RFP magenta, each scaled to its 99.9th percentile,
+    // square-root tone curve, summed and clipped; one channel: grey. Read back from the
+    // EXR and the PNG of the same section, every pixel within 1 of 255 (f32 rounding).
+    for (name, channels) in [("two", 2usize), ("one", 1)] {
+        let dir = scratch(&format!("png-tone-{name}"));
+        let mut j = tiny_job([W, H], 3);
+        j["channels"].as_array_mut().unwrap().truncate(channels);
+        render(&j, &dir);
+        let exr = read_section(&dir.join("section-0000.exr"));
+        let png = image::open(dir.join("section-0000.png")).unwrap().to_rgb8();
+        let tints: &[[f32; 3]] = if channels == 1 {
+            &[[1.0, 1.0, 1.0]]
+        } else {
+            &[[0.0, 1.0, 0.0], [1.0, 0.0, 1.0]]
+        };
+        let planes: Vec<&Vec<f32>> = ["GFP", "RFP"][..channels]
+            .iter()
+            .map(|c| &exr.f32s[*c])
+            .collect();
+        let scales: Vec<f32> = planes.iter().map(|p| p999(p)).collect();
+        let mut lit = 0;
+        for (i, px) in png.pixels().enumerate() {
+            let mut want = [0f32; 3];
+            for (c, plane) in planes.iter().enumerate() {
+                let t = (plane[i] / scales[c]).clamp(0.0, 1.0).sqrt();
+                for (w, tint) in want.iter_mut().zip(tints[c]) {
+                    *w += t * tint;
+                }
+            }
+            for (k, (got, want)) in px.0.iter().zip(want).enumerate() {
+                let w = (want.clamp(0.0, 1.0) * 255.0).round();
+                assert!(
+                    (*got as f32 - w).abs() <= 1.0,
+                    "{name}: pixel {i} component {k}: {got} against {w}"
+                );
+            }
+            lit += usize::from(px.0.iter().any(|&v| v > 0));
+            if channels == 1 {
+                assert!(px.0[0] == px.0[1] && px.0[1] == px.0[2], "grey: {:?}", px.0);
+            }
+        }
+        assert!(lit > 0, "{name}: a black preview");
+        if channels == 2 {
+            // the box is EGFP (green only) and the sphere mCherry (magenta, red + blue)
+            assert!(
+                png.pixels().any(|p| p.0[1] > 100 && p.0[0] < 20),
+                "no green object"
+            );
+            assert!(
+                png.pixels().any(|p| p.0[0] > 100 && p.0[2] > 100),
+                "no magenta object"
+            );
+        }
     }
 }
 
@@ -623,4 +696,36 @@ fn every_scene_in_scenes_dir_is_a_valid_job() {
         assert!(scenes.join(must).is_file(), "scenes/{must} missing");
     }
     assert!(n >= 3);
+}
+
+#[test]
+fn brightness_cube_scene_gives_the_figures_the_readme_quotes() {
+    // README, scenes table: expected F_det = 1.09335e8 photoelectrons, rendered 1.09331e8.
+    // The expectation is the closed form of check C1 (docs/physics.md, eq. (38)); the
+    // render is fixed by the scene's seed, so both figures hold to the digits quoted, and
+    // the render lies within check C1's 1 % bound of the closed form.
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let text = std::fs::read_to_string(scenes.join("brightness-cube.json")).unwrap();
+    let doc: Value = serde_json::from_str(&text).unwrap();
+    let p = lsfm::commands::checks::prepare(&doc);
+    // F_det = N_ph/(H T) · L² (1 − e^{−σNL}) · φ · (1 − cos θ_max)/2: the 10 µm cube inside
+    // the 12 µm slab of height 16 µm, σ at 488 nm, N for 100 µM; the dye does not absorb
+    // its own emission (excitation 470–500 nm, emission 540–580 nm), filter and QE are 1
+    let (h, t, l) = (16.0, 12.0, 10.0);
+    let photons = doc["channels"][0]["photons"].as_f64().unwrap();
+    let dye = &p.scene.dyes[0];
+    let sigma_n = dye.sigma(488.0) * lsfm::physics::units::number_density(100.0);
+    let expected = photons / (h * t)
+        * l
+        * l
+        * (1.0 - (-sigma_n * l).exp())
+        * dye.phi
+        * p.scene.objective.collection_fraction();
+    let r = lsfm::render::render_section(&p.scene, 0, &Control::default()).unwrap();
+    let rendered = r.channels[0].detected_photoelectrons;
+    let quoted = |x: f64, q: f64| (x / q - 1.0).abs() < 0.5e-5;
+    println!("expected {expected:.6e}, rendered {rendered:.6e}");
+    assert!(quoted(expected, 1.09335e8), "expected {expected:.5e}");
+    assert!(quoted(rendered, 1.09331e8), "rendered {rendered:.5e}");
+    assert!((rendered / expected - 1.0).abs() < 0.01);
 }

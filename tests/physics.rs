@@ -63,10 +63,25 @@ fn same_seed_gives_same_exr_bytes_for_1_and_2_threads() {
 
 #[test]
 fn a_check_can_fail_brightness_against_a_wrong_expectation() {
-    // the same measurement against F_det with φ doubled must fail the 1 % bound
-    let p = checks::prepare(&checks::brightness_job("+z", 1e12, 1, 4));
-    let expect = checks::brightness_expected(&p, 1e12) * 2.0;
-    let r = lsfm::render::render_section(&p.scene, 0, &lsfm::render::Control::default()).unwrap();
-    let measured = r.channels[0].detected_photoelectrons;
-    assert!((measured / expect - 1.0).abs() > 0.4);
+    // The verdict `lsfm validate` gives (checks::brightness_row) on real renders: it passes
+    // against F_det, and fails against F_det with φ doubled, 2 % off, or on a dark film.
+    let photons = 1e12;
+    let totals: Vec<f64> = (1..=4)
+        .map(|seed| {
+            let p = checks::prepare(&checks::brightness_job("+z", photons, seed, 4));
+            let r = lsfm::render::render_section(&p.scene, 0, &lsfm::render::Control::default())
+                .unwrap();
+            r.channels[0].detected_photoelectrons
+        })
+        .collect();
+    let p = checks::prepare(&checks::brightness_job("+z", photons, 1, 4));
+    let f_det = checks::brightness_expected(&p, photons);
+    let right = checks::brightness_row("+z", &totals, f_det, 4);
+    assert!(right.pass, "{right:?}");
+    for wrong in [2.0 * f_det, 1.02 * f_det] {
+        let r = checks::brightness_row("+z", &totals, wrong, 4);
+        assert!(!r.pass, "passed against {wrong} (F_det {f_det}): {r:?}");
+    }
+    let dark = checks::brightness_row("+z", &[0.0; 4], f_det, 4);
+    assert!(!dark.pass && dark.rel_error == 1.0, "{dark:?}");
 }

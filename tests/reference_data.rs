@@ -174,11 +174,12 @@ fn builtin_dyes_are_the_15_of_the_table_with_its_scalars_and_peaks() {
 }
 
 #[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs the reference data set: build with LSFM_REFERENCE_DIR set (.ci/run does)"
+)]
 fn builtin_spectra_match_the_measured_curves_they_were_fitted_to() {
-    let Some(root) = reference_dir("builtin_spectra_match_the_measured_curves_they_were_fitted_to")
-    else {
-        return;
-    };
+    let root = reference_dir();
     let spectra = root.join("spectra");
     let mut failures = Vec::new();
     for row in dye_table() {
@@ -224,11 +225,13 @@ fn builtin_spectra_match_the_measured_curves_they_were_fitted_to() {
 }
 
 #[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs the reference data set: build with LSFM_REFERENCE_DIR set (.ci/run does)"
+)]
 fn comparison_tells_a_wrong_dye_from_the_right_one() {
     // the tolerance is meaningful only if a wrong spectrum fails it by far
-    let Some(root) = reference_dir("comparison_tells_a_wrong_dye_from_the_right_one") else {
-        return;
-    };
+    let root = reference_dir();
     let measured = read_csv(&root.join("spectra/mNeonGreen_em.csv"));
     let egfp = emission_peak1(find_builtin("EGFP").unwrap());
     let (diff, _) = max_abs_diff(&egfp, &measured);
@@ -264,12 +267,12 @@ fn assert_in_unit_range(s: &Spectrum, what: &str) {
 }
 
 #[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs the reference data set: build with LSFM_REFERENCE_DIR set (.ci/run does)"
+)]
 fn measured_filters_load_through_the_job_spec_with_their_passbands() {
-    let Some(root) =
-        reference_dir("measured_filters_load_through_the_job_spec_with_their_passbands")
-    else {
-        return;
-    };
+    let root = reference_dir();
     let dir = root.join("filters");
     // (file, wavelengths that must pass > 0.8, wavelengths that must be blocked < 0.05)
     let cases: [(&str, &[f64], &[f64]); 9] = [
@@ -326,10 +329,12 @@ fn measured_filters_load_through_the_job_spec_with_their_passbands() {
 }
 
 #[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs the reference data set: build with LSFM_REFERENCE_DIR set (.ci/run does)"
+)]
 fn measured_camera_qe_loads_through_the_job_spec() {
-    let Some(root) = reference_dir("measured_camera_qe_loads_through_the_job_spec") else {
-        return;
-    };
+    let root = reference_dir();
     let dir = root.join("detectors");
     // (file, peak QE from the maker's curve: at least this within 450–650 nm)
     let cases = [
@@ -404,11 +409,13 @@ fn cli_dyes_json_lists_the_15_dyes_with_peaks_and_brightness() {
 }
 
 #[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs the reference data set: build with LSFM_REFERENCE_DIR set (.ci/run does)"
+)]
 fn a_dye_from_a_measured_csv_keeps_its_peaks() {
     // users add dyes from two-column CSVs such as FPbase exports (docs/jobspec.md §7)
-    let Some(root) = reference_dir("a_dye_from_a_measured_csv_keeps_its_peaks") else {
-        return;
-    };
+    let root = reference_dir();
     let mut j = common::minimal_job();
     j["dyes"] = json!([{ "name": "measured-egfp", "extinction_coefficient": 55900,
                          "quantum_yield": 0.6,

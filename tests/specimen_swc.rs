@@ -1,6 +1,8 @@
 //! The SWC reader on hand-written files (each soma convention, each malformed case, the
 //! line number in every error) and on the real reconstructions of LSFM_REFERENCE_DIR.
 
+mod common;
+
 use lsfm::specimen::neuron::{self, Compartments, Lattice, Placement};
 use lsfm::specimen::swc::{self, Soma, SwcErrorKind};
 
@@ -162,14 +164,12 @@ fn voxelized_volume(m: &swc::Morphology, voxel: f64) -> f64 {
 }
 
 #[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs the reference data set: build with LSFM_REFERENCE_DIR set (.ci/run does)"
+)]
 fn reference_reconstructions_read_converge_and_match_their_frusta() {
-    let Some(dir) = std::env::var_os("LSFM_REFERENCE_DIR") else {
-        println!(
-            "SKIPPED: LSFM_REFERENCE_DIR is not set, the real reconstructions were not checked"
-        );
-        return;
-    };
-    let dir = std::path::Path::new(&dir).join("morphologies");
+    let dir = common::reference_dir().join("morphologies");
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .expect("LSFM_REFERENCE_DIR/morphologies")
         .filter_map(|e| e.ok().map(|e| e.path()))

@@ -164,6 +164,7 @@ pub fn run(quick: bool) -> Bench {
             "detected_photoelectrons": c.detected_photoelectrons,
             "peak_memory_bytes": peak_memory_bytes(),
             "machine": format!("{} logical CPUs", std::thread::available_parallelism().map_or(0, |n| n.get())),
+            "renderer_build": crate::render::film::tile_build(),
         }),
     }
 }

@@ -182,6 +182,24 @@ pub fn brightness_expected(p: &Prepared, photons: f64) -> f64 {
 }
 
 /// Check C1: brightness equation for both camera sides, and linearity over 1e12–1e13 photons.
+/// The verdict of check C1 on one camera side: the mean of the seeds' totals against F_det,
+/// within 4 standard errors of the mean, at most 1 % (docs/physics.md, check C1).
+pub fn brightness_row(side: &str, totals: &[f64], expect: f64, spp: u32) -> CheckResult {
+    let (m, sem) = mean_sem(totals);
+    let tol = (4.0 * sem / expect).clamp(1e-6, 0.01);
+    row(
+        &format!("1 brightness F_det, camera {side}"),
+        expect,
+        m,
+        tol,
+        format!(
+            "{} seeds × {spp} spp; MC standard error {:.2e} (relative); tolerance 4 × that, at most 1 %",
+            totals.len(),
+            sem / expect
+        ),
+    )
+}
+
 pub fn check_brightness(e: Effort) -> Vec<CheckResult> {
     let mut out = Vec::new();
     let photons = 1e12;
@@ -192,20 +210,9 @@ pub fn check_brightness(e: Effort) -> Vec<CheckResult> {
                 render(&p, 0).channels[0].detected_photoelectrons
             })
             .collect();
-        let (m, sem) = mean_sem(&totals);
         let expect =
             brightness_expected(&prepare(&brightness_job(side, photons, 1, e.spp)), photons);
-        // the MC error sets the tolerance, capped by the 1 % bound of the brightness check
-        // (docs/physics.md, check C1)
-        let tol = (4.0 * sem / expect).clamp(1e-6, 0.01);
-        let r = row(
-            &format!("1 brightness F_det, camera {side}"),
-            expect,
-            m,
-            tol,
-            format!("{} seeds × {} spp; MC standard error {:.2e} (relative); tolerance 4 × that, at most 1 %", e.seeds, e.spp, sem / expect),
-        );
-        out.push(r);
+        out.push(brightness_row(side, &totals, expect, e.spp));
     }
     // linearity: the same seed at 1e12..1e13 photons; detected/incident is constant
     let levels = [1e12, 2e12, 5e12, 1e13];

@@ -263,6 +263,7 @@ impl JobReport {
             "name": self.name,
             "seed": self.seed,
             "lsfm_version": env!("CARGO_PKG_VERSION"),
+            "renderer_build": crate::render::film::tile_build(),
             "image": {
                 "width": self.pixels[0],
                 "height": self.pixels[1],

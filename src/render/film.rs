@@ -63,6 +63,31 @@ fn simd_off() -> bool {
     *OFF.get_or_init(|| std::env::var("LSFM_SIMD").is_ok_and(|v| v == "off"))
 }
 
+/// Which build of the tile loop [`render_tile`] runs on this CPU: `"avx512"`, `"avx2"` or
+/// `"baseline"` (multiversion's choice: the first of its targets whose features the CPU
+/// has; `LSFM_SIMD=off` forces the baseline). summary.json and `lsfm bench` report it.
+pub fn tile_build() -> &'static str {
+    if simd_off() {
+        return "baseline";
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        macro_rules! has {
+            ($($f:tt),*) => { $(std::is_x86_feature_detected!($f))&&* };
+        }
+        if has!(
+            "avx", "avx2", "fma", "bmi1", "bmi2", "lzcnt", "popcnt", "sse3", "ssse3", "sse4.1",
+            "sse4.2"
+        ) {
+            if has!("avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl") {
+                return "avx512";
+            }
+            return "avx2";
+        }
+    }
+    "baseline"
+}
+
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+sse3+ssse3+sse4.1+sse4.2",

@@ -69,26 +69,21 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// The reference data directory from `LSFM_REFERENCE_DIR`, or `None` after printing that
-/// the calling test was skipped (the data are not the project's to ship).
-pub fn reference_dir(test: &str) -> Option<PathBuf> {
-    match std::env::var_os("LSFM_REFERENCE_DIR") {
-        Some(d) if !d.is_empty() => {
-            let p = PathBuf::from(d);
-            assert!(
-                p.is_dir(),
-                "LSFM_REFERENCE_DIR={} is not a directory",
-                p.display()
-            );
-            Some(p)
-        }
-        _ => {
-            eprintln!(
-                "SKIPPED {test}: LSFM_REFERENCE_DIR is not set (CI sets it to the reference data)"
-            );
-            None
-        }
-    }
+/// The reference data directory of `LSFM_REFERENCE_DIR`. Tests that call this are marked
+/// `#[cfg_attr(not(lsfm_reference_data), ignore = …)]` (build.rs sets the cfg when the
+/// variable is set at build time), so here it must be there: a missing or wrong directory
+/// fails the test instead of skipping it.
+pub fn reference_dir() -> PathBuf {
+    let d = std::env::var_os("LSFM_REFERENCE_DIR")
+        .filter(|d| !d.is_empty())
+        .unwrap_or_else(|| panic!("LSFM_REFERENCE_DIR was set at build time but is not set now"));
+    let p = PathBuf::from(d);
+    assert!(
+        p.is_dir(),
+        "LSFM_REFERENCE_DIR={} is not a directory",
+        p.display()
+    );
+    p
 }
 
 /// Reads a two-column `wavelength_nm,value` CSV with a header line.

@@ -1,0 +1,13 @@
+//! Tests that need the reference data set (measured spectra, filters, cameras, neurons: not
+//! the project's to ship) are compiled as ignored, with the reason in `cargo test`'s own
+//! summary, unless `LSFM_REFERENCE_DIR` names it at build time; then they run, and fail
+//! like any other test.
+
+fn main() {
+    println!("cargo::rerun-if-changed=build.rs");
+    println!("cargo::rerun-if-env-changed=LSFM_REFERENCE_DIR");
+    println!("cargo::rustc-check-cfg=cfg(lsfm_reference_data)");
+    if std::env::var_os("LSFM_REFERENCE_DIR").is_some_and(|d| !d.is_empty()) {
+        println!("cargo::rustc-cfg=lsfm_reference_data");
+    }
+}
