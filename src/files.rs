@@ -21,12 +21,23 @@ pub fn err(path: impl Into<String>, message: impl Into<String>) -> BuildError {
     }
 }
 
-/// Where a job's files live. Paths in a spec are relative to `root`; with `confined`, an
-/// absolute path or one that climbs out with `..` is refused (the service's rule).
+/// Where a job's files live. Paths in a spec are relative to `root`. With `confined` (the
+/// service's rule) a path must stay inside `root`: an absolute path or one that climbs out
+/// with `..` is refused as written, and a path that leads outside through a symbolic link
+/// is refused once resolved. Whatever the rule, only regular files are read (a FIFO would
+/// block the reader, a device never end), and errors name the path as the spec gave it,
+/// never the server's absolute path, and never the file's contents.
 #[derive(Clone, Debug)]
 pub struct DataDir {
     pub root: PathBuf,
     pub confined: bool,
+}
+
+/// What a path named by a job must be.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    File,
+    Directory,
 }
 
 impl DataDir {
@@ -38,8 +49,13 @@ impl DataDir {
         }
     }
 
-    /// Resolves a spec path, naming `json_path` in errors.
+    /// Resolves a spec path to the file it names, naming `json_path` in errors: for a
+    /// confined directory, the canonical path, checked to lie inside the canonical root.
     pub fn resolve(&self, json_path: &str, rel: &str) -> Result<PathBuf, BuildError> {
+        self.resolve_kind(json_path, rel, Kind::File)
+    }
+
+    fn resolve_kind(&self, json_path: &str, rel: &str, kind: Kind) -> Result<PathBuf, BuildError> {
         let p = Path::new(rel);
         if self.confined {
             let bad = p.is_absolute()
@@ -56,25 +72,130 @@ impl DataDir {
                 ));
             }
         }
-        Ok(self.root.join(p))
+        let joined = self.root.join(p);
+        let unreadable =
+            |e: std::io::Error| err(json_path, format!("cannot read {rel:?}: {}", io_reason(&e)));
+        let path = if self.confined {
+            let root = self.root.canonicalize().map_err(|e| {
+                err(
+                    json_path,
+                    format!("the job's data directory cannot be read: {}", io_reason(&e)),
+                )
+            })?;
+            let real = joined.canonicalize().map_err(unreadable)?;
+            if !real.starts_with(&root) {
+                return Err(err(
+                    json_path,
+                    format!("must be a path inside the job's data directory, but {rel:?} leads outside it through a symbolic link"),
+                ));
+            }
+            real
+        } else {
+            joined
+        };
+        let meta = std::fs::metadata(&path).map_err(unreadable)?;
+        let (ok, wanted) = match kind {
+            Kind::File => (meta.is_file(), "a regular file"),
+            Kind::Directory => (meta.is_dir(), "a directory"),
+        };
+        if !ok {
+            return Err(err(
+                json_path,
+                format!("{rel:?} is not {wanted} (it is {})", file_type_name(&meta)),
+            ));
+        }
+        Ok(path)
     }
 
     /// Reads a binary file named by the spec.
     pub fn read_bytes(&self, json_path: &str, rel: &str) -> Result<Vec<u8>, BuildError> {
         let path = self.resolve(json_path, rel)?;
-        std::fs::read(&path)
-            .map_err(|e| err(json_path, format!("cannot read {}: {e}", path.display())))
+        read_regular(&path).map_err(|e| err(json_path, format!("cannot read {rel:?}: {e}")))
     }
 
     /// Reads a text file named by the spec.
     pub fn read_text(&self, json_path: &str, rel: &str) -> Result<String, BuildError> {
-        let path = self.resolve(json_path, rel)?;
-        std::fs::read_to_string(&path)
-            .map_err(|e| err(json_path, format!("cannot read {}: {e}", path.display())))
+        let bytes = self.read_bytes(json_path, rel)?;
+        String::from_utf8(bytes).map_err(|e| {
+            err(
+                json_path,
+                format!(
+                    "{rel:?} is not UTF-8 text (byte {})",
+                    e.utf8_error().valid_up_to()
+                ),
+            )
+        })
+    }
+
+    /// The names of a directory's entries (not `.` or `..`), sorted; `rel` must be a
+    /// directory inside the data directory, under the same rules as files.
+    pub fn list_dir(&self, json_path: &str, rel: &str) -> Result<Vec<String>, BuildError> {
+        let path = self.resolve_kind(json_path, rel, Kind::Directory)?;
+        let unreadable =
+            |e: std::io::Error| err(json_path, format!("cannot read {rel:?}: {}", io_reason(&e)));
+        let mut names = Vec::new();
+        for entry in std::fs::read_dir(&path).map_err(unreadable)? {
+            let entry = entry.map_err(unreadable)?;
+            names.push(entry.file_name().to_string_lossy().into_owned());
+        }
+        names.sort();
+        Ok(names)
     }
 
     pub fn csv_points(&self, json_path: &str, rel: &str) -> Result<Vec<[f64; 2]>, BuildError> {
         let text = self.read_text(json_path, rel)?;
         Spectrum::parse_csv_points(&text).map_err(|e| err(json_path, format!("{rel}: {e}")))
+    }
+}
+
+/// Opens without following a last symbolic link (the path was resolved already) and without
+/// blocking on a FIFO, then reads only if the opened file is a regular file: what was
+/// checked is what is read.
+fn read_regular(path: &Path) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    use std::os::unix::fs::OpenOptionsExt;
+    let mut f = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK | libc::O_NOFOLLOW)
+        .open(path)
+        .map_err(|e| io_reason(&e))?;
+    let meta = f.metadata().map_err(|e| io_reason(&e))?;
+    if !meta.is_file() {
+        return Err(format!(
+            "it is {}, not a regular file",
+            file_type_name(&meta)
+        ));
+    }
+    let mut out = Vec::with_capacity(meta.len() as usize);
+    f.read_to_end(&mut out).map_err(|e| io_reason(&e))?;
+    Ok(out)
+}
+
+/// An I/O error's reason without the path the OS adds to some messages.
+fn io_reason(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file or directory".into(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".into(),
+        _ => e.to_string(),
+    }
+}
+
+fn file_type_name(meta: &std::fs::Metadata) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    let t = meta.file_type();
+    if t.is_dir() {
+        "a directory"
+    } else if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_socket() {
+        "a socket"
+    } else if t.is_char_device() || t.is_block_device() {
+        "a device"
+    } else if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_file() {
+        "a regular file"
+    } else {
+        "not a regular file"
     }
 }

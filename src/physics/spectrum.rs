@@ -97,19 +97,26 @@ impl Spectrum {
                 continue;
             }
             let cols: Vec<&str> = line.split([',', '\t', ';']).map(str::trim).collect();
+            // errors say where, never what the line holds (the file may not be the job's)
             if cols.len() < 2 {
                 return Err(SpectrumError::Csv {
                     line: n + 1,
-                    message: format!("expected two columns (wavelength_nm,value), got {line:?}"),
+                    message: format!(
+                        "expected two columns (wavelength_nm,value), found {}",
+                        cols.len()
+                    ),
                 });
             }
             match (cols[0].parse::<f64>(), cols[1].parse::<f64>()) {
                 (Ok(l), Ok(v)) => points.push([l, v]),
                 _ if points.is_empty() && n == 0 => continue, // header
-                _ => {
+                (l, _) => {
                     return Err(SpectrumError::Csv {
                         line: n + 1,
-                        message: format!("not two numbers: {line:?}"),
+                        message: format!(
+                            "column {} is not a number",
+                            if l.is_err() { 1 } else { 2 }
+                        ),
                     })
                 }
             }

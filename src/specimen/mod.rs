@@ -116,21 +116,16 @@ pub fn read_swc(
 
 /// The `*.swc` files of a directory (relative paths, sorted by name).
 fn list_swc(data: &DataDir, json_path: &str, dir: &str) -> Result<Vec<String>, SpecimenError> {
-    let full = data.resolve(json_path, dir).map_err(build_err)?;
-    let rd = std::fs::read_dir(&full).map_err(|e| SpecimenError {
-        path: json_path.to_string(),
-        message: format!("cannot list {}: {e}", full.display()),
-    })?;
-    let mut names: Vec<String> = rd
-        .filter_map(|e| e.ok())
-        .filter_map(|e| e.file_name().into_string().ok())
+    let names: Vec<String> = data
+        .list_dir(json_path, dir)
+        .map_err(build_err)?
+        .into_iter()
         .filter(|n| n.to_ascii_lowercase().ends_with(".swc"))
         .collect();
-    names.sort();
     if names.is_empty() {
         return Err(SpecimenError {
             path: json_path.to_string(),
-            message: format!("no .swc files in {}", full.display()),
+            message: format!("no .swc files in {dir:?}"),
         });
     }
     let base = dir.trim_end_matches('/');

@@ -1,0 +1,87 @@
+//! A hostile client against the service: files a job names stay inside `--files` (symbolic
+//! links included), only regular files are read (a FIFO must not hang a submission), and no
+//! error quotes a file's contents or the server's absolute paths.
+
+#[path = "service_common/mod.rs"]
+mod common;
+
+use common::*;
+use serde_json::Value;
+use std::time::{Duration, Instant};
+
+/// The tiny job with its channel's filter read from `csv` (relative to `--files`).
+fn job_with_filter_csv(csv: &str) -> String {
+    let mut v: Value = serde_json::from_str(&tiny_job("files")).unwrap();
+    v["channels"][0]["filter"] = serde_json::json!({ "csv": csv });
+    v.to_string()
+}
+
+async fn submit(base: &str, body: String) -> (u16, String) {
+    let r = reqwest::Client::new()
+        .post(format!("{base}/v1/jobs"))
+        .header("content-type", "application/json")
+        .body(body)
+        .timeout(Duration::from_secs(20))
+        .send()
+        .await
+        .expect("the server answers");
+    (r.status().as_u16(), r.text().await.unwrap())
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn job_files_stay_inside_files_and_errors_quote_nothing_of_them() {
+    let files = temp_dir("files-root");
+    let outside = temp_dir("files-outside");
+    let secret = "lsfm-secret-7f3a1c";
+    std::fs::write(outside.join("passwd"), format!("root:{secret}:0:0\n")).unwrap();
+    std::os::unix::fs::symlink(&outside, files.join("rootdir")).unwrap();
+    std::os::unix::fs::symlink(outside.join("passwd"), files.join("link.csv")).unwrap();
+    std::fs::write(
+        files.join("bad.csv"),
+        format!("wavelength_nm,value\n500,{secret}\n"),
+    )
+    .unwrap();
+    std::fs::create_dir(files.join("adir")).unwrap();
+    let fifo = files.join("pipe.csv");
+    let c_path = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: a valid NUL-terminated path; mkfifo only creates the node
+    assert_eq!(unsafe { libc::mkfifo(c_path.as_ptr(), 0o644) }, 0, "mkfifo");
+    // a symbolic link that stays inside is fine
+    std::fs::write(files.join("good.csv"), "500,0\n520,1\n540,0\n").unwrap();
+    std::os::unix::fs::symlink(files.join("good.csv"), files.join("alias.csv")).unwrap();
+
+    let f = files.clone();
+    let srv = TestServer::start("files-srv", move |c| c.files = Some(f)).await;
+    let abs_files = files.canonicalize().unwrap();
+    let abs_outside = outside.canonicalize().unwrap();
+    for (csv, says) in [
+        ("rootdir/passwd", "leads outside it through a symbolic link"),
+        ("link.csv", "leads outside it through a symbolic link"),
+        ("bad.csv", "line 2: column 2 is not a number"),
+        ("adir", "is not a regular file (it is a directory)"),
+        ("pipe.csv", "is not a regular file (it is a FIFO)"),
+        ("missing.csv", "no such file or directory"),
+    ] {
+        let t0 = Instant::now();
+        let (status, body) = submit(&srv.base, job_with_filter_csv(csv)).await;
+        assert_eq!(status, 422, "{csv}: {body}");
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "{csv} took {:?}",
+            t0.elapsed()
+        );
+        assert!(body.contains("channels[0].filter.csv"), "{csv}: {body}");
+        assert!(body.contains(says), "{csv}: {body}");
+        assert!(!body.contains(secret), "{csv} leaks the file: {body}");
+        for abs in [&abs_files, &abs_outside] {
+            assert!(
+                !body.contains(abs.to_str().unwrap()),
+                "{csv} names a server path: {body}"
+            );
+        }
+    }
+    let (status, body) = submit(&srv.base, job_with_filter_csv("alias.csv")).await;
+    assert_eq!(status, 202, "a link inside --files: {body}");
+    // the FIFO's writer side was never opened: a reader would still be blocked in open()
+    srv.stop().await;
+}
