@@ -145,7 +145,7 @@ impl ServeArgs {
         let mut c = crate::service::Config::new(self.addr, &self.data);
         c.files = self.files.clone();
         c.workers = self.workers.max(1);
-        c.token = self.token.clone().filter(|t| !t.is_empty());
+        c.token = self.token.clone();
         c.max_queued = self.max_queued;
         c.max_body_bytes = self.max_body_bytes;
         c.limits = Limits {
@@ -238,7 +238,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Serve(args) => {
-            crate::service::serve_blocking(args.config())?;
+            let config = args.config();
+            if let Err(e) = config.check() {
+                eprintln!("error: {e}");
+                return Ok(ExitCode::from(2));
+            }
+            crate::service::serve_blocking(config)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Health { addr } => Ok(

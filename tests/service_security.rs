@@ -85,3 +85,34 @@ async fn job_files_stay_inside_files_and_errors_quote_nothing_of_them() {
     // the FIFO's writer side was never opened: a reader would still be blocked in open()
     srv.stop().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_empty_token_is_refused_at_start_not_taken_as_no_token() {
+    for empty in ["", "  "] {
+        let mut c =
+            lsfm::service::Config::new("127.0.0.1:0".parse().unwrap(), temp_dir("empty-token"));
+        c.token = Some(empty.into());
+        let e = lsfm::service::start(c).await.err().expect("refused");
+        assert!(e.to_string().contains("token"), "{e}");
+    }
+    // the command line: exit 2, whether the flag or the environment gives it
+    for (args, env) in [(vec!["--token", ""], None), (vec![], Some(""))] {
+        let data = temp_dir("empty-token-cli");
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_lsfm"));
+        cmd.args(["serve", "--addr", "127.0.0.1:0", "--data"])
+            .arg(&data)
+            .args(&args)
+            .env_remove("LSFM_TOKEN");
+        if let Some(v) = env {
+            cmd.env("LSFM_TOKEN", v);
+        }
+        let o = cmd.output().unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{args:?} {env:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(String::from_utf8_lossy(&o.stderr).contains("token"));
+    }
+}

@@ -628,6 +628,29 @@ fn cli_check_accepts_a_good_job_and_refuses_a_bad_one() {
     assert_no_panic(&stderr);
 }
 
+#[test]
+fn bytes_after_the_job_document_are_refused() {
+    // one JSON document per job: a second document or stray text after it is an error
+    // (a syntax error: the service answers 400, `lsfm check` exits 2), not ignored
+    let good = minimal_job().to_string();
+    assert!(spec::load(&format!("{good}\n  \n"), &Limits::default()).is_ok());
+    for tail in ["{}", "x", "\n{\"version\": 1}", "]"] {
+        let e = spec::load(&format!("{good}{tail}"), &Limits::default()).unwrap_err();
+        assert!(e.is_syntax(), "{tail:?}: {e}");
+        assert!(e.to_string().contains("trailing"), "{tail:?}: {e}");
+    }
+    let dir = scratch("cli-trailing");
+    let p = dir.join("two.json");
+    std::fs::write(&p, format!("{good}{good}")).unwrap();
+    let o = lsfm(&["check", p.to_str().unwrap()], &dir);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 // ---- defaults ----
 
 #[test]

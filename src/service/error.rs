@@ -123,4 +123,7 @@ pub enum ServiceError {
     },
     #[error("server: {0}")]
     Serve(std::io::Error),
+    /// A setting that would make the server unsafe or unusable.
+    #[error("{0}")]
+    Config(String),
 }

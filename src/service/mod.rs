@@ -77,6 +77,18 @@ pub const DEFAULT_MAX_QUEUED: usize = 64;
 pub const DEFAULT_MAX_BODY_BYTES: usize = 1 << 20;
 
 impl Config {
+    /// Refuses settings that would leave the server unsafe: an empty token would compare
+    /// equal to an empty bearer header, or be dropped and leave every route open; either
+    /// way not what the operator asked for.
+    pub fn check(&self) -> Result<(), ServiceError> {
+        if self.token.as_deref().is_some_and(|t| t.trim().is_empty()) {
+            return Err(ServiceError::Config(
+                "the token (--token or LSFM_TOKEN) is empty: give a token, or set neither to serve without authentication".into(),
+            ));
+        }
+        Ok(())
+    }
+
     pub fn new(addr: SocketAddr, data: impl Into<PathBuf>) -> Self {
         Self {
             addr,
@@ -161,6 +173,7 @@ impl Server {
 
 /// Opens the store, re-queues unfinished jobs, binds and starts serving.
 pub async fn start(config: Config) -> Result<Server, ServiceError> {
+    config.check()?;
     let store = store::Store::open(&config.data)?;
     let files_root = config
         .files

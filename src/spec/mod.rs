@@ -716,7 +716,7 @@ impl JobSpec {
 /// JSON path. Values are not range-checked here (see [`validate`]).
 pub fn parse(text: &str) -> Result<JobSpec, SpecError> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    let spec: JobSpec = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let kind = if inner.is_syntax() || inner.is_eof() {
@@ -750,7 +750,14 @@ pub fn parse(text: &str) -> Result<JobSpec, SpecError> {
             message,
             kind,
         }
-    })
+    })?;
+    // one document: anything but whitespace after it is refused, not ignored
+    de.end().map_err(|e| SpecError::Parse {
+        path: String::new(),
+        message: format!("{e} (after the end of the job document)"),
+        kind: "syntax",
+    })?;
+    Ok(spec)
 }
 
 /// Parses, validates and fills in the defaults: the one entry point for a job document.
