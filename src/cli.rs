@@ -125,6 +125,13 @@ pub struct ServeArgs {
     /// Largest request body, in bytes (413 above it).
     #[arg(long, default_value_t = crate::service::DEFAULT_MAX_BODY_BYTES)]
     pub max_body_bytes: usize,
+    /// Most connections open at once (also bounded by the descriptor limit); when full, the
+    /// connection idle the longest is closed to make room.
+    #[arg(long, default_value_t = crate::service::connections::DEFAULT_MAX_CONNECTIONS)]
+    pub max_connections: usize,
+    /// Seconds a client may take to send a request's headers (idle keep-alive included).
+    #[arg(long, default_value_t = crate::service::connections::DEFAULT_HEADER_TIMEOUT.as_secs_f64())]
+    pub header_timeout_s: f64,
     /// Most voxels in a job's specimen grid (422 above it).
     #[arg(long, default_value_t = Limits::service().max_voxels)]
     pub max_voxels: u64,
@@ -148,6 +155,12 @@ impl ServeArgs {
         c.token = self.token.clone();
         c.max_queued = self.max_queued;
         c.max_body_bytes = self.max_body_bytes;
+        c.connections = crate::service::connections::ConnectionLimits {
+            // not a duration (negative, NaN): zero, which Config::check refuses
+            header_timeout: Duration::try_from_secs_f64(self.header_timeout_s)
+                .unwrap_or(Duration::ZERO),
+            max_connections: self.max_connections,
+        };
         c.limits = Limits {
             max_voxels: self.max_voxels,
             max_samples: self.max_samples,

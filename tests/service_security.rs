@@ -116,3 +116,94 @@ async fn an_empty_token_is_refused_at_start_not_taken_as_no_token() {
         assert!(String::from_utf8_lossy(&o.stderr).contains("token"));
     }
 }
+
+/// Ends the server process however the test ends.
+struct KillOnDrop(std::process::Child);
+
+impl Drop for KillOnDrop {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// A free port on the loopback (bound, read, released).
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// GET /healthz on a fresh connection; its time, from connect to the body.
+async fn healthz(base: &str) -> Duration {
+    let t0 = Instant::now();
+    let r = reqwest::Client::new()
+        .get(format!("{base}/healthz"))
+        .timeout(Duration::from_secs(5))
+        .send()
+        .await
+        .expect("healthz answers");
+    assert_eq!(r.status().as_u16(), 200);
+    r.text().await.unwrap();
+    t0.elapsed()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn idle_sockets_beyond_the_descriptor_limit_do_not_starve_healthz() {
+    // `lsfm serve` with 256 descriptors; 600 clients connect and send nothing. The server
+    // closes the longest-idle connection to make room for each new one, so a health check
+    // still gets its answer at once, and idle sockets that send no headers are closed
+    // after --header-timeout-s.
+    let port = free_port();
+    let base = format!("http://127.0.0.1:{port}");
+    let data = temp_dir("idle-sockets");
+    let child = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -n 256 && exec \"$0\" serve --addr 127.0.0.1:{port} --data \"$1\" --header-timeout-s 2"
+        ))
+        .arg(env!("CARGO_BIN_EXE_lsfm"))
+        .arg(&data)
+        .env_remove("LSFM_TOKEN")
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let _server = KillOnDrop(child);
+    let t0 = Instant::now();
+    while reqwest::get(format!("{base}/healthz")).await.is_err() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "server did not start"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let mut idle = Vec::new();
+    for _ in 0..600 {
+        idle.push(
+            tokio::net::TcpStream::connect(("127.0.0.1", port))
+                .await
+                .unwrap(),
+        );
+    }
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let mut worst = Duration::ZERO;
+    for _ in 0..5 {
+        worst = worst.max(healthz(&base).await);
+    }
+    // idle sockets are closed once the header timeout passes: a read sees the end
+    let mut first = idle.swap_remove(idle.len() - 1);
+    let mut buf = [0u8; 16];
+    let closed = tokio::time::timeout(
+        Duration::from_secs(6),
+        tokio::io::AsyncReadExt::read(&mut first, &mut buf),
+    )
+    .await;
+    drop(idle);
+    assert!(worst < Duration::from_millis(100), "healthz took {worst:?}");
+    assert!(
+        matches!(closed, Ok(Ok(0)) | Ok(Err(_))),
+        "an idle socket stayed open: {closed:?}"
+    );
+}

@@ -13,6 +13,7 @@
 //! [`bench`] (the service benchmark).
 
 pub mod auth;
+pub mod connections;
 pub mod error;
 pub mod events;
 pub mod jobs;
@@ -57,6 +58,8 @@ pub struct Config {
     pub max_body_bytes: usize,
     /// Size limits of a job (voxels, samples, pixels).
     pub limits: Limits,
+    /// Header-read timeout and the most connections open at once.
+    pub connections: connections::ConnectionLimits,
     /// How long a shutdown waits for renders to checkpoint and connections to close.
     pub shutdown_grace: Duration,
     #[doc(hidden)]
@@ -86,6 +89,14 @@ impl Config {
                 "the token (--token or LSFM_TOKEN) is empty: give a token, or set neither to serve without authentication".into(),
             ));
         }
+        if self.connections.header_timeout.is_zero() {
+            return Err(ServiceError::Config(
+                "--header-timeout-s must be a number of seconds > 0".into(),
+            ));
+        }
+        if self.connections.max_connections == 0 {
+            return Err(ServiceError::Config("--max-connections must be ≥ 1".into()));
+        }
         Ok(())
     }
 
@@ -99,6 +110,7 @@ impl Config {
             max_queued: DEFAULT_MAX_QUEUED,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             limits: Limits::service(),
+            connections: connections::ConnectionLimits::default(),
             shutdown_grace: Duration::from_secs(10),
             test_hooks: TestHooks::default(),
         }
@@ -218,9 +230,9 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         .collect();
     let app = routes::router(shared.clone());
     let token = shared.shutdown.clone();
+    let limits = shared.config.connections;
     let http = tokio::spawn(async move {
-        axum::serve(listener, app)
-            .with_graceful_shutdown(token.cancelled_owned())
+        connections::serve(listener, app, limits, token)
             .await
             .map_err(ServiceError::Serve)
     });
