@@ -207,3 +207,24 @@ async fn idle_sockets_beyond_the_descriptor_limit_do_not_starve_healthz() {
         "an idle socket stayed open: {closed:?}"
     );
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_second_server_on_the_same_data_directory_refuses_to_start() {
+    let data = temp_dir("two-servers");
+    let first = TestServer::start_on(data.clone(), |_| {}).await;
+    let c = lsfm::service::Config::new("127.0.0.1:0".parse().unwrap(), &data);
+    let e = lsfm::service::start(c)
+        .await
+        .err()
+        .expect("the second is refused");
+    let msg = e.to_string();
+    assert!(msg.contains("in use by another lsfm serve"), "{msg}");
+    assert!(
+        msg.contains(&std::process::id().to_string()),
+        "names the holder: {msg}"
+    );
+    first.stop().await;
+    // once the first has stopped, the directory is free again
+    let again = TestServer::start_on(data, |_| {}).await;
+    again.stop().await;
+}

@@ -21,6 +21,40 @@ pub struct Store {
     jobs_dir: PathBuf,
     seq: AtomicU64,
     jobs_dir_sync: GroupSync,
+    /// `DATA/lsfm.lock`, held with an exclusive `flock` for the store's life: two servers
+    /// on one data directory would both resume the same jobs.
+    _lock: std::fs::File,
+}
+
+/// Takes the data directory's lock, or says which process holds it.
+fn lock_data_dir(data: &Path) -> Result<std::fs::File, ServiceError> {
+    use std::io::{Read, Seek, Write};
+    use std::os::fd::AsRawFd;
+    let path = data.join("lsfm.lock");
+    let mut f = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(io_err(&path))?;
+    // SAFETY: flock on a descriptor this function owns; LOCK_NB makes it return at once.
+    if unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+        let mut holder = String::new();
+        let _ = f.read_to_string(&mut holder);
+        return Err(ServiceError::Config(format!(
+            "the data directory {} is in use by another lsfm serve (pid {}): give each server its own --data",
+            data.display(),
+            holder.trim()
+        )));
+    }
+    let pid = std::process::id().to_string();
+    let written = f
+        .set_len(0)
+        .and_then(|_| f.rewind())
+        .and_then(|_| f.write_all(pid.as_bytes()));
+    written.map_err(io_err(&path))?;
+    Ok(f)
 }
 
 /// Group commit of the fsync of one directory: concurrent callers share one fsync that
@@ -90,10 +124,12 @@ impl Store {
     pub fn open(data: &Path) -> Result<Self, ServiceError> {
         let jobs_dir = data.join("jobs");
         std::fs::create_dir_all(&jobs_dir).map_err(io_err(&jobs_dir))?;
+        let lock = lock_data_dir(data)?;
         Ok(Self {
             jobs_dir,
             seq: AtomicU64::new(0),
             jobs_dir_sync: GroupSync::default(),
+            _lock: lock,
         })
     }
 
