@@ -8,7 +8,8 @@
 //! EXR, PNG and JSON files. [`validate`] runs the checks of docs/physics.md §12; [`bench`]
 //! measures the renderer; the command line lives in [`cli`].
 
-// The layers, bottom to top (ARCHITECTURE.md, "Layers"; tests/layering.rs keeps it true):
+// Which module may use which: the layers of ARCHITECTURE.md ("Layers"), kept true by
+// tests/layering.rs.
 pub mod cli;
 pub mod commands;
 pub mod files;

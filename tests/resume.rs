@@ -32,7 +32,7 @@ fn resume_renders_only_missing_sections_and_matches_an_uninterrupted_run() {
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).unwrap();
     let jp = tmp.join("job.json");
-    std::fs::write(&jp, job(4)).unwrap();
+    std::fs::write(&jp, job(16)).unwrap();
     let (full, part) = (tmp.join("full"), tmp.join("part"));
     assert!(render(&jp, &full, false).status.success());
     assert!(render(&jp, &part, false).status.success());
@@ -68,6 +68,12 @@ fn resume_renders_only_missing_sections_and_matches_an_uninterrupted_run() {
             "{name}"
         );
     }
+    // the spectra too: byte for byte, the restored sections' values round-trip exactly
+    assert!(
+        std::fs::read(full.join("spectra.json")).unwrap()
+            == std::fs::read(part.join("spectra.json")).unwrap(),
+        "spectra.json differs after a resume"
+    );
     // another job into the same directory is refused
     std::fs::write(&jp, job(8)).unwrap();
     let out = render(&jp, &part, true);
