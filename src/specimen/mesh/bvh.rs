@@ -1,0 +1,261 @@
+//! A bounding volume hierarchy over a mesh's triangles, for the generalized winding number
+//! and the distance to the surface.
+//!
+//! w(q) = Σ Ω_t(q) / 4π over the triangles t (Jacobson et al. 2013), Ω_t the signed solid
+//! angle of t seen from q (van Oosterom & Strackee 1983). A cluster far from q (distance
+//! over twice its radius) contributes its dipole term N·(p − q) / (4π |p − q|³), N the
+//! cluster's summed area vector (Barill et al. 2018).
+
+use super::TriMesh;
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn len(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Signed solid angle of triangle (a, b, c) seen from q (van Oosterom & Strackee 1983):
+/// tan(Ω/2) = a·(b×c) / (|a||b||c| + (a·b)|c| + (b·c)|a| + (c·a)|b|), corners relative to q.
+fn solid_angle(q: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    let (a, b, c) = (sub(a, q), sub(b, q), sub(c, q));
+    let (la, lb, lc) = (len(a), len(b), len(c));
+    let num = dot(a, cross(b, c));
+    let den = la * lb * lc + dot(a, b) * lc + dot(b, c) * la + dot(c, a) * lb;
+    2.0 * num.atan2(den)
+}
+
+/// Squared distance from p to triangle (a, b, c) (closest point by Voronoi regions,
+/// Ericson, Real-Time Collision Detection §5.1.5).
+fn dist2_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    let ab = sub(b, a);
+    let ac = sub(c, a);
+    let ap = sub(p, a);
+    let d1 = dot(ab, ap);
+    let d2 = dot(ac, ap);
+    let closest = |x: [f64; 3]| dot(sub(p, x), sub(p, x));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return closest(a);
+    }
+    let bp = sub(p, b);
+    let d3 = dot(ab, bp);
+    let d4 = dot(ac, bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return closest(b);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return closest([0, 1, 2].map(|k| a[k] + v * ab[k]));
+    }
+    let cp = sub(p, c);
+    let d5 = dot(ab, cp);
+    let d6 = dot(ac, cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return closest(c);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return closest([0, 1, 2].map(|k| a[k] + w * ac[k]));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return closest([0, 1, 2].map(|k| b[k] + w * (c[k] - b[k])));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    closest([0, 1, 2].map(|k| a[k] + ab[k] * v + ac[k] * w))
+}
+
+struct Node {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    /// Area-weighted centroid and the radius of a ball about it holding the cluster.
+    centre: [f64; 3],
+    radius: f64,
+    /// Σ ½ (b − a) × (c − a).
+    area: [f64; 3],
+    /// Leaf: triangles [first, first + count) of the ordered list; inner: children.
+    first: u32,
+    count: u32,
+    left: u32,
+    right: u32,
+}
+
+/// A bounding volume hierarchy over a mesh's triangles.
+pub struct Bvh<'a> {
+    mesh: &'a TriMesh,
+    order: Vec<u32>,
+    nodes: Vec<Node>,
+}
+
+const LEAF: usize = 8;
+const FAR: f64 = 2.0;
+
+impl<'a> Bvh<'a> {
+    pub fn new(mesh: &'a TriMesh) -> Self {
+        let mut b = Bvh {
+            mesh,
+            order: (0..mesh.tris.len() as u32).collect(),
+            nodes: Vec::new(),
+        };
+        let n = b.order.len();
+        b.build(0, n);
+        b
+    }
+
+    /// The box holding the whole mesh: (lo, hi).
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        (self.nodes[0].lo, self.nodes[0].hi)
+    }
+
+    fn tri(&self, t: u32) -> [[f64; 3]; 3] {
+        let i = self.mesh.tris[t as usize];
+        i.map(|k| self.mesh.verts[k as usize])
+    }
+
+    fn build(&mut self, first: usize, end: usize) -> u32 {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        let mut area = [0.0; 3];
+        let mut wsum = 0.0;
+        let mut centre = [0.0; 3];
+        for &t in &self.order[first..end] {
+            let [a, b, c] = self.tri(t);
+            for p in [a, b, c] {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            let n = cross(sub(b, a), sub(c, a)).map(|x| x / 2.0);
+            let w = len(n).max(1e-300);
+            for k in 0..3 {
+                area[k] += n[k];
+                centre[k] += w * (a[k] + b[k] + c[k]) / 3.0;
+            }
+            wsum += w;
+        }
+        centre = centre.map(|x| x / wsum);
+        let radius = self.order[first..end]
+            .iter()
+            .flat_map(|&t| self.tri(t))
+            .map(|p| len(sub(p, centre)))
+            .fold(0.0, f64::max);
+        let id = self.nodes.len() as u32;
+        self.nodes.push(Node {
+            lo,
+            hi,
+            centre,
+            radius,
+            area,
+            first: first as u32,
+            count: (end - first) as u32,
+            left: 0,
+            right: 0,
+        });
+        if end - first > LEAF {
+            let axis = (0..3)
+                .max_by(|&x, &y| (hi[x] - lo[x]).total_cmp(&(hi[y] - lo[y])))
+                .unwrap_or(0);
+            let mesh = self.mesh;
+            let key = |t: u32| {
+                let i = mesh.tris[t as usize];
+                i.iter().map(|&k| mesh.verts[k as usize][axis]).sum::<f64>()
+            };
+            let mid = (first + end) / 2;
+            self.order[first..end]
+                .select_nth_unstable_by(mid - first, |&x, &y| key(x).total_cmp(&key(y)));
+            let l = self.build(first, mid);
+            let r = self.build(mid, end);
+            let node = &mut self.nodes[id as usize];
+            node.left = l;
+            node.right = r;
+            node.count = 0;
+        }
+        id
+    }
+
+    /// The generalized winding number at q.
+    pub fn winding(&self, q: [f64; 3]) -> f64 {
+        let mut stack = vec![0u32];
+        let mut omega = 0.0;
+        while let Some(i) = stack.pop() {
+            let n = &self.nodes[i as usize];
+            let d = sub(n.centre, q);
+            let r = len(d);
+            if r > FAR * n.radius && r > 0.0 {
+                omega += dot(n.area, d) / (r * r * r);
+                continue;
+            }
+            if n.count > 0 {
+                for &t in &self.order[n.first as usize..(n.first + n.count) as usize] {
+                    let [a, b, c] = self.tri(t);
+                    omega += solid_angle(q, a, b, c);
+                }
+            } else {
+                stack.push(n.left);
+                stack.push(n.right);
+            }
+        }
+        omega / (4.0 * std::f64::consts::PI)
+    }
+
+    /// Distance from q to the surface when below `cutoff`, else `cutoff`.
+    pub fn distance(&self, q: [f64; 3], cutoff: f64) -> f64 {
+        let mut best2 = cutoff * cutoff;
+        let mut stack = vec![0u32];
+        while let Some(i) = stack.pop() {
+            let n = &self.nodes[i as usize];
+            let box2: f64 = (0..3)
+                .map(|k| {
+                    let e = (n.lo[k] - q[k]).max(q[k] - n.hi[k]).max(0.0);
+                    e * e
+                })
+                .sum();
+            if box2 >= best2 {
+                continue;
+            }
+            if n.count > 0 {
+                for &t in &self.order[n.first as usize..(n.first + n.count) as usize] {
+                    let [a, b, c] = self.tri(t);
+                    best2 = best2.min(dist2_triangle(q, a, b, c));
+                }
+            } else {
+                stack.push(n.left);
+                stack.push(n.right);
+            }
+        }
+        best2.sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{obj::parse_obj, tests::CUBE_OBJ};
+    use super::*;
+
+    #[test]
+    fn winding_number_is_one_inside_a_closed_cube_and_zero_outside() {
+        let m = parse_obj(CUBE_OBJ).unwrap();
+        assert_eq!(m.tris.len(), 12);
+        assert_eq!(m.boundary_edges().0, 0);
+        let b = Bvh::new(&m);
+        assert!((b.winding([0.5, 0.5, 0.5]).abs() - 1.0).abs() < 1e-9);
+        assert!(b.winding([2.0, 0.5, 0.5]).abs() < 1e-9);
+        assert!((b.distance([0.5, 0.5, 0.5], 10.0) - 0.5).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,104 @@
+//! Closed surface meshes (OBJ, PLY, STL) voxelized as solids.
+//!
+//! The readers ([`obj`], [`ply`], [`stl`]) give a [`TriMesh`]; [`fill`] voxelizes it by its
+//! generalized winding number, which is 1 inside and 0 outside a closed, outward-oriented
+//! mesh and degrades gracefully near small holes (|w| > ½ is inside, either orientation),
+//! computed fast through a bounding volume hierarchy ([`bvh`]).
+
+mod bvh;
+mod fill;
+mod obj;
+mod ply;
+mod stl;
+
+pub use bvh::Bvh;
+pub use fill::fill;
+pub use obj::parse_obj;
+pub use ply::parse_ply;
+pub use stl::parse_stl;
+
+use super::neuron::Placement;
+use std::collections::HashMap;
+use thiserror::Error;
+
+/// Why a mesh could not be read or voxelized.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum MeshError {
+    #[error("line {line}: {message}")]
+    Line { line: usize, message: String },
+    #[error("{0}")]
+    Format(String),
+    #[error("the mesh holds no triangles")]
+    Empty,
+    #[error("the mesh is not closed enough to define an inside: {boundary_edges} boundary edges (of {edges}), and {ambiguous_percent:.1}% of the voxels off its surface have a winding number between 1/4 and 3/4")]
+    NotClosed {
+        boundary_edges: usize,
+        edges: usize,
+        ambiguous_percent: f64,
+    },
+}
+
+/// A triangle mesh.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TriMesh {
+    pub verts: Vec<[f64; 3]>,
+    pub tris: Vec<[u32; 3]>,
+}
+
+pub(super) fn fmt_err(m: impl Into<String>) -> MeshError {
+    MeshError::Format(m.into())
+}
+
+/// Parses a mesh; the format comes from the file name's extension.
+pub fn parse(name: &str, bytes: &[u8]) -> Result<TriMesh, MeshError> {
+    let lower = name.to_ascii_lowercase();
+    let m = if lower.ends_with(".obj") {
+        parse_obj(&String::from_utf8_lossy(bytes))?
+    } else if lower.ends_with(".stl") {
+        parse_stl(bytes)?
+    } else if lower.ends_with(".ply") {
+        parse_ply(bytes)?
+    } else {
+        return Err(fmt_err(
+            "unknown mesh format: the name must end in .obj, .ply or .stl",
+        ));
+    };
+    if m.tris.is_empty() {
+        return Err(MeshError::Empty);
+    }
+    Ok(m)
+}
+
+impl TriMesh {
+    /// The mesh moved into the specimen: p' = position + R · (scale · p).
+    pub fn placed(&self, place: &Placement) -> TriMesh {
+        TriMesh {
+            verts: self
+                .verts
+                .iter()
+                .map(|p| place.apply(*p, [0.0; 3]))
+                .collect(),
+            tris: self.tris.clone(),
+        }
+    }
+
+    /// Edges used by exactly one triangle, and all edges.
+    pub fn boundary_edges(&self) -> (usize, usize) {
+        let mut count: HashMap<(u32, u32), u32> = HashMap::new();
+        for t in &self.tris {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *count.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        (count.values().filter(|&&c| c == 1).count(), count.len())
+    }
+}
+
+#[cfg(test)]
+pub(super) mod tests {
+    /// A unit cube, outward-oriented, with quadrilateral faces.
+    pub const CUBE_OBJ: &str =
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+}
