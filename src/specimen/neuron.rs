@@ -14,6 +14,7 @@
 use super::grid::{index_range, Grid, BRICK};
 use super::swc::{kind, Morphology, Soma};
 use crate::rng::{mix64, to_unit};
+use glam::DVec3;
 
 /// Which SWC structure types to include: soma, axon, basal, apical, other.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,8 +69,8 @@ impl Placement {
 
     /// Maps a point of the object's own frame, its anchor at `anchor`, into the specimen.
     pub fn apply(&self, p: [f64; 3], anchor: [f64; 3]) -> [f64; 3] {
-        let d = [0, 1, 2].map(|k| self.scale * (p[k] - anchor[k]));
-        [0, 1, 2].map(|r| self.position[r] + dot(self.rotation[r], d))
+        let d = self.scale * (DVec3::from(p) - DVec3::from(anchor));
+        [0, 1, 2].map(|r| self.position[r] + DVec3::from(self.rotation[r]).dot(d))
     }
 }
 
@@ -119,23 +120,13 @@ fn matmul(a: [[f64; 3]; 3], b: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
     std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|k| a[r][k] * b[k][c]).sum()))
 }
 
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
 /// A solid primitive: a frustum (truncated cone with flat caps) from `p0` (radius `r0`) to
 /// `p1` (radius `r1`), or a sphere (`len == 0`: centre `p0`, radius `r0`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Prim {
-    p0: [f64; 3],
+    p0: DVec3,
     /// Unit axis (zero for a sphere).
-    axis: [f64; 3],
+    axis: DVec3,
     len: f64,
     r0: f64,
     r1: f64,
@@ -158,8 +149,8 @@ fn seg_dist_2d(px: f64, py: f64, ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
 impl Prim {
     pub fn sphere(c: [f64; 3], r: f64) -> Self {
         Self {
-            p0: c,
-            axis: [0.0; 3],
+            p0: DVec3::from(c),
+            axis: DVec3::ZERO,
             len: 0.0,
             r0: r,
             r1: r,
@@ -168,14 +159,15 @@ impl Prim {
 
     /// A frustum; degenerates to a sphere of the larger radius when the ends coincide.
     pub fn frustum(p0: [f64; 3], r0: f64, p1: [f64; 3], r1: f64) -> Self {
-        let d = sub(p1, p0);
-        let len = dot(d, d).sqrt();
+        let d = DVec3::from(p1) - DVec3::from(p0);
+        let len = d.length();
         if len <= 1e-12 {
             return Self::sphere(p0, r0.max(r1));
         }
         Self {
-            p0,
-            axis: d.map(|x| x / len),
+            p0: DVec3::from(p0),
+            // d / len, not d.normalize(): that multiplies by 1 / len, which rounds differently
+            axis: d / len,
             len,
             r0,
             r1,
@@ -194,7 +186,7 @@ impl Prim {
 
     /// Axis-aligned bounds (conservative for the frustum: the end discs' boxes).
     pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
-        let p1 = [0, 1, 2].map(|k| self.p0[k] + self.axis[k] * self.len);
+        let p1 = self.p0 + self.axis * self.len;
         (
             [0, 1, 2].map(|k| (self.p0[k] - self.r0).min(p1[k] - self.r1)),
             [0, 1, 2].map(|k| (self.p0[k] + self.r0).max(p1[k] + self.r1)),
@@ -208,10 +200,9 @@ impl Prim {
     /// inside. One square root instead of the exact distance's four: the voxelizer only asks
     /// whether a voxel lies wholly in or out.
     #[inline]
-    pub fn distance_bound(&self, q: [f64; 3]) -> f64 {
+    pub fn distance_bound(&self, q: DVec3) -> f64 {
         if self.len == 0.0 {
-            let w = sub(q, self.p0);
-            return dot(w, w).sqrt() - self.r0;
+            return (q - self.p0).length() - self.r0;
         }
         let (a, rho2) = self.local(q);
         let slope = (self.r1 - self.r0) / self.len;
@@ -221,18 +212,17 @@ impl Prim {
 
     /// Axial coordinate and squared radial distance of q.
     #[inline]
-    fn local(&self, q: [f64; 3]) -> (f64, f64) {
-        let w = sub(q, self.p0);
-        let a = dot(w, self.axis);
-        (a, (dot(w, w) - a * a).max(0.0))
+    fn local(&self, q: DVec3) -> (f64, f64) {
+        let w = q - self.p0;
+        let a = w.dot(self.axis);
+        (a, (w.length_squared() - a * a).max(0.0))
     }
 
     /// Whether q lies inside.
     #[inline]
-    pub fn contains(&self, q: [f64; 3]) -> bool {
+    pub fn contains(&self, q: DVec3) -> bool {
         if self.len == 0.0 {
-            let w = sub(q, self.p0);
-            return dot(w, w) <= self.r0 * self.r0;
+            return (q - self.p0).length_squared() <= self.r0 * self.r0;
         }
         let (a, rho2) = self.local(q);
         if a < 0.0 || a > self.len {
@@ -247,10 +237,9 @@ impl Prim {
     /// trapezoid (0,0)–(0,r0)–(L,r1)–(L,0), whose boundary away from the axis is the two
     /// caps and the slanted side.
     #[inline]
-    pub fn signed_distance(&self, q: [f64; 3]) -> f64 {
+    pub fn signed_distance(&self, q: DVec3) -> f64 {
         if self.len == 0.0 {
-            let w = sub(q, self.p0);
-            return dot(w, w).sqrt() - self.r0;
+            return (q - self.p0).length() - self.r0;
         }
         let (a, rho2) = self.local(q);
         let rho = rho2.sqrt();
@@ -442,11 +431,11 @@ pub fn rasterize(lat: &Lattice, prims: &[Prim], salt: u64) -> Vec<(u64, f32)> {
         for iz in lo[2]..hi[2] {
             for iy in lo[1]..hi[1] {
                 for ix in lo[0]..hi[0] {
-                    let c = [
+                    let c = DVec3::new(
                         lat.origin[0] + (ix as f64 + 0.5) * v,
                         lat.origin[1] + (iy as f64 + 0.5) * v,
                         lat.origin[2] + (iz as f64 + 0.5) * v,
-                    ];
+                    );
                     near.clear();
                     let mut full = false;
                     for &pi in &group {
@@ -483,15 +472,15 @@ pub fn rasterize(lat: &Lattice, prims: &[Prim], salt: u64) -> Vec<(u64, f32)> {
                         to_unit(mix64(hsh ^ 1)),
                         to_unit(mix64(hsh ^ 2)),
                     ];
-                    let corner = [c[0] - v / 2.0, c[1] - v / 2.0, c[2] - v / 2.0];
+                    let corner = c - v / 2.0;
                     let mut inside = 0u32;
                     for a in 0..n {
-                        let x = corner[0] + (a as f64 + jit[0]) * inv_n * v;
+                        let x = corner.x + (a as f64 + jit[0]) * inv_n * v;
                         for bq in 0..n {
-                            let y = corner[1] + (bq as f64 + jit[1]) * inv_n * v;
+                            let y = corner.y + (bq as f64 + jit[1]) * inv_n * v;
                             for e in 0..n {
-                                let z = corner[2] + (e as f64 + jit[2]) * inv_n * v;
-                                let q = [x, y, z];
+                                let z = corner.z + (e as f64 + jit[2]) * inv_n * v;
+                                let q = DVec3::new(x, y, z);
                                 if near.iter().any(|&pi| prims[pi as usize].contains(q)) {
                                     inside += 1;
                                 }
@@ -520,12 +509,12 @@ mod tests {
     #[test]
     fn frustum_distance_matches_contains_and_known_points() {
         let f = Prim::frustum([0.0; 3], 2.0, [10.0, 0.0, 0.0], 1.0);
-        assert!((f.signed_distance([5.0, 0.0, 0.0]) + 1.5).abs() < 0.1);
-        assert!((f.signed_distance([-3.0, 0.0, 0.0]) - 3.0).abs() < 1e-12);
-        assert!((f.signed_distance([12.0, 0.0, 0.0]) - 2.0).abs() < 1e-12);
+        assert!((f.signed_distance(DVec3::new(5.0, 0.0, 0.0)) + 1.5).abs() < 0.1);
+        assert!((f.signed_distance(DVec3::new(-3.0, 0.0, 0.0)) - 3.0).abs() < 1e-12);
+        assert!((f.signed_distance(DVec3::new(12.0, 0.0, 0.0)) - 2.0).abs() < 1e-12);
         for k in 0..1000 {
             let u = crate::rng::hash_uniforms::<3>(&[k]);
-            let q = [u[0] * 14.0 - 2.0, u[1] * 6.0 - 3.0, u[2] * 6.0 - 3.0];
+            let q = DVec3::new(u[0] * 14.0 - 2.0, u[1] * 6.0 - 3.0, u[2] * 6.0 - 3.0);
             assert_eq!(f.contains(q), f.signed_distance(q) <= 0.0, "{q:?}");
             let (b, d) = (f.distance_bound(q), f.signed_distance(q));
             assert!(b <= d + 1e-9, "bound {b} above the distance {d} at {q:?}");

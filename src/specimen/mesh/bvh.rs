@@ -5,89 +5,76 @@
 //! angle of t seen from q (van Oosterom & Strackee 1983). A cluster far from q (distance
 //! over twice its radius) contributes its dipole term N·(p − q) / (4π |p − q|³), N the
 //! cluster's summed area vector (Barill et al. 2018).
+//!
+//! The vector algebra is glam's `DVec3`, whose `dot`, `cross`, `length` and component-wise
+//! operators compute the same expressions, in the same order, as the formulas written out.
 
 use super::TriMesh;
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn len(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
+use glam::DVec3;
 
 /// Signed solid angle of triangle (a, b, c) seen from q (van Oosterom & Strackee 1983):
 /// tan(Ω/2) = a·(b×c) / (|a||b||c| + (a·b)|c| + (b·c)|a| + (c·a)|b|), corners relative to q.
-fn solid_angle(q: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    let (a, b, c) = (sub(a, q), sub(b, q), sub(c, q));
-    let (la, lb, lc) = (len(a), len(b), len(c));
-    let num = dot(a, cross(b, c));
-    let den = la * lb * lc + dot(a, b) * lc + dot(b, c) * la + dot(c, a) * lb;
+fn solid_angle(q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (a, b, c) = (a - q, b - q, c - q);
+    let (la, lb, lc) = (a.length(), b.length(), c.length());
+    let num = a.dot(b.cross(c));
+    let den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
     2.0 * num.atan2(den)
 }
 
 /// Squared distance from p to triangle (a, b, c) (closest point by Voronoi regions,
 /// Ericson, Real-Time Collision Detection §5.1.5).
-fn dist2_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    let ab = sub(b, a);
-    let ac = sub(c, a);
-    let ap = sub(p, a);
-    let d1 = dot(ab, ap);
-    let d2 = dot(ac, ap);
-    let closest = |x: [f64; 3]| dot(sub(p, x), sub(p, x));
+fn dist2_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    let closest = |x: DVec3| (p - x).length_squared();
     if d1 <= 0.0 && d2 <= 0.0 {
         return closest(a);
     }
-    let bp = sub(p, b);
-    let d3 = dot(ab, bp);
-    let d4 = dot(ac, bp);
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
     if d3 >= 0.0 && d4 <= d3 {
         return closest(b);
     }
     let vc = d1 * d4 - d3 * d2;
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
         let v = d1 / (d1 - d3);
-        return closest([0, 1, 2].map(|k| a[k] + v * ab[k]));
+        return closest(a + v * ab);
     }
-    let cp = sub(p, c);
-    let d5 = dot(ab, cp);
-    let d6 = dot(ac, cp);
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
     if d6 >= 0.0 && d5 <= d6 {
         return closest(c);
     }
     let vb = d5 * d2 - d1 * d6;
     if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
         let w = d2 / (d2 - d6);
-        return closest([0, 1, 2].map(|k| a[k] + w * ac[k]));
+        return closest(a + w * ac);
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
         let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return closest([0, 1, 2].map(|k| b[k] + w * (c[k] - b[k])));
+        return closest(b + w * (c - b));
     }
     let denom = 1.0 / (va + vb + vc);
     let v = vb * denom;
     let w = vc * denom;
-    closest([0, 1, 2].map(|k| a[k] + ab[k] * v + ac[k] * w))
+    closest(a + ab * v + ac * w)
 }
 
 struct Node {
-    lo: [f64; 3],
-    hi: [f64; 3],
+    lo: DVec3,
+    hi: DVec3,
     /// Area-weighted centroid and the radius of a ball about it holding the cluster.
-    centre: [f64; 3],
+    centre: DVec3,
     radius: f64,
     /// Σ ½ (b − a) × (c − a).
-    area: [f64; 3],
+    area: DVec3,
     /// Leaf: triangles [first, first + count) of the ordered list; inner: children.
     first: u32,
     count: u32,
@@ -118,21 +105,23 @@ impl<'a> Bvh<'a> {
     }
 
     /// The box holding the whole mesh: (lo, hi).
-    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+    pub fn bounds(&self) -> (DVec3, DVec3) {
         (self.nodes[0].lo, self.nodes[0].hi)
     }
 
-    fn tri(&self, t: u32) -> [[f64; 3]; 3] {
+    fn tri(&self, t: u32) -> [DVec3; 3] {
         let i = self.mesh.tris[t as usize];
-        i.map(|k| self.mesh.verts[k as usize])
+        i.map(|k| DVec3::from_array(self.mesh.verts[k as usize]))
     }
 
     fn build(&mut self, first: usize, end: usize) -> u32 {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        let mut area = [0.0; 3];
+        // f64::min and max per axis, not DVec3's (which take the other operand when one is
+        // NaN), so the box stays what it was
+        let mut lo = DVec3::INFINITY;
+        let mut hi = DVec3::NEG_INFINITY;
+        let mut area = DVec3::ZERO;
         let mut wsum = 0.0;
-        let mut centre = [0.0; 3];
+        let mut centre = DVec3::ZERO;
         for &t in &self.order[first..end] {
             let [a, b, c] = self.tri(t);
             for p in [a, b, c] {
@@ -141,19 +130,17 @@ impl<'a> Bvh<'a> {
                     hi[k] = hi[k].max(p[k]);
                 }
             }
-            let n = cross(sub(b, a), sub(c, a)).map(|x| x / 2.0);
-            let w = len(n).max(1e-300);
-            for k in 0..3 {
-                area[k] += n[k];
-                centre[k] += w * (a[k] + b[k] + c[k]) / 3.0;
-            }
+            let n = (b - a).cross(c - a) / 2.0;
+            let w = n.length().max(1e-300);
+            area += n;
+            centre += w * (a + b + c) / 3.0;
             wsum += w;
         }
-        centre = centre.map(|x| x / wsum);
+        centre /= wsum;
         let radius = self.order[first..end]
             .iter()
             .flat_map(|&t| self.tri(t))
-            .map(|p| len(sub(p, centre)))
+            .map(|p| (p - centre).length())
             .fold(0.0, f64::max);
         let id = self.nodes.len() as u32;
         self.nodes.push(Node {
@@ -190,15 +177,15 @@ impl<'a> Bvh<'a> {
     }
 
     /// The generalized winding number at q.
-    pub fn winding(&self, q: [f64; 3]) -> f64 {
+    pub fn winding(&self, q: DVec3) -> f64 {
         let mut stack = vec![0u32];
         let mut omega = 0.0;
         while let Some(i) = stack.pop() {
             let n = &self.nodes[i as usize];
-            let d = sub(n.centre, q);
-            let r = len(d);
+            let d = n.centre - q;
+            let r = d.length();
             if r > FAR * n.radius && r > 0.0 {
-                omega += dot(n.area, d) / (r * r * r);
+                omega += n.area.dot(d) / (r * r * r);
                 continue;
             }
             if n.count > 0 {
@@ -215,7 +202,7 @@ impl<'a> Bvh<'a> {
     }
 
     /// Distance from q to the surface when below `cutoff`, else `cutoff`.
-    pub fn distance(&self, q: [f64; 3], cutoff: f64) -> f64 {
+    pub fn distance(&self, q: DVec3, cutoff: f64) -> f64 {
         let mut best2 = cutoff * cutoff;
         let mut stack = vec![0u32];
         while let Some(i) = stack.pop() {
@@ -254,8 +241,9 @@ mod tests {
         assert_eq!(m.tris.len(), 12);
         assert_eq!(m.boundary_edges().0, 0);
         let b = Bvh::new(&m);
-        assert!((b.winding([0.5, 0.5, 0.5]).abs() - 1.0).abs() < 1e-9);
-        assert!(b.winding([2.0, 0.5, 0.5]).abs() < 1e-9);
-        assert!((b.distance([0.5, 0.5, 0.5], 10.0) - 0.5).abs() < 1e-12);
+        let centre = DVec3::splat(0.5);
+        assert!((b.winding(centre).abs() - 1.0).abs() < 1e-9);
+        assert!(b.winding(DVec3::new(2.0, 0.5, 0.5)).abs() < 1e-9);
+        assert!((b.distance(centre, 10.0) - 0.5).abs() < 1e-12);
     }
 }

@@ -11,6 +11,7 @@ use super::{MeshError, TriMesh};
 use crate::specimen::grid::Grid;
 use crate::specimen::neuron::Lattice;
 use crate::specimen::shapes::{self, Fill};
+use glam::DVec3;
 
 /// One z slice's (voxel, coverage) list, voxels off the surface with an ambiguous winding
 /// number, and voxels off the surface inside.
@@ -33,11 +34,11 @@ pub fn fill(g: &mut Grid, m: &TriMesh, fill: Fill, _salt: u64) -> Result<(), Mes
             let (mut ambiguous, mut off_surface_inside) = (0, 0);
             for iy in r[1].0..r[1].1 {
                 for ix in r[0].0..r[0].1 {
-                    let c = [
+                    let c = DVec3::new(
                         lat.origin[0] + (ix as f64 + 0.5) * v,
                         lat.origin[1] + (iy as f64 + 0.5) * v,
                         lat.origin[2] + (iz as f64 + 0.5) * v,
-                    ];
+                    );
                     let w = bvh.winding(c).abs();
                     let inside = w > 0.5;
                     let d = bvh.distance(c, h);
