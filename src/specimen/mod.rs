@@ -15,9 +15,9 @@ pub mod volume;
 
 pub use grid::{Grid, Voxel};
 
-use crate::physics::spectrum::Spectrum;
 use crate::files::{BuildError, DataDir};
-use crate::spec::{Compartment, NegativeRadii, ObjectSpec, SpecimenSpec};
+use crate::physics::spectrum::Spectrum;
+use crate::spec::{Compartment, NegativeRadii, ObjectSpec, Orientation, SpecimenSpec};
 use neuron::{Compartments, Placement};
 use shapes::Fill;
 use thiserror::Error;
@@ -137,7 +137,8 @@ fn list_swc(data: &DataDir, json_path: &str, dir: &str) -> Result<Vec<String>, S
     Ok(names.into_iter().map(|n| format!("{base}/{n}")).collect())
 }
 
-/// Builds the grid and the report of a validated specimen spec (see [`build_grid`]).
+/// Builds the grid and the report of a validated specimen spec (see [`build_grid`]): the
+/// objects are filled in the spec's order, each by the function for its type.
 pub fn build_specimen(
     spec: &SpecimenSpec,
     seed: u64,
@@ -148,39 +149,26 @@ pub fn build_specimen(
     let origin = spec
         .origin_um
         .unwrap_or([0, 1, 2].map(|k| -spec.size_um[k] / 2.0));
-    let mut g = Grid::new(dims, spec.voxel_size_um, origin);
-    let mut report = SpecimenReport::default();
-    let block = [g.origin_um, g.max_um()];
+    let g = Grid::new(dims, spec.voxel_size_um, origin);
+    let mut b = Builder {
+        block: [g.origin_um, g.max_um()],
+        g,
+        report: SpecimenReport::default(),
+        seed,
+        dye_index,
+        data,
+    };
     for (i, o) in spec.objects.iter().enumerate() {
-        let path = format!("specimen.objects[{i}]");
-        let (dye_name, concentration, label) = o.fluor();
-        let label = label.unwrap_or(i as u32 + 1);
-        let lookup = |name: &str, p: String| {
-            dye_index(name).ok_or_else(|| SpecimenError {
-                path: p,
-                message: format!("no such dye: {name:?}"),
-            })
-        };
-        let fill = || -> Result<Fill, SpecimenError> {
-            Ok(Fill {
-                dye: lookup(dye_name, format!("{path}.dye"))?,
-                concentration,
-                label,
-            })
-        };
-        let salt = crate::rng::hash_key(&[seed, i as u64, 0x5a17]);
+        let obj = Object::new(i, o, seed);
         match o {
             ObjectSpec::Box {
                 center_um, size_um, ..
-            } => shapes::fill_box(&mut g, *center_um, *size_um, fill()?),
+            } => b.add_box(&obj, *center_um, *size_um)?,
             ObjectSpec::Sphere {
                 center_um,
                 radius_um,
                 ..
-            } => shapes::fill_sphere(&mut g, *center_um, *radius_um, fill()?),
-            ObjectSpec::Layer {
-                z_um, thickness_um, ..
-            } => shapes::fill_layer(&mut g, *z_um, *thickness_um, fill()?),
+            } => b.add_sphere(&obj, *center_um, *radius_um)?,
             ObjectSpec::Beads {
                 count,
                 radius_um,
@@ -188,50 +176,32 @@ pub fn build_specimen(
                 region_um,
                 positions_um,
                 ..
-            } => {
-                let pos = match positions_um {
-                    Some(p) => p.clone(),
-                    None => shapes::bead_positions(
-                        &g,
-                        *count,
-                        bead_seed.unwrap_or(seed ^ i as u64),
-                        *region_um,
-                    ),
-                };
-                shapes::fill_beads(&mut g, &pos, *radius_um, fill()?)
-            }
+            } => b.add_beads(
+                &obj,
+                *count,
+                *radius_um,
+                *bead_seed,
+                *region_um,
+                positions_um.as_deref(),
+            )?,
+            ObjectSpec::Layer {
+                z_um, thickness_um, ..
+            } => b.add_layer(&obj, *z_um, *thickness_um)?,
             ObjectSpec::Swc {
                 file,
                 position_um,
                 rotation_deg,
                 scale,
-                compartments: comps,
+                compartments,
                 negative_radii,
                 ..
-            } => {
-                let f = fill()?;
-                let m = read_swc(data, &format!("{path}.file"), file, *negative_radii)?;
-                let placed = [tissue::Placed {
-                    morphology: 0,
-                    placement: Placement {
-                        position: *position_um,
-                        rotation: neuron::rotation_from_deg(*rotation_deg),
-                        scale: *scale,
-                    },
-                    label,
-                    dye: Some(0),
-                }];
-                report.neurons.extend(tissue::fill_population(
-                    &mut g,
-                    &[m],
-                    std::slice::from_ref(file),
-                    &placed,
-                    &[(f.dye, dye_name.to_string())],
-                    concentration,
-                    compartments(comps),
-                    salt,
-                ));
-            }
+            } => b.add_swc(
+                &obj,
+                file,
+                placement(*position_um, *rotation_deg, *scale),
+                compartments,
+                *negative_radii,
+            )?,
             ObjectSpec::Tissue {
                 files,
                 directory,
@@ -243,188 +213,62 @@ pub fn build_specimen(
                 dyes,
                 scale,
                 seed: own_seed,
-                compartments: comps,
+                compartments,
                 negative_radii,
                 ..
-            } => {
-                let dyes = dye_list(dyes, &lookup, &path)?;
-                let tseed = own_seed.unwrap_or(crate::spec::population_seed(seed, i));
-                let (sources, placed) = match placement_csv {
-                    Some(csv) => {
-                        let jp = format!("{path}.placement_csv");
-                        let text = data.read_text(&jp, csv).map_err(build_err)?;
-                        let rows =
-                            tissue::parse_placement_csv(&text).map_err(|m| SpecimenError {
-                                path: jp.clone(),
-                                message: format!("{csv}: {m}"),
-                            })?;
-                        let mut sources: Vec<String> = Vec::new();
-                        let mut placed = Vec::new();
-                        for (k, r) in rows.iter().enumerate() {
-                            let m = match sources.iter().position(|s| s == &r.file) {
-                                Some(m) => m,
-                                None => {
-                                    sources.push(r.file.clone());
-                                    sources.len() - 1
-                                }
-                            };
-                            let u = crate::rng::hash_uniforms::<2>(&[
-                                0x0071_550e,
-                                tseed,
-                                k as u64,
-                            ]);
-                            placed.push(tissue::Placed {
-                                morphology: m,
-                                placement: Placement {
-                                    position: r.position,
-                                    rotation: neuron::rotation_from_deg([0.0, r.rotation_deg, 0.0]),
-                                    scale: *scale,
-                                },
-                                label: label + k as u32,
-                                dye: (u[0] < *labelled_fraction).then(|| {
-                                    ((u[1] * dyes.len() as f64) as usize).min(dyes.len() - 1)
-                                }),
-                            });
-                        }
-                        (sources, placed)
-                    }
-                    None => {
-                        let sources = match directory {
-                            Some(d) => list_swc(data, &format!("{path}.directory"), d)?,
-                            None => files.clone(),
-                        };
-                        let n = count.map_or(sources.len(), |c| c as usize);
-                        let placed = tissue::random_placement(
-                            n,
-                            sources.len(),
-                            region_um.unwrap_or(block),
-                            *orientation,
-                            *scale,
-                            *labelled_fraction,
-                            dyes.len(),
-                            label,
-                            tseed,
-                        );
-                        (sources, placed)
-                    }
-                };
-                let check = crate::spec::MAX_LABEL;
-                if placed.last().is_some_and(|p| p.label > check) {
-                    return Err(SpecimenError {
-                        path: format!("{path}.label"),
-                        message: format!("labels run past {check} with {} neurons", placed.len()),
-                    });
-                }
-                // parse only the files a labelled neuron uses
-                let mut morphs = Vec::with_capacity(sources.len());
-                for (k, f) in sources.iter().enumerate() {
-                    let used = placed.iter().any(|p| p.morphology == k && p.dye.is_some());
-                    let jp = match (placement_csv, directory) {
-                        (Some(_), _) => format!("{path}.placement_csv"),
-                        (None, Some(_)) => format!("{path}.directory"),
-                        _ => format!("{path}.files[{k}]"),
-                    };
-                    morphs.push(if used {
-                        read_swc(data, &jp, f, *negative_radii)?
-                    } else {
-                        swc::Morphology {
-                            points: Vec::new(),
-                            soma: swc::Soma::None,
-                        }
-                    });
-                }
-                report.neurons.extend(tissue::fill_population(
-                    &mut g,
-                    &morphs,
-                    &sources,
-                    &placed,
-                    &dyes,
-                    concentration,
-                    compartments(comps),
-                    salt,
-                ));
-            }
+            } => b.add_tissue(
+                &obj,
+                &TissueFields {
+                    files,
+                    directory: directory.as_deref(),
+                    placement_csv: placement_csv.as_deref(),
+                    count: *count,
+                    region_um: *region_um,
+                    orientation: *orientation,
+                    labelled_fraction: *labelled_fraction,
+                    dyes,
+                    scale: *scale,
+                    seed: *own_seed,
+                    compartments,
+                    negative_radii: *negative_radii,
+                },
+            )?,
             ObjectSpec::ProceduralNeurons {
                 count,
                 region_um,
                 seed: own_seed,
                 labelled_fraction,
                 dyes,
-                compartments: comps,
+                compartments,
                 soma_radius_um,
                 arbor_radius_um,
                 axon_length_um,
                 orientation,
                 ..
-            } => {
-                let dyes = dye_list(dyes, &lookup, &path)?;
-                let pseed = own_seed.unwrap_or(crate::spec::population_seed(seed, i));
-                let mut placed = tissue::random_placement(
-                    *count as usize,
-                    *count as usize,
-                    region_um.unwrap_or(block),
-                    *orientation,
-                    1.0,
-                    *labelled_fraction,
-                    dyes.len(),
-                    label,
-                    pseed,
-                );
-                let params = procedural::NeuronParams {
-                    soma_radius_um: *soma_radius_um,
-                    arbor_radius_um: *arbor_radius_um,
-                    axon_length_um: *axon_length_um,
-                };
-                use rayon::prelude::*;
-                let wanted: Vec<usize> = placed
-                    .iter()
-                    .filter(|p| p.dye.is_some())
-                    .map(|p| p.morphology)
-                    .collect();
-                let morphs: Vec<swc::Morphology> = wanted
-                    .par_iter()
-                    .map(|&k| procedural::generate(pseed, k as u64, &params))
-                    .collect();
-                let sources: Vec<String> =
-                    wanted.iter().map(|k| format!("procedural #{k}")).collect();
-                for (next, p) in placed.iter_mut().filter(|p| p.dye.is_some()).enumerate() {
-                    p.morphology = next;
-                }
-                report.neurons.extend(tissue::fill_population(
-                    &mut g,
-                    &morphs,
-                    &sources,
-                    &placed,
-                    &dyes,
-                    concentration,
-                    compartments(comps),
-                    salt,
-                ));
-            }
+            } => b.add_procedural_neurons(
+                &obj,
+                &ProceduralFields {
+                    count: *count,
+                    region_um: *region_um,
+                    seed: *own_seed,
+                    labelled_fraction: *labelled_fraction,
+                    dyes,
+                    compartments,
+                    params: procedural::NeuronParams {
+                        soma_radius_um: *soma_radius_um,
+                        arbor_radius_um: *arbor_radius_um,
+                        axon_length_um: *axon_length_um,
+                    },
+                    orientation: *orientation,
+                },
+            )?,
             ObjectSpec::Mesh {
                 file,
                 position_um,
                 rotation_deg,
                 scale,
                 ..
-            } => {
-                let f = fill()?;
-                let jp = format!("{path}.file");
-                let bytes = data.read_bytes(&jp, file).map_err(build_err)?;
-                let m = mesh::parse(file, &bytes).map_err(|e| SpecimenError {
-                    path: jp.clone(),
-                    message: format!("{file}: {e}"),
-                })?;
-                let place = Placement {
-                    position: *position_um,
-                    rotation: neuron::rotation_from_deg(*rotation_deg),
-                    scale: *scale,
-                };
-                mesh::fill(&mut g, &m.placed(&place), f, salt).map_err(|e| SpecimenError {
-                    path: jp,
-                    message: format!("{file}: {e}"),
-                })?;
-            }
+            } => b.add_mesh(&obj, file, placement(*position_um, *rotation_deg, *scale))?,
             ObjectSpec::Volume {
                 file,
                 header,
@@ -434,51 +278,431 @@ pub fn build_specimen(
                 threshold,
                 labels_file,
                 ..
-            } => {
-                let f = fill()?;
-                let jp = format!("{path}.file");
-                let vol = volume::read(data, &jp, file, header.as_deref())?;
-                let labels = match labels_file {
-                    Some(l) => Some(volume::read(data, &format!("{path}.labels_file"), l, None)?),
-                    None => None,
-                };
-                volume::fill(
-                    &mut g,
-                    &vol,
-                    labels.as_ref(),
-                    &volume::Mapping {
-                        voxel_size_um: *voxel_size_um,
-                        position_um: *position_um,
-                        scale: *scale,
-                        threshold: *threshold,
-                        max_concentration: concentration,
-                    },
-                    f,
-                )
-                .map_err(|m| SpecimenError {
-                    path: format!("{path}.labels_file"),
-                    message: m,
-                })?;
-            }
+            } => b.add_volume(
+                &obj,
+                file,
+                header.as_deref(),
+                labels_file.as_deref(),
+                &volume::Mapping {
+                    voxel_size_um: *voxel_size_um,
+                    position_um: *position_um,
+                    scale: *scale,
+                    threshold: *threshold,
+                    max_concentration: obj.concentration,
+                },
+            )?,
         }
     }
-    Ok((g, report))
+    Ok((b.g, b.report))
 }
 
-/// (scene index, name) of each dye of a multi-dye object.
-fn dye_list(
-    dyes: &[String],
-    lookup: &dyn Fn(&str, String) -> Result<u8, SpecimenError>,
-    path: &str,
-) -> Result<Vec<(u8, String)>, SpecimenError> {
-    if dyes.is_empty() {
-        return Err(SpecimenError {
-            path: format!("{path}.dyes"),
-            message: "needs at least one dye".into(),
-        });
+/// p' = position + R · (scale · p), R from `rotation_deg` (see [`neuron::rotation_from_deg`]).
+fn placement(position_um: [f64; 3], rotation_deg: [f64; 3], scale: f64) -> Placement {
+    Placement {
+        position: position_um,
+        rotation: neuron::rotation_from_deg(rotation_deg),
+        scale,
     }
-    dyes.iter()
-        .enumerate()
-        .map(|(j, d)| Ok((lookup(d, format!("{path}.dyes[{j}]"))?, d.clone())))
-        .collect()
+}
+
+/// One object of the spec as its filler sees it.
+struct Object<'a> {
+    /// Its place in `specimen.objects`, and the JSON path of that.
+    index: usize,
+    path: String,
+    /// The dye of a one-dye object (of tissue and procedural neurons, the first of `dyes`,
+    /// which their fillers do not use: they take the whole list).
+    dye_name: &'a str,
+    concentration: f64,
+    /// The label given, else the object's 1-based index (a population's first label).
+    label: u32,
+    /// Decorrelates the object's sample lattices from the other objects'.
+    salt: u64,
+}
+
+impl<'a> Object<'a> {
+    fn new(index: usize, o: &'a ObjectSpec, seed: u64) -> Self {
+        let (dye_name, concentration, label) = o.fluor();
+        Self {
+            index,
+            path: format!("specimen.objects[{index}]"),
+            dye_name,
+            concentration,
+            label: label.unwrap_or(index as u32 + 1),
+            salt: crate::rng::hash_key(&[seed, index as u64, 0x5a17]),
+        }
+    }
+}
+
+/// A tissue object's fields (`ObjectSpec::Tissue`).
+struct TissueFields<'a> {
+    files: &'a [String],
+    directory: Option<&'a str>,
+    placement_csv: Option<&'a str>,
+    count: Option<u32>,
+    region_um: Option<[[f64; 3]; 2]>,
+    orientation: Orientation,
+    labelled_fraction: f64,
+    dyes: &'a [String],
+    scale: f64,
+    seed: Option<u64>,
+    compartments: &'a [Compartment],
+    negative_radii: NegativeRadii,
+}
+
+/// A procedural_neurons object's fields (`ObjectSpec::ProceduralNeurons`).
+struct ProceduralFields<'a> {
+    count: u32,
+    region_um: Option<[[f64; 3]; 2]>,
+    seed: Option<u64>,
+    labelled_fraction: f64,
+    dyes: &'a [String],
+    compartments: &'a [Compartment],
+    params: procedural::NeuronParams,
+    orientation: Orientation,
+}
+
+/// The specimen being built, and what filling every object needs: the spec's seed, the
+/// block's corners, the scene's dye table and the data directory.
+struct Builder<'a> {
+    g: Grid,
+    report: SpecimenReport,
+    seed: u64,
+    block: [[f64; 3]; 2],
+    dye_index: &'a dyn Fn(&str) -> Option<u8>,
+    data: &'a DataDir,
+}
+
+impl Builder<'_> {
+    /// The scene's index of dye `name`, which the spec names at `path`.
+    fn dye(&self, name: &str, path: String) -> Result<u8, SpecimenError> {
+        (self.dye_index)(name).ok_or_else(|| SpecimenError {
+            path,
+            message: format!("no such dye: {name:?}"),
+        })
+    }
+
+    /// What a one-dye object writes into its voxels.
+    fn fill(&self, obj: &Object) -> Result<Fill, SpecimenError> {
+        Ok(Fill {
+            dye: self.dye(obj.dye_name, format!("{}.dye", obj.path))?,
+            concentration: obj.concentration,
+            label: obj.label,
+        })
+    }
+
+    /// (scene index, name) of each dye of a multi-dye object.
+    fn dye_list(&self, dyes: &[String], path: &str) -> Result<Vec<(u8, String)>, SpecimenError> {
+        if dyes.is_empty() {
+            return Err(SpecimenError {
+                path: format!("{path}.dyes"),
+                message: "needs at least one dye".into(),
+            });
+        }
+        dyes.iter()
+            .enumerate()
+            .map(|(j, d)| Ok((self.dye(d, format!("{path}.dyes[{j}]"))?, d.clone())))
+            .collect()
+    }
+
+    fn add_box(
+        &mut self,
+        obj: &Object,
+        center_um: [f64; 3],
+        size_um: [f64; 3],
+    ) -> Result<(), SpecimenError> {
+        let fill = self.fill(obj)?;
+        shapes::fill_box(&mut self.g, center_um, size_um, fill);
+        Ok(())
+    }
+
+    fn add_sphere(
+        &mut self,
+        obj: &Object,
+        center_um: [f64; 3],
+        radius_um: f64,
+    ) -> Result<(), SpecimenError> {
+        let fill = self.fill(obj)?;
+        shapes::fill_sphere(&mut self.g, center_um, radius_um, fill);
+        Ok(())
+    }
+
+    /// Beads at `positions_um`, else at `count` positions drawn from the bead seed (by
+    /// default the spec's seed and the object's index) in `region_um` or the block.
+    fn add_beads(
+        &mut self,
+        obj: &Object,
+        count: u32,
+        radius_um: f64,
+        bead_seed: Option<u64>,
+        region_um: Option<[[f64; 3]; 2]>,
+        positions_um: Option<&[[f64; 3]]>,
+    ) -> Result<(), SpecimenError> {
+        let drawn;
+        let positions = match positions_um {
+            Some(p) => p,
+            None => {
+                let seed = bead_seed.unwrap_or(self.seed ^ obj.index as u64);
+                drawn = shapes::bead_positions(&self.g, count, seed, region_um);
+                &drawn
+            }
+        };
+        let fill = self.fill(obj)?;
+        shapes::fill_beads(&mut self.g, positions, radius_um, fill);
+        Ok(())
+    }
+
+    /// A layer (or plane) spanning the block in x and y.
+    fn add_layer(
+        &mut self,
+        obj: &Object,
+        z_um: f64,
+        thickness_um: f64,
+    ) -> Result<(), SpecimenError> {
+        let fill = self.fill(obj)?;
+        shapes::fill_layer(&mut self.g, z_um, thickness_um, fill);
+        Ok(())
+    }
+
+    /// One neuron from an SWC file, voxelized as a population of one.
+    fn add_swc(
+        &mut self,
+        obj: &Object,
+        file: &str,
+        placement: Placement,
+        comps: &[Compartment],
+        negative_radii: NegativeRadii,
+    ) -> Result<(), SpecimenError> {
+        let fill = self.fill(obj)?;
+        let morphology = read_swc(
+            self.data,
+            &format!("{}.file", obj.path),
+            file,
+            negative_radii,
+        )?;
+        let placed = [tissue::Placed {
+            morphology: 0,
+            placement,
+            label: obj.label,
+            dye: Some(0),
+        }];
+        self.report.neurons.extend(tissue::fill_population(
+            &mut self.g,
+            &[morphology],
+            &[file.to_string()],
+            &placed,
+            &[(fill.dye, obj.dye_name.to_string())],
+            obj.concentration,
+            compartments(comps),
+            obj.salt,
+        ));
+        Ok(())
+    }
+
+    /// Many SWC neurons, placed from a CSV or at random, each its own label; only the files
+    /// a labelled neuron uses are read.
+    fn add_tissue(&mut self, obj: &Object, t: &TissueFields) -> Result<(), SpecimenError> {
+        let path = &obj.path;
+        let dyes = self.dye_list(t.dyes, path)?;
+        let seed = t
+            .seed
+            .unwrap_or(crate::spec::population_seed(self.seed, obj.index));
+        let (sources, placed) = match t.placement_csv {
+            Some(csv) => self.csv_placement(obj, t, csv, dyes.len(), seed)?,
+            None => {
+                let sources = match t.directory {
+                    Some(d) => list_swc(self.data, &format!("{path}.directory"), d)?,
+                    None => t.files.to_vec(),
+                };
+                let n = t.count.map_or(sources.len(), |c| c as usize);
+                let placed = tissue::random_placement(
+                    n,
+                    sources.len(),
+                    t.region_um.unwrap_or(self.block),
+                    t.orientation,
+                    t.scale,
+                    t.labelled_fraction,
+                    dyes.len(),
+                    obj.label,
+                    seed,
+                );
+                (sources, placed)
+            }
+        };
+        let max_label = crate::spec::MAX_LABEL;
+        if placed.last().is_some_and(|p| p.label > max_label) {
+            return Err(SpecimenError {
+                path: format!("{path}.label"),
+                message: format!("labels run past {max_label} with {} neurons", placed.len()),
+            });
+        }
+        let mut morphs = Vec::with_capacity(sources.len());
+        for (k, f) in sources.iter().enumerate() {
+            let used = placed.iter().any(|p| p.morphology == k && p.dye.is_some());
+            let json_path = match (t.placement_csv, t.directory) {
+                (Some(_), _) => format!("{path}.placement_csv"),
+                (None, Some(_)) => format!("{path}.directory"),
+                _ => format!("{path}.files[{k}]"),
+            };
+            morphs.push(if used {
+                read_swc(self.data, &json_path, f, t.negative_radii)?
+            } else {
+                swc::Morphology {
+                    points: Vec::new(),
+                    soma: swc::Soma::None,
+                }
+            });
+        }
+        self.report.neurons.extend(tissue::fill_population(
+            &mut self.g,
+            &morphs,
+            &sources,
+            &placed,
+            &dyes,
+            obj.concentration,
+            compartments(t.compartments),
+            obj.salt,
+        ));
+        Ok(())
+    }
+
+    /// A tissue's neurons from its placement CSV, one a row: the files the rows name (each
+    /// once, in the order of first use) and the neurons, labelled with probability
+    /// `labelled_fraction` and given one of `n_dyes` dyes, both drawn from `seed` and the row.
+    fn csv_placement(
+        &self,
+        obj: &Object,
+        t: &TissueFields,
+        csv: &str,
+        n_dyes: usize,
+        seed: u64,
+    ) -> Result<(Vec<String>, Vec<tissue::Placed>), SpecimenError> {
+        let json_path = format!("{}.placement_csv", obj.path);
+        let text = self.data.read_text(&json_path, csv).map_err(build_err)?;
+        let rows = tissue::parse_placement_csv(&text).map_err(|m| SpecimenError {
+            path: json_path.clone(),
+            message: format!("{csv}: {m}"),
+        })?;
+        let mut sources: Vec<String> = Vec::new();
+        let mut placed = Vec::new();
+        for (k, r) in rows.iter().enumerate() {
+            let morphology = match sources.iter().position(|s| s == &r.file) {
+                Some(m) => m,
+                None => {
+                    sources.push(r.file.clone());
+                    sources.len() - 1
+                }
+            };
+            let u = crate::rng::hash_uniforms::<2>(&[0x0071_550e, seed, k as u64]);
+            placed.push(tissue::Placed {
+                morphology,
+                placement: Placement {
+                    position: r.position,
+                    rotation: neuron::rotation_from_deg([0.0, r.rotation_deg, 0.0]),
+                    scale: t.scale,
+                },
+                label: obj.label + k as u32,
+                dye: (u[0] < t.labelled_fraction)
+                    .then(|| ((u[1] * n_dyes as f64) as usize).min(n_dyes - 1)),
+            });
+        }
+        Ok((sources, placed))
+    }
+
+    /// Synthetic neurons from the seed, placed at random; only the labelled ones are
+    /// generated.
+    fn add_procedural_neurons(
+        &mut self,
+        obj: &Object,
+        p: &ProceduralFields,
+    ) -> Result<(), SpecimenError> {
+        use rayon::prelude::*;
+        let dyes = self.dye_list(p.dyes, &obj.path)?;
+        let seed = p
+            .seed
+            .unwrap_or(crate::spec::population_seed(self.seed, obj.index));
+        let mut placed = tissue::random_placement(
+            p.count as usize,
+            p.count as usize,
+            p.region_um.unwrap_or(self.block),
+            p.orientation,
+            1.0,
+            p.labelled_fraction,
+            dyes.len(),
+            obj.label,
+            seed,
+        );
+        let wanted: Vec<usize> = placed
+            .iter()
+            .filter(|n| n.dye.is_some())
+            .map(|n| n.morphology)
+            .collect();
+        let morphs: Vec<swc::Morphology> = wanted
+            .par_iter()
+            .map(|&k| procedural::generate(seed, k as u64, &p.params))
+            .collect();
+        let sources: Vec<String> = wanted.iter().map(|k| format!("procedural #{k}")).collect();
+        for (next, n) in placed.iter_mut().filter(|n| n.dye.is_some()).enumerate() {
+            n.morphology = next;
+        }
+        self.report.neurons.extend(tissue::fill_population(
+            &mut self.g,
+            &morphs,
+            &sources,
+            &placed,
+            &dyes,
+            obj.concentration,
+            compartments(p.compartments),
+            obj.salt,
+        ));
+        Ok(())
+    }
+
+    /// A closed surface mesh, solid-voxelized.
+    fn add_mesh(
+        &mut self,
+        obj: &Object,
+        file: &str,
+        placement: Placement,
+    ) -> Result<(), SpecimenError> {
+        let fill = self.fill(obj)?;
+        let json_path = format!("{}.file", obj.path);
+        let bytes = self.data.read_bytes(&json_path, file).map_err(build_err)?;
+        let m = mesh::parse(file, &bytes).map_err(|e| SpecimenError {
+            path: json_path.clone(),
+            message: format!("{file}: {e}"),
+        })?;
+        mesh::fill(&mut self.g, &m.placed(&placement), fill, obj.salt).map_err(|e| SpecimenError {
+            path: json_path,
+            message: format!("{file}: {e}"),
+        })
+    }
+
+    /// An imported volume (and its labels), mapped to concentration and labels.
+    fn add_volume(
+        &mut self,
+        obj: &Object,
+        file: &str,
+        header: Option<&str>,
+        labels_file: Option<&str>,
+        mapping: &volume::Mapping,
+    ) -> Result<(), SpecimenError> {
+        let fill = self.fill(obj)?;
+        let vol = volume::read(self.data, &format!("{}.file", obj.path), file, header)?;
+        let labels = match labels_file {
+            Some(l) => Some(volume::read(
+                self.data,
+                &format!("{}.labels_file", obj.path),
+                l,
+                None,
+            )?),
+            None => None,
+        };
+        volume::fill(&mut self.g, &vol, labels.as_ref(), mapping, fill).map_err(|message| {
+            SpecimenError {
+                path: format!("{}.labels_file", obj.path),
+                message,
+            }
+        })
+    }
 }
