@@ -109,18 +109,36 @@ impl Checker {
     }
 }
 
-/// Checks every value of a parsed spec; returns all issues found (empty when valid).
+/// Checks every value of a parsed spec; returns all issues found (empty when valid), one
+/// section after another in the order of the spec.
 pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     let mut c = Checker { issues: Vec::new() };
+    check_header(&mut c, spec);
+    check_specimen(&mut c, &spec.specimen, limits);
+    let dye_names = check_dyes(&mut c, &spec.dyes);
+    check_objects(&mut c, &spec.specimen.objects, &dye_names);
+    check_sheet(&mut c, &spec.sheet);
+    check_objective(&mut c, &spec.objective, limits);
+    check_camera(&mut c, spec);
+    check_channels(&mut c, spec);
+    let n_sections = check_stack(&mut c, &spec.stack, limits);
+    check_sampling(&mut c, &spec.sampling);
+    check_work(&mut c, spec, n_sections, limits);
+    c.issues
+}
+
+/// `version` and `name`.
+fn check_header(c: &mut Checker, spec: &JobSpec) {
     if spec.version != 1 {
         c.fail("version", format!("must be 1, got {}", spec.version));
     }
     if spec.name.trim().is_empty() {
         c.fail("name", "must not be empty");
     }
+}
 
-    // specimen
-    let sp = &spec.specimen;
+/// The block (voxel and block sizes, the voxel limit, origin) and its medium.
+fn check_specimen(c: &mut Checker, sp: &SpecimenSpec, limits: &Limits) {
     let voxel_ok = c.positive("specimen.voxel_size_um", sp.voxel_size_um);
     let mut sizes_ok = true;
     for (i, s) in sp.size_um.iter().enumerate() {
@@ -169,10 +187,12 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
         1.0,
         "",
     );
+}
 
-    // dyes
+/// The custom dyes; returns their names (duplicates included), which objects may use.
+fn check_dyes(c: &mut Checker, dyes: &[DyeSpec]) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
-    for (i, d) in spec.dyes.iter().enumerate() {
+    for (i, d) in dyes.iter().enumerate() {
         let p = format!("dyes[{i}]");
         if d.name.trim().is_empty() {
             c.fail(format!("{p}.name"), "must not be empty");
@@ -200,121 +220,26 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
             }
         }
     }
-    let dye_known =
-        |n: &str| names.iter().any(|d| d.eq_ignore_ascii_case(n)) || dye::find_builtin(n).is_some();
+    names
+}
 
-    // objects
-    if sp.objects.len() > 255 * 65536 {
+/// `specimen.objects`: their number, each object, and the number of distinct dyes they use.
+fn check_objects(c: &mut Checker, objects: &[ObjectSpec], dye_names: &[String]) {
+    if objects.len() > 255 * 65536 {
         c.fail(
             "specimen.objects",
-            format!("at most {} objects, got {}", 255 * 65536, sp.objects.len()),
+            format!("at most {} objects, got {}", 255 * 65536, objects.len()),
         );
     }
     let mut used_dyes: Vec<String> = Vec::new();
-    for (i, o) in sp.objects.iter().enumerate() {
-        let p = format!("specimen.objects[{i}]");
-        let (_, conc, label) = o.fluor();
-        let multi = matches!(
+    for (i, o) in objects.iter().enumerate() {
+        check_object(
+            c,
+            &format!("specimen.objects[{i}]"),
             o,
-            ObjectSpec::Tissue { .. } | ObjectSpec::ProceduralNeurons { .. }
+            dye_names,
+            &mut used_dyes,
         );
-        if multi && o.dye_names().is_empty() {
-            c.fail(
-                format!("{p}.dyes"),
-                "needs at least one dye, got an empty list",
-            );
-        }
-        for (j, dye_name) in o.dye_names().into_iter().enumerate() {
-            let dp = if multi {
-                format!("{p}.dyes[{j}]")
-            } else {
-                format!("{p}.dye")
-            };
-            if !dye_known(dye_name) {
-                c.fail(
-                    dp,
-                    format!("no such dye: {dye_name:?} (see `lsfm dyes`, or define it in `dyes`)"),
-                );
-            } else if !used_dyes.iter().any(|d| d.eq_ignore_ascii_case(dye_name)) {
-                used_dyes.push(dye_name.to_string());
-            }
-        }
-        c.non_negative(&format!("{p}.concentration_uM"), conc);
-        if let Some(l) = label {
-            if l == 0 || l > MAX_LABEL {
-                c.fail(
-                    format!("{p}.label"),
-                    format!("must be within 1–{MAX_LABEL}, got {l}"),
-                );
-            }
-        }
-        match o {
-            ObjectSpec::Box {
-                center_um, size_um, ..
-            } => {
-                for k in 0..3 {
-                    c.finite(&format!("{p}.center_um[{k}]"), center_um[k]);
-                    c.positive(&format!("{p}.size_um[{k}]"), size_um[k]);
-                }
-            }
-            ObjectSpec::Sphere {
-                center_um,
-                radius_um,
-                ..
-            } => {
-                for (k, v) in center_um.iter().enumerate() {
-                    c.finite(&format!("{p}.center_um[{k}]"), *v);
-                }
-                c.positive(&format!("{p}.radius_um"), *radius_um);
-            }
-            ObjectSpec::Beads {
-                count,
-                radius_um,
-                region_um,
-                positions_um,
-                ..
-            } => {
-                c.positive(&format!("{p}.radius_um"), *radius_um);
-                if *count > 10_000_000 {
-                    c.fail(
-                        format!("{p}.count"),
-                        format!("must be ≤ 10000000, got {count}"),
-                    );
-                }
-                if let Some([lo, hi]) = region_um {
-                    for k in 0..3 {
-                        if !(lo[k].is_finite() && hi[k].is_finite() && hi[k] > lo[k]) {
-                            c.fail(
-                                format!("{p}.region_um"),
-                                format!("needs min < max on axis {k}, got {} and {}", lo[k], hi[k]),
-                            );
-                        }
-                    }
-                }
-                if let Some(ps) = positions_um {
-                    if ps.len() != *count as usize {
-                        c.fail(
-                            format!("{p}.positions_um"),
-                            format!("must hold `count` = {count} positions, got {}", ps.len()),
-                        );
-                    }
-                    if let Some((j, _)) = ps
-                        .iter()
-                        .enumerate()
-                        .find(|(_, q)| q.iter().any(|v| !v.is_finite()))
-                    {
-                        c.fail(format!("{p}.positions_um[{j}]"), "must be finite");
-                    }
-                }
-            }
-            ObjectSpec::Layer {
-                z_um, thickness_um, ..
-            } => {
-                c.finite(&format!("{p}.z_um"), *z_um);
-                c.positive(&format!("{p}.thickness_um"), *thickness_um);
-            }
-            other => check_virtual_specimen(&mut c, &p, other),
-        }
     }
     if used_dyes.len() > 255 {
         c.fail(
@@ -325,9 +250,128 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
             ),
         );
     }
+}
 
-    // sheet
-    let sh = &spec.sheet;
+/// One object: its dyes (known, and added to `used_dyes`), concentration and label, then
+/// the fields of its type.
+fn check_object(
+    c: &mut Checker,
+    p: &str,
+    o: &ObjectSpec,
+    dye_names: &[String],
+    used_dyes: &mut Vec<String>,
+) {
+    let dye_known = |n: &str| {
+        dye_names.iter().any(|d| d.eq_ignore_ascii_case(n)) || dye::find_builtin(n).is_some()
+    };
+    let (_, conc, label) = o.fluor();
+    let multi = matches!(
+        o,
+        ObjectSpec::Tissue { .. } | ObjectSpec::ProceduralNeurons { .. }
+    );
+    if multi && o.dye_names().is_empty() {
+        c.fail(
+            format!("{p}.dyes"),
+            "needs at least one dye, got an empty list",
+        );
+    }
+    for (j, dye_name) in o.dye_names().into_iter().enumerate() {
+        let dp = if multi {
+            format!("{p}.dyes[{j}]")
+        } else {
+            format!("{p}.dye")
+        };
+        if !dye_known(dye_name) {
+            c.fail(
+                dp,
+                format!("no such dye: {dye_name:?} (see `lsfm dyes`, or define it in `dyes`)"),
+            );
+        } else if !used_dyes.iter().any(|d| d.eq_ignore_ascii_case(dye_name)) {
+            used_dyes.push(dye_name.to_string());
+        }
+    }
+    c.non_negative(&format!("{p}.concentration_uM"), conc);
+    if let Some(l) = label {
+        if l == 0 || l > MAX_LABEL {
+            c.fail(
+                format!("{p}.label"),
+                format!("must be within 1–{MAX_LABEL}, got {l}"),
+            );
+        }
+    }
+    check_shape(c, p, o);
+    check_virtual_specimen(c, p, o);
+}
+
+/// Range checks of the box, sphere, beads and layer objects.
+fn check_shape(c: &mut Checker, p: &str, o: &ObjectSpec) {
+    match o {
+        ObjectSpec::Box {
+            center_um, size_um, ..
+        } => {
+            for k in 0..3 {
+                c.finite(&format!("{p}.center_um[{k}]"), center_um[k]);
+                c.positive(&format!("{p}.size_um[{k}]"), size_um[k]);
+            }
+        }
+        ObjectSpec::Sphere {
+            center_um,
+            radius_um,
+            ..
+        } => {
+            for (k, v) in center_um.iter().enumerate() {
+                c.finite(&format!("{p}.center_um[{k}]"), *v);
+            }
+            c.positive(&format!("{p}.radius_um"), *radius_um);
+        }
+        ObjectSpec::Beads {
+            count,
+            radius_um,
+            region_um,
+            positions_um,
+            ..
+        } => {
+            c.positive(&format!("{p}.radius_um"), *radius_um);
+            if *count > 10_000_000 {
+                c.fail(
+                    format!("{p}.count"),
+                    format!("must be ≤ 10000000, got {count}"),
+                );
+            }
+            c.region(&format!("{p}.region_um"), region_um);
+            if let Some(ps) = positions_um {
+                if ps.len() != *count as usize {
+                    c.fail(
+                        format!("{p}.positions_um"),
+                        format!("must hold `count` = {count} positions, got {}", ps.len()),
+                    );
+                }
+                if let Some((j, _)) = ps
+                    .iter()
+                    .enumerate()
+                    .find(|(_, q)| q.iter().any(|v| !v.is_finite()))
+                {
+                    c.fail(format!("{p}.positions_um[{j}]"), "must be finite");
+                }
+            }
+        }
+        ObjectSpec::Layer {
+            z_um, thickness_um, ..
+        } => {
+            c.finite(&format!("{p}.z_um"), *z_um);
+            c.positive(&format!("{p}.thickness_um"), *thickness_um);
+        }
+        // the virtual specimens are checked in `check_virtual_specimen`
+        ObjectSpec::Swc { .. }
+        | ObjectSpec::Tissue { .. }
+        | ObjectSpec::ProceduralNeurons { .. }
+        | ObjectSpec::Mesh { .. }
+        | ObjectSpec::Volume { .. } => {}
+    }
+}
+
+/// The light sheet.
+fn check_sheet(c: &mut Checker, sh: &SheetSpec) {
     c.positive("sheet.thickness_um", sh.thickness_um);
     if let Some(h) = sh.height_um {
         c.positive("sheet.height_um", h);
@@ -344,9 +388,10 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
             );
         }
     }
+}
 
-    // objective
-    let ob = &spec.objective;
+/// The objective and its pixel grid.
+fn check_objective(c: &mut Checker, ob: &ObjectiveSpec, limits: &Limits) {
     c.within(
         "objective.immersion_index",
         ob.immersion_index,
@@ -377,8 +422,10 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     for (k, v) in ob.center_um.iter().enumerate() {
         c.finite(&format!("objective.center_um[{k}]"), *v);
     }
+}
 
-    // camera
+/// The camera's QE curve and noise model (dark current needs `exposure_s`).
+fn check_camera(c: &mut Checker, spec: &JobSpec) {
     c.curve("camera.qe", &spec.camera.qe);
     if let Some(n) = &spec.camera.noise {
         c.non_negative("camera.noise.read_noise_e", n.read_noise_e);
@@ -398,8 +445,10 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
             );
         }
     }
+}
 
-    // channels
+/// The channels (names, excitation, power or photons, filter), and `exposure_s`.
+fn check_channels(c: &mut Checker, spec: &JobSpec) {
     if spec.channels.is_empty() {
         c.fail("channels", "needs at least one channel");
     }
@@ -487,10 +536,11 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     if let Some(t) = spec.exposure_s {
         c.positive("exposure_s", t);
     }
+}
 
-    // stack
-    let st = &spec.stack;
-    let n_sections = match (&st.z_um, st.start_um, st.step_um, st.count) {
+/// The stack: explicit z positions or start/step/count; returns the number of sections.
+fn check_stack(c: &mut Checker, st: &StackSpec, limits: &Limits) -> usize {
+    match (&st.z_um, st.start_um, st.step_um, st.count) {
         (Some(z), None, None, None) => {
             if z.is_empty() {
                 c.fail(
@@ -537,16 +587,24 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
             c.fail("stack", "needs start_um, step_um and count, or z_um");
             0
         }
-    };
+    }
+}
 
-    // sampling and the work limit
-    let spp = spec.sampling.samples_per_pixel;
+/// Samples per pixel.
+fn check_sampling(c: &mut Checker, sampling: &SamplingSpec) {
+    let spp = sampling.samples_per_pixel;
     if spp == 0 || spp > 1 << 20 {
         c.fail(
             "sampling.samples_per_pixel",
             format!("must be within 1–{}, got {spp}", 1 << 20),
         );
     }
+}
+
+/// The work limit: pixels × samples per pixel × sections × channels.
+fn check_work(c: &mut Checker, spec: &JobSpec, n_sections: usize, limits: &Limits) {
+    let ob = &spec.objective;
+    let spp = spec.sampling.samples_per_pixel;
     let work = ob.pixels[0] as u64
         * ob.pixels[1] as u64
         * spp as u64
@@ -561,7 +619,6 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
             ),
         );
     }
-    c.issues
 }
 
 // ---- virtual specimens from morphologies, meshes and volumes (api/specimen.md) ----
@@ -762,7 +819,7 @@ fn check_virtual_specimen(c: &mut Checker, p: &str, o: &ObjectSpec) {
             c.positive(&format!("{p}.scale"), *scale);
             c.finite(&format!("{p}.threshold"), *threshold);
         }
-        // the procedural shapes are checked in `validate`
+        // the procedural shapes are checked in `check_shape`
         ObjectSpec::Box { .. }
         | ObjectSpec::Sphere { .. }
         | ObjectSpec::Beads { .. }
