@@ -26,7 +26,8 @@ pub fn fill(g: &mut Grid, m: &TriMesh, fill: Fill, _salt: u64) -> Result<(), Mes
     let h = v * 3f64.sqrt() / 2.0;
     let (lo, hi) = bvh.bounds();
     let r = [0, 1, 2].map(|k| lat.range(k, lo[k] - h, hi[k] + h));
-    // per z slice in parallel: (voxel, coverage), and the count of ambiguous voxels
+    // per z slice in parallel: (voxel, coverage), and the counts of off-surface voxels
+    // with an ambiguous winding number and inside
     let slices: Vec<Slice> = (r[2].0..r[2].1)
         .into_par_iter()
         .map(|iz| {
