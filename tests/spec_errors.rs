@@ -629,6 +629,30 @@ fn cli_check_accepts_a_good_job_and_refuses_a_bad_one() {
 }
 
 #[test]
+fn a_z_list_longer_than_the_section_limit_is_refused() {
+    // the limit holds for a list of positions as for start/step/count
+    let limits = Limits::service();
+    let z: Vec<f64> = (0..=limits.max_sections).map(f64::from).collect();
+    let j = with("/stack", json!({ "z_um": z }));
+    let e = spec::load(&j.to_string(), &limits).unwrap_err();
+    let issues = e.issues();
+    assert_eq!(issues.len(), 1, "{issues:?}");
+    assert_eq!(issues[0].path, "stack.z_um");
+    assert!(
+        issues[0]
+            .message
+            .contains(&format!("≤ {}", limits.max_sections)),
+        "{issues:?}"
+    );
+    assert!(
+        issues[0].message.contains(&format!("got {}", z.len())),
+        "{issues:?}"
+    );
+    let ok = with("/stack", json!({ "z_um": z[..z.len() - 1] }));
+    spec::load(&ok.to_string(), &limits).expect("exactly the limit is fine");
+}
+
+#[test]
 fn bytes_after_the_job_document_are_refused() {
     // one JSON document per job: a second document or stray text after it is an error
     // (a syntax error: the service answers 400, `lsfm check` exits 2), not ignored

@@ -547,6 +547,15 @@ fn check_stack(c: &mut Checker, st: &StackSpec, limits: &Limits) -> usize {
                     "stack.z_um",
                     "needs at least one section, got an empty list",
                 );
+            } else if z.len() > limits.max_sections as usize {
+                c.fail(
+                    "stack.z_um",
+                    format!(
+                        "must list ≤ {} sections (the limit of sections per job), got {}",
+                        limits.max_sections,
+                        z.len()
+                    ),
+                );
             }
             for (k, v) in z.iter().enumerate() {
                 c.finite(&format!("stack.z_um[{k}]"), *v);
