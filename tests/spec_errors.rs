@@ -653,6 +653,28 @@ fn a_z_list_longer_than_the_section_limit_is_refused() {
 }
 
 #[test]
+fn channel_names_are_what_exr_and_ome_can_hold() {
+    // EXR channel names are 8-bit text of at most 255 bytes: non-ASCII names panicked the
+    // writer and long ones wrote files OpenEXR cannot open; refused at submission instead
+    for bad in [
+        "绿色",
+        "GFP\u{e9}",
+        &"G".repeat(65),
+        "",
+        " GFP",
+        "a/b",
+        "tab\there",
+    ] {
+        let j = with("/channels/0/name", json!(bad));
+        sole_issue(&j, "channels[0].name", &["printable ASCII", "1–64"]);
+    }
+    for good in ["GFP", "mCherry 561", &"G".repeat(64), "ch-1_(488)"] {
+        let j = with("/channels/0/name", json!(good));
+        spec::load(&j.to_string(), &Limits::default()).unwrap_or_else(|e| panic!("{good}: {e}"));
+    }
+}
+
+#[test]
 fn bytes_after_the_job_document_are_refused() {
     // one JSON document per job: a second document or stray text after it is an error
     // (a syntax error: the service answers 400, `lsfm check` exits 2), not ignored

@@ -447,6 +447,9 @@ fn check_camera(c: &mut Checker, spec: &JobSpec) {
     }
 }
 
+/// Longest channel name, bytes (EXR names hold 255 with the `counts.` prefix; 64 reads well).
+pub const MAX_CHANNEL_NAME: usize = 64;
+
 /// The channels (names, excitation, power or photons, filter), and `exposure_s`.
 fn check_channels(c: &mut Checker, spec: &JobSpec) {
     if spec.channels.is_empty() {
@@ -456,17 +459,20 @@ fn check_channels(c: &mut Checker, spec: &JobSpec) {
     for (i, ch) in spec.channels.iter().enumerate() {
         let p = format!("channels[{i}]");
         let n = ch.name.trim();
+        // the name is an EXR channel name (which holds only 8-bit characters, and at most
+        // 255 bytes with the "counts." prefix) and an OME channel name: printable ASCII
         if n.is_empty()
             || n != ch.name
+            || ch.name.len() > MAX_CHANNEL_NAME
             || ch
                 .name
                 .chars()
-                .any(|ch| ch.is_control() || ch == '/' || ch == '\\')
+                .any(|ch| !(' '..='~').contains(&ch) || ch == '/' || ch == '\\')
         {
             c.fail(
                 format!("{p}.name"),
                 format!(
-                    "must be a non-empty name without slashes or surrounding spaces, got {:?}",
+                    "must be 1–{MAX_CHANNEL_NAME} printable ASCII characters, without slashes or surrounding spaces, got {:?}",
                     ch.name
                 ),
             );
