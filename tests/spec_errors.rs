@@ -675,6 +675,23 @@ fn channel_names_are_what_exr_and_ome_can_hold() {
 }
 
 #[test]
+fn physically_absurd_amounts_are_refused_with_their_bound() {
+    // 1e308 photons rendered infinite pixels and 3e38 µM NaN ones, and both were "done"
+    let j = with("/channels/0/photons", json!(1e308));
+    sole_issue(&j, "channels[0].photons", &["≤ 1e26", "1e308"]);
+    let mut j = with("/channels/0/power_w", json!(1e6));
+    j["channels"][0].as_object_mut().unwrap().remove("photons");
+    j["exposure_s"] = json!(0.01);
+    sole_issue(&j, "channels[0].power_w", &["≤ 1e4 W", "1e6"]);
+    let j = with("/specimen/objects/0/concentration_uM", json!(3e38));
+    sole_issue(
+        &j,
+        "specimen.objects[0].concentration_uM",
+        &["≤ 1e6", "3e38"],
+    );
+}
+
+#[test]
 fn bytes_after_the_job_document_are_refused() {
     // one JSON document per job: a second document or stray text after it is an error
     // (a syntax error: the service answers 400, `lsfm check` exits 2), not ignored

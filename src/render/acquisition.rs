@@ -19,7 +19,7 @@ use thiserror::Error;
 pub const LIFETIME_S: f64 = 3e-9;
 
 /// Why a render stopped.
-#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[derive(Debug, Error, Clone, PartialEq)]
 pub enum RenderError {
     #[error("cancelled")]
     Cancelled,
@@ -27,6 +27,48 @@ pub enum RenderError {
     NoSuchSection(usize, usize),
     #[error("the sink refused section {section}: {message}")]
     Sink { section: usize, message: String },
+    /// A result that is not a finite number: written out it would pass for an image.
+    #[error("section {section}, channel {channel:?}: {what} is not finite ({value}); the inputs overflow the arithmetic")]
+    NotFinite {
+        section: usize,
+        channel: String,
+        what: &'static str,
+        value: f64,
+    },
+}
+
+impl SectionResult {
+    /// The first value of the section that is not finite: a pixel, a total or a spectrum bin.
+    pub fn check_finite(&self) -> Result<(), RenderError> {
+        for ch in &self.channels {
+            let fail = |what, value: f64| RenderError::NotFinite {
+                section: self.index,
+                channel: ch.name.clone(),
+                what,
+                value,
+            };
+            let totals = [
+                ("the emitted photons", ch.emitted_photons),
+                ("the detected photoelectrons", ch.detected_photoelectrons),
+            ];
+            if let Some((what, v)) = totals.into_iter().find(|(_, v)| !v.is_finite()) {
+                return Err(fail(what, v));
+            }
+            if let Some(v) = ch.expected_e.iter().find(|v| !v.is_finite()) {
+                return Err(fail("a pixel", *v as f64));
+            }
+            if let Some(v) = ch.counts.iter().flatten().find(|v| !v.is_finite()) {
+                return Err(fail("a camera count", *v as f64));
+            }
+            let sp = &ch.spectra;
+            for bins in [&sp.emitted, &sp.film_unfiltered, &sp.film_filtered] {
+                if let Some(v) = bins.iter().find(|v| !v.is_finite()) {
+                    return Err(fail("a spectrum bin", *v));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Progress counters, shared with whoever watches the render.
@@ -282,10 +324,51 @@ pub fn render_sections(
         .fetch_add(sections.len(), Ordering::Relaxed);
     for &k in sections {
         let r = render_section(scene, k, ctl)?;
+        r.check_finite()?;
         sink(r).map_err(|message| RenderError::Sink {
             section: k,
             message,
         })?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_section_with_a_value_that_is_not_finite_is_refused() {
+        let scene = crate::scene::from_test_json(&serde_json::json!({
+            "version": 1,
+            "specimen": { "voxel_size_um": 1.0, "size_um": [8, 8, 8],
+                "objects": [{ "type": "sphere", "center_um": [0, 0, 0], "radius_um": 2,
+                              "dye": "EGFP", "concentration_uM": 1.0 }] },
+            "sheet": { "thickness_um": 2.0 },
+            "objective": { "na": 0.5, "magnification": 10, "pixel_pitch_um": 6.5, "pixels": [8, 8] },
+            "channels": [{ "name": "GFP", "excitation_nm": 488, "photons": 1e10 }],
+            "stack": { "z_um": [0] },
+            "sampling": { "samples_per_pixel": 2 }
+        }));
+        let good = render_section(&scene, 0, &Control::default()).unwrap();
+        assert_eq!(good.check_finite(), Ok(()));
+        let mut bad = good.clone();
+        bad.channels[0].expected_e[3] = f32::INFINITY;
+        assert!(matches!(
+            bad.check_finite(),
+            Err(RenderError::NotFinite {
+                what: "a pixel",
+                ..
+            })
+        ));
+        let mut bad = good;
+        bad.channels[0].spectra.film_filtered[100] = f64::NAN;
+        assert!(matches!(
+            bad.check_finite(),
+            Err(RenderError::NotFinite {
+                what: "a spectrum bin",
+                ..
+            })
+        ));
+    }
 }

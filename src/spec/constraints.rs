@@ -26,6 +26,14 @@ impl Checker {
         }
         true
     }
+    /// Positive and at most `max`, a bound past which the physics is absurd and the
+    /// arithmetic overflows (the bound and its reason go into the message).
+    fn positive_at_most(&mut self, path: &str, v: f64, max: f64, unit: &str, why: &str) {
+        if self.positive(path, v) && v > max {
+            self.fail(path, format!("must be ≤ {max:e}{unit} ({why}), got {v:e}"));
+        }
+    }
+
     fn non_negative(&mut self, path: &str, v: f64) {
         if !(v.is_finite() && v >= 0.0) {
             self.fail(path, format!("must be ≥ 0, got {v}"));
@@ -291,6 +299,12 @@ fn check_object(
         }
     }
     c.non_negative(&format!("{p}.concentration_uM"), conc);
+    if conc > MAX_CONCENTRATION_UM {
+        c.fail(
+            format!("{p}.concentration_uM"),
+            format!("must be ≤ {MAX_CONCENTRATION_UM:e} µM (1 M, past any dye's solubility), got {conc:e}"),
+        );
+    }
     if let Some(l) = label {
         if l == 0 || l > MAX_LABEL {
             c.fail(
@@ -447,6 +461,13 @@ fn check_camera(c: &mut Checker, spec: &JobSpec) {
     }
 }
 
+/// Bounds past which inputs are physically absurd and the photon arithmetic overflows
+/// (1e308 photons gave infinite pixels, 3e38 µM NaN ones): refused, with the bound.
+pub const MAX_CONCENTRATION_UM: f64 = 1e6;
+pub const MAX_POWER_W: f64 = 1e4;
+pub const MAX_EXPOSURE_S: f64 = 86_400.0;
+pub const MAX_PHOTONS: f64 = 1e26;
+
 /// Longest channel name, bytes (EXR names hold 255 with the `counts.` prefix; 64 reads well).
 pub const MAX_CHANNEL_NAME: usize = 64;
 
@@ -494,7 +515,13 @@ fn check_channels(c: &mut Checker, spec: &JobSpec) {
         );
         match (ch.power_w, ch.photons) {
             (Some(w), None) => {
-                c.positive(&format!("{p}.power_w"), w);
+                c.positive_at_most(
+                    &format!("{p}.power_w"),
+                    w,
+                    MAX_POWER_W,
+                    " W",
+                    "a light sheet laser gives watts at most",
+                );
                 if spec.exposure_s.is_none() {
                     c.fail(
                         "exposure_s",
@@ -503,7 +530,13 @@ fn check_channels(c: &mut Checker, spec: &JobSpec) {
                 }
             }
             (None, Some(n)) => {
-                c.positive(&format!("{p}.photons"), n);
+                c.positive_at_most(
+                    &format!("{p}.photons"),
+                    n,
+                    MAX_PHOTONS,
+                    "",
+                    "far past any laser and exposure",
+                );
             }
             (Some(_), Some(_)) => c.fail(&p, "give either power_w or photons, not both"),
             (None, None) => c.fail(&p, "needs power_w (with exposure_s) or photons"),
@@ -540,7 +573,7 @@ fn check_channels(c: &mut Checker, spec: &JobSpec) {
         }
     }
     if let Some(t) = spec.exposure_s {
-        c.positive("exposure_s", t);
+        c.positive_at_most("exposure_s", t, MAX_EXPOSURE_S, " s", "a day");
     }
 }
 
