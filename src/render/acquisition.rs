@@ -6,9 +6,9 @@
 use super::excitation::Excitation;
 use super::film::{render_tile, tiles, TileResult};
 use super::integrator::ChannelPass;
-use crate::scene::Scene;
 use crate::physics::noise;
 use crate::physics::spectrum::N_BINS;
+use crate::scene::Scene;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;

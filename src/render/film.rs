@@ -6,8 +6,8 @@
 use multiversion::multiversion;
 
 use super::integrator::ChannelPass;
-use crate::rng::{pixel_key, SampleStream};
 use crate::physics::spectrum::N_BINS;
+use crate::rng::{pixel_key, SampleStream};
 
 /// Edge of a square tile of pixels, the unit of parallel work and of cancellation.
 pub const TILE: u32 = 16;

@@ -17,9 +17,9 @@
 //! estimated without bias by ratio tracking against a majorant (Novák et al. 2014) when the
 //! majorant's optical depth is below 1, and walked exactly otherwise.
 
-use super::excitation::{
-    exp_small, exp_thin, phi1, phi1_thin, Excitation, Field, SheetCell, SERIES_MAX,
-};
+use super::excitation::Excitation;
+use super::field::{Field, SheetCell};
+use super::series::{exp_small, exp_thin, phi1, phi1_thin, SERIES_MAX};
 use super::walk::{clip_slab, walk_layers, walk_sheet, SheetRay, VoxelWalk};
 use crate::physics::objective::cone_direction;
 use crate::physics::sheet::{erf_diff, Propagation, SheetProfile};

@@ -1,11 +1,13 @@
-//! From scene to images: the sheet's [`excitation`] field, the camera-side [`integrator`]
-//! and its voxel [`walk`]s, the [`film`] and the [`acquisition`] loop over sections and
-//! channels.
+//! From scene to images: the sheet's [`excitation`] (its build) and its [`field`] (the two
+//! layouts), the camera-side [`integrator`] and its voxel [`walk`]s, the [`series`] both
+//! take near 0, the [`film`] and the [`acquisition`] loop over sections and channels.
 
 pub mod acquisition;
 pub mod excitation;
+pub mod field;
 pub mod film;
 pub mod integrator;
+pub mod series;
 pub mod walk;
 
 pub use acquisition::{

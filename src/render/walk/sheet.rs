@@ -6,8 +6,9 @@
 
 use super::dda::Dda;
 use super::{greater, lesser};
-use crate::render::excitation::{exp_small, SheetField, SheetSlab};
+use crate::render::field::{SheetField, SheetSlab};
 use crate::render::integrator::SheetPieces;
+use crate::render::series::exp_small;
 use crate::specimen::Grid;
 
 /// A ray through the sheet at one wavelength bin: o + s d (`inv` = 1/d) for s in `span`,
@@ -36,7 +37,7 @@ impl SheetRay<'_> {
 /// second is the inner-filtered integral). `e_int(s_a, l, slope)` is the sheet's
 /// integral over one segment; `CHEAP` says it may be evaluated for voxels without dye
 /// (it is then multiplied by zero) rather than branched around; `THIN` that every
-/// exponent is below [`SERIES_MAX`](crate::render::excitation::SERIES_MAX) (`ChannelPass`'s
+/// exponent is below [`SERIES_MAX`](crate::render::series::SERIES_MAX) (`ChannelPass`'s
 /// per-bin `thin`).
 #[inline(always)]
 pub(in crate::render) fn walk_sheet<const CHEAP: bool, const THIN: bool>(
@@ -208,7 +209,7 @@ mod tests {
 
     #[test]
     fn layer_walk_over_the_slab_equals_the_dda_over_the_bricks_ray_by_ray() {
-        use crate::render::excitation::Layout;
+        use crate::render::field::Layout;
         // thin bins (µM) and thick ones (mM, where the exact exponentials run); uniform and
         // Gaussian sheets; both propagation directions and both camera sides
         let cases = [
