@@ -75,6 +75,61 @@ impl Sheet {
         }
     }
 
+    /// Whether the profile is the Gaussian beam.
+    #[inline]
+    pub fn is_gaussian(&self) -> bool {
+        matches!(self.profile, SheetProfile::Gaussian { .. })
+    }
+
+    /// The sheet's height band along y: [y_c − H/2, y_c + H/2] (docs/physics.md, §5).
+    #[inline]
+    pub fn y_band(&self) -> (f64, f64) {
+        (
+            self.center_y_um - self.height_um / 2.0,
+            self.center_y_um + self.height_um / 2.0,
+        )
+    }
+
+    /// The uniform slab's unattenuated irradiance E₀ = N_ph / (H T), photons/µm²
+    /// (docs/physics.md, eqs. (10), (11)); `None` for the Gaussian, whose E₀ varies across
+    /// the sheet.
+    #[inline]
+    pub fn uniform_irradiance(&self, photons: f64) -> Option<f64> {
+        match self.profile {
+            SheetProfile::Uniform { thickness_um } => {
+                Some(photons / (self.height_um * thickness_um))
+            }
+            SheetProfile::Gaussian { .. } => None,
+        }
+    }
+
+    /// The integral I = ∫₀ˡ E₀(s_a + u) e^{slope·u} du of the Gaussian sheet of N_ph =
+    /// `photons` at z_s along a ray piece of length l that starts at height `z_a` with
+    /// direction cosine `w_z`, w taken at the piece's midpoint `x_mid`: with ζ₀ =
+    /// √2 (z_a − z_s)/w, b = √2 ω_z / w and γ = slope / (2b) the exponent −(ζ₀ + b u)² +
+    /// slope·u is quadratic in u, so I is a difference of erfs (docs/physics.md, eq. (34);
+    /// w changes by (Δx/x_R)² across a voxel, §11).
+    #[allow(clippy::too_many_arguments)] // the piece's scalars, kept in registers
+    #[inline]
+    pub fn gaussian_piece(
+        &self,
+        photons: f64,
+        z_s: f64,
+        x_mid: f64,
+        z_a: f64,
+        w_z: f64,
+        l: f64,
+        slope: f64,
+    ) -> f64 {
+        let w = self.w(x_mid);
+        let pre = photons * (2.0 / std::f64::consts::PI).sqrt() / (self.height_um * w);
+        let zeta0 = std::f64::consts::SQRT_2 * (z_a - z_s) / w;
+        let beta = std::f64::consts::SQRT_2 * w_z / w;
+        let c = slope / (2.0 * beta);
+        let diff = erf_diff(zeta0 - c, zeta0 + beta * l - c);
+        pre * (c * c - 2.0 * c * zeta0).exp() * std::f64::consts::PI.sqrt() / 2.0 * diff / beta
+    }
+
     /// Half-extent in z around z_s where the renderer integrates the sheet at position x.
     pub fn half_support(&self, x: f64) -> f64 {
         match self.profile {

@@ -5,7 +5,7 @@
 
 use super::field::{BrickBuild, Field, Layout, RowFill, SheetCell, SheetSlab, LAYER_SIN2_MAX};
 use super::series::phi1;
-use crate::physics::sheet::{Propagation, Sheet, SheetProfile};
+use crate::physics::sheet::{Propagation, Sheet};
 use crate::physics::units;
 use crate::scene::{Channel, Scene};
 use crate::specimen::grid::BRICK;
@@ -185,10 +185,7 @@ impl Excitation {
         let hi = g.max_um();
         let half_support = sheet.max_half_support(lo[0], hi[0]);
         let iz = g.index_range(2, z_s - half_support, z_s + half_support);
-        let band = (
-            sheet.center_y_um - sheet.height_um / 2.0,
-            sheet.center_y_um + sheet.height_um / 2.0,
-        );
+        let band = sheet.y_band();
         let iy = g.index_range(1, band.0, band.1);
         let sigma_ex: Vec<f64> = scene
             .dyes
@@ -254,14 +251,10 @@ impl Excitation {
         }
     }
 
-    /// Uniform slab irradiance inside the slab, photons/µm² (N_ph / (H T)).
+    /// Uniform slab irradiance inside the slab, photons/µm² (N_ph / (H T)); `None` for the
+    /// Gaussian.
     pub fn uniform_irradiance(&self) -> Option<f64> {
-        match self.sheet.profile {
-            SheetProfile::Uniform { thickness_um } => {
-                Some(self.photons / (self.sheet.height_um * thickness_um))
-            }
-            SheetProfile::Gaussian { .. } => None,
-        }
+        self.sheet.uniform_irradiance(self.photons)
     }
 }
 

@@ -22,7 +22,7 @@ use super::field::{Field, SheetCell};
 use super::series::{exp_small, exp_thin, phi1, phi1_thin, SERIES_MAX};
 use super::walk::{clip_slab, walk_layers, walk_sheet, SheetRay, VoxelWalk};
 use crate::physics::objective::cone_direction;
-use crate::physics::sheet::{erf_diff, Propagation, SheetProfile};
+use crate::physics::sheet::Propagation;
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::{AliasTable, SampleStream};
@@ -97,7 +97,7 @@ pub struct ChannelPass<'a> {
     /// z-sign of rays travelling to the objective.
     side: f64,
     /// The sheet's extent in y.
-    y_band: [f64; 2],
+    y_band: (f64, f64),
 }
 
 impl<'a> ChannelPass<'a> {
@@ -176,10 +176,7 @@ impl<'a> ChannelPass<'a> {
             pixel_um: o.pixel_um(),
             sin_theta_max: o.sin2_theta_max().sqrt(),
             side: o.side.sign(),
-            y_band: [
-                exc.sheet.center_y_um - exc.sheet.height_um / 2.0,
-                exc.sheet.center_y_um + exc.sheet.height_um / 2.0,
-            ],
+            y_band: exc.sheet.y_band(),
         }
     }
 
@@ -227,7 +224,7 @@ impl<'a> ChannelPass<'a> {
         let (span, s_exit) = match self.clip_block(q, inv, all) {
             Some(block) => {
                 let s = clip_slab(q[2], inv[2], z_band.0, z_band.1, block);
-                let s = clip_slab(q[1], inv[1], self.y_band[0], self.y_band[1], s);
+                let s = clip_slab(q[1], inv[1], self.y_band.0, self.y_band.1, s);
                 (self.local_support(q, w, inv, s), block.1)
             }
             None => ((0.0, 0.0), 0.0),
@@ -272,8 +269,7 @@ impl<'a> ChannelPass<'a> {
     /// (docs/physics.md §11: the renderer integrates the sheet over ±3 w(x)).
     #[inline(always)]
     fn local_support(&self, q: [f64; 3], w: [f64; 3], inv: [f64; 3], s: (f64, f64)) -> (f64, f64) {
-        let gaussian = matches!(self.exc.sheet.profile, SheetProfile::Gaussian { .. });
-        if !gaussian || s.0 >= s.1 {
+        if !self.exc.sheet.is_gaussian() || s.0 >= s.1 {
             return s;
         }
         let h = self
@@ -486,9 +482,11 @@ impl SheetPieces<'_> {
     }
 }
 
-/// ∫₀ˡ E_gauss(s_a + u) e^{slope·u} du for the Gaussian sheet: with ζ = √2 (z − z_s)/w the
-/// exponent −ζ(u)² + slope·u is quadratic in u, so the integral is a difference of erfs
-/// (w(x) taken at the segment's midpoint; it changes by (Δx/x_R)² across a voxel).
+/// ∫₀ˡ E_gauss(s_a + u) e^{slope·u} du for the Gaussian sheet along the piece of o + s d
+/// from s_a, of length l: [`Sheet::gaussian_piece`] at the piece's start and midpoint
+/// (docs/physics.md, eq. (34)).
+///
+/// [`Sheet::gaussian_piece`]: crate::physics::sheet::Sheet::gaussian_piece
 #[inline]
 fn gaussian_segment(
     exc: &Excitation,
@@ -499,12 +497,7 @@ fn gaussian_segment(
     slope: f64,
 ) -> f64 {
     let xm = o[0] + (sa + l / 2.0) * d[0];
-    let w = exc.sheet.w(xm);
-    let pre = exc.photons * (2.0 / std::f64::consts::PI).sqrt() / (exc.sheet.height_um * w);
     let za = o[2] + sa * d[2];
-    let zeta0 = std::f64::consts::SQRT_2 * (za - exc.z_s) / w;
-    let beta = std::f64::consts::SQRT_2 * d[2] / w;
-    let c = slope / (2.0 * beta);
-    let diff = erf_diff(zeta0 - c, zeta0 + beta * l - c);
-    pre * (c * c - 2.0 * c * zeta0).exp() * std::f64::consts::PI.sqrt() / 2.0 * diff / beta
+    exc.sheet
+        .gaussian_piece(exc.photons, exc.z_s, xm, za, d[2], l, slope)
 }
