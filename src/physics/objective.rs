@@ -68,13 +68,20 @@ impl Objective {
         ]
     }
 
+    /// The pixel grid on the focal plane, precomputed for [`FilmGeometry::point`].
+    #[inline]
+    pub fn film(&self) -> FilmGeometry {
+        FilmGeometry {
+            corner: self.corner_um(),
+            pixel_um: self.pixel_um(),
+        }
+    }
+
     /// Specimen (x, y) of the point at fractional position (u, v) ∈ [0,1)² inside pixel
     /// (col, row).
     #[inline]
     pub fn film_point(&self, col: u32, row: u32, u: f64, v: f64) -> [f64; 2] {
-        let a = self.pixel_um();
-        let c = self.corner_um();
-        [c[0] + (col as f64 + u) * a, c[1] - (row as f64 + v) * a]
+        self.film().point(col, row, u, v)
     }
 
     /// Specimen (x, y) of pixel (col, row)'s centre.
@@ -82,11 +89,20 @@ impl Objective {
         self.film_point(col, row, 0.5, 0.5)
     }
 
+    /// The cone of accepted directions, precomputed for [`Cone::sample`].
+    #[inline]
+    pub fn cone(&self) -> Cone {
+        Cone {
+            sin_theta_max: self.sin2_theta_max().sqrt(),
+            side: self.side.sign(),
+        }
+    }
+
     /// Direction inside the cone, cosine-distributed (pdf cos θ / (π sin² θ_max)), drawing
-    /// pairs of uniform numbers from `uniform` (see [`cone_direction`]).
+    /// pairs of uniform numbers from `uniform` (see [`Cone::sample`]).
     #[inline]
     pub fn sample_direction(&self, uniform: impl FnMut() -> (f64, f64)) -> [f64; 3] {
-        cone_direction(self.sin2_theta_max().sqrt(), self.side.sign(), uniform)
+        self.cone().sample(uniform)
     }
 
     /// The estimator's constant a² · π sin² θ_max (docs/physics.md, eq. (26)):
@@ -97,25 +113,51 @@ impl Objective {
     }
 }
 
-/// A direction in the cone of half-angle asin(`sin_theta_max`), cosine-distributed
-/// (pdf cos θ / (π sin² θ_max), docs/physics.md, eq. (25)): a uniform point of the disc of
-/// radius sin θ_max, found by rejection from its square (no trigonometry), lifted onto the
-/// hemisphere (Malley's method). `side` is the z-sign of the result (toward the objective).
-#[inline]
-pub fn cone_direction(
-    sin_theta_max: f64,
-    side: f64,
-    mut uniform: impl FnMut() -> (f64, f64),
-) -> [f64; 3] {
-    let (x, y) = loop {
-        let (u, v) = uniform();
-        let (x, y) = (2.0 * u - 1.0, 2.0 * v - 1.0);
-        if x * x + y * y < 1.0 {
-            break (x, y);
-        }
-    };
-    let (dx, dy) = (x * sin_theta_max, y * sin_theta_max);
-    [dx, dy, (1.0 - dx * dx - dy * dy).sqrt() * side]
+/// The object-space pixel grid on the focal plane (docs/physics.md, eq. (22)): the corner
+/// of pixel (0, 0) with the largest y and smallest x, and the pixel a = p / M. Columns run
+/// along +x, rows along −y. What [`Objective::film_point`] and the renderer's draw share.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilmGeometry {
+    pub corner: [f64; 2],
+    pub pixel_um: f64,
+}
+
+impl FilmGeometry {
+    /// Specimen (x, y) of the point at fractional position (u, v) ∈ [0,1)² inside pixel
+    /// (col, row).
+    #[inline(always)]
+    pub fn point(&self, col: u32, row: u32, u: f64, v: f64) -> [f64; 2] {
+        let (c, a) = (self.corner, self.pixel_um);
+        [c[0] + (col as f64 + u) * a, c[1] - (row as f64 + v) * a]
+    }
+}
+
+/// The objective's cone of accepted directions: sin θ_max and the z-sign of rays toward
+/// the objective. What [`Objective::sample_direction`] and the renderer's draw share.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cone {
+    pub sin_theta_max: f64,
+    pub side: f64,
+}
+
+impl Cone {
+    /// A direction in the cone of half-angle asin(`sin_theta_max`), cosine-distributed
+    /// (pdf cos θ / (π sin² θ_max), docs/physics.md, eq. (25)): a uniform point of the disc
+    /// of radius sin θ_max, found by rejection from its square (no trigonometry), lifted
+    /// onto the hemisphere (Malley's method), its z-sign `side` (toward the objective).
+    #[inline]
+    pub fn sample(&self, mut uniform: impl FnMut() -> (f64, f64)) -> [f64; 3] {
+        let (sin_theta_max, side) = (self.sin_theta_max, self.side);
+        let (x, y) = loop {
+            let (u, v) = uniform();
+            let (x, y) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+            if x * x + y * y < 1.0 {
+                break (x, y);
+            }
+        };
+        let (dx, dy) = (x * sin_theta_max, y * sin_theta_max);
+        [dx, dy, (1.0 - dx * dx - dy * dy).sqrt() * side]
+    }
 }
 
 #[cfg(test)]

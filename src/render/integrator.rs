@@ -21,7 +21,7 @@ use super::excitation::Excitation;
 use super::field::{Field, SheetCell};
 use super::series::{exp_small, exp_thin, phi1, phi1_thin, SERIES_MAX};
 use super::walk::{clip_slab, walk_layers, walk_sheet, SheetRay, VoxelWalk};
-use crate::physics::objective::cone_direction;
+use crate::physics::objective::{Cone, FilmGeometry};
 use crate::physics::sheet::Propagation;
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
@@ -90,12 +90,9 @@ pub struct ChannelPass<'a> {
     z_f: f64,
     lo: [f64; 3],
     hi: [f64; 3],
-    /// Film corner (x, y) of pixel (0, 0) and the object-space pixel size.
-    corner: [f64; 2],
-    pixel_um: f64,
-    sin_theta_max: f64,
-    /// z-sign of rays travelling to the objective.
-    side: f64,
+    /// The objective's pixel grid on the focal plane, and its cone of directions.
+    film: FilmGeometry,
+    cone: Cone,
     /// The sheet's extent in y.
     y_band: (f64, f64),
 }
@@ -172,10 +169,8 @@ impl<'a> ChannelPass<'a> {
             z_f,
             lo: scene.grid.origin_um,
             hi: scene.grid.max_um(),
-            corner: o.corner_um(),
-            pixel_um: o.pixel_um(),
-            sin_theta_max: o.sin2_theta_max().sqrt(),
-            side: o.side.sign(),
+            film: o.film(),
+            cone: o.cone(),
             y_band: exc.sheet.y_band(),
         }
     }
@@ -209,12 +204,9 @@ impl<'a> ChannelPass<'a> {
     pub fn draw(&self, col: u32, row: u32, mut rng: SampleStream) -> Option<CameraRay> {
         let alias = self.alias.as_ref()?;
         let (u1, u2) = rng.uniform_pair();
-        let q = [
-            self.corner[0] + (col as f64 + u1) * self.pixel_um,
-            self.corner[1] - (row as f64 + u2) * self.pixel_um,
-            self.z_f,
-        ];
-        let w = cone_direction(self.sin_theta_max, self.side, || rng.uniform_pair());
+        let [qx, qy] = self.film.point(col, row, u1, u2);
+        let q = [qx, qy, self.z_f];
+        let w = self.cone.sample(|| rng.uniform_pair());
         let b = alias.sample(rng.uniform());
         let inv = [1.0 / w[0], 1.0 / w[1], 1.0 / w[2]];
         // emission range: the sheet's support in z, the sheet's height in y, the block
