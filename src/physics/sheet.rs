@@ -28,7 +28,8 @@ pub enum Propagation {
     MinusX,
 }
 
-/// A light sheet of one excitation line (N_ph is carried by the channel).
+/// A light sheet of one excitation line (N_ph is carried by the channel): what the renderer
+/// reads, resolved per channel by [`SheetGeometry::for_channel`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sheet {
     pub profile: SheetProfile,
@@ -37,17 +38,91 @@ pub struct Sheet {
     pub propagation: Propagation,
 }
 
-impl SheetProfile {
-    /// A Gaussian profile from its FWHM at the waist: w₀ = FWHM / √(2 ln 2), and
-    /// x_R = π w₀² n / λ_ex with λ_ex in µm (docs/physics.md, eqs. (14), (15)).
-    pub fn gaussian_from_fwhm(fwhm_um: f64, waist_x_um: f64, n: f64, lambda_ex_nm: f64) -> Self {
-        let w0 = fwhm_um / (2.0 * std::f64::consts::LN_2).sqrt();
-        let rayleigh = std::f64::consts::PI * w0 * w0 * n / (lambda_ex_nm * 1e-3);
-        SheetProfile::Gaussian {
-            w0_um: w0,
+/// The profile of a job's sheet before a channel's excitation wavelength is known: the
+/// Gaussian's Rayleigh range depends on λ_ex (docs/physics.md, eq. (15)), so each channel
+/// resolves its own [`SheetProfile`] ([`SheetShape::at`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SheetShape {
+    /// Slab of thickness T (docs/physics.md, eq. (11)).
+    Uniform { thickness_um: f64 },
+    /// Gaussian beam of waist w₀ at x = x_f (docs/physics.md, eqs. (12)–(14)).
+    Gaussian { w0_um: f64, waist_x_um: f64 },
+}
+
+/// The sheet a job describes, shared by its channels: [`SheetGeometry::for_channel`] gives
+/// each channel its [`Sheet`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SheetGeometry {
+    pub shape: SheetShape,
+    pub height_um: f64,
+    pub center_y_um: f64,
+    pub propagation: Propagation,
+}
+
+/// The Rayleigh range x_R = π w₀² n / λ_ex of a Gaussian beam of waist w₀ in a medium of
+/// refractive index n, λ_ex in nm (converted to µm; docs/physics.md, eq. (15)).
+pub fn rayleigh_range(w0_um: f64, n: f64, lambda_ex_nm: f64) -> f64 {
+    std::f64::consts::PI * w0_um * w0_um * n / (lambda_ex_nm * 1e-3)
+}
+
+impl SheetShape {
+    /// A Gaussian from its FWHM at the waist: w₀ = FWHM / √(2 ln 2) (docs/physics.md,
+    /// eq. (14)).
+    pub fn gaussian_from_fwhm(fwhm_um: f64, waist_x_um: f64) -> Self {
+        SheetShape::Gaussian {
+            w0_um: fwhm_um / (2.0 * std::f64::consts::LN_2).sqrt(),
             waist_x_um,
-            rayleigh_um: rayleigh,
         }
+    }
+
+    /// The profile at excitation wavelength λ_ex in a medium of index n: the Gaussian's
+    /// Rayleigh range by [`rayleigh_range`]; the slab's does not depend on either.
+    pub fn at(&self, n: f64, lambda_ex_nm: f64) -> SheetProfile {
+        match *self {
+            SheetShape::Uniform { thickness_um } => SheetProfile::Uniform { thickness_um },
+            SheetShape::Gaussian { w0_um, waist_x_um } => SheetProfile::Gaussian {
+                w0_um,
+                waist_x_um,
+                rayleigh_um: rayleigh_range(w0_um, n, lambda_ex_nm),
+            },
+        }
+    }
+
+    /// Thickness as reported: T (uniform) or the FWHM at the waist w₀ √(2 ln 2) (Gaussian).
+    pub fn thickness_fwhm(&self) -> f64 {
+        match *self {
+            SheetShape::Uniform { thickness_um } => thickness_um,
+            SheetShape::Gaussian { w0_um, .. } => w0_um * (2.0 * std::f64::consts::LN_2).sqrt(),
+        }
+    }
+}
+
+impl SheetProfile {
+    /// The wavelength-free part of the profile.
+    pub fn shape(&self) -> SheetShape {
+        match *self {
+            SheetProfile::Uniform { thickness_um } => SheetShape::Uniform { thickness_um },
+            SheetProfile::Gaussian {
+                w0_um, waist_x_um, ..
+            } => SheetShape::Gaussian { w0_um, waist_x_um },
+        }
+    }
+}
+
+impl SheetGeometry {
+    /// The sheet of a channel exciting at λ_ex, in a medium of refractive index n.
+    pub fn for_channel(&self, n: f64, lambda_ex_nm: f64) -> Sheet {
+        Sheet {
+            profile: self.shape.at(n, lambda_ex_nm),
+            height_um: self.height_um,
+            center_y_um: self.center_y_um,
+            propagation: self.propagation,
+        }
+    }
+
+    /// Thickness as reported (see [`SheetShape::thickness_fwhm`]).
+    pub fn thickness_fwhm(&self) -> f64 {
+        self.shape.thickness_fwhm()
     }
 }
 
@@ -67,12 +142,9 @@ impl Sheet {
         }
     }
 
-    /// Thickness as reported: T (uniform) or the FWHM at the waist w₀ √(2 ln 2) (Gaussian).
+    /// Thickness as reported (see [`SheetShape::thickness_fwhm`]).
     pub fn thickness_fwhm(&self) -> f64 {
-        match self.profile {
-            SheetProfile::Uniform { thickness_um } => thickness_um,
-            SheetProfile::Gaussian { w0_um, .. } => w0_um * (2.0 * std::f64::consts::LN_2).sqrt(),
-        }
+        self.profile.shape().thickness_fwhm()
     }
 
     /// Whether the profile is the Gaussian beam.
@@ -217,7 +289,7 @@ mod tests {
 
     fn gaussian() -> Sheet {
         Sheet {
-            profile: SheetProfile::gaussian_from_fwhm(5.0, 0.0, 1.33, 488.0),
+            profile: SheetShape::gaussian_from_fwhm(5.0, 0.0).at(1.33, 488.0),
             height_um: 100.0,
             center_y_um: 0.0,
             propagation: Propagation::PlusX,

@@ -180,7 +180,7 @@ impl Excitation {
         layout: Option<Layout>,
     ) -> Self {
         let g = &scene.grid;
-        let sheet = scene.sheet_for(channel);
+        let sheet = channel.sheet;
         let lo = g.origin_um;
         let hi = g.max_um();
         let half_support = sheet.max_half_support(lo[0], hi[0]);

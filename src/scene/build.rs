@@ -8,7 +8,7 @@ use crate::physics::dye::{self, Dye};
 use crate::physics::filter::{curve_from_points, Filter};
 use crate::physics::noise::NoiseModel;
 use crate::physics::objective::{Objective, Side};
-use crate::physics::sheet::{Propagation, Sheet, SheetProfile};
+use crate::physics::sheet::{Propagation, SheetGeometry, SheetShape};
 use crate::physics::spectrum::Spectrum;
 use crate::physics::units;
 use crate::spec::{
@@ -132,21 +132,18 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
 
     let origin = grid.origin_um;
     let centre = [0, 1, 2].map(|k| origin[k] + spec.specimen.size_um[k] / 2.0);
+    // the sheet as the job describes it; each channel resolves its own (below)
     let sh = &spec.sheet;
-    let first_ex = spec.channels.first().map_or(488.0, |c| c.excitation_nm);
-    let profile = match sh.profile {
-        SheetProfileSpec::Uniform => SheetProfile::Uniform {
+    let shape = match sh.profile {
+        SheetProfileSpec::Uniform => SheetShape::Uniform {
             thickness_um: sh.thickness_um,
         },
-        SheetProfileSpec::Gaussian => SheetProfile::gaussian_from_fwhm(
-            sh.thickness_um,
-            sh.waist_x_um.unwrap_or(centre[0]),
-            medium.refractive_index,
-            first_ex,
-        ),
+        SheetProfileSpec::Gaussian => {
+            SheetShape::gaussian_from_fwhm(sh.thickness_um, sh.waist_x_um.unwrap_or(centre[0]))
+        }
     };
-    let sheet = Sheet {
-        profile,
+    let sheet = SheetGeometry {
+        shape,
         height_um: sh.height_um.unwrap_or(spec.specimen.size_um[1]),
         center_y_um: sh.center_y_um.unwrap_or(centre[1]),
         propagation: match sh.from {
@@ -201,6 +198,7 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
             name: c.name.clone(),
             lambda_ex_nm: c.excitation_nm,
             photons,
+            sheet: sheet.for_channel(medium.refractive_index, c.excitation_nm),
             transmission: filter.transmission(),
             filter,
         });
@@ -232,4 +230,3 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
         noise,
     })
 }
-

@@ -10,7 +10,7 @@ use crate::physics::dye::Dye;
 use crate::physics::filter::Filter;
 use crate::physics::noise::NoiseModel;
 use crate::physics::objective::Objective;
-use crate::physics::sheet::{Sheet, SheetProfile};
+use crate::physics::sheet::{Sheet, SheetGeometry};
 use crate::physics::spectrum::Spectrum;
 use crate::specimen::{Grid, Medium};
 
@@ -21,6 +21,9 @@ pub struct Channel {
     pub lambda_ex_nm: f64,
     /// Photons of the sheet over the exposure, N_ph.
     pub photons: f64,
+    /// The scene's sheet at this channel's λ_ex: a Gaussian beam's Rayleigh range
+    /// x_R = π w₀² n / λ_ex depends on it (docs/physics.md, eq. (15)).
+    pub sheet: Sheet,
     pub filter: Filter,
     /// F(λ) per bin.
     pub transmission: Spectrum,
@@ -37,7 +40,9 @@ pub struct Scene {
     pub dyes: Vec<Dye>,
     /// Largest number density of each dye in the grid, molecules/µm³ (majorants).
     pub max_density: Vec<f64>,
-    pub sheet: Sheet,
+    /// The sheet as the job describes it, for every channel (each channel has its own
+    /// [`Channel::sheet`]).
+    pub sheet: SheetGeometry,
     pub objective: Objective,
     /// Camera quantum efficiency Q(λ) per bin.
     pub qe: Spectrum,
@@ -53,30 +58,6 @@ impl Scene {
     /// Focal plane of section k: z_f = z_s + focus offset.
     pub fn focal_z(&self, k: usize) -> f64 {
         self.sections_z[k] + self.objective.focus_offset_um
-    }
-}
-
-impl Scene {
-    /// The sheet of a channel: a Gaussian beam's Rayleigh range x_R = π w₀² n / λ_ex depends
-    /// on the channel's excitation wavelength (docs/physics.md, eq. (15)).
-    pub fn sheet_for(&self, ch: &Channel) -> Sheet {
-        match self.sheet.profile {
-            SheetProfile::Uniform { .. } => self.sheet,
-            SheetProfile::Gaussian {
-                w0_um, waist_x_um, ..
-            } => Sheet {
-                profile: SheetProfile::Gaussian {
-                    w0_um,
-                    waist_x_um,
-                    rayleigh_um: std::f64::consts::PI
-                        * w0_um
-                        * w0_um
-                        * self.medium.refractive_index
-                        / (ch.lambda_ex_nm * 1e-3),
-                },
-                ..self.sheet
-            },
-        }
     }
 }
 
