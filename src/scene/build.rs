@@ -105,6 +105,17 @@ pub fn scene_dyes(spec: &JobSpec, data: &DataDir) -> Result<Vec<Dye>, BuildError
     Ok(dyes)
 }
 
+/// A value [`JobSpec::fill_defaults`] fills: an error naming its JSON path where a spec
+/// reaches the build without it (the build never guesses a default of its own).
+fn filled(v: Option<f64>, path: &str) -> Result<f64, BuildError> {
+    v.ok_or_else(|| {
+        err(
+            path,
+            "missing: the spec's defaults were not filled (fill_defaults)",
+        )
+    })
+}
+
 /// Builds the scene of a validated job spec with its defaults filled in.
 pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
     let _span = tracing::info_span!("build_scene", job = %spec.name).entered();
@@ -130,22 +141,22 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
         anisotropy: m.anisotropy,
     };
 
-    let origin = grid.origin_um;
-    let centre = [0, 1, 2].map(|k| origin[k] + spec.specimen.size_um[k] / 2.0);
-    // the sheet as the job describes it; each channel resolves its own (below)
+    // the sheet as the job describes it; each channel resolves its own (below). The
+    // defaults are JobSpec::fill_defaults's: the build reads them, it does not repeat them
     let sh = &spec.sheet;
     let shape = match sh.profile {
         SheetProfileSpec::Uniform => SheetShape::Uniform {
             thickness_um: sh.thickness_um,
         },
-        SheetProfileSpec::Gaussian => {
-            SheetShape::gaussian_from_fwhm(sh.thickness_um, sh.waist_x_um.unwrap_or(centre[0]))
-        }
+        SheetProfileSpec::Gaussian => SheetShape::gaussian_from_fwhm(
+            sh.thickness_um,
+            filled(sh.waist_x_um, "sheet.waist_x_um")?,
+        ),
     };
     let sheet = SheetGeometry {
         shape,
-        height_um: sh.height_um.unwrap_or(spec.specimen.size_um[1]),
-        center_y_um: sh.center_y_um.unwrap_or(centre[1]),
+        height_um: filled(sh.height_um, "sheet.height_um")?,
+        center_y_um: filled(sh.center_y_um, "sheet.center_y_um")?,
         propagation: match sh.from {
             SheetFrom::MinusX => Propagation::PlusX,
             SheetFrom::PlusX => Propagation::MinusX,
@@ -229,4 +240,30 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
         exposure_s: spec.exposure_s,
         noise,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_spec_without_its_defaults_filled_is_a_build_error_naming_the_path() {
+        let doc = serde_json::json!({
+            "version": 1,
+            "specimen": { "voxel_size_um": 1.0, "size_um": [8, 8, 8], "objects": [] },
+            "sheet": { "profile": "gaussian", "thickness_um": 3 },
+            "objective": { "na": 0.5, "magnification": 10, "pixel_pitch_um": 6.5, "pixels": [8, 8] },
+            "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
+            "stack": { "z_um": [0.0] }, "sampling": { "samples_per_pixel": 1 }
+        });
+        let data = DataDir::confined(".");
+        let mut spec = crate::spec::parse(&doc.to_string()).unwrap_or_else(|e| panic!("{e}"));
+        let e = build(&spec, &data).err().map(|e| e.path);
+        assert_eq!(e.as_deref(), Some("sheet.waist_x_um"));
+        spec.sheet.waist_x_um = Some(0.0);
+        let e = build(&spec, &data).err().map(|e| e.path);
+        assert_eq!(e.as_deref(), Some("sheet.height_um"));
+        spec.fill_defaults();
+        assert!(build(&spec, &data).is_ok());
+    }
 }
