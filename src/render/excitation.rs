@@ -16,6 +16,7 @@ use crate::specimen::Grid;
 /// dye voxel), and the photons the section emits.
 #[derive(Clone, Debug)]
 pub struct Excitation {
+    /// The channel's sheet.
     pub sheet: Sheet,
     /// Sheet position z_s, µm.
     pub z_s: f64,
@@ -23,7 +24,8 @@ pub struct Excitation {
     pub photons: f64,
     /// Half-extent in z of the sheet's support used for integration, µm.
     pub half_support: f64,
-    /// Voxel ranges [lo, hi) along z and y where the sheet is non-zero.
+    /// Voxel ranges [lo, hi) along z and y of the sheet's support and height, over which
+    /// the field is built.
     pub iz: (usize, usize),
     pub iy: (usize, usize),
     /// The voxels the sheet reaches, with everything the integrator reads.
@@ -304,7 +306,7 @@ mod tests {
     }
 
     #[test]
-    fn an_empty_block_stores_no_field() {
+    fn a_mostly_empty_slab_is_stored_as_bricks_and_a_full_one_as_the_dense_slab() {
         let p = cube("-x", 400.0);
         let e = Excitation::compute(&p, &p.channels[0], 0.0);
         // only the bricks of the cube inside the slab (a 4 µm slab over a 10 µm cube): the

@@ -424,7 +424,7 @@ impl Field {
 /// leaves a margin for rounding).
 pub const LAYER_SIN2_MAX: f64 = 0.49;
 
-/// Which layout to store the field in: chosen by [`Excitation::compute`], or forced (tests
+/// Which layout to store the field in: chosen by `Excitation::compute`, or forced (tests
 /// compare the two walks on the same rays).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Layout {

@@ -9,10 +9,12 @@
 //! unbiased for e_P = ∫ Φ F Q dλ and for Φ(λ) itself.
 //!
 //! The integral along the ray is exact for piecewise-constant voxels: the ray is walked
-//! voxel by voxel (3-D DDA, no step size) through the sheet's support, and on each segment
-//! the product of the sheet profile, its attenuation exp(−τ) (linear in s inside a voxel) and
-//! the transmittance toward the objective (also exponential in s) is integrated in closed
-//! form (an exponential for the uniform slab, an erf for the Gaussian). Past the sheet, the
+//! voxel by voxel, with no step size, through the sheet's support ([`super::walk`]: z layer
+//! by z layer over the dense slab, or by a 3-D DDA over the bricks, as the field's layout
+//! says), and on each piece the product of the sheet profile, its attenuation exp(−τ)
+//! (exponential in s inside a voxel) and the transmittance toward the objective (also
+//! exponential in s) is integrated in closed form (docs/physics.md, eqs. (32)–(34): an
+//! exponential for the uniform slab, an erf for the Gaussian). Past the sheet, the
 //! transmittance to the specimen's exit is the medium's exp(−μ L) times the dyes' part,
 //! estimated without bias by ratio tracking against a majorant (Novák et al. 2014) when the
 //! majorant's optical depth is below 1, and walked exactly otherwise.
