@@ -2,12 +2,12 @@
 //! no step size, so that the integrator's per-voxel closed forms (docs/physics.md §10, step 3)
 //! sum to the exact integral over piecewise-constant voxels.
 //!
-//! - [`dda`]: [`Dda`](dda::Dda), the state of a 3-D DDA (Amanatides & Woo) that crosses a run
+//! - [`dda`]: `Dda`, the state of a 3-D DDA (Amanatides & Woo) that crosses a run
 //!   of absent bricks in one step, and [`VoxelWalk`], the walk over the grid past the sheet;
-//! - [`sheet`]: the two walks through the sheet's field, [`walk_layers`] over the dense
-//!   slab (z layer by z layer, no DDA state) and [`walk_sheet`] over the bricks (the DDA),
+//! - [`sheet`]: the two walks through the sheet's field, `walk_layers` over the dense
+//!   slab (z layer by z layer, no DDA state) and `walk_sheet` over the bricks (the DDA),
 //!   both handing each piece to the integrator's `SheetPieces::add`;
-//! - [`clip_slab`], a ray's parameter range inside one axis's slab.
+//! - `clip_slab`, a ray's parameter range inside one axis's slab.
 
 pub mod dda;
 pub mod sheet;

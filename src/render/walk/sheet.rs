@@ -1,6 +1,6 @@
-//! The two walks through the sheet's field (docs/physics.md §10, step 3): [`walk_layers`]
-//! over the dense slab, z layer by z layer, and [`walk_sheet`] over the bricks, by the DDA.
-//! Both add the same pieces through the integrator's [`SheetPieces::add`], so they sum the
+//! The two walks through the sheet's field (docs/physics.md §10, step 3): `walk_layers`
+//! over the dense slab, z layer by z layer, and `walk_sheet` over the bricks, by the DDA.
+//! Both add the same pieces through the integrator's `SheetPieces::add`, so they sum the
 //! same integral; which one a pass takes follows the field's layout
 //! (`Excitation::compute`).
 
