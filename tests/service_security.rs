@@ -228,3 +228,54 @@ async fn a_second_server_on_the_same_data_directory_refuses_to_start() {
     let again = TestServer::start_on(data, |_| {}).await;
     again.stop().await;
 }
+
+/// The number in a /metrics line `name value`.
+async fn metric(base: &str, name: &str) -> u64 {
+    let text = reqwest::get(format!("{base}/metrics"))
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    text.lines()
+        .find_map(|l| l.strip_prefix(name)?.strip_prefix(' ')?.parse().ok())
+        .unwrap_or_else(|| panic!("no {name} in /metrics:\n{text}"))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn clients_that_disconnect_do_not_multiply_builds() {
+    // Six submissions of a specimen that takes about a second to build, each client giving
+    // up after 100 ms: the builds go on, but never more at once than there are cores.
+    let mut v: Value = serde_json::from_str(&tiny_job("heavy")).unwrap();
+    v["specimen"] = serde_json::json!({ "voxel_size_um": 0.5, "size_um": [100, 100, 60],
+        "objects": [{ "type": "procedural_neurons", "count": 60, "dyes": ["EGFP"],
+                      "concentration_uM": 10 }] });
+    let body = v.to_string();
+    let srv = TestServer::start("disconnect", |c| c.workers = 0).await;
+    let client = reqwest::Client::new();
+    for _ in 0..6 {
+        let r = client
+            .post(format!("{}/v1/jobs", srv.base))
+            .header("content-type", "application/json")
+            .body(body.clone())
+            .timeout(Duration::from_millis(100))
+            .send()
+            .await;
+        assert!(r.is_err(), "the build should outlast the client's 100 ms");
+    }
+    let t0 = Instant::now();
+    while metric(&srv.base, "lsfm_builds_running").await > 0 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "builds never ended"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let cores = std::thread::available_parallelism().map_or(2, |n| n.get()) as u64;
+    let most = metric(&srv.base, "lsfm_builds_running_max").await;
+    assert!(
+        most >= 1 && most <= cores,
+        "{most} builds at once on {cores} cores"
+    );
+    srv.stop().await;
+}

@@ -16,6 +16,18 @@ pub struct Metrics {
     /// Render time of finished sections, in microseconds.
     pub render_micros: AtomicU64,
     pub job_panics: AtomicU64,
+    /// Submissions whose scene is being built now, and the most there have been at once.
+    pub builds_running: AtomicU64,
+    pub builds_running_max: AtomicU64,
+}
+
+/// Counts a submission's build as running while it lives.
+pub struct BuildRunning<'a>(&'a Metrics);
+
+impl Drop for BuildRunning<'_> {
+    fn drop(&mut self) {
+        self.0.builds_running.fetch_sub(1, Ordering::AcqRel);
+    }
 }
 
 impl Metrics {
@@ -25,6 +37,13 @@ impl Metrics {
         self.samples_rendered.fetch_add(samples, Ordering::Relaxed);
         self.render_micros
             .fetch_add((seconds * 1e6) as u64, Ordering::Relaxed);
+    }
+
+    /// Marks a build as running until the guard is dropped.
+    pub fn build_started(&self) -> BuildRunning<'_> {
+        let now = self.builds_running.fetch_add(1, Ordering::AcqRel) + 1;
+        self.builds_running_max.fetch_max(now, Ordering::AcqRel);
+        BuildRunning(self)
     }
 
     /// Mean seconds per section so far (None before the first).
@@ -58,6 +77,18 @@ impl Metrics {
             .map(|(st, n)| (format!("{{status=\"{}\"}}", st.as_str()), n.to_string()))
             .collect();
         metric("lsfm_jobs", "gauge", "Jobs by status.", &by_status);
+        metric(
+            "lsfm_builds_running",
+            "gauge",
+            "Submissions whose scene is being built (at most one per core).",
+            &one(load(&self.builds_running)),
+        );
+        metric(
+            "lsfm_builds_running_max",
+            "gauge",
+            "The most submissions built at once since the server started.",
+            &one(load(&self.builds_running_max)),
+        );
         metric(
             "lsfm_jobs_submitted_total",
             "counter",

@@ -42,7 +42,9 @@ pub async fn submit(
     // client disconnects and this handler is dropped
     let checker = s.clone();
     let (text, checked) = tokio::task::spawn_blocking(move || {
+        let running = checker.metrics.build_started();
         let r = job::prepare(&text, &checker.config.limits, &checker.files);
+        drop(running);
         drop(permit);
         (text, r)
     })
