@@ -224,9 +224,23 @@ async fn a_second_server_on_the_same_data_directory_refuses_to_start() {
         "names the holder: {msg}"
     );
     first.stop().await;
-    // once the first has stopped, the directory is free again
-    let again = TestServer::start_on(data, |_| {}).await;
+    // once the first has stopped, the directory is free again, at once
+    let again = TestServer::start_on(data.clone(), |_| {}).await;
     again.stop().await;
+    // and another process is refused as well (the lock is a record lock on DATA/lsfm.lock)
+    let holder = TestServer::start_on(data.clone(), |_| {}).await;
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_lsfm"))
+        .args(["serve", "--addr", "127.0.0.1:0", "--data"])
+        .arg(&data)
+        .env_remove("LSFM_TOKEN")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && stderr.contains("in use by another lsfm serve"),
+        "{stderr}"
+    );
+    holder.stop().await;
 }
 
 /// The number in a /metrics line `name value`.

@@ -172,14 +172,16 @@ impl Server {
                 tracing::warn!("a render did not stop within the grace period");
             }
         }
-        match tokio::time::timeout(grace, self.http).await {
+        let served = match tokio::time::timeout(grace, self.http).await {
             Ok(Ok(r)) => r,
             Ok(Err(e)) => Err(ServiceError::Serve(std::io::Error::other(e))),
             Err(_) => {
                 tracing::warn!("connections still open after the grace period");
                 Ok(())
             }
-        }
+        };
+        self.shared.store.release_lock();
+        served
     }
 }
 

@@ -21,16 +21,51 @@ pub struct Store {
     jobs_dir: PathBuf,
     seq: AtomicU64,
     jobs_dir_sync: GroupSync,
-    /// `DATA/lsfm.lock`, held with an exclusive `flock` for the store's life: two servers
-    /// on one data directory would both resume the same jobs.
-    _lock: std::fs::File,
+    /// `DATA/lsfm.lock`, held until the store is dropped or the server has shut down: two servers on one data directory would both resume the same
+    /// jobs.
+    lock: std::sync::Mutex<Option<DataDirLock>>,
+}
+
+/// The data directory's lock: a POSIX record lock on `DATA/lsfm.lock` against other
+/// processes (unlike `flock`, it is not shared with a child between fork and exec, so it
+/// comes free the moment it is dropped), and a process-wide set against a second server in
+/// the same process (record locks do not conflict within one process).
+#[derive(Debug)]
+pub struct DataDirLock {
+    dir: PathBuf,
+    _file: std::fs::File,
+}
+
+static LOCKED_HERE: std::sync::Mutex<std::collections::BTreeSet<PathBuf>> =
+    std::sync::Mutex::new(std::collections::BTreeSet::new());
+
+impl Drop for DataDirLock {
+    fn drop(&mut self) {
+        if let Ok(mut here) = LOCKED_HERE.lock() {
+            here.remove(&self.dir);
+        }
+        // closing the file releases the record lock
+    }
 }
 
 /// Takes the data directory's lock, or says which process holds it.
-fn lock_data_dir(data: &Path) -> Result<std::fs::File, ServiceError> {
+fn lock_data_dir(data: &Path) -> Result<DataDirLock, ServiceError> {
     use std::io::{Read, Seek, Write};
     use std::os::fd::AsRawFd;
-    let path = data.join("lsfm.lock");
+    let dir = data.canonicalize().map_err(io_err(data))?;
+    let path = dir.join("lsfm.lock");
+    let in_use = |holder: &str| {
+        ServiceError::Config(format!(
+            "the data directory {} is in use by another lsfm serve (pid {holder}): give each server its own --data",
+            data.display()
+        ))
+    };
+    let mut here = LOCKED_HERE
+        .lock()
+        .map_err(|_| ServiceError::Config("the data directory lock table is poisoned".into()))?;
+    if here.contains(&dir) {
+        return Err(in_use(&std::process::id().to_string()));
+    }
     let mut f = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
@@ -38,15 +73,17 @@ fn lock_data_dir(data: &Path) -> Result<std::fs::File, ServiceError> {
         .truncate(false)
         .open(&path)
         .map_err(io_err(&path))?;
-    // SAFETY: flock on a descriptor this function owns; LOCK_NB makes it return at once.
-    if unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+    // SAFETY: a zeroed flock struct is a valid value; fcntl reads the one struct passed.
+    let locked = unsafe {
+        let mut l: libc::flock = std::mem::zeroed();
+        l.l_type = libc::F_WRLCK as libc::c_short;
+        l.l_whence = libc::SEEK_SET as libc::c_short;
+        libc::fcntl(f.as_raw_fd(), libc::F_SETLK, &l) == 0
+    };
+    if !locked {
         let mut holder = String::new();
         let _ = f.read_to_string(&mut holder);
-        return Err(ServiceError::Config(format!(
-            "the data directory {} is in use by another lsfm serve (pid {}): give each server its own --data",
-            data.display(),
-            holder.trim()
-        )));
+        return Err(in_use(holder.trim()));
     }
     let pid = std::process::id().to_string();
     let written = f
@@ -54,7 +91,8 @@ fn lock_data_dir(data: &Path) -> Result<std::fs::File, ServiceError> {
         .and_then(|_| f.rewind())
         .and_then(|_| f.write_all(pid.as_bytes()));
     written.map_err(io_err(&path))?;
-    Ok(f)
+    here.insert(dir.clone());
+    Ok(DataDirLock { dir, _file: f })
 }
 
 /// Group commit of the fsync of one directory: concurrent callers share one fsync that
@@ -129,8 +167,16 @@ impl Store {
             jobs_dir,
             seq: AtomicU64::new(0),
             jobs_dir_sync: GroupSync::default(),
-            _lock: lock,
+            lock: std::sync::Mutex::new(Some(lock)),
         })
+    }
+
+    /// Lets another server have the data directory (called once this one has shut down:
+    /// its handles on the store may outlive it a moment, the lock should not).
+    pub fn release_lock(&self) {
+        if let Ok(mut l) = self.lock.lock() {
+            l.take();
+        }
     }
 
     pub fn job_dir(&self, id: &str) -> PathBuf {
