@@ -144,6 +144,10 @@ pub struct ServeArgs {
     /// Most sections in a job's stack (422 above it).
     #[arg(long, default_value_t = Limits::service().max_sections)]
     pub max_sections: u32,
+    /// Most memory one job's build and render may take, e.g. 8G or 512M (422 with the
+    /// estimate above it). Default: half of what the machine has available at start.
+    #[arg(long, value_parser = crate::machine::parse_bytes)]
+    pub max_memory: Option<u64>,
 }
 
 impl ServeArgs {
@@ -166,6 +170,7 @@ impl ServeArgs {
             max_samples: self.max_samples,
             max_pixels_per_axis: self.max_pixels_per_axis,
             max_sections: self.max_sections,
+            max_memory_bytes: self.max_memory.unwrap_or(c.limits.max_memory_bytes),
         };
         c
     }
@@ -209,7 +214,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Check { job } => {
             let text = std::fs::read_to_string(&job)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", job.display()))?;
-            match job::prepare(&text, &Limits::local(), &data_dir_of(&job)) {
+            match job::prepare(&text, &local_limits(), &data_dir_of(&job)) {
                 Ok(p) => {
                     println!(
                         "{}: valid: {} sections × {} channels, {}×{} pixels, {} samples per pixel",
@@ -220,6 +225,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                         p.scene.objective.height,
                         p.scene.samples_per_pixel
                     );
+                    print!("{}", estimate_lines(&p.estimate, Some(&p.scene.grid)));
                     Ok(ExitCode::SUCCESS)
                 }
                 Err(e) => Ok(report_bad_job(&job, &e)),
@@ -312,6 +318,43 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// `lsfm check`'s account of what a job will take.
+fn estimate_lines(e: &job::Estimate, grid: Option<&crate::specimen::Grid>) -> String {
+    use crate::machine::format_bytes;
+    let threads = rayon::current_num_threads();
+    let grid_line = match grid {
+        Some(g) => format!("grid {} (built)", format_bytes(g.allocated_bytes())),
+        None if e.grid_from_spec_alone => format!("grid ≤ {}", format_bytes(e.grid_bytes_at_most)),
+        None => format!(
+            "grid ≤ {} (objects from files counted as the whole block)",
+            format_bytes(e.grid_bytes_at_most)
+        ),
+    };
+    let peak = match grid {
+        Some(g) => g.allocated_bytes() + e.field_bytes + e.film_bytes,
+        None => e.peak_bytes_at_most(),
+    };
+    format!(
+        "  voxels: {}\n  memory: peak ≤ {}: {grid_line}, sheet field {}, film {}\n  samples: {} \
+         (about {:.1} s on {threads} threads at {} ns per sample)\n",
+        e.voxels,
+        format_bytes(peak),
+        format_bytes(e.field_bytes),
+        format_bytes(e.film_bytes),
+        e.samples,
+        e.seconds(threads),
+        job::estimate::NS_PER_SAMPLE,
+    )
+}
+
+/// The limits of a job run here: the formats' bounds, and the memory the machine has left.
+fn local_limits() -> Limits {
+    Limits {
+        max_memory_bytes: crate::machine::available_memory().unwrap_or(u64::MAX),
+        ..Limits::local()
+    }
+}
+
 /// Files named in a CLI job resolve against the job file's directory.
 fn data_dir_of(job: &Path) -> DataDir {
     let root = job.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -324,7 +367,7 @@ fn data_dir_of(job: &Path) -> DataDir {
 fn specimen(job_path: &Path, out: &Path, threads: Option<usize>) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(job_path)
         .map_err(|e| anyhow::anyhow!("{}: {e}", job_path.display()))?;
-    let spec = match crate::spec::load(&text, &Limits::local()) {
+    let spec = match crate::spec::load(&text, &local_limits()) {
         Ok(s) => s,
         Err(e) => return Ok(report_bad_job(job_path, &JobError::Spec(e))),
     };
@@ -373,7 +416,7 @@ fn render(
 ) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(job_path)
         .map_err(|e| anyhow::anyhow!("{}: {e}", job_path.display()))?;
-    let job = match job::prepare(&text, &Limits::local(), &data_dir_of(job_path)) {
+    let job = match job::prepare(&text, &local_limits(), &data_dir_of(job_path)) {
         Ok(j) => j,
         Err(e) => return Ok(report_bad_job(job_path, &e)),
     };

@@ -14,6 +14,7 @@ pub mod cli;
 pub mod commands;
 pub mod files;
 pub mod job;
+pub mod machine;
 pub mod output;
 pub mod physics;
 pub mod render;

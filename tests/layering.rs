@@ -11,7 +11,7 @@ const LAYERS: &[&[&str]] = &[
     &["rng"],
     &["physics"],
     &["spec"],
-    &["files"],
+    &["files", "machine"],
     &["specimen"],
     &["scene"],
     &["render"],

@@ -225,6 +225,48 @@ async fn every_bad_submission_gets_its_status_and_names_the_field() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_job_past_max_memory_is_refused_with_its_estimate_and_nothing_is_queued() {
+    let srv = TestServer::start("memory", |c| c.limits.max_memory_bytes = 64 << 20).await;
+    let c = client();
+    let url = srv.url("/v1/jobs");
+    // a 2048² film: about 100 MiB however small the specimen
+    let film = with(&tiny_job("film"), |v| {
+        v["objective"]["pixels"] = json!([2048, 2048])
+    });
+    let (code, v) = post(&c, &url, Some("application/json"), film).await;
+    assert_eq!(code, 422, "{v}");
+    assert_eq!(paths(&v), ["objective.pixels"], "{v}");
+    let msg = v["issues"][0]["message"].as_str().unwrap_or_default();
+    assert!(
+        msg.contains("the film") && msg.contains("64.00 MiB"),
+        "{msg}"
+    );
+    // a box filling a block of 320³ voxels: 250 MiB of bricks for sure (more than the
+    // sheet's field)
+    let grid = with(&tiny_job("grid"), |v| {
+        v["specimen"] = json!({ "voxel_size_um": 0.25, "size_um": [80, 80, 80],
+            "objects": [{ "type": "box", "center_um": [0, 0, 0], "size_um": [80, 80, 80],
+                "dye": "EGFP", "concentration_uM": 1 }] });
+    });
+    let (code, v) = post(&c, &url, Some("application/json"), grid).await;
+    assert_eq!(code, 422, "{v}");
+    assert_eq!(paths(&v), ["specimen"], "{v}");
+    // what fits is accepted, and only it was queued
+    let id = submit(&c, &srv.base, &tiny_job("fits")).await;
+    let list: Value = c
+        .get(url.clone())
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let jobs = list["jobs"].as_array().map_or(0, Vec::len);
+    assert_eq!(jobs, 1, "{list}");
+    assert!(!id.is_empty());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn lookups_of_what_does_not_exist_are_404_and_bad_parameters_400() {
     let srv = TestServer::start("notfound", |_| {}).await;
     let c = client();

@@ -7,6 +7,7 @@ pub mod excitation;
 pub mod field;
 pub mod film;
 pub mod integrator;
+pub mod memory;
 pub mod series;
 pub mod walk;
 

@@ -116,23 +116,76 @@ fn filled(v: Option<f64>, path: &str) -> Result<f64, BuildError> {
     })
 }
 
-/// Builds the scene of a validated job spec with its defaults filled in.
-pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
+/// What a scene holds besides its grid: the dyes, medium, sheet, objective, camera and
+/// channels. Built from the spec and its small files (spectra, filter and QE curves) without
+/// filling the specimen's grid, so `lsfm check` and the memory estimate can use it.
+#[derive(Clone, Debug)]
+pub struct Optics {
+    pub dyes: Vec<Dye>,
+    pub medium: Medium,
+    pub sheet: SheetGeometry,
+    pub objective: Objective,
+    pub qe: Spectrum,
+    pub channels: Vec<Channel>,
+    pub noise: Option<NoiseModel>,
+}
+
+/// Builds the scene of a validated job spec with its defaults filled in; the specimen's
+/// grid may take at most `grid_budget_bytes` (a [`BuildError`] at `specimen` beyond that).
+pub fn build(spec: &JobSpec, data: &DataDir, grid_budget_bytes: u64) -> Result<Scene, BuildError> {
+    let o = optics(spec, data)?;
+    assemble(spec, o, data, grid_budget_bytes)
+}
+
+/// The scene of a spec whose [`Optics`] are built: its specimen's grid filled (within
+/// `grid_budget_bytes`) and joined to them.
+pub fn assemble(
+    spec: &JobSpec,
+    o: Optics,
+    data: &DataDir,
+    grid_budget_bytes: u64,
+) -> Result<Scene, BuildError> {
     let _span = tracing::info_span!("build_scene", job = %spec.name).entered();
-    let dyes = scene_dyes(spec, data)?;
     let dye_index = |name: &str| {
-        dyes.iter()
+        o.dyes
+            .iter()
             .position(|d| d.answers_to(name))
             .map(|i| (i + 1) as u8)
     };
-    let grid = specimen::build_grid(&spec.specimen, spec.seed, &dye_index, data)
-        .map_err(|e| err(e.path, e.message))?;
-    let mut max_density = vec![0.0f64; dyes.len()];
+    let grid = specimen::build_grid(
+        &spec.specimen,
+        spec.seed,
+        &dye_index,
+        data,
+        grid_budget_bytes,
+    )
+    .map_err(|e| err(e.path, e.message))?;
+    let mut max_density = vec![0.0f64; o.dyes.len()];
     grid.for_each_occupied(|_, _, _, tag, c| {
         let d = (tag >> 24) as usize - 1;
         max_density[d] = max_density[d].max(units::number_density(c as f64));
     });
+    Ok(Scene {
+        name: spec.name.clone(),
+        seed: spec.seed,
+        grid,
+        medium: o.medium,
+        dyes: o.dyes,
+        max_density,
+        sheet: o.sheet,
+        objective: o.objective,
+        qe: o.qe,
+        channels: o.channels,
+        sections_z: spec.stack.positions(),
+        samples_per_pixel: spec.sampling.samples_per_pixel,
+        exposure_s: spec.exposure_s,
+        noise: o.noise,
+    })
+}
 
+/// The [`Optics`] of a validated job spec with its defaults filled in.
+pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
+    let dyes = scene_dyes(spec, data)?;
     let m = &spec.specimen.medium;
     let medium = Medium {
         refractive_index: m.refractive_index,
@@ -224,20 +277,13 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
         seed: n.seed.unwrap_or(spec.seed),
     });
 
-    Ok(Scene {
-        name: spec.name.clone(),
-        seed: spec.seed,
-        grid,
-        medium,
+    Ok(Optics {
         dyes,
-        max_density,
+        medium,
         sheet,
         objective,
         qe: curve(&spec.camera.qe, "camera.qe", data)?,
         channels,
-        sections_z: spec.stack.positions(),
-        samples_per_pixel: spec.sampling.samples_per_pixel,
-        exposure_s: spec.exposure_s,
         noise,
     })
 }
@@ -258,12 +304,12 @@ mod tests {
         });
         let data = DataDir::confined(".");
         let mut spec = crate::spec::parse(&doc.to_string()).unwrap_or_else(|e| panic!("{e}"));
-        let e = build(&spec, &data).err().map(|e| e.path);
+        let e = build(&spec, &data, u64::MAX).err().map(|e| e.path);
         assert_eq!(e.as_deref(), Some("sheet.waist_x_um"));
         spec.sheet.waist_x_um = Some(0.0);
-        let e = build(&spec, &data).err().map(|e| e.path);
+        let e = build(&spec, &data, u64::MAX).err().map(|e| e.path);
         assert_eq!(e.as_deref(), Some("sheet.height_um"));
         spec.fill_defaults();
-        assert!(build(&spec, &data).is_ok());
+        assert!(build(&spec, &data, u64::MAX).is_ok());
     }
 }

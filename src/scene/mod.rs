@@ -4,7 +4,7 @@
 
 mod build;
 
-pub use build::{build, scene_dyes};
+pub use build::{assemble, build, optics, scene_dyes, Optics};
 
 use crate::physics::dye::Dye;
 use crate::physics::filter::Filter;
@@ -68,6 +68,6 @@ impl Scene {
 pub(crate) fn from_test_json(doc: &serde_json::Value) -> Scene {
     let spec = crate::spec::load(&doc.to_string(), &crate::spec::Limits::default())
         .unwrap_or_else(|e| panic!("test job spec: {e}"));
-    build(&spec, &crate::files::DataDir::confined("."))
+    build(&spec, &crate::files::DataDir::confined("."), u64::MAX)
         .unwrap_or_else(|e| panic!("test scene: {e}"))
 }

@@ -109,7 +109,11 @@ impl Config {
             token: None,
             max_queued: DEFAULT_MAX_QUEUED,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
-            limits: Limits::service(),
+            // half of what the machine has left: builds and the render share it
+            limits: Limits {
+                max_memory_bytes: crate::machine::available_memory().map_or(u64::MAX, |b| b / 2),
+                ..Limits::service()
+            },
             connections: connections::ConnectionLimits::default(),
             shutdown_grace: Duration::from_secs(10),
             test_hooks: TestHooks::default(),

@@ -13,6 +13,8 @@ pub struct Limits {
     pub max_pixels_per_axis: u32,
     /// Sections in a stack.
     pub max_sections: u32,
+    /// Peak memory a job's build and render may take, bytes (docs/jobspec.md, "Memory").
+    pub max_memory_bytes: u64,
 }
 
 impl Limits {
@@ -23,6 +25,8 @@ impl Limits {
             max_samples: 1 << 44,
             max_pixels_per_axis: 16384,
             max_sections: 100_000,
+            // the command line sets what the machine has left (crate::machine)
+            max_memory_bytes: u64::MAX,
         }
     }
 
@@ -33,6 +37,8 @@ impl Limits {
             max_samples: 1_000_000_000_000,
             max_pixels_per_axis: 8192,
             max_sections: 10_000,
+            // `lsfm serve` sets half of what the machine has left unless --max-memory says
+            max_memory_bytes: u64::MAX,
         }
     }
 }

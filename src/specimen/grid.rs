@@ -41,6 +41,12 @@ pub struct Grid {
     bricks: Vec<u32>,
     conc: Vec<f32>,
     tag: Vec<u32>,
+    /// Bytes the arrays may take, counting the moment a growing array is copied (old and new
+    /// both held); `u64::MAX` for no bound.
+    budget_bytes: u64,
+    /// A brick was needed past the budget (or the allocator refused it): its writes were
+    /// dropped, and the grid is incomplete.
+    over_budget: bool,
 }
 
 /// Voxel index range [lo, hi) whose voxels intersect [p0, p1] along one axis of a lattice
@@ -75,7 +81,47 @@ impl Grid {
             bricks: vec![ABSENT; bdims[0] * bdims[1] * bdims[2]],
             conc: Vec::new(),
             tag: Vec::new(),
+            budget_bytes: u64::MAX,
+            over_budget: false,
         }
+    }
+
+    /// The grid may take at most `bytes` (see [`Grid::over_budget`]).
+    pub fn with_budget(mut self, bytes: u64) -> Self {
+        self.budget_bytes = bytes;
+        self
+    }
+
+    /// Whether a brick was refused for the budget (or by the allocator): the grid lacks
+    /// voxels that were set, and must not be rendered.
+    pub fn over_budget(&self) -> bool {
+        self.over_budget
+    }
+
+    /// The budget given by [`Grid::with_budget`].
+    pub fn budget_bytes(&self) -> u64 {
+        self.budget_bytes
+    }
+
+    /// Room for one more brick in `conc` and `tag`: capacity grows geometrically while the
+    /// budget allows (the copy holds old and new arrays at once), then by what is left;
+    /// false where not even one brick fits or the allocator refuses.
+    fn reserve_brick(&mut self) -> bool {
+        let len = self.conc.len();
+        if len + BRICK_VOXELS <= self.conc.capacity() {
+            return true;
+        }
+        let table = self.bricks.len() as u64 * 4;
+        let old = self.conc.capacity() as u64;
+        // 8 bytes a voxel (conc + tag); growing holds old + new
+        let room = self.budget_bytes.saturating_sub(table) / 8;
+        let wanted = (2 * old).max((BRICK_VOXELS * 8) as u64);
+        let new_cap = wanted.min(room.saturating_sub(old));
+        if new_cap < (len + BRICK_VOXELS) as u64 {
+            return false;
+        }
+        let extra = new_cap as usize - len;
+        self.conc.try_reserve_exact(extra).is_ok() && self.tag.try_reserve_exact(extra).is_ok()
     }
 
     /// The block's far corner, µm.
@@ -155,7 +201,11 @@ impl Grid {
     pub fn set(&mut self, ix: usize, iy: usize, iz: usize, v: Voxel) {
         let bi = self.brick_of(ix, iy, iz);
         if self.bricks[bi] == ABSENT {
-            if v.dye == 0 && v.label == 0 {
+            if v.dye == 0 && v.label == 0 || self.over_budget {
+                return;
+            }
+            if !self.reserve_brick() {
+                self.over_budget = true;
                 return;
             }
             self.bricks[bi] = (self.conc.len() / BRICK_VOXELS) as u32;
@@ -195,6 +245,22 @@ impl Grid {
         self.bricks.len() * 4 + self.conc.len() * 4 + self.tag.len() * 4
     }
 
+    /// Bytes the grid's arrays have allocated (their capacity).
+    pub fn allocated_bytes(&self) -> u64 {
+        (self.bricks.capacity() * 4 + self.conc.capacity() * 4 + self.tag.capacity() * 4) as u64
+    }
+
+    /// Bytes the brick table of a grid of `dims` takes (allocated before any voxel is set).
+    pub fn table_bytes(dims: [usize; 3]) -> u64 {
+        dims.iter()
+            .map(|&d| d.div_ceil(BRICK) as u64)
+            .product::<u64>()
+            * 4
+    }
+
+    /// Bytes one present brick takes.
+    pub const BRICK_BYTES: u64 = (BRICK_VOXELS * 8) as u64;
+
     /// Calls `f(ix, iy, iz, tag, concentration)` for every voxel with a dye, brick by brick.
     pub fn for_each_occupied(&self, mut f: impl FnMut(usize, usize, usize, u32, f32)) {
         let [bx_n, by_n, bz_n] = self.bdims;
@@ -229,6 +295,33 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_grid_never_allocates_past_its_budget_and_says_when_it_refused_a_brick() {
+        let dims = [64, 64, 64];
+        let budget = Grid::table_bytes(dims) + 20 * Grid::BRICK_BYTES;
+        let mut g = Grid::new(dims, 1.0, [0.0; 3]).with_budget(budget);
+        let v = Voxel {
+            dye: 1,
+            concentration: 1.0,
+            label: 1,
+        };
+        // 10 bricks fit (their growth included); 64 do not
+        for b in 0..10 {
+            g.set(b * BRICK, 0, 0, v);
+        }
+        assert!(!g.over_budget());
+        assert_eq!(g.bricks_present(), 10);
+        for b in 0..64 {
+            g.set((b % 8) * BRICK, (b / 8) * BRICK, 8, v);
+        }
+        assert!(g.over_budget());
+        assert!(
+            g.allocated_bytes() <= budget,
+            "{} > {budget}",
+            g.allocated_bytes()
+        );
+    }
 
     #[test]
     fn set_and_get_round_trip_and_empty_bricks_cost_nothing() {

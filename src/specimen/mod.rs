@@ -4,6 +4,7 @@
 //! meshes ([`mesh`]) and imported volumes ([`volume`]). Files are read at build time through
 //! the job's data directory; the renderer does no I/O.
 
+pub mod footprint;
 pub mod grid;
 pub mod mesh;
 pub mod neuron;
@@ -66,14 +67,15 @@ pub fn grid_dims(size_um: [f64; 3], voxel_um: f64) -> [usize; 3] {
 
 /// Builds the grid of a validated specimen spec with defaults filled in. `dye_index` maps a
 /// dye name to its 1-based index in the scene's dye table; files the objects name are read
-/// through `data`.
+/// through `data`. The grid may take at most `budget_bytes` (see [`build_specimen_within`]).
 pub fn build_grid(
     spec: &SpecimenSpec,
     seed: u64,
     dye_index: &dyn Fn(&str) -> Option<u8>,
     data: &DataDir,
+    budget_bytes: u64,
 ) -> Result<Grid, SpecimenError> {
-    build_specimen(spec, seed, dye_index, data).map(|(g, _)| g)
+    build_specimen_within(spec, seed, dye_index, data, budget_bytes).map(|(g, _)| g)
 }
 
 /// What building the specimen found out: one record per voxelized neuron.
@@ -140,11 +142,28 @@ pub fn build_specimen(
     dye_index: &dyn Fn(&str) -> Option<u8>,
     data: &DataDir,
 ) -> Result<(Grid, SpecimenReport), SpecimenError> {
+    build_specimen_within(spec, seed, dye_index, data, u64::MAX)
+}
+
+/// [`build_specimen`] with the grid's arrays held to `budget_bytes`: the object whose voxels
+/// would take the grid past it is an error naming that object and the budget (the build
+/// stops there rather than the allocator aborting the process).
+pub fn build_specimen_within(
+    spec: &SpecimenSpec,
+    seed: u64,
+    dye_index: &dyn Fn(&str) -> Option<u8>,
+    data: &DataDir,
+    budget_bytes: u64,
+) -> Result<(Grid, SpecimenReport), SpecimenError> {
     let dims = grid_dims(spec.size_um, spec.voxel_size_um);
     let origin = spec
         .origin_um
         .unwrap_or([0, 1, 2].map(|k| -spec.size_um[k] / 2.0));
-    let g = Grid::new(dims, spec.voxel_size_um, origin);
+    let table = Grid::table_bytes(dims);
+    if table > budget_bytes {
+        return Err(over_budget("specimen", budget_bytes));
+    }
+    let g = Grid::new(dims, spec.voxel_size_um, origin).with_budget(budget_bytes);
     let mut b = Builder {
         block: [g.origin_um, g.max_um()],
         g,
@@ -287,8 +306,23 @@ pub fn build_specimen(
                 },
             )?,
         }
+        if b.g.over_budget() {
+            return Err(over_budget(&obj.path, budget_bytes));
+        }
     }
     Ok((b.g, b.report))
+}
+
+/// The error of a specimen whose grid would not fit its memory budget.
+fn over_budget(path: &str, budget_bytes: u64) -> SpecimenError {
+    SpecimenError {
+        path: path.to_string(),
+        message: format!(
+            "the specimen's grid needs more memory than the job may give it ({}; use larger \
+             voxels or a smaller block, or raise lsfm serve's --max-memory)",
+            crate::machine::format_bytes(budget_bytes)
+        ),
+    }
 }
 
 /// p' = position + R · (scale · p), R from `rotation_deg` (see [`neuron::rotation_from_deg`]).

@@ -49,6 +49,9 @@ pub fn fill_box(g: &mut Grid, center: [f64; 3], size: [f64; 3], fill: Fill) {
     let r = [0, 1, 2].map(|k| g.index_range(k, lo[k], hi[k]));
     let v = g.voxel_um;
     for iz in r[2].0..r[2].1 {
+        if g.over_budget() {
+            return; // the build reports it (Grid::with_budget)
+        }
         for iy in r[1].0..r[1].1 {
             for ix in r[0].0..r[0].1 {
                 let i = [ix, iy, iz];
@@ -71,6 +74,9 @@ pub fn fill_sphere(g: &mut Grid, center: [f64; 3], radius: f64, fill: Fill) {
     let v = g.voxel_um;
     let half_diag = v * 3f64.sqrt() / 2.0;
     for iz in r[2].0..r[2].1 {
+        if g.over_budget() {
+            return; // the build reports it (Grid::with_budget)
+        }
         for iy in r[1].0..r[1].1 {
             for ix in r[0].0..r[0].1 {
                 let c = g.voxel_center([ix, iy, iz]);
@@ -114,6 +120,9 @@ pub fn fill_layer(g: &mut Grid, z: f64, thickness: f64, fill: Fill) {
     let (lo, hi) = g.index_range(2, z0, z1);
     let v = g.voxel_um;
     for iz in lo..hi {
+        if g.over_budget() {
+            return; // the build reports it (Grid::with_budget)
+        }
         let a = g.origin_um[2] + iz as f64 * v;
         let cov = overlap(a, a + v, z0, z1) / v;
         for iy in 0..g.dims[1] {

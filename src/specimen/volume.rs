@@ -196,6 +196,9 @@ pub fn fill(
     let range = |k: usize| g.index_range(k, corner[k], corner[k] + ext[k]);
     let r = [range(0), range(1), range(2)];
     for iz in r[2].0..r[2].1 {
+        if g.over_budget() {
+            return Ok(()); // the build reports it (Grid::with_budget)
+        }
         for iy in r[1].0..r[1].1 {
             for ix in r[0].0..r[0].1 {
                 let c = g.voxel_center([ix, iy, iz]);

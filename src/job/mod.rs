@@ -1,6 +1,10 @@
 //! A job end to end: JSON text → validated spec → scene → files in a directory. The CLI and
 //! the service both go through here, so the same job gives the same bytes through either.
 
+pub mod estimate;
+
+pub use estimate::Estimate;
+
 use crate::files::{BuildError, DataDir};
 use crate::output::{JobWriter, OutputError};
 use crate::render::{self, Control, RenderError};
@@ -47,13 +51,44 @@ pub struct Prepared {
     /// The spec with every default filled in (what job.json holds).
     pub spec: JobSpec,
     pub scene: Scene,
+    /// What the job was estimated to take before its specimen was built.
+    pub estimate: Estimate,
 }
 
-/// Parses, validates and builds a job document.
-pub fn prepare(text: &str, limits: &Limits, data: &DataDir) -> Result<Prepared, JobError> {
+/// A validated job and its estimate, its files (spectra, curves) read but its specimen not
+/// built: what `lsfm check` reports.
+#[derive(Clone, Debug)]
+pub struct Checked {
+    pub spec: JobSpec,
+    pub optics: scene::Optics,
+    pub estimate: Estimate,
+}
+
+/// Parses and validates a job document, reads its small files and estimates it; refuses it
+/// where what it must take exceeds `limits.max_memory_bytes`.
+pub fn check(text: &str, limits: &Limits, data: &DataDir) -> Result<Checked, JobError> {
     let spec = spec::load(text, limits)?;
-    let scene = scene::build(&spec, data)?;
-    Ok(Prepared { spec, scene })
+    let optics = scene::optics(&spec, data)?;
+    let estimate = Estimate::of(&spec, &optics);
+    estimate.check(limits.max_memory_bytes)?;
+    Ok(Checked {
+        spec,
+        optics,
+        estimate,
+    })
+}
+
+/// Parses, validates and builds a job document; the specimen's grid gets what the limit
+/// leaves after the field and the film.
+pub fn prepare(text: &str, limits: &Limits, data: &DataDir) -> Result<Prepared, JobError> {
+    let c = check(text, limits, data)?;
+    let budget = c.estimate.grid_budget(limits.max_memory_bytes);
+    let scene = scene::assemble(&c.spec, c.optics, data, budget)?;
+    Ok(Prepared {
+        spec: c.spec,
+        scene,
+        estimate: c.estimate,
+    })
 }
 
 /// Renders every section not yet in `out` and writes the job's files there; sections an
