@@ -396,6 +396,10 @@ fn specimen(job_path: &Path, out: &Path, threads: Option<usize>) -> anyhow::Resu
         Err(crate::commands::specimen::ExportError::Build(b)) => {
             Ok(report_bad_job(job_path, &JobError::Build(b)))
         }
+        Err(e @ crate::commands::specimen::ExportError::NoRoom { .. }) => {
+            eprintln!("error: {}: {e}", job_path.display());
+            Ok(ExitCode::from(2))
+        }
         Err(e) => Err(e.into()),
     }
 }

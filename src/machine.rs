@@ -51,6 +51,27 @@ fn rlimit_room(resource: libc::__rlimit_resource_t) -> Option<u64> {
     Some(limit.saturating_sub(used_kib.saturating_mul(1024)))
 }
 
+/// Bytes free to an unprivileged writer on the filesystem holding `path` (or, where `path`
+/// does not exist yet, its nearest existing ancestor); `None` where statvfs fails.
+pub fn free_disk_bytes(path: &std::path::Path) -> Option<u64> {
+    use std::os::unix::ffi::OsStrExt;
+    let mut p = path.to_path_buf();
+    while !p.exists() {
+        if !p.pop() || p.as_os_str().is_empty() {
+            p = std::path::PathBuf::from(".");
+            break;
+        }
+    }
+    let c = std::ffi::CString::new(p.as_os_str().as_bytes()).ok()?;
+    // SAFETY: an all-zero statvfs is a valid value for statvfs to overwrite.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    // SAFETY: `c` is a NUL-terminated path and `st` a statvfs the call writes into.
+    if unsafe { libc::statvfs(c.as_ptr(), &mut st) } != 0 {
+        return None;
+    }
+    Some((st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
+}
+
 /// A byte count as people write it: `8G`, `512M`, `1.5GiB`, `4096` (powers of 1024; a plain
 /// number is bytes).
 pub fn parse_bytes(s: &str) -> Result<u64, String> {
@@ -113,6 +134,14 @@ mod tests {
     fn bytes_print_in_the_largest_unit_below_them() {
         assert_eq!(format_bytes(512), "512 B");
         assert_eq!(format_bytes(3 << 29), "1.50 GiB");
+    }
+
+    #[test]
+    fn free_disk_is_found_through_a_path_not_yet_made() {
+        let here = free_disk_bytes(std::path::Path::new("."));
+        assert!(here.is_some_and(|b| b > 0), "{here:?}");
+        let deeper = free_disk_bytes(std::path::Path::new("no/such/dir/yet"));
+        assert!(deeper.is_some(), "{deeper:?}");
     }
 
     #[test]

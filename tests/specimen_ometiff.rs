@@ -203,3 +203,77 @@ fn specimen_export_writes_tiffs_and_a_summary_per_label_and_neuron() {
     let text = std::fs::read_to_string(dir.join("specimen.json")).unwrap();
     assert!(text.contains("\"neurons\""));
 }
+
+#[test]
+fn the_size_estimate_bounds_the_specimen_files_written() {
+    let dir = tmp("ome-size");
+    let spec = lsfm::spec::load(JOB, &Limits::default()).unwrap();
+    let summary = lsfm::commands::specimen::export(&spec, &DataDir::confined(&dir), &dir).unwrap();
+    let dims: Vec<usize> = summary["dims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d.as_u64().unwrap() as usize)
+        .collect();
+    let dyes = summary["dyes"].as_array().unwrap().len();
+    let written: u64 = [ometiff::SPECIMEN_CONCENTRATION, ometiff::SPECIMEN_LABEL]
+        .iter()
+        .map(|f| std::fs::metadata(dir.join(f)).unwrap().len())
+        .sum();
+    let estimate = ometiff::specimen_bytes([dims[0], dims[1], dims[2]], dyes);
+    assert!(written <= estimate, "{written} > {estimate}");
+}
+
+#[test]
+fn dense_files_larger_than_the_free_disk_are_refused_before_the_build() {
+    let dir = tmp("ome-no-room");
+    let free = lsfm::machine::free_disk_bytes(&dir).unwrap();
+    // eight dyes: 36 bytes a voxel; a block of 2 × free / 36 voxels cannot fit
+    let voxels = 2 * free / 36;
+    let edge = (voxels as f64).cbrt().ceil();
+    assert!(
+        edge.powi(3) <= 1.6e10,
+        "this disk has {free} bytes free: more than a block within the voxel limit can fill"
+    );
+    let dyes = [
+        "EGFP",
+        "mCherry",
+        "mNeonGreen",
+        "mOrange2",
+        "ECFP",
+        "EYFP",
+        "mTurquoise",
+        "mScarlet",
+    ];
+    let objects: Vec<serde_json::Value> = dyes
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            serde_json::json!({ "type": "sphere", "center_um": [i as f64, 0, 0],
+                "radius_um": 0.5, "dye": d, "concentration_uM": 1 })
+        })
+        .collect();
+    let job = serde_json::json!({
+        "version": 1, "name": "too-big",
+        "specimen": { "voxel_size_um": 1.0, "size_um": [edge, edge, edge], "objects": objects },
+        "sheet": { "profile": "uniform", "thickness_um": 3 },
+        "objective": { "na": 0.5, "magnification": 10, "pixel_pitch_um": 6.5, "pixels": [8, 8] },
+        "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
+        "stack": { "z_um": [0.0] }, "sampling": { "samples_per_pixel": 1 }
+    });
+    let path = dir.join("job.json");
+    std::fs::write(&path, job.to_string()).unwrap();
+    let out = dir.join("out");
+    let r = std::process::Command::new(env!("CARGO_BIN_EXE_lsfm"))
+        .args(["specimen"])
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("free") && err.contains("need about"), "{err}");
+    // refused from the spec, before the build and before the output folder is made
+    assert!(!out.exists());
+}

@@ -20,6 +20,26 @@ pub enum ExportError {
     Build(#[from] BuildError),
     #[error("{0}")]
     Output(#[from] OutputError),
+    /// The files would not fit on the disk: refused before anything is built or written.
+    #[error("the specimen's OME-TIFFs need about {need} and {dir} has {free} free: write them elsewhere (--out) or use larger voxels or a smaller block")]
+    NoRoom {
+        dir: String,
+        need: String,
+        free: String,
+    },
+}
+
+/// Refuses files of `need` bytes where `free` bytes (if known) cannot hold them.
+pub fn check_room(dir: &Path, need: u64, free: Option<u64>) -> Result<(), ExportError> {
+    use crate::machine::format_bytes;
+    match free {
+        Some(f) if f < need => Err(ExportError::NoRoom {
+            dir: dir.display().to_string(),
+            need: format_bytes(need),
+            free: format_bytes(f),
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// Per label: occupied voxels and molecules (Σ c · V_voxel · 602.214).
@@ -47,6 +67,12 @@ pub fn label_table(g: &Grid) -> Vec<Value> {
 pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, ExportError> {
     let t0 = Instant::now();
     let dyes = scene_dyes(spec, data)?;
+    let dims = crate::specimen::grid_dims(spec.specimen.size_um, spec.specimen.voxel_size_um);
+    check_room(
+        out,
+        ometiff::specimen_bytes(dims, dyes.len()),
+        crate::machine::free_disk_bytes(out),
+    )?;
     let dye_index = |name: &str| {
         dyes.iter()
             .position(|d| d.answers_to(name))

@@ -203,6 +203,16 @@ pub const SPECIMEN_LABEL: &str = "specimen-label.ome.tif";
 /// File name of a job's z-stack.
 pub const STACK: &str = "stack.ome.tif";
 
+/// Bytes the two specimen OME-TIFFs of a grid of `dims` with `dyes` dyes take at most: the
+/// float32 planes of every dye channel (one when there is none), the uint32 label planes, and
+/// per plane and file 1 KiB for its directory and tags, plus 64 KiB of OME-XML.
+pub fn specimen_bytes(dims: [usize; 3], dyes: usize) -> u64 {
+    let voxels = dims.iter().map(|&d| d as u64).product::<u64>();
+    let planes = dims[2] as u64;
+    let channels = dyes.max(1) as u64;
+    voxels * 4 * channels + voxels * 4 + (channels + 1) * planes * 1024 + 2 * 65536
+}
+
 /// Writes the annotated grid as two OME-TIFFs in `dir`: concentration (µM) with one channel
 /// per dye (named by the dye, at its emission peak), and the label ids. Image rows run along
 /// −y (row 0 at the largest y) and columns along +x, like the rendered sections.
