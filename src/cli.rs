@@ -39,7 +39,8 @@ pub enum Command {
         #[arg(long)]
         resume: bool,
     },
-    /// Check a job spec without rendering it.
+    /// Check a job spec without rendering it: every file it names read, the specimen not
+    /// voxelized; prints what the job will take.
     Check { job: PathBuf },
     /// Run the physics checks (docs/physics.md §12) on scenes built for them, and print a table.
     Validate {
@@ -214,18 +215,18 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Check { job } => {
             let text = std::fs::read_to_string(&job)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", job.display()))?;
-            match job::prepare(&text, &local_limits(), &data_dir_of(&job)) {
-                Ok(p) => {
+            match job::check(&text, &local_limits(), &data_dir_of(&job)) {
+                Ok(c) => {
                     println!(
                         "{}: valid: {} sections × {} channels, {}×{} pixels, {} samples per pixel",
                         job.display(),
-                        p.scene.sections_z.len(),
-                        p.scene.channels.len(),
-                        p.scene.objective.width,
-                        p.scene.objective.height,
-                        p.scene.samples_per_pixel
+                        c.spec.stack.positions().len(),
+                        c.optics.channels.len(),
+                        c.optics.objective.width,
+                        c.optics.objective.height,
+                        c.spec.sampling.samples_per_pixel
                     );
-                    print!("{}", estimate_lines(&p.estimate, Some(&p.scene.grid)));
+                    print!("{}", estimate_lines(&c.estimate));
                     Ok(ExitCode::SUCCESS)
                 }
                 Err(e) => Ok(report_bad_job(&job, &e)),
@@ -319,26 +320,21 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 }
 
 /// `lsfm check`'s account of what a job will take.
-fn estimate_lines(e: &job::Estimate, grid: Option<&crate::specimen::Grid>) -> String {
+fn estimate_lines(e: &job::Estimate) -> String {
     use crate::machine::format_bytes;
     let threads = rayon::current_num_threads();
-    let grid_line = match grid {
-        Some(g) => format!("grid {} (built)", format_bytes(g.allocated_bytes())),
-        None if e.grid_from_spec_alone => format!("grid ≤ {}", format_bytes(e.grid_bytes_at_most)),
-        None => format!(
-            "grid ≤ {} (objects from files counted as the whole block)",
-            format_bytes(e.grid_bytes_at_most)
-        ),
-    };
-    let peak = match grid {
-        Some(g) => g.allocated_bytes() + e.field_bytes + e.film_bytes,
-        None => e.peak_bytes_at_most(),
+    let files = if e.grid_from_spec_alone {
+        ""
+    } else {
+        " (objects from files counted as the whole block)"
     };
     format!(
-        "  voxels: {}\n  memory: peak ≤ {}: {grid_line}, sheet field {}, film {}\n  samples: {} \
-         (about {:.1} s on {threads} threads at {} ns per sample)\n",
+        "  voxels: {}\n  memory: peak ≤ {}: grid {} to {}{files}, sheet field {}, film {}\n  \
+         samples: {} (about {:.1} s on {threads} threads at {} ns per sample)\n",
         e.voxels,
-        format_bytes(peak),
+        format_bytes(e.peak_bytes_at_most()),
+        format_bytes(e.grid_bytes_at_least),
+        format_bytes(e.grid_bytes_at_most),
         format_bytes(e.field_bytes),
         format_bytes(e.film_bytes),
         e.samples,

@@ -258,14 +258,28 @@ async fn metric(base: &str, name: &str) -> u64 {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn clients_that_disconnect_do_not_multiply_builds() {
-    // Six submissions of a specimen that takes about a second to build, each client giving
-    // up after 100 ms: the builds go on, but never more at once than there are cores.
+    // Six submissions naming a mesh of 600 000 faces, which takes a few tenths of a second to
+    // read and parse (the check reads every file a job names), each client giving up after
+    // 100 ms: the checks go on, but never more at once than there are cores.
+    let files = temp_dir("disconnect-files");
+    let mut obj = String::with_capacity(40 << 20);
+    for i in 0..600_000u32 {
+        let (x, y, z) = (i as f64 * 1e-4, (i % 7) as f64 * 0.1, (i % 3) as f64 * 0.2);
+        obj.push_str(&format!("v {x} {y} {z}\n"));
+    }
+    for i in 1..599_999u32 {
+        obj.push_str(&format!("f {} {} {}\n", i, i + 1, i + 2));
+    }
+    std::fs::write(files.join("big.obj"), obj).unwrap();
     let mut v: Value = serde_json::from_str(&tiny_job("heavy")).unwrap();
-    v["specimen"] = serde_json::json!({ "voxel_size_um": 0.5, "size_um": [100, 100, 60],
-        "objects": [{ "type": "procedural_neurons", "count": 60, "dyes": ["EGFP"],
-                      "concentration_uM": 10 }] });
+    v["specimen"]["objects"] = serde_json::json!([{ "type": "mesh", "file": "big.obj",
+        "dye": "EGFP", "concentration_uM": 10 }]);
     let body = v.to_string();
-    let srv = TestServer::start("disconnect", |c| c.workers = 0).await;
+    let srv = TestServer::start("disconnect", move |c| {
+        c.workers = 0;
+        c.files = Some(files);
+    })
+    .await;
     let client = reqwest::Client::new();
     for _ in 0..6 {
         let r = client
@@ -275,7 +289,7 @@ async fn clients_that_disconnect_do_not_multiply_builds() {
             .timeout(Duration::from_millis(100))
             .send()
             .await;
-        assert!(r.is_err(), "the build should outlast the client's 100 ms");
+        assert!(r.is_err(), "the check should outlast the client's 100 ms");
     }
     let t0 = Instant::now();
     while metric(&srv.base, "lsfm_builds_running").await > 0 {

@@ -101,11 +101,6 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i.min(sorted.len() - 1)]
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    percentile(v, 50.0)
-}
-
 async fn start_server(dir: &Path, max_queued: usize, workers: usize) -> anyhow::Result<Server> {
     let mut c = Config::new("127.0.0.1:0".parse()?, dir);
     c.max_queued = max_queued;
@@ -167,35 +162,39 @@ async fn service_seconds(text: &str, dir: &Path) -> anyhow::Result<f64> {
     Ok(s)
 }
 
+/// The service's overhead over `lsfm render`, paired: each pair runs the same job both ways
+/// back to back, in alternating order so that drifts of a shared machine hit both alike; the
+/// figure is the median of the pairs' overheads, with their spread.
 async fn overhead(root: &Path, quick: bool) -> anyhow::Result<Value> {
-    let (px, spp, n, reps) = if quick {
-        (64, 64, 4, 2)
-    } else {
-        (128, 128, 6, 3)
-    };
+    const PAIRS: usize = 5;
+    let (px, spp, n) = if quick { (64, 64, 4) } else { (128, 128, 6) };
     let text = bench_job("overhead", px, spp, n);
-    let (mut direct, mut service) = (Vec::new(), Vec::new());
-    for r in 0..reps {
-        // alternate the order so drifts of a shared machine hit both alike
+    let (mut direct, mut service, mut pairs) = (Vec::new(), Vec::new(), Vec::new());
+    for r in 0..PAIRS {
         let d = root.join(format!("direct-{r}"));
         let s = root.join(format!("service-{r}"));
-        if r % 2 == 0 {
-            direct.push(direct_seconds(&text, d).await?);
-            service.push(service_seconds(&text, &s).await?);
+        let (ds, ss) = if r % 2 == 0 {
+            let ds = direct_seconds(&text, d).await?;
+            (ds, service_seconds(&text, &s).await?)
         } else {
-            service.push(service_seconds(&text, &s).await?);
-            direct.push(direct_seconds(&text, d).await?);
-        }
+            let ss = service_seconds(&text, &s).await?;
+            (direct_seconds(&text, d).await?, ss)
+        };
+        direct.push(ds);
+        service.push(ss);
+        pairs.push(100.0 * (ss - ds) / ds);
     }
-    let (dm, sm) = (median(&mut direct), median(&mut service));
+    let mut sorted = pairs.clone();
+    sorted.sort_by(f64::total_cmp);
     Ok(json!({
         "job": { "pixels": [px, px], "samples_per_pixel": spp, "sections": n, "channels": 1 },
-        "repetitions": reps,
+        "pairs": PAIRS,
         "render_seconds": direct,
         "service_seconds": service,
-        "render_median_s": dm,
-        "service_median_s": sm,
-        "overhead_percent": 100.0 * (sm - dm) / dm,
+        "pair_overhead_percent": pairs,
+        "overhead_percent": percentile(&sorted, 50.0),
+        "overhead_percent_min": sorted.first(),
+        "overhead_percent_max": sorted.last(),
         "target_overhead_percent": 5.0,
     }))
 }

@@ -10,6 +10,7 @@ use crate::output::{JobWriter, OutputError};
 use crate::render::{self, Control, RenderError};
 use crate::scene::{self, Scene};
 use crate::spec::{self, JobSpec, Limits, SpecError, SpecIssue};
+use crate::specimen;
 use std::path::Path;
 use thiserror::Error;
 
@@ -64,9 +65,25 @@ pub struct Checked {
     pub estimate: Estimate,
 }
 
-/// Parses and validates a job document, reads its small files and estimates it; refuses it
-/// where what it must take exceeds `limits.max_memory_bytes`.
+/// Parses and validates a job document, reads every file it names (the specimen surveyed,
+/// not voxelized) and estimates it; refuses it where what it must take exceeds
+/// `limits.max_memory_bytes`. What `lsfm check` and a submission to the service run.
 pub fn check(text: &str, limits: &Limits, data: &DataDir) -> Result<Checked, JobError> {
+    let c = estimated(text, limits, data)?;
+    let dye_index = |name: &str| {
+        c.optics
+            .dyes
+            .iter()
+            .position(|d| d.answers_to(name))
+            .map(|i| (i + 1) as u8)
+    };
+    specimen::survey(&c.spec.specimen, c.spec.seed, &dye_index, data)
+        .map_err(|e| crate::files::err(e.path, e.message))?;
+    Ok(c)
+}
+
+/// The spec, its optics and its estimate, refused past the memory limit.
+fn estimated(text: &str, limits: &Limits, data: &DataDir) -> Result<Checked, JobError> {
     let spec = spec::load(text, limits)?;
     let optics = scene::optics(&spec, data)?;
     let estimate = Estimate::of(&spec, &optics);
@@ -81,7 +98,7 @@ pub fn check(text: &str, limits: &Limits, data: &DataDir) -> Result<Checked, Job
 /// Parses, validates and builds a job document; the specimen's grid gets what the limit
 /// leaves after the field and the film.
 pub fn prepare(text: &str, limits: &Limits, data: &DataDir) -> Result<Prepared, JobError> {
-    let c = check(text, limits, data)?;
+    let c = estimated(text, limits, data)?;
     let budget = c.estimate.grid_budget(limits.max_memory_bytes);
     let scene = scene::assemble(&c.spec, c.optics, data, budget)?;
     Ok(Prepared {
@@ -115,4 +132,74 @@ pub fn run_to_dir(
     writer.write_reports()?;
     writer.finish()?;
     Ok(writer)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A job whose specimen is a closed cube mesh filling a 32 µm block at 0.25 µm voxels
+    /// (128³ voxels: 16 MiB of bricks), read from `dir`.
+    fn cube_job(dir: &Path) -> String {
+        let h = 16.0;
+        let mut obj = String::new();
+        for i in 0..8 {
+            let c = [i & 1, (i >> 1) & 1, (i >> 2) & 1].map(|b| if b == 1 { h } else { -h });
+            obj.push_str(&format!("v {} {} {}\n", c[0], c[1], c[2]));
+        }
+        for f in [
+            [1, 3, 4, 2],
+            [5, 6, 8, 7],
+            [1, 2, 6, 5],
+            [3, 7, 8, 4],
+            [1, 5, 7, 3],
+            [2, 4, 8, 6],
+        ] {
+            obj.push_str(&format!(
+                "f {} {} {}\nf {} {} {}\n",
+                f[0], f[1], f[2], f[0], f[2], f[3]
+            ));
+        }
+        std::fs::write(dir.join("cube.obj"), obj).unwrap_or_else(|e| panic!("{e}"));
+        serde_json::json!({
+            "version": 1,
+            "specimen": { "voxel_size_um": 0.25, "size_um": [32, 32, 32],
+                "objects": [{ "type": "mesh", "file": "cube.obj", "dye": "EGFP",
+                    "concentration_uM": 1 }] },
+            "sheet": { "profile": "gaussian", "thickness_um": 2 },
+            "objective": { "na": 0.3, "magnification": 10, "pixel_pitch_um": 6.5, "pixels": [16, 16] },
+            "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
+            "stack": { "z_um": [0.0] }, "sampling": { "samples_per_pixel": 1 }
+        })
+        .to_string()
+    }
+
+    #[test]
+    fn check_reads_the_files_but_fills_no_voxel_and_the_build_is_held_to_the_limit() {
+        let dir = std::env::temp_dir().join(format!("lsfm-job-check-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let text = cube_job(&dir);
+        let data = DataDir::confined(&dir);
+        let c = check(&text, &Limits::local(), &data).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!c.estimate.grid_from_spec_alone);
+        // room for the field, the film and 4 of the cube's 16 MiB: the check passes (it
+        // parses the mesh but builds no grid)
+        let limits = Limits {
+            max_memory_bytes: c.estimate.fixed_bytes() + (4 << 20),
+            ..Limits::local()
+        };
+        assert!(check(&text, &limits, &data).is_ok());
+        // the build needs the cube's bricks, more than the limit leaves: an error at the
+        // object, not an abort
+        let e = prepare(&text, &limits, &data).err().map(|e| e.issues());
+        let paths: Vec<String> = e.unwrap_or_default().into_iter().map(|i| i.path).collect();
+        assert_eq!(paths, ["specimen.objects[0]"]);
+        // a bad mesh is found by the check alone
+        std::fs::write(dir.join("cube.obj"), "v 0 0 0\nf 1 2 3\n")
+            .unwrap_or_else(|e| panic!("{e}"));
+        let e = check(&text, &limits, &data).err().map(|e| e.issues());
+        let paths: Vec<String> = e.unwrap_or_default().into_iter().map(|i| i.path).collect();
+        assert_eq!(paths, ["specimen.objects[0].file"]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -1,5 +1,6 @@
-//! `POST /v1/jobs`: a job document checked (parsed, validated, its scene built) off the
-//! async runtime, one build per core at most, then stored durably before the 202.
+//! `POST /v1/jobs`: a job document checked (parsed, validated, every file it names read and
+//! its memory estimated; the specimen's grid is built when the job renders) off the async
+//! runtime, one check per core at most, then stored durably before the 202.
 
 use super::error::ApiError;
 use super::record::{now_ms, JobRecord, JobStatus};
@@ -31,19 +32,19 @@ pub async fn submit(
     s.jobs
         .check_room(retry)
         .inspect_err(|e| count_refusal(&s, e))?;
-    // parse, validate and build the scene off the runtime (the build fills the grid)
+    // parse, validate, read the job's files and estimate it off the runtime
     let permit = s
         .checking
         .clone()
         .acquire_owned()
         .await
         .map_err(|_| ApiError::Unavailable)?;
-    // the permit moves into the build: it is held until the build ends, also when the
+    // the permit moves into the check: it is held until the check ends, also when the
     // client disconnects and this handler is dropped
     let checker = s.clone();
     let (text, checked) = tokio::task::spawn_blocking(move || {
         let running = checker.metrics.build_started();
-        let r = job::prepare(&text, &checker.config.limits, &checker.files);
+        let r = job::check(&text, &checker.config.limits, &checker.files);
         drop(running);
         drop(permit);
         (text, r)
@@ -71,6 +72,7 @@ pub async fn submit(
         .reserve(retry)
         .inspect_err(|e| count_refusal(&s, e))?;
     let o = &prepared.spec.outputs;
+    let sections = prepared.spec.stack.positions().len();
     let created = now_ms();
     let mut rec = JobRecord {
         id: String::new(),
@@ -80,8 +82,8 @@ pub async fn submit(
         started_unix_ms: None,
         finished_unix_ms: None,
         error: None,
-        sections_total: prepared.scene.sections_z.len(),
-        samples_per_section: crate::render::acquisition::samples_per_section(&prepared.scene),
+        sections_total: sections,
+        samples_per_section: prepared.estimate.samples / sections.max(1) as u64,
         outputs: super::record::Outputs {
             exr: o.exr,
             png: o.png,

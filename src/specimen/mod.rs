@@ -155,6 +155,29 @@ pub fn build_specimen_within(
     data: &DataDir,
     budget_bytes: u64,
 ) -> Result<(Grid, SpecimenReport), SpecimenError> {
+    run_builder(spec, seed, dye_index, data, budget_bytes, false)
+}
+
+/// Checks a specimen as its build would — every file it names read and parsed, every dye and
+/// placement resolved — without filling a voxel: what `lsfm check` and a submission to the
+/// service do (the grid is built when the job renders).
+pub fn survey(
+    spec: &SpecimenSpec,
+    seed: u64,
+    dye_index: &dyn Fn(&str) -> Option<u8>,
+    data: &DataDir,
+) -> Result<(), SpecimenError> {
+    run_builder(spec, seed, dye_index, data, u64::MAX, true).map(|_| ())
+}
+
+fn run_builder(
+    spec: &SpecimenSpec,
+    seed: u64,
+    dye_index: &dyn Fn(&str) -> Option<u8>,
+    data: &DataDir,
+    budget_bytes: u64,
+    dry: bool,
+) -> Result<(Grid, SpecimenReport), SpecimenError> {
     let dims = grid_dims(spec.size_um, spec.voxel_size_um);
     let origin = spec
         .origin_um
@@ -167,6 +190,7 @@ pub fn build_specimen_within(
     let mut b = Builder {
         block: [g.origin_um, g.max_um()],
         g,
+        dry,
         report: SpecimenReport::default(),
         seed,
         dye_index,
@@ -395,6 +419,8 @@ struct ProceduralFields<'a> {
 /// block's corners, the scene's dye table and the data directory.
 struct Builder<'a> {
     g: Grid,
+    /// A survey: every file read and checked, no voxel filled (see [`survey`]).
+    dry: bool,
     report: SpecimenReport,
     seed: u64,
     block: [[f64; 3]; 2],
@@ -441,6 +467,9 @@ impl Builder<'_> {
         size_um: [f64; 3],
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
+        if self.dry {
+            return Ok(()); // surveyed: read and checked, not filled
+        }
         shapes::fill_box(&mut self.g, center_um, size_um, fill);
         Ok(())
     }
@@ -452,6 +481,9 @@ impl Builder<'_> {
         radius_um: f64,
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
+        if self.dry {
+            return Ok(()); // surveyed: read and checked, not filled
+        }
         shapes::fill_sphere(&mut self.g, center_um, radius_um, fill);
         Ok(())
     }
@@ -477,6 +509,9 @@ impl Builder<'_> {
             }
         };
         let fill = self.fill(obj)?;
+        if self.dry {
+            return Ok(()); // surveyed: read and checked, not filled
+        }
         shapes::fill_beads(&mut self.g, positions, radius_um, fill);
         Ok(())
     }
@@ -489,6 +524,9 @@ impl Builder<'_> {
         thickness_um: f64,
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
+        if self.dry {
+            return Ok(()); // surveyed: read and checked, not filled
+        }
         shapes::fill_layer(&mut self.g, z_um, thickness_um, fill);
         Ok(())
     }
@@ -515,6 +553,9 @@ impl Builder<'_> {
             label: obj.label,
             dye: Some(0),
         }];
+        if self.dry {
+            return Ok(()); // surveyed: read and checked, not filled
+        }
         self.report.neurons.extend(tissue::fill_population(
             &mut self.g,
             &[morphology],
@@ -582,6 +623,9 @@ impl Builder<'_> {
                 }
             });
         }
+        if self.dry {
+            return Ok(()); // surveyed: read and checked, not filled
+        }
         self.report.neurons.extend(tissue::fill_population(
             &mut self.g,
             &morphs,
@@ -647,6 +691,9 @@ impl Builder<'_> {
     ) -> Result<(), SpecimenError> {
         use rayon::prelude::*;
         let dyes = self.dye_list(p.dyes, &obj.path)?;
+        if self.dry {
+            return Ok(()); // generated from the seed: nothing to read or check
+        }
         let seed = p
             .seed
             .unwrap_or(crate::spec::population_seed(self.seed, obj.index));
@@ -673,6 +720,9 @@ impl Builder<'_> {
         let sources: Vec<String> = wanted.iter().map(|k| format!("procedural #{k}")).collect();
         for (next, n) in placed.iter_mut().filter(|n| n.dye.is_some()).enumerate() {
             n.morphology = next;
+        }
+        if self.dry {
+            return Ok(()); // surveyed: read and checked, not filled
         }
         self.report.neurons.extend(tissue::fill_population(
             &mut self.g,
@@ -701,6 +751,9 @@ impl Builder<'_> {
             path: json_path.clone(),
             message: format!("{file}: {e}"),
         })?;
+        if self.dry {
+            return Ok(()); // surveyed: read and checked, not filled
+        }
         mesh::fill(&mut self.g, &m.placed(&placement), fill, obj.salt).map_err(|e| SpecimenError {
             path: json_path,
             message: format!("{file}: {e}"),
@@ -727,6 +780,9 @@ impl Builder<'_> {
             )?),
             None => None,
         };
+        if self.dry {
+            return Ok(()); // surveyed: read and checked, not filled
+        }
         volume::fill(&mut self.g, &vol, labels.as_ref(), mapping, fill).map_err(|message| {
             SpecimenError {
                 path: format!("{}.labels_file", obj.path),
