@@ -72,12 +72,24 @@ pub fn run_to_dir(
         JobWriter::create(out, &job.spec, &job.scene)?
     };
     let todo = writer.report.missing_sections();
-    render::render_sections(&job.scene, &todo, ctl, |r| {
-        writer.write_section(&r).map_err(|e| e.to_string())?;
+    // the writer's error, kept typed (the renderer only stops on a message)
+    let mut write_error = None;
+    let rendered = render::render_sections(&job.scene, &todo, ctl, |r| {
+        if let Err(e) = writer.write_section(&r) {
+            let message = e.to_string();
+            write_error = Some(e);
+            return Err(message);
+        }
         on_section(&r);
         Ok(())
-    })?;
-    writer.write_reports()?;
+    });
+    if let Some(e) = write_error {
+        return Err(e.into());
+    }
+    // spectra.json and summary.json cover the sections done, also when the run stopped
+    let reported = writer.write_reports();
+    rendered?;
+    reported?;
     writer.finish()?;
     Ok(writer)
 }

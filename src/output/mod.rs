@@ -119,10 +119,12 @@ impl JobWriter {
             message: e.to_string(),
         })?;
         write_atomic(&dir.join("job.json"), &json)?;
+        let report = JobReport::new(spec, scene);
+        write_atomic(&dir.join(report::REPORT_FILE), &report.description_json())?;
         Ok(Self {
             dir: dir.to_path_buf(),
             outputs: spec.outputs.clone(),
-            report: JobReport::new(spec, scene),
+            report,
             stack_meta: stack_meta(scene),
         })
     }
@@ -143,10 +145,30 @@ impl JobWriter {
             }
         }
         let mut w = Self::create(dir, spec, scene)?;
-        if let Ok(text) = std::fs::read_to_string(dir.join(report::STATE_FILE)) {
-            w.report.restore_sections(&text, dir, spec.outputs.exr);
-        }
+        w.report.restore_sections(dir, spec.outputs.exr);
+        w.migrate_legacy_state()?;
         Ok(w)
+    }
+
+    /// A directory an earlier version wrote keeps every section in one state file: give
+    /// each restored section its own record, then drop that file.
+    fn migrate_legacy_state(&self) -> Result<(), OutputError> {
+        let legacy = self.dir.join(report::LEGACY_STATE_FILE);
+        if !legacy.exists() {
+            return Ok(());
+        }
+        for &k in self.report.sections.keys() {
+            let path = self.dir.join(report::section_record_name(k));
+            if !path.exists() {
+                if let Some(bytes) = self.report.section_record_json(k) {
+                    write_atomic(&path, &bytes)?;
+                }
+            }
+        }
+        std::fs::remove_file(&legacy).map_err(|source| OutputError::Io {
+            path: legacy,
+            source,
+        })
     }
 
     /// The directory written to.
@@ -154,7 +176,11 @@ impl JobWriter {
         &self.dir
     }
 
-    /// Writes one section's files, then the updated spectra.json and summary.json.
+    /// Writes one section's files and, last, its record (the section counts as finished
+    /// once that is on disk). What is written depends on this section alone, so a section
+    /// costs the same at the end of a long stack as at its start; spectra.json and
+    /// summary.json, which cover every section, are written when the last one lands (and
+    /// by [`write_reports`](Self::write_reports) when a run ends).
     pub fn write_section(&mut self, r: &SectionResult) -> Result<(), OutputError> {
         let _span = tracing::debug_span!("write_section", k = r.index).entered();
         if self.outputs.exr {
@@ -180,8 +206,11 @@ impl JobWriter {
             write_atomic(&self.dir.join(stack_spill_name(r.index)), &bytes)?;
         }
         self.report.add_section(r);
-        self.write_reports()?;
+        if let Some(bytes) = self.report.section_record_json(r.index) {
+            write_atomic(&self.dir.join(report::section_record_name(r.index)), &bytes)?;
+        }
         if self.report.missing_sections().is_empty() {
+            self.write_reports()?;
             self.finish()?;
         }
         Ok(())
@@ -247,7 +276,8 @@ impl JobWriter {
         Ok(())
     }
 
-    /// Rewrites spectra.json (when asked for) and summary.json from the sections so far.
+    /// Writes spectra.json (when asked for) and summary.json from the sections so far: once
+    /// per run, at its end (its cost grows with the stack, so never per section).
     pub fn write_reports(&self) -> Result<(), OutputError> {
         let enc = |what: &str, v: &serde_json::Value| {
             serde_json::to_vec_pretty(v).map_err(|e| OutputError::Encode {
@@ -255,10 +285,6 @@ impl JobWriter {
                 message: e.to_string(),
             })
         };
-        write_atomic(
-            &self.dir.join(report::STATE_FILE),
-            &self.report.state_json(),
-        )?;
         if self.outputs.spectra {
             write_atomic(
                 &self.dir.join("spectra.json"),

@@ -1,4 +1,9 @@
-//! spectra.json and summary.json: what each section and channel emitted, detected and cost.
+//! spectra.json and summary.json: what each section and channel emitted, detected and cost,
+//! and the files that keep a job's finished sections for resuming: one small record per
+//! section (`.section-NNNN.json`), written once when the section lands, and the job's
+//! description (`.lsfm-report.json`), written once at the start. Nothing written per section
+//! grows with the stack; spectra.json and summary.json, which hold every section, are
+//! written when a run ends (or assembled from the records on demand, [`JobReport::load`]).
 
 use crate::physics::spectrum::{LAMBDA_MIN_NM, STEP_NM};
 use crate::render::acquisition::SectionSpectra;
@@ -7,11 +12,69 @@ use crate::scene::Scene;
 use crate::spec::JobSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// Name of the file that lets an interrupted job resume with its finished sections.
-pub const STATE_FILE: &str = ".lsfm-state.json";
+/// The job's description (the report without its sections), written when the job starts.
+pub const REPORT_FILE: &str = ".lsfm-report.json";
+
+/// The single state file of earlier versions (every section, rewritten after each): read
+/// when resuming a job it started, then replaced by per-section records.
+pub const LEGACY_STATE_FILE: &str = ".lsfm-state.json";
+
+/// Name of the record of finished section k (its totals, timings and spectra).
+pub fn section_record_name(k: usize) -> String {
+    format!(".section-{k:04}.json")
+}
+
+/// The section index a record's file name stands for.
+fn record_index(name: &str) -> Option<usize> {
+    let digits = name.strip_prefix(".section-")?.strip_suffix(".json")?;
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    digits.parse().ok()
+}
+
+/// Every section record in `dir` (the legacy state file's, then the per-section files',
+/// which win), for sections below `total`; unreadable records are left out (the section is
+/// rendered again).
+pub fn read_records(dir: &Path, total: usize) -> BTreeMap<usize, SectionRecord> {
+    let mut out = BTreeMap::new();
+    if let Ok(text) = std::fs::read_to_string(dir.join(LEGACY_STATE_FILE)) {
+        if let Ok(s) = serde_json::from_str::<BTreeMap<usize, SectionRecord>>(&text) {
+            out.extend(s.into_iter().filter(|(k, _)| *k < total));
+        }
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return out;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(k) = name.to_str().and_then(record_index) else {
+            continue;
+        };
+        if k >= total {
+            continue;
+        }
+        let rec = std::fs::read(entry.path())
+            .ok()
+            .and_then(|b| serde_json::from_slice::<SectionRecord>(&b).ok());
+        if let Some(rec) = rec.filter(|r| r.index == k) {
+            out.insert(k, rec);
+        }
+    }
+    out
+}
+
+/// The finished sections of the job in `dir`: recorded, and with their EXR on disk when
+/// the job writes EXR (the rule resuming applies).
+pub fn finished_sections(dir: &Path, total: usize, exr: bool) -> BTreeSet<usize> {
+    read_records(dir, total)
+        .into_keys()
+        .filter(|&k| !exr || dir.join(super::section_exr_name(k)).exists())
+        .collect()
+}
 
 /// One channel of one finished section.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -69,6 +132,8 @@ pub struct JobReport {
     sheet_thickness_um: f64,
     channels: Vec<ChannelInfo>,
     dyes: Vec<String>,
+    /// Kept in their own files (see [`section_record_name`]), not in [`REPORT_FILE`].
+    #[serde(skip)]
     pub sections: BTreeMap<usize, SectionRecord>,
 }
 
@@ -139,22 +204,35 @@ impl JobReport {
         self.sections.insert(r.index, rec);
     }
 
-    /// The state to persist for resuming (see [`STATE_FILE`]).
-    pub fn state_json(&self) -> Vec<u8> {
-        serde_json::to_vec(&self.sections).unwrap_or_default()
+    /// [`REPORT_FILE`]'s contents: the job's description, no sections.
+    pub fn description_json(&self) -> Vec<u8> {
+        serde_json::to_vec(self).unwrap_or_default()
     }
 
-    /// Restores finished sections from a state file's text, keeping only those whose EXR
-    /// (when the job writes EXR) is still on disk.
-    pub fn restore_sections(&mut self, text: &str, dir: &Path, exr: bool) {
-        if let Ok(s) = serde_json::from_str::<BTreeMap<usize, SectionRecord>>(text) {
-            for (k, rec) in s {
-                let present = !exr || dir.join(super::section_exr_name(k)).exists();
-                if k < self.sections_total && present {
-                    self.sections.insert(k, rec);
-                }
+    /// Section k's record file (see [`section_record_name`]), if the section is finished.
+    pub fn section_record_json(&self, k: usize) -> Option<Vec<u8>> {
+        self.sections
+            .get(&k)
+            .and_then(|r| serde_json::to_vec(r).ok())
+    }
+
+    /// Restores the finished sections recorded in `dir`, keeping only those whose EXR (when
+    /// the job writes EXR) is still on disk.
+    pub fn restore_sections(&mut self, dir: &Path, exr: bool) {
+        for (k, rec) in read_records(dir, self.sections_total) {
+            if !exr || dir.join(super::section_exr_name(k)).exists() {
+                self.sections.insert(k, rec);
             }
         }
+    }
+
+    /// The report of the job in `dir` as its files now stand: the description and the
+    /// finished sections (for spectra of a job still running). None before the job started.
+    pub fn load(dir: &Path, exr: bool) -> Option<Self> {
+        let bytes = std::fs::read(dir.join(REPORT_FILE)).ok()?;
+        let mut report: Self = serde_json::from_slice(&bytes).ok()?;
+        report.restore_sections(dir, exr);
+        Some(report)
     }
 
     /// Indices of the sections not yet finished.

@@ -7,7 +7,7 @@ use super::jobs::CancelOutcome;
 use super::record::{now_ms, rfc3339, JobRecord, JobStatus};
 use super::store::valid_id;
 use super::{auth, sse, stack_tar, submit, Shared};
-use crate::output::{section_exr_name, section_png_name};
+use crate::output::{section_exr_name, section_png_name, JobReport};
 use axum::extract::rejection::QueryRejection;
 use axum::extract::{Path, Query, State};
 use axum::http::{header, StatusCode};
@@ -325,15 +325,33 @@ async fn get_spectra(
             "job {id} writes no spectra (outputs.spectra is false)"
         )));
     }
-    match tokio::fs::read(s.store.out_dir(&id).join("spectra.json")).await {
-        Ok(bytes) if !rec.sections_done.is_empty() => {
-            Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response())
-        }
-        _ if rec.status.is_terminal() => Err(ApiError::NotFound(format!(
+    let out = s.store.out_dir(&id);
+    let exr = rec.outputs.exr;
+    let written = if rec.status.is_terminal() && !rec.sections_done.is_empty() {
+        // written when the run ended
+        tokio::fs::read(out.join("spectra.json")).await.ok()
+    } else {
+        None
+    };
+    let bytes = match written {
+        Some(b) => Some(b),
+        None if rec.sections_done.is_empty() => None,
+        // still rendering (or a run that could not write it): assembled from the section
+        // records, since spectra.json is written when a run ends, never per section
+        None => tokio::task::spawn_blocking(move || {
+            JobReport::load(&out, exr)
+                .and_then(|r| serde_json::to_vec_pretty(&r.spectra_json()).ok())
+        })
+        .await
+        .map_err(|e| ApiError::Internal(e.to_string()))?,
+    };
+    match bytes {
+        Some(bytes) => Ok(([(header::CONTENT_TYPE, "application/json")], bytes).into_response()),
+        None if rec.status.is_terminal() => Err(ApiError::NotFound(format!(
             "job {id} is {} with no section rendered: no spectra",
             rec.status.as_str()
         ))),
-        _ => Err(ApiError::Conflict(format!(
+        None => Err(ApiError::Conflict(format!(
             "no section of job {id} is rendered yet (it is {})",
             rec.status.as_str()
         ))),

@@ -5,7 +5,7 @@
 
 use super::error::ServiceError;
 use super::record::JobRecord;
-use crate::output::{report::STATE_FILE, section_exr_name, write_atomic};
+use crate::output::{report, write_atomic};
 use std::collections::BTreeSet;
 use std::io;
 use std::path::{Path, PathBuf};
@@ -263,21 +263,7 @@ impl Store {
     }
 
     fn finished_sections(&self, rec: &JobRecord) -> BTreeSet<usize> {
-        let out = self.out_dir(&rec.id);
-        let Ok(text) = std::fs::read_to_string(out.join(STATE_FILE)) else {
-            return BTreeSet::new();
-        };
-        let Ok(map) =
-            serde_json::from_str::<std::collections::BTreeMap<usize, serde_json::Value>>(&text)
-        else {
-            return BTreeSet::new();
-        };
-        map.into_keys()
-            .filter(|&k| {
-                k < rec.sections_total
-                    && (!rec.outputs.exr || out.join(section_exr_name(k)).exists())
-            })
-            .collect()
+        report::finished_sections(&self.out_dir(&rec.id), rec.sections_total, rec.outputs.exr)
     }
 }
 
