@@ -49,8 +49,7 @@ fn a_section_writes_only_its_own_files_at_the_end_of_a_long_stack_as_at_its_star
     let tmp = std::env::temp_dir().join(format!("lsfm-section-cost-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     let out = tmp.join("out");
-    let prepared =
-        job::prepare(&long_job(), &Limits::local(), &DataDir::confined(&tmp)).unwrap();
+    let prepared = job::prepare(&long_job(), &Limits::local(), &DataDir::confined(&tmp)).unwrap();
     // the sections watched: ten after the first (section 0 comes after job.json) and the
     // ten before the last (the last section ends the job, which writes spectra.json,
     // summary.json and the stack once); each compared with the folder before it

@@ -39,7 +39,12 @@ pub fn section_png_name(k: usize) -> String {
     format!("section-{k:04}.png")
 }
 
-/// Writes `bytes` to `path` atomically (temporary file, fsync, rename).
+/// The suffix of every temporary file [`write_atomic`] writes (`<name>.<ext>.tmp`).
+pub const TEMP_SUFFIX: &str = ".tmp";
+
+/// Writes `bytes` to `path` atomically (temporary file, fsync, rename). A write that fails
+/// (a full disk, say) removes its temporary file, so a failure leaves neither half a file
+/// nor the space it took.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     use std::io::Write;
     let io = |source| OutputError::Io {
@@ -47,14 +52,33 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         source,
     };
     let tmp = path.with_extension(format!(
-        "{}.tmp",
+        "{}{TEMP_SUFFIX}",
         path.extension().and_then(|e| e.to_str()).unwrap_or("out")
     ));
-    let mut f = std::fs::File::create(&tmp).map_err(io)?;
-    f.write_all(bytes).map_err(io)?;
-    f.sync_all().map_err(io)?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(io)
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    let renamed = written.and_then(|()| std::fs::rename(&tmp, path));
+    if renamed.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    renamed.map_err(io)
+}
+
+impl OutputError {
+    /// Whether the failure is the disk (or the user's quota) being full.
+    pub fn is_disk_full(&self) -> bool {
+        matches!(self, OutputError::Io { source, .. } if is_disk_full(source))
+    }
+}
+
+/// Whether an I/O error says there is no space left (ENOSPC, EDQUOT).
+pub fn is_disk_full(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        std::io::ErrorKind::StorageFull | std::io::ErrorKind::QuotaExceeded
+    ) || matches!(e.raw_os_error(), Some(libc::ENOSPC) | Some(libc::EDQUOT))
 }
 
 /// Writes a job's outputs into a directory as sections arrive.
