@@ -85,6 +85,11 @@ paths:
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Error' }
+        '507':
+          description: The job store's disk is full; nothing of the job was kept.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
     get:
       operationId: listJobs
       summary: List jobs, newest first
@@ -128,15 +133,43 @@ paths:
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
     delete:
-      operationId: cancelJob
-      summary: Cancel a job
+      operationId: cancelOrDeleteJob
+      summary: Cancel an unfinished job; delete a finished one
       description: |
         A queued job is cancelled at once; a running render stops within a second (the
-        answer comes once it has stopped). Finished sections stay available. Cancelling a
-        cancelled job again is a no-op.
+        answer comes once it has stopped). Finished sections stay available. A finished
+        job (done, failed or cancelled) is deleted with its files: the answer is
+        `{"id", "status", "deleted": true}` and the job is not found afterwards.
       responses:
         '200':
-          description: The job, now cancelled.
+          description: The job, now cancelled; or, for a finished job, that it is deleted.
+          content:
+            application/json:
+              schema:
+                oneOf:
+                  - $ref: '#/components/schemas/Job'
+                  - $ref: '#/components/schemas/Deleted'
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409':
+          description: The job was retried while being deleted.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+  /v1/jobs/{id}/retry:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    post:
+      operationId: retryJob
+      summary: Put a failed or cancelled job back in the queue
+      description: |
+        A failed job stays failed, also across restarts, until it is retried: the run
+        resumes, keeping the sections already finished. `failure.kind` says why it
+        failed (`disk_full`: free space first).
+      responses:
+        '202':
+          description: The job, queued again.
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Job' }
@@ -144,7 +177,12 @@ paths:
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
         '409':
-          description: The job is already done or failed.
+          description: The job is queued, running or done.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+        '507':
+          description: The store is full; the retry could not be recorded.
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Error' }
@@ -289,7 +327,8 @@ paths:
       summary: Prometheus metrics (text format 0.0.4)
       security: []
       description: |
-        `lsfm_queue_depth`, `lsfm_jobs{status}`, `lsfm_jobs_submitted_total`,
+        `lsfm_queue_depth`, `lsfm_jobs{status}`, `lsfm_store_bytes` (the job store's files),
+        `lsfm_jobs_deleted_total{reason="request"|"retention"}`, `lsfm_jobs_submitted_total`,
         `lsfm_jobs_rejected_total{reason}`, `lsfm_sections_rendered_total`,
         `lsfm_samples_rendered_total`, `lsfm_render_seconds_total`, `lsfm_samples_per_second`,
         `lsfm_job_panics_total`.
@@ -384,6 +423,13 @@ components:
         status: { $ref: '#/components/schemas/JobStatus' }
         status_url: { type: string }
         events_url: { type: string }
+    Deleted:
+      type: object
+      required: [id, status, deleted]
+      properties:
+        id: { type: string }
+        status: { $ref: '#/components/schemas/JobStatus' }
+        deleted: { type: boolean, const: true }
     Job:
       type: object
       required: [id, name, status, created_at, progress, timings, outputs, links]
@@ -394,7 +440,19 @@ components:
         created_at: { type: string, format: date-time }
         started_at: { type: [string, 'null'], format: date-time, description: Start of the latest run. }
         finished_at: { type: [string, 'null'], format: date-time }
-        error: { type: [string, 'null'], description: Why a failed job failed. }
+        error: { type: [string, 'null'], description: Why a failed job failed (failure.message). }
+        failure:
+          type: [object, 'null']
+          description: What made a failed job fail. It stays failed until POST /v1/jobs/{id}/retry.
+          properties:
+            kind:
+              type: string
+              enum: [disk_full, io, render, input, internal]
+              description: |
+                disk_full: the store's disk or quota was full; io: another error of the
+                store's files; render: the renderer stopped; input: a file the job names
+                could not be read any more; internal: a defect of the server (a panic).
+            message: { type: string }
         attempts: { type: integer, description: Runs started (2 after a restart resumed it). }
         progress:
           type: object
@@ -422,6 +480,7 @@ components:
             events: { type: string }
             stack: { type: string }
             spectra: { type: string }
+            retry: { type: string, description: Present for a failed or cancelled job. }
             sections:
               type: array
               description: URLs of the finished sections.

@@ -144,6 +144,15 @@ pub struct ServeArgs {
     /// Most sections in a job's stack (422 above it).
     #[arg(long, default_value_t = Limits::service().max_sections)]
     pub max_sections: u32,
+    /// Delete finished jobs (done, failed, cancelled) this long after they finished: a
+    /// number and a unit, s, m, h, d or w (e.g. 7d, 36h). Default: kept.
+    #[arg(long, value_name = "AGE", value_parser = crate::service::retention::parse_age)]
+    pub retain_age: Option<Duration>,
+    /// Delete the oldest finished jobs while the store takes more than this: bytes, or a
+    /// number with K, M, G or T (powers of 1024; e.g. 50G). Queued and running jobs are
+    /// never deleted. Default: no limit.
+    #[arg(long, value_name = "SIZE", value_parser = crate::service::retention::parse_size)]
+    pub retain_size: Option<u64>,
 }
 
 impl ServeArgs {
@@ -166,6 +175,10 @@ impl ServeArgs {
             max_samples: self.max_samples,
             max_pixels_per_axis: self.max_pixels_per_axis,
             max_sections: self.max_sections,
+        };
+        c.retention = crate::service::retention::Retention {
+            max_age: self.retain_age,
+            max_bytes: self.retain_size,
         };
         c
     }

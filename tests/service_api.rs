@@ -284,13 +284,17 @@ async fn cancel_stops_a_running_render_within_a_second_and_keeps_finished_sectio
     assert_eq!(r.status(), 200);
     let sp: Value = r.json().await.unwrap();
     assert_eq!(sp["sections_done"].as_u64().unwrap() as usize, done);
-    // cancelling again is harmless; cancelling a done job is a conflict
+    // DELETE of a finished job (cancelled here, done below) deletes it with its files
     let r = c
         .delete(srv.url(&format!("/v1/jobs/{id}")))
         .send()
         .await
         .unwrap();
     assert_eq!(r.status(), 200);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(v["deleted"], true, "{v}");
+    assert_eq!(v["status"], "cancelled");
+    assert!(!srv.data.join("jobs").join(&id).exists());
     let tiny = submit(&c, &srv.base, &tiny_job("then-done")).await;
     wait_job(&c, &srv.base, &tiny, Duration::from_secs(60), |v| {
         v["status"] == "done"
@@ -301,7 +305,15 @@ async fn cancel_stops_a_running_render_within_a_second_and_keeps_finished_sectio
         .send()
         .await
         .unwrap();
-    assert_eq!(r.status(), 409);
+    assert_eq!(r.status(), 200);
+    for gone in [&id, &tiny] {
+        let r = c
+            .get(srv.url(&format!("/v1/jobs/{gone}")))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 404);
+    }
     srv.stop().await;
 }
 

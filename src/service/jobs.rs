@@ -25,16 +25,19 @@ struct Entry {
     /// Created when someone watches an unfinished job, dropped once it ends (so a store of
     /// months of finished jobs holds no event buffers).
     tx: Option<broadcast::Sender<Event>>,
+    /// Bytes the job's folder takes on disk.
+    bytes: u64,
 }
 
 impl Entry {
-    fn new(rec: JobRecord) -> Self {
+    fn new(rec: JobRecord, bytes: u64) -> Self {
         Self {
             rec,
             control: None,
             user_cancel: false,
             base_sections: 0,
             tx: None,
+            bytes,
         }
     }
 
@@ -131,11 +134,12 @@ impl Drop for Reservation<'_> {
 }
 
 impl Reservation<'_> {
-    /// Puts the (already persisted) job in the table and at the back of the queue.
-    pub fn commit(self, rec: JobRecord) {
+    /// Puts the (already persisted) job, whose folder takes `bytes`, in the table and at
+    /// the back of the queue.
+    pub fn commit(self, rec: JobRecord, bytes: u64) {
         let mut g = self.jobs.lock();
         g.queue.push_back(rec.id.clone());
-        g.map.insert(rec.id.clone(), Entry::new(rec));
+        g.map.insert(rec.id.clone(), Entry::new(rec, bytes));
         drop(g);
         self.jobs.wake.notify_one();
     }
@@ -180,13 +184,13 @@ impl Jobs {
 
     /// Adds a job found on disk at start-up; unfinished ones go back in the queue (beyond
     /// the queue limit if need be: they were accepted before).
-    pub fn recover(&self, mut rec: JobRecord) {
+    pub fn recover(&self, mut rec: JobRecord, bytes: u64) {
         let mut g = self.lock();
         if !rec.status.is_terminal() {
             rec.status = JobStatus::Queued;
             g.queue.push_back(rec.id.clone());
         }
-        g.map.insert(rec.id.clone(), Entry::new(rec));
+        g.map.insert(rec.id.clone(), Entry::new(rec, bytes));
         drop(g);
         self.wake.notify_one();
     }
@@ -232,12 +236,13 @@ impl Jobs {
         }
     }
 
-    /// Records a finished section (its files are on disk) and announces it.
-    pub fn section_done(&self, id: &str, k: usize, seconds: f64) {
+    /// Records a finished section (its files, `bytes` of them, are on disk) and announces it.
+    pub fn section_done(&self, id: &str, k: usize, seconds: f64, bytes: u64) {
         let mut g = self.lock();
         if let Some(e) = g.map.get_mut(id) {
             e.rec.sections_done.insert(k);
             e.rec.render_seconds += seconds;
+            e.bytes += bytes;
             let ev = Event::section(&e.rec, k);
             e.send(ev);
         }
@@ -261,9 +266,89 @@ impl Jobs {
             e.control = None;
             e.rec.status = rec.status;
             e.rec.error = rec.error;
+            e.rec.failure = rec.failure;
             e.rec.finished_unix_ms = rec.finished_unix_ms;
             e.send_terminal();
         }
+    }
+
+    /// Sets the bytes a job's folder takes (measured once a run has ended).
+    pub fn set_bytes(&self, id: &str, bytes: u64) {
+        if let Some(e) = self.lock().map.get_mut(id) {
+            e.bytes = bytes;
+        }
+    }
+
+    /// Bytes every job's folder takes together.
+    pub fn store_bytes(&self) -> u64 {
+        self.lock().map.values().map(|e| e.bytes).sum()
+    }
+
+    /// The record a retry of a failed or cancelled job persists (queued, its failure
+    /// cleared); the table is changed only by [`Jobs::requeue`], once that is on disk.
+    /// Err: the job's status, when it is not one a retry applies to.
+    pub fn retry_record(&self, id: &str) -> Option<Result<JobRecord, JobStatus>> {
+        let g = self.lock();
+        let e = g.map.get(id)?;
+        Some(match e.rec.status {
+            JobStatus::Failed | JobStatus::Cancelled => {
+                let mut rec = e.rec.clone();
+                rec.status = JobStatus::Queued;
+                rec.error = None;
+                rec.failure = None;
+                rec.finished_unix_ms = None;
+                Ok(rec)
+            }
+            s => Err(s),
+        })
+    }
+
+    /// Puts a retried job (its record persisted) back in the queue; false when it is no
+    /// longer failed or cancelled (another retry, or a deletion, came first).
+    pub fn requeue(&self, rec: JobRecord) -> bool {
+        let mut g = self.lock();
+        let Some(e) = g.map.get_mut(&rec.id) else {
+            return false;
+        };
+        if !matches!(e.rec.status, JobStatus::Failed | JobStatus::Cancelled) {
+            return false;
+        }
+        e.rec.status = JobStatus::Queued;
+        e.rec.error = None;
+        e.rec.failure = None;
+        e.rec.finished_unix_ms = None;
+        g.queue.push_back(rec.id);
+        drop(g);
+        self.wake.notify_one();
+        true
+    }
+
+    /// Takes a finished job out of the table (its folder is deleted next). Err: the status
+    /// of a job that is not finished, which is never removed.
+    pub fn remove(&self, id: &str) -> Option<Result<JobRecord, JobStatus>> {
+        let mut g = self.lock();
+        let status = g.map.get(id)?.rec.status;
+        if !status.is_terminal() {
+            return Some(Err(status));
+        }
+        g.map.remove(id).map(|e| Ok(e.rec))
+    }
+
+    /// Finished jobs, oldest finished first: (id, finished at, bytes).
+    pub fn finished_oldest_first(&self) -> Vec<(String, u64, u64)> {
+        let g = self.lock();
+        let mut v: Vec<(String, u64, u64)> = g
+            .map
+            .values()
+            .filter(|e| e.rec.status.is_terminal())
+            .map(|e| {
+                let at = e.rec.finished_unix_ms.unwrap_or(e.rec.created_unix_ms);
+                (e.rec.id.clone(), at, e.bytes)
+            })
+            .collect();
+        drop(g);
+        v.sort_by(|a, b| (a.1, &a.0).cmp(&(b.1, &b.0)));
+        v
     }
 
     /// Announces the terminal event of a job (after its record is persisted).

@@ -19,6 +19,9 @@ pub struct Metrics {
     /// Submissions whose scene is being built now, and the most there have been at once.
     pub builds_running: AtomicU64,
     pub builds_running_max: AtomicU64,
+    /// Finished jobs deleted on request (DELETE) and by the retention policy.
+    pub jobs_deleted_request: AtomicU64,
+    pub jobs_deleted_retention: AtomicU64,
 }
 
 /// Counts a submission's build as running while it lives.
@@ -77,6 +80,27 @@ impl Metrics {
             .map(|(st, n)| (format!("{{status=\"{}\"}}", st.as_str()), n.to_string()))
             .collect();
         metric("lsfm_jobs", "gauge", "Jobs by status.", &by_status);
+        metric(
+            "lsfm_store_bytes",
+            "gauge",
+            "Bytes the job store's folders take on disk (every job, any status).",
+            &one(jobs.store_bytes().to_string()),
+        );
+        metric(
+            "lsfm_jobs_deleted_total",
+            "counter",
+            "Finished jobs deleted.",
+            &[
+                (
+                    "{reason=\"request\"}".into(),
+                    load(&self.jobs_deleted_request),
+                ),
+                (
+                    "{reason=\"retention\"}".into(),
+                    load(&self.jobs_deleted_retention),
+                ),
+            ],
+        );
         metric(
             "lsfm_builds_running",
             "gauge",

@@ -10,7 +10,7 @@
 //! [`error`] (`ApiError` → status + JSON), [`jobs`] (table, queue, state changes, events),
 //! [`events`] (event payloads), [`sse`] (event streams), [`record`] (status record), [`store`] (durable folders),
 //! [`worker`] (render workers), [`stack`] (tar streaming), [`metrics`] (Prometheus text),
-//! [`bench`] (the service benchmark).
+//! [`retention`] (deleting finished jobs: on request and by the retention policy).
 
 pub mod auth;
 pub mod connections;
@@ -20,6 +20,7 @@ pub mod jobs;
 pub mod metrics;
 pub mod record;
 pub mod request_body;
+pub mod retention;
 pub mod routes;
 pub mod sse;
 pub mod stack_tar;
@@ -62,6 +63,8 @@ pub struct Config {
     pub connections: connections::ConnectionLimits,
     /// How long a shutdown waits for renders to checkpoint and connections to close.
     pub shutdown_grace: Duration,
+    /// Which finished jobs are deleted, and when (default: none).
+    pub retention: retention::Retention,
     #[doc(hidden)]
     pub test_hooks: TestHooks,
 }
@@ -112,6 +115,7 @@ impl Config {
             limits: Limits::service(),
             connections: connections::ConnectionLimits::default(),
             shutdown_grace: Duration::from_secs(10),
+            retention: retention::Retention::default(),
             test_hooks: TestHooks::default(),
         }
     }
@@ -132,6 +136,8 @@ pub struct Shared {
     /// permit is held by the build itself, until it ends, whether the client waits or not.
     pub checking: Arc<tokio::sync::Semaphore>,
     pub shutdown: CancellationToken,
+    /// Told when a job ends, so the retention policy is applied at once.
+    pub retention_wake: tokio::sync::Notify,
 }
 
 /// A running service.
@@ -189,6 +195,15 @@ impl Server {
 pub async fn start(config: Config) -> Result<Server, ServiceError> {
     config.check()?;
     let store = store::Store::open(&config.data)?;
+    let swept = store.sweep()?;
+    if swept != store::SweepReport::default() {
+        tracing::info!(
+            temp_files = swept.temp_files,
+            incomplete_folders = swept.incomplete_folders,
+            deleted_folders = swept.deleted_folders,
+            "removed what interrupted writes left in the store"
+        );
+    }
     let files_root = config
         .files
         .clone()
@@ -201,7 +216,8 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
     let recovered = store.load_all()?;
     let unfinished = recovered.iter().filter(|r| !r.status.is_terminal()).count();
     for rec in recovered {
-        jobs.recover(rec);
+        let bytes = store.job_bytes(&rec.id);
+        jobs.recover(rec, bytes);
     }
     if unfinished > 0 {
         tracing::info!(unfinished, "re-queued unfinished jobs found on disk");
@@ -226,10 +242,12 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
             std::thread::available_parallelism().map_or(2, |n| n.get()),
         )),
         shutdown: CancellationToken::new(),
+        retention_wake: tokio::sync::Notify::new(),
     });
     let workers = (0..workers_n)
         .map(|_| tokio::spawn(worker::run(shared.clone())))
         .collect();
+    tokio::spawn(retention::run(shared.clone()));
     let app = routes::router(shared.clone());
     let token = shared.shutdown.clone();
     let limits = shared.config.connections;

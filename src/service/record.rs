@@ -47,6 +47,42 @@ impl JobStatus {
     }
 }
 
+/// What made a job fail, for a client to decide what to do about it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureKind {
+    /// The store's disk (or quota) was full: free space, then POST /v1/jobs/{id}/retry.
+    DiskFull,
+    /// Another error of the store's files (permissions, a file where a folder should be).
+    Io,
+    /// The renderer stopped (a non-finite value, say).
+    Render,
+    /// The job's input could not be read or built any more (a data file changed).
+    Input,
+    /// A defect of the server (a panic); the job is not at fault.
+    Internal,
+}
+
+impl FailureKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FailureKind::DiskFull => "disk_full",
+            FailureKind::Io => "io",
+            FailureKind::Render => "render",
+            FailureKind::Input => "input",
+            FailureKind::Internal => "internal",
+        }
+    }
+}
+
+/// Why a job failed. A failed job stays failed (also across restarts) until it is retried
+/// explicitly (POST /v1/jobs/{id}/retry).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Failure {
+    pub kind: FailureKind,
+    pub message: String,
+}
+
 /// Which files the job writes (from its `outputs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Outputs {
@@ -66,8 +102,12 @@ pub struct JobRecord {
     pub started_unix_ms: Option<u64>,
     #[serde(default)]
     pub finished_unix_ms: Option<u64>,
+    /// The failure's message (kept for clients of the first API version).
     #[serde(default)]
     pub error: Option<String>,
+    /// What failed and why (failed jobs).
+    #[serde(default)]
+    pub failure: Option<Failure>,
     pub sections_total: usize,
     /// Samples one section costs (pixels × samples per pixel × channels).
     pub samples_per_section: u64,

@@ -5,9 +5,10 @@ use super::error::ApiError;
 use super::events::section_url;
 use super::jobs::CancelOutcome;
 use super::record::{now_ms, rfc3339, JobRecord, JobStatus};
+use super::retention::{self, DeleteError};
 use super::store::valid_id;
-use super::{auth, sse, stack_tar, submit, Shared};
-use crate::output::{section_exr_name, section_png_name, JobReport};
+use super::{auth, sse, stack_tar, submit, ServiceError, Shared};
+use crate::output::{is_disk_full, section_exr_name, section_png_name, JobReport};
 use axum::extract::rejection::QueryRejection;
 use axum::extract::{Path, Query, State};
 use axum::http::{header, StatusCode};
@@ -31,6 +32,7 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("GET", "/v1/jobs"),
     ("GET", "/v1/jobs/{id}"),
     ("DELETE", "/v1/jobs/{id}"),
+    ("POST", "/v1/jobs/{id}/retry"),
     ("GET", "/v1/jobs/{id}/sections/{k}"),
     ("GET", "/v1/jobs/{id}/spectra"),
     ("GET", "/v1/jobs/{id}/stack"),
@@ -46,7 +48,8 @@ pub fn handler(method: &str, path: &str) -> Option<MethodRouter<AppState>> {
         ("POST", "/v1/jobs") => post(submit::submit),
         ("GET", "/v1/jobs") => get(list_jobs),
         ("GET", "/v1/jobs/{id}") => get(get_job),
-        ("DELETE", "/v1/jobs/{id}") => delete(cancel_job),
+        ("DELETE", "/v1/jobs/{id}") => delete(cancel_or_delete_job),
+        ("POST", "/v1/jobs/{id}/retry") => post(retry_job),
         ("GET", "/v1/jobs/{id}/sections/{k}") => get(get_section),
         ("GET", "/v1/jobs/{id}/spectra") => get(get_spectra),
         ("GET", "/v1/jobs/{id}/stack") => get(get_stack),
@@ -112,6 +115,9 @@ fn view(rec: &JobRecord, percent: f64) -> Value {
     if rec.outputs.spectra {
         links["spectra"] = json!(format!("{base}/spectra"));
     }
+    if matches!(rec.status, JobStatus::Failed | JobStatus::Cancelled) {
+        links["retry"] = json!(format!("{base}/retry"));
+    }
     let now = (!rec.status.is_terminal()).then(now_ms);
     json!({
         "id": rec.id,
@@ -121,6 +127,7 @@ fn view(rec: &JobRecord, percent: f64) -> Value {
         "started_at": rec.started_unix_ms.map(rfc3339),
         "finished_at": rec.finished_unix_ms.map(rfc3339),
         "error": rec.error,
+        "failure": rec.failure,
         "attempts": rec.attempts,
         "progress": {
             "sections_done": rec.sections_done.len(),
@@ -193,8 +200,9 @@ async fn get_job(
 /// How long a cancel request waits for the render to stop before answering.
 const CANCEL_WAIT: Duration = Duration::from_secs(5);
 
-/// `DELETE /v1/jobs/{id}`: cancels; answers once the render has stopped.
-async fn cancel_job(
+/// `DELETE /v1/jobs/{id}`: cancels an unfinished job (answering once the render has
+/// stopped); deletes a finished one (done, failed or cancelled) with its files.
+async fn cancel_or_delete_job(
     State(s): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Json<Value>, ApiError> {
@@ -227,16 +235,66 @@ async fn cancel_job(
                 tracing::warn!(id = %id, "render still stopping after {CANCEL_WAIT:?}");
             }
         }
-        CancelOutcome::AlreadyCancelled(_) => {}
-        CancelOutcome::Finished(st) => {
-            return Err(ApiError::Conflict(format!(
-                "job {id} is already {}: there is nothing to cancel",
-                st.as_str()
-            )))
+        CancelOutcome::AlreadyCancelled(_) | CancelOutcome::Finished(_) => {
+            return delete_finished(&s, &id).await
         }
     }
     let (rec, p) = find(&s, &id)?;
     Ok(Json(view(&rec, p)))
+}
+
+/// Deletes a finished job and its folder.
+async fn delete_finished(s: &AppState, id: &str) -> Result<Json<Value>, ApiError> {
+    let rec = retention::delete_job(s, id).await.map_err(|e| match e {
+        DeleteError::NotFound(_) => not_found(id),
+        // it was retried meanwhile: it runs again
+        DeleteError::NotFinished { .. } => ApiError::Conflict(e.to_string()),
+        _ => ApiError::Internal(e.to_string()),
+    })?;
+    s.metrics
+        .jobs_deleted_request
+        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    tracing::info!(id = %id, "finished job deleted");
+    Ok(Json(
+        json!({ "id": rec.id, "status": rec.status, "deleted": true }),
+    ))
+}
+
+/// `POST /v1/jobs/{id}/retry`: a failed or cancelled job back in the queue; it resumes,
+/// keeping its finished sections. A failed job stays failed until this is asked.
+async fn retry_job(
+    State(s): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<(StatusCode, Json<Value>), ApiError> {
+    find(&s, &id)?;
+    let rec = match s.jobs.retry_record(&id).ok_or_else(|| not_found(&id))? {
+        Ok(rec) => rec,
+        Err(st) => {
+            return Err(ApiError::Conflict(format!(
+                "job {id} is {}: only a failed or cancelled job is retried",
+                st.as_str()
+            )))
+        }
+    };
+    // durable first: a retried job is queued also after a restart
+    let (storer, queued) = (s.clone(), rec.clone());
+    tokio::task::spawn_blocking(move || storer.store.save(&queued))
+        .await
+        .map_err(|e| ApiError::Internal(e.to_string()))?
+        .map_err(|e| match &e {
+            ServiceError::Store { source, .. } if is_disk_full(source) => {
+                ApiError::InsufficientStorage(e.to_string())
+            }
+            _ => ApiError::Internal(e.to_string()),
+        })?;
+    if !s.jobs.requeue(rec) {
+        return Err(ApiError::Conflict(format!(
+            "job {id} changed meanwhile: it is no longer failed or cancelled"
+        )));
+    }
+    tracing::info!(id = %id, "job retried");
+    let (rec, p) = find(&s, &id)?;
+    Ok((StatusCode::ACCEPTED, Json(view(&rec, p))))
 }
 
 /// `GET /v1/jobs/{id}/sections/{k}?format=exr|png`.

@@ -14,6 +14,9 @@ use std::sync::{Condvar, Mutex};
 
 const REQUEST: &str = "request.json";
 const STATUS: &str = "status.json";
+/// Prefix of a job folder being deleted (renamed first, so a deletion cut short by a crash
+/// never brings the job back; what is left is removed at the next start).
+const TRASH_PREFIX: &str = ".deleted-";
 
 /// The job folders on local disk.
 #[derive(Debug)]
@@ -171,6 +174,82 @@ impl Store {
         })
     }
 
+    /// Start-up clean-up, before the jobs are loaded: temporary files left by writes a crash
+    /// (or a full disk) cut short; job folders without a status record, which a crash or an
+    /// error between `allocate` and `create` left (never acknowledged: the client got no
+    /// 202); and folders whose deletion a crash interrupted. Returns how many of each went.
+    pub fn sweep(&self) -> Result<SweepReport, ServiceError> {
+        let mut report = SweepReport::default();
+        let entries = std::fs::read_dir(&self.jobs_dir).map_err(io_err(&self.jobs_dir))?;
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let path = entry.path();
+            if name.starts_with(TRASH_PREFIX) {
+                if std::fs::remove_dir_all(&path).is_ok() {
+                    report.deleted_folders += 1;
+                }
+                continue;
+            }
+            if !valid_id(&name) {
+                continue;
+            }
+            if !path.join(STATUS).exists() {
+                if std::fs::remove_dir_all(&path).is_ok() {
+                    report.incomplete_folders += 1;
+                }
+                continue;
+            }
+            report.temp_files +=
+                remove_temp_files_in(&path) + remove_temp_files_in(&path.join("out"));
+        }
+        Ok(report)
+    }
+
+    /// Removes a job's temporary files (those of writes that failed, which `write_atomic`
+    /// removes itself unless the process died first).
+    pub fn remove_temp_files(&self, id: &str) -> usize {
+        let dir = self.job_dir(id);
+        remove_temp_files_in(&dir) + remove_temp_files_in(&dir.join("out"))
+    }
+
+    /// Removes a folder `allocate` made whose `create` failed (the submission was refused).
+    pub fn discard(&self, id: &str) {
+        let _ = std::fs::remove_dir_all(self.job_dir(id));
+    }
+
+    /// Deletes a job's folder: renamed out of the store first (atomic: the job is gone
+    /// from the next start on), then removed.
+    pub fn delete(&self, id: &str) -> Result<(), ServiceError> {
+        let dir = self.job_dir(id);
+        let trash = self.jobs_dir.join(format!("{TRASH_PREFIX}{id}"));
+        std::fs::rename(&dir, &trash).map_err(io_err(&dir))?;
+        self.jobs_dir_sync
+            .sync(&self.jobs_dir)
+            .map_err(io_err(&self.jobs_dir))?;
+        std::fs::remove_dir_all(&trash).map_err(io_err(&trash))
+    }
+
+    /// Bytes a job's folder takes (its files' lengths).
+    pub fn job_bytes(&self, id: &str) -> u64 {
+        tree_bytes(&self.job_dir(id))
+    }
+
+    /// Bytes the files of section k of a job take (counted as each section lands, so the
+    /// store's size needs no walk of the folder per section).
+    pub fn section_bytes(&self, id: &str, k: usize) -> u64 {
+        let out = self.out_dir(id);
+        [
+            crate::output::section_exr_name(k),
+            crate::output::section_png_name(k),
+            crate::output::stack_spill_name(k),
+            report::section_record_name(k),
+        ]
+        .iter()
+        .filter_map(|n| std::fs::metadata(out.join(n)).ok())
+        .map(|m| m.len())
+        .sum()
+    }
+
     /// Lets another server have the data directory (called once this one has shut down:
     /// its handles on the store may outlive it a moment, the lock should not).
     pub fn release_lock(&self) {
@@ -267,10 +346,61 @@ impl Store {
     }
 }
 
+/// What [`Store::sweep`] removed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SweepReport {
+    pub temp_files: usize,
+    pub incomplete_folders: usize,
+    pub deleted_folders: usize,
+}
+
+/// Removes the temporary files (see [`crate::output::TEMP_SUFFIX`]) directly in `dir`.
+fn remove_temp_files_in(dir: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    entries
+        .flatten()
+        .filter(|e| {
+            e.file_name()
+                .to_str()
+                .is_some_and(|n| n.ends_with(crate::output::TEMP_SUFFIX))
+        })
+        .filter(|e| std::fs::remove_file(e.path()).is_ok())
+        .count()
+}
+
+/// The lengths of the files under `dir` (symbolic links not followed).
+fn tree_bytes(dir: &Path) -> u64 {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    entries
+        .flatten()
+        .filter_map(|e| {
+            let m = e.metadata().ok()?;
+            Some(if m.is_dir() {
+                tree_bytes(&e.path())
+            } else {
+                m.len()
+            })
+        })
+        .sum()
+}
+
+/// An output write's error as the store's, keeping its I/O kind (a full disk stays one).
 fn out_err(dir: &Path) -> impl FnOnce(crate::output::OutputError) -> ServiceError + '_ {
-    move |e| ServiceError::Store {
-        path: dir.to_path_buf(),
-        source: io::Error::other(e.to_string()),
+    move |e| {
+        let source = match &e {
+            crate::output::OutputError::Io { source, .. } => {
+                io::Error::new(source.kind(), e.to_string())
+            }
+            _ => io::Error::other(e.to_string()),
+        };
+        ServiceError::Store {
+            path: dir.to_path_buf(),
+            source,
+        }
     }
 }
 

@@ -80,6 +80,7 @@ pub async fn submit(
         started_unix_ms: None,
         finished_unix_ms: None,
         error: None,
+        failure: None,
         sections_total: prepared.scene.sections_z.len(),
         samples_per_section: crate::render::acquisition::samples_per_section(&prepared.scene),
         outputs: super::record::Outputs {
@@ -95,17 +96,27 @@ pub async fn submit(
     drop(prepared);
     // durable before the 202
     let storer = s.clone();
-    let rec = tokio::task::spawn_blocking(move || {
+    let (rec, bytes) = tokio::task::spawn_blocking(move || {
         rec.id = storer.store.allocate(created)?;
-        storer.store.create(&rec, &text)?;
-        Ok::<_, super::ServiceError>(rec)
+        if let Err(e) = storer.store.create(&rec, &text) {
+            // never acknowledged: nothing of it may stay behind
+            storer.store.discard(&rec.id);
+            return Err(e);
+        }
+        let bytes = storer.store.job_bytes(&rec.id);
+        Ok::<_, super::ServiceError>((rec, bytes))
     })
     .await
     .map_err(|e| ApiError::Internal(format!("storing the job: {e}")))?
-    .map_err(|e| ApiError::Internal(e.to_string()))?;
+    .map_err(|e| match &e {
+        super::ServiceError::Store { source, .. } if crate::output::is_disk_full(source) => {
+            ApiError::InsufficientStorage(e.to_string())
+        }
+        _ => ApiError::Internal(e.to_string()),
+    })?;
     let id = rec.id.clone();
     tracing::info!(id = %id, name = %rec.name, sections = rec.sections_total, "job queued");
-    reservation.commit(rec);
+    reservation.commit(rec, bytes);
     s.metrics
         .jobs_submitted
         .fetch_add(1, std::sync::atomic::Ordering::Relaxed);

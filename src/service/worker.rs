@@ -4,9 +4,10 @@
 
 use super::error::ServiceError;
 use super::jobs::Claimed;
-use super::record::{now_ms, JobRecord, JobStatus};
+use super::record::{now_ms, Failure, FailureKind, JobRecord, JobStatus};
 use super::Shared;
 use crate::job::{self, JobError};
+use crate::output::{is_disk_full, OutputError};
 use crate::render::{Control, RenderError};
 use std::panic::AssertUnwindSafe;
 use std::sync::atomic::Ordering;
@@ -33,7 +34,30 @@ impl RunError {
             RunError::Job(JobError::Render(RenderError::Cancelled))
         )
     }
+
+    /// What failed, for the job's record.
+    fn failure(&self) -> Failure {
+        let kind = match self {
+            RunError::Store(ServiceError::Store { source, .. }) if is_disk_full(source) => {
+                FailureKind::DiskFull
+            }
+            RunError::Job(JobError::Output(e)) if e.is_disk_full() => FailureKind::DiskFull,
+            RunError::Store(_) | RunError::Job(JobError::Output(OutputError::Io { .. })) => {
+                FailureKind::Io
+            }
+            RunError::Job(e) if e.is_input_error() => FailureKind::Input,
+            RunError::Job(JobError::Output(_)) => FailureKind::Internal,
+            RunError::Job(_) => FailureKind::Render,
+        };
+        Failure {
+            kind,
+            message: self.to_string(),
+        }
+    }
 }
+
+/// How often a terminal status that could not be written is tried again.
+const PERSIST_RETRY: Duration = Duration::from_secs(2);
 
 /// One worker: renders queued jobs one after another until the queue is closed.
 pub async fn run(shared: Arc<Shared>) {
@@ -73,7 +97,7 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
             _ = tick.tick() => shared.jobs.publish_progress(&id),
         }
     };
-    let (status, error) = match result {
+    let (status, failure) = match result {
         Ok(Ok(Ok(()))) => (JobStatus::Done, None),
         Ok(Ok(Err(e))) if e.is_cancelled() => {
             if shared.jobs.user_cancelled(&id) {
@@ -82,7 +106,7 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
                 (JobStatus::Queued, None)
             }
         }
-        Ok(Ok(Err(e))) => (JobStatus::Failed, Some(e.to_string())),
+        Ok(Ok(Err(e))) => (JobStatus::Failed, Some(e.failure())),
         Ok(Err(panic)) => {
             shared.metrics.job_panics.fetch_add(1, Ordering::Relaxed);
             let msg = panic
@@ -92,16 +116,24 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
                 .unwrap_or_else(|| "unknown panic".into());
             (
                 JobStatus::Failed,
-                Some(format!("internal error: the render panicked: {msg}")),
+                Some(Failure {
+                    kind: FailureKind::Internal,
+                    message: format!("internal error: the render panicked: {msg}"),
+                }),
             )
         }
         Err(e) => (
             JobStatus::Failed,
-            Some(format!("internal error: render task: {e}")),
+            Some(Failure {
+                kind: FailureKind::Internal,
+                message: format!("internal error: render task: {e}"),
+            }),
         ),
     };
-    match &error {
-        Some(e) => tracing::warn!(status = status.as_str(), error = %e, "job ended"),
+    match &failure {
+        Some(f) => {
+            tracing::warn!(status = status.as_str(), kind = f.kind.as_str(), error = %f.message, "job ended")
+        }
         None => tracing::info!(status = status.as_str(), "job ended"),
     }
     // durable first, announced second
@@ -109,15 +141,64 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
         return;
     };
     rec.status = status;
-    rec.error = error;
+    rec.error = failure.as_ref().map(|f| f.message.clone());
+    rec.failure = failure;
     rec.finished_unix_ms = status.is_terminal().then(now_ms);
-    let (storer, finished) = (shared.clone(), rec.clone());
-    match tokio::task::spawn_blocking(move || storer.store.save(&finished)).await {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => tracing::error!(error = %e, "could not persist the job's status"),
-        Err(e) => tracing::error!(error = %e, "could not persist the job's status"),
-    }
+    persist_outcome(shared, &rec).await;
     shared.jobs.finish(rec);
+    let (measurer, measured) = (shared.clone(), id.clone());
+    if let Ok(bytes) =
+        tokio::task::spawn_blocking(move || measurer.store.job_bytes(&measured)).await
+    {
+        shared.jobs.set_bytes(&id, bytes);
+    }
+    // a finished job may be one too many for the retention policy
+    shared.retention_wake.notify_one();
+}
+
+/// Writes a run's outcome to status.json. The job's temporary files go first (a write that
+/// failed on a full disk may have left one; its space is what the record needs). Should
+/// that write fail too, it is tried again until it succeeds or the server stops, so a
+/// failure once reported stays the job's state on disk rather than reverting to "running"
+/// (hence re-queued) at the next start.
+async fn persist_outcome(shared: &Arc<Shared>, rec: &JobRecord) {
+    let save = |rec: JobRecord| {
+        let storer = shared.clone();
+        async move {
+            tokio::task::spawn_blocking(move || {
+                storer.store.remove_temp_files(&rec.id);
+                storer.store.save(&rec)
+            })
+            .await
+            .map_err(|e| e.to_string())?
+            .map_err(|e| e.to_string())
+        }
+    };
+    let Err(e) = save(rec.clone()).await else {
+        return;
+    };
+    tracing::error!(error = %e, "could not persist the job's status: trying again");
+    let (shared, rec) = (shared.clone(), rec.clone());
+    tokio::spawn(async move {
+        loop {
+            tokio::select! {
+                _ = shared.shutdown.cancelled() => return,
+                _ = tokio::time::sleep(PERSIST_RETRY) => {}
+            }
+            // a retry or a deletion since then has its own record
+            match shared.jobs.get(&rec.id) {
+                Some((now, _)) if now.status == rec.status => {}
+                _ => return,
+            }
+            let storer = shared.clone();
+            let r = rec.clone();
+            let saved = tokio::task::spawn_blocking(move || storer.store.save(&r)).await;
+            if matches!(saved, Ok(Ok(()))) {
+                tracing::info!(id = %rec.id, "job status persisted");
+                return;
+            }
+        }
+    });
 }
 
 /// Renders the job's missing sections into its folder (blocking).
@@ -133,7 +214,8 @@ fn render(s: &Shared, rec: &JobRecord, ctl: &Control) -> Result<(), RunError> {
     job::run_to_dir(&prepared, &out, ctl, true, |r| {
         let samples: u64 = r.channels.iter().map(|c| c.samples).sum();
         s.metrics.section(samples, r.seconds);
-        s.jobs.section_done(&rec.id, r.index, r.seconds);
+        let bytes = s.store.section_bytes(&rec.id, r.index);
+        s.jobs.section_done(&rec.id, r.index, r.seconds, bytes);
     })?;
     Ok(())
 }
