@@ -128,6 +128,9 @@ mod tests {
             .unwrap_err()
             .contains("unknown unit"));
         assert!(parse_bytes("0").unwrap_err().contains("out of range"));
+        for bad in ["G", "-5G", "1e9", "99999999999T", ""] {
+            assert!(parse_bytes(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]
