@@ -220,6 +220,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                         p.scene.objective.height,
                         p.scene.samples_per_pixel
                     );
+                    for w in &p.scene.warnings {
+                        eprintln!("warning: {w}");
+                    }
                     Ok(ExitCode::SUCCESS)
                 }
                 Err(e) => Ok(report_bad_job(&job, &e)),
@@ -393,6 +396,9 @@ fn render(
         pool.current_num_threads(),
         out.display()
     );
+    for w in &job.scene.warnings {
+        eprintln!("warning: {w}");
+    }
     let bar = progress_bar(&ctl);
     let t0 = Instant::now();
     let result = pool.install(|| {

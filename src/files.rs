@@ -6,18 +6,85 @@ use crate::physics::spectrum::Spectrum;
 use std::path::{Component, Path, PathBuf};
 use thiserror::Error;
 
-/// A build failure, with the JSON path of the field at fault.
+/// A build failure, with the JSON path of the field at fault, and any further failures found
+/// in the same pass (a tissue's bad files: every one is named, not only the first).
 #[derive(Debug, Error, Clone, PartialEq)]
-#[error("{path}: {message}")]
+#[error("{path}: {message}{}", more_text(more))]
 pub struct BuildError {
     pub path: String,
     pub message: String,
+    /// Further (path, message) pairs, in the order found.
+    pub more: Vec<(String, String)>,
+}
+
+/// The further failures of a [`BuildError`] (or of a specimen's error), as "; path: message".
+pub fn more_text(more: &[(String, String)]) -> String {
+    more.iter().map(|(p, m)| format!("; {p}: {m}")).collect()
 }
 
 pub fn err(path: impl Into<String>, message: impl Into<String>) -> BuildError {
     BuildError {
         path: path.into(),
         message: message.into(),
+        more: Vec::new(),
+    }
+}
+
+impl BuildError {
+    /// Every (path, message) this error holds: the first, then the further ones.
+    pub fn all(&self) -> Vec<(String, String)> {
+        std::iter::once((self.path.clone(), self.message.clone()))
+            .chain(self.more.iter().cloned())
+            .collect()
+    }
+}
+
+/// Where in a file a reader stopped, and what it expected there (every file reader's error:
+/// SWC, CSV placements, meshes, volume headers and TIFFs). It holds positions and what was
+/// expected, never the file's text: the file named may not be the job's own (a confined
+/// service reads only inside its data directory, but the error goes back to the client).
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("{at}: expected {expected}")]
+pub struct ParseError {
+    pub at: Place,
+    /// What the reader expected, in words; built from the format's rules and counts, never
+    /// from a token of the file.
+    pub expected: String,
+}
+
+/// A position in a file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Place {
+    /// A 1-based line of a text file.
+    Line(usize),
+    /// A 1-based line and the 1-based whitespace- or comma-separated field on it.
+    Field { line: usize, field: usize },
+    /// A byte offset of a binary file.
+    Byte(usize),
+    /// The `index`-th (0-based) record of a binary file: `"triangle"`, `"page"`, …
+    Item { what: &'static str, index: usize },
+    /// The file as a whole.
+    File,
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Place::Line(l) => write!(f, "line {l}"),
+            Place::Field { line, field } => write!(f, "line {line}, field {field}"),
+            Place::Byte(b) => write!(f, "byte {b}"),
+            Place::Item { what, index } => write!(f, "{what} {index}"),
+            Place::File => write!(f, "the file"),
+        }
+    }
+}
+
+impl ParseError {
+    pub fn new(at: Place, expected: impl Into<String>) -> Self {
+        Self {
+            at,
+            expected: expected.into(),
+        }
     }
 }
 

@@ -27,10 +27,11 @@ impl JobError {
     pub fn issues(&self) -> Vec<SpecIssue> {
         match self {
             JobError::Spec(e) => e.issues(),
-            JobError::Build(b) => vec![SpecIssue {
-                path: b.path.clone(),
-                message: b.message.clone(),
-            }],
+            JobError::Build(b) => b
+                .all()
+                .into_iter()
+                .map(|(path, message)| SpecIssue { path, message })
+                .collect(),
             _ => Vec::new(),
         }
     }

@@ -87,21 +87,14 @@ fn bad_columns_name_the_line() {
 fn missing_parent_names_the_line() {
     let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 1\n3 3 2 0 0 1 7\n");
     assert_eq!(line, 3);
-    assert_eq!(kind, SwcErrorKind::MissingParent { id: 3, parent: 7 });
+    assert_eq!(kind, SwcErrorKind::MissingParent);
 }
 
 #[test]
 fn forward_parent_names_the_line() {
     let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 3\n3 3 2 0 0 1 1\n");
     assert_eq!(line, 2);
-    assert_eq!(
-        kind,
-        SwcErrorKind::ForwardParent {
-            id: 2,
-            parent: 3,
-            parent_line: 3
-        }
-    );
+    assert_eq!(kind, SwcErrorKind::ForwardParent { parent_line: 3 });
 }
 
 #[test]
@@ -111,30 +104,94 @@ fn cycles_name_the_line() {
     assert!(line == 2 || line == 3);
     let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 2\n");
     assert_eq!(line, 2);
-    assert!(matches!(kind, SwcErrorKind::Cycle { id: 2, .. }));
+    assert_eq!(
+        kind,
+        SwcErrorKind::Cycle {
+            cycle: "2 → 2".into()
+        }
+    );
 }
 
 #[test]
 fn several_roots_name_the_line() {
     let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 1\n3 3 9 0 0 1 -1\n");
     assert_eq!(line, 3);
-    assert_eq!(
-        kind,
-        SwcErrorKind::SeveralRoots {
-            id: 3,
-            first_line: 1
-        }
-    );
+    assert_eq!(kind, SwcErrorKind::SeveralRoots { first_line: 1 });
 }
 
 #[test]
 fn non_positive_radii_name_the_line() {
     let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 0 1\n");
-    assert_eq!((line, kind), (2, SwcErrorKind::NonPositiveRadius(0.0)));
-    let (line, _) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 1\n3 3 2 0 0 -0.5 2\n");
-    assert_eq!(line, 3);
+    assert_eq!((line, kind), (2, SwcErrorKind::ZeroRadius));
+    let (line, kind) = err_line("1 1 0 0 0 5 -1\n2 3 1 0 0 1 1\n3 3 2 0 0 -0.5 2\n");
+    assert_eq!((line, kind), (3, SwcErrorKind::NegativeRadius));
     // read as |r| only when asked
-    assert!(swc::parse_with("1 1 0 0 0 5 -1\n2 3 1 0 0 -0.5 1\n", true).is_ok());
+    let abs = swc::RadiusRules {
+        abs_negative: true,
+        zero_as: None,
+    };
+    assert!(swc::parse_with("1 1 0 0 0 5 -1\n2 3 1 0 0 -0.5 1\n", abs).is_ok());
+}
+
+#[test]
+fn each_radius_hint_appears_only_where_it_applies() {
+    let zero = swc::parse("1 1 0 0 0 5 -1\n2 3 1 0 0 0 1\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        zero.contains("zero_radii") && !zero.contains("negative_radii"),
+        "{zero}"
+    );
+    let neg = swc::parse("1 1 0 0 0 5 -1\n2 3 1 0 0 -1 1\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        neg.contains("negative_radii") && !neg.contains("zero_radii"),
+        "{neg}"
+    );
+}
+
+/// A soma as MorphIO writes it: a contour of points with radius 0 (here a hexagon of
+/// circumradius 4 about (10, 0, 0), open: the last point is not back at the first).
+const MORPHIO_CONTOUR: &str = "1 1 14 0 0 0 -1\n2 1 12 3.4641 0 0 1\n3 1 8 3.4641 0 0 2\n\
+4 1 6 0 0 0 3\n5 1 8 -3.4641 0 0 4\n6 1 12 -3.4641 0 0 5\n7 3 20 0 0 1 1\n8 3 30 0 0 0.5 7\n";
+
+#[test]
+fn a_morphio_soma_contour_of_zero_radii_is_read_as_its_outline() {
+    let m = swc::parse(MORPHIO_CONTOUR).unwrap();
+    match m.soma {
+        Soma::Sphere { center, radius } => {
+            assert!(
+                (center[0] - 10.0).abs() < 1e-9 && center[1].abs() < 1e-9,
+                "{center:?}"
+            );
+            // every contour point is 4 from the centroid
+            assert!((radius - 4.0).abs() < 1e-4, "{radius}");
+        }
+        s => panic!("expected the outline's sphere, got {s:?}"),
+    }
+    assert!(m.zero_radius_lines.is_empty());
+    // a stack of soma points with radius 0 is an outline too
+    let m = swc::parse("1 1 0 0 0 0 -1\n2 1 0 6 0 0 1\n3 3 0 0 5 1 1\n").unwrap();
+    assert!(matches!(m.soma, Soma::Sphere { radius, .. } if (radius - 3.0).abs() < 1e-9));
+}
+
+#[test]
+fn a_zero_radius_off_the_soma_is_refused_or_read_as_half_a_voxel_when_asked() {
+    let text = "1 1 0 0 0 5 -1\n2 3 10 0 0 0 1\n3 3 20 0 0 1 2\n";
+    assert_eq!(err_line(text), (2, SwcErrorKind::ZeroRadius));
+    let rules = swc::RadiusRules {
+        abs_negative: false,
+        zero_as: Some(0.25),
+    };
+    let m = swc::parse_with(text, rules).unwrap();
+    assert_eq!(m.points[1].radius, 0.25);
+    assert_eq!(m.zero_radius_lines, vec![2]);
+    // a one-point soma of radius 0 has no outline: the same rule
+    assert_eq!(
+        err_line("1 1 0 0 0 0 -1\n2 3 10 0 0 1 1\n"),
+        (1, SwcErrorKind::ZeroRadius)
+    );
 }
 
 fn bounds(prims: &[neuron::Prim]) -> ([f64; 3], [f64; 3]) {
@@ -185,11 +242,15 @@ fn reference_reconstructions_read_converge_and_match_their_frusta() {
             Ok(m) => m,
             Err(e) => {
                 assert!(
-                    matches!(e.kind, SwcErrorKind::NonPositiveRadius(r) if r < 0.0),
+                    matches!(e.kind, SwcErrorKind::NegativeRadius),
                     "{}: {e}",
                     f.display()
                 );
-                swc::parse_with(&text, true).unwrap()
+                let abs = swc::RadiusRules {
+                    abs_negative: true,
+                    zero_as: None,
+                };
+                swc::parse_with(&text, abs).unwrap()
             }
         };
         let frusta = neuron::frusta_volume(&m, 1.0, Compartments::ALL);

@@ -122,6 +122,49 @@ fn placement_csv_puts_neurons_where_it_says() {
 }
 
 #[test]
+fn a_tissue_with_several_bad_files_names_every_one() {
+    let d = dir("tissue-bad-files");
+    std::fs::write(d.join("neurons/c.swc"), "1 1 0 0 0 5 -1\n2 3 1 0 0 1 9\n").unwrap();
+    std::fs::write(d.join("neurons/d.swc"), "1 1 0 0 0 5 -1\n2 3 x 0 0 1 1\n").unwrap();
+    let load = |objects: &str| {
+        lsfm::spec::load(&format!("{HEAD}{objects} }} }}"), &Limits::default()).unwrap()
+    };
+    // files: each bad file under its own JSON path, the good one not at all
+    let spec = load(
+        r#"[ { "type": "tissue", "files": ["neurons/c.swc", "neurons/a.swc", "neurons/d.swc"],
+               "dyes": ["EGFP"], "concentration_uM": 2 } ]"#,
+    );
+    let e = lsfm::job::prepare(
+        &serde_json::to_string(&spec).unwrap(),
+        &Limits::default(),
+        &DataDir::confined(&d),
+    )
+    .expect_err("bad files refused");
+    let issues: Vec<String> = e.issues().iter().map(|i| i.to_string()).collect();
+    assert_eq!(issues.len(), 2, "{issues:?}");
+    assert!(
+        issues[0].starts_with("specimen.objects[0].files[0]: neurons/c.swc: line 2"),
+        "{issues:?}"
+    );
+    assert!(
+        issues[1].starts_with("specimen.objects[0].files[2]: neurons/d.swc: line 2"),
+        "{issues:?}"
+    );
+    // a directory: both bad files named, under the directory's path
+    std::fs::remove_file(d.join("neurons/notes.txt")).unwrap();
+    let spec = load(
+        r#"[ { "type": "tissue", "directory": "neurons", "dyes": ["EGFP"], "concentration_uM": 2 } ]"#,
+    );
+    let e = lsfm::commands::specimen::export(&spec, &DataDir::confined(&d), &d.join("out"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("neurons/c.swc: line 2") && e.contains("neurons/d.swc: line 2"),
+        "{e}"
+    );
+}
+
+#[test]
 fn tiff_volume_maps_values_to_concentration_and_a_label_volume_to_labels() {
     use tiff::encoder::{colortype, TiffEncoder};
     let d = dir("volume");

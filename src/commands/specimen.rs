@@ -53,10 +53,7 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, Expor
             .map(|i| (i + 1) as u8)
     };
     let (g, report): (Grid, SpecimenReport) =
-        build_specimen(&spec.specimen, spec.seed, &dye_index, data).map_err(|e| BuildError {
-            path: e.path,
-            message: e.message,
-        })?;
+        build_specimen(&spec.specimen, spec.seed, &dye_index, data).map_err(BuildError::from)?;
     let voxelize_s = t0.elapsed().as_secs_f64();
     std::fs::create_dir_all(out).map_err(|source| OutputError::Io {
         path: out.to_path_buf(),
@@ -83,6 +80,8 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, Expor
         "image_axes": "columns along +x, rows along -y (row 0 at the largest y), planes along +z from origin_um[2]",
         "labels": label_table(&g),
         "neurons": report.neurons,
+        "meshes": report.meshes,
+        "warnings": report.warnings,
     });
     let bytes = serde_json::to_vec_pretty(&summary).map_err(|e| OutputError::Encode {
         what: "specimen.json".into(),

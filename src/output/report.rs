@@ -69,6 +69,9 @@ pub struct JobReport {
     sheet_thickness_um: f64,
     channels: Vec<ChannelInfo>,
     dyes: Vec<String>,
+    /// The build's warnings (Scene::warnings).
+    #[serde(default)]
+    warnings: Vec<String>,
     pub sections: BTreeMap<usize, SectionRecord>,
 }
 
@@ -107,6 +110,7 @@ impl JobReport {
                 })
                 .collect(),
             dyes: scene.dyes.iter().map(|d| d.name.clone()).collect(),
+            warnings: scene.warnings.clone(),
             sections: BTreeMap::new(),
         }
     }
@@ -291,6 +295,7 @@ impl JobReport {
             "sections_done": self.sections.len(),
             "sections_z_um": self.sections_z,
             "sections": sections,
+            "warnings": self.warnings,
             "totals": { "seconds": seconds, "samples": samples,
                         "samples_per_second": if seconds > 0.0 { samples as f64 / seconds } else { 0.0 } },
         })

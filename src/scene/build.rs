@@ -125,8 +125,10 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
             .position(|d| d.answers_to(name))
             .map(|i| (i + 1) as u8)
     };
-    let grid = specimen::build_grid(&spec.specimen, spec.seed, &dye_index, data)
-        .map_err(|e| err(e.path, e.message))?;
+    let (grid, report) = specimen::build_specimen(&spec.specimen, spec.seed, &dye_index, data)?;
+    for w in &report.warnings {
+        tracing::warn!(job = %spec.name, "{w}");
+    }
     let mut max_density = vec![0.0f64; dyes.len()];
     grid.for_each_occupied(|_, _, _, tag, c| {
         let d = (tag >> 24) as usize - 1;
@@ -239,6 +241,7 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
         samples_per_pixel: spec.sampling.samples_per_pixel,
         exposure_s: spec.exposure_s,
         noise,
+        warnings: report.warnings,
     })
 }
 
@@ -250,7 +253,9 @@ mod tests {
     fn a_spec_without_its_defaults_filled_is_a_build_error_naming_the_path() {
         let doc = serde_json::json!({
             "version": 1,
-            "specimen": { "voxel_size_um": 1.0, "size_um": [8, 8, 8], "objects": [] },
+            "specimen": { "voxel_size_um": 1.0, "size_um": [8, 8, 8], "objects": [
+                { "type": "box", "center_um": [0, 0, 0], "size_um": [2, 2, 2], "dye": "EGFP", "concentration_uM": 1 }
+            ] },
             "sheet": { "profile": "gaussian", "thickness_um": 3 },
             "objective": { "na": 0.5, "magnification": 10, "pixel_pitch_um": 6.5, "pixels": [8, 8] },
             "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],

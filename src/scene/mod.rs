@@ -52,6 +52,10 @@ pub struct Scene {
     pub samples_per_pixel: u32,
     pub exposure_s: Option<f64>,
     pub noise: Option<NoiseModel>,
+    /// What the build found worth telling (objects cropped by the block, zero radii read as
+    /// half a voxel), each naming its JSON path: `lsfm check` and `render` print them,
+    /// summary.json and the service's job status hold them.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {

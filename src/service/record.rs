@@ -84,6 +84,9 @@ pub struct JobRecord {
     /// Seconds spent rendering, over all runs.
     #[serde(default)]
     pub render_seconds: f64,
+    /// The build's warnings (objects cropped by the block, …), from the job's scene.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// Milliseconds since the Unix epoch.

@@ -121,6 +121,7 @@ fn view(rec: &JobRecord, percent: f64) -> Value {
         "started_at": rec.started_unix_ms.map(rfc3339),
         "finished_at": rec.finished_unix_ms.map(rfc3339),
         "error": rec.error,
+        "warnings": rec.warnings,
         "attempts": rec.attempts,
         "progress": {
             "sections_done": rec.sections_done.len(),

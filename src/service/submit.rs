@@ -91,6 +91,7 @@ pub async fn submit(
         resumed_sections: 0,
         sections_done: BTreeSet::new(),
         render_seconds: 0.0,
+        warnings: prepared.scene.warnings.clone(),
     };
     drop(prepared);
     // durable before the 202

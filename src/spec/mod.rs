@@ -179,6 +179,8 @@ pub enum ObjectSpec {
         compartments: Vec<Compartment>,
         #[serde(default)]
         negative_radii: NegativeRadii,
+        #[serde(default)]
+        zero_radii: ZeroRadii,
     },
     /// A block of many neurons from SWC files, each with its own label (`label`, `label`+1, …
     /// in placement order), cropped at the block's faces.
@@ -217,6 +219,8 @@ pub enum ObjectSpec {
         compartments: Vec<Compartment>,
         #[serde(default)]
         negative_radii: NegativeRadii,
+        #[serde(default)]
+        zero_radii: ZeroRadii,
     },
     /// Synthetic neurons (soma, dendritic trees, an axon) generated from the seed.
     ProceduralNeurons {
@@ -306,13 +310,26 @@ fn all_compartments() -> Vec<Compartment> {
 }
 
 /// What a negative SWC radius means: an error (the default), or its absolute value (some
-/// archived NeuroMorpho.Org reconstructions carry a stray sign). Zero is always an error.
+/// archived NeuroMorpho.Org reconstructions carry a stray sign). Zero radii: [`ZeroRadii`].
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum NegativeRadii {
     #[default]
     Error,
     Absolute,
+}
+
+/// What a zero SWC radius on a neurite point or a one-point soma means: an error (the
+/// default; `"refuse"` is accepted for it), or half the specimen's voxel edge, in µm after
+/// `scale` (`"min_voxel"`), with a warning naming the file and the number of points. A soma
+/// given by several points (an outline, or a stack) needs no radii: MorphIO writes 0 there.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ZeroRadii {
+    #[default]
+    #[serde(alias = "refuse")]
+    Error,
+    MinVoxel,
 }
 
 /// How placed neurons are turned: `random` (uniform over all rotations) or `upright`

@@ -190,6 +190,14 @@ impl Grid {
         self.conc.len() / BRICK_VOXELS
     }
 
+    /// Whether any voxel holds a dye at a concentration above zero.
+    pub fn holds_dye(&self) -> bool {
+        self.conc
+            .iter()
+            .zip(&self.tag)
+            .any(|(&c, &t)| t >> 24 != 0 && c > 0.0)
+    }
+
     /// Bytes held by the grid's arrays.
     pub fn memory_bytes(&self) -> usize {
         self.bricks.len() * 4 + self.conc.len() * 4 + self.tag.len() * 4

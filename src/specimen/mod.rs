@@ -4,6 +4,7 @@
 //! meshes ([`mesh`]) and imported volumes ([`volume`]). Files are read at build time through
 //! the job's data directory; the renderer does no I/O.
 
+pub mod crop;
 pub mod grid;
 pub mod mesh;
 pub mod neuron;
@@ -17,17 +18,50 @@ pub use grid::{Grid, Voxel};
 
 use crate::files::{BuildError, DataDir};
 use crate::physics::spectrum::Spectrum;
-use crate::spec::{Compartment, NegativeRadii, ObjectSpec, Orientation, SpecimenSpec};
+use crate::spec::{Compartment, NegativeRadii, ObjectSpec, Orientation, SpecimenSpec, ZeroRadii};
 use neuron::{Compartments, Placement};
 use shapes::Fill;
 use thiserror::Error;
 
-/// Errors filling the specimen, each with the JSON path of the object at fault.
+/// Errors filling the specimen, each with the JSON path of the object at fault; `more` holds
+/// the further failures found in the same pass (every bad file of a tissue).
 #[derive(Debug, Error)]
-#[error("{path}: {message}")]
+#[error("{path}: {message}{}", crate::files::more_text(more))]
 pub struct SpecimenError {
     pub path: String,
     pub message: String,
+    pub more: Vec<(String, String)>,
+}
+
+impl SpecimenError {
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            path: path.into(),
+            message: message.into(),
+            more: Vec::new(),
+        }
+    }
+
+    /// One error holding all of `errors` (None when there are none), the first as its own.
+    fn gather(errors: Vec<SpecimenError>) -> Option<Self> {
+        let mut it = errors.into_iter();
+        let mut first = it.next()?;
+        for e in it {
+            first.more.push((e.path, e.message));
+            first.more.extend(e.more);
+        }
+        Some(first)
+    }
+}
+
+impl From<SpecimenError> for BuildError {
+    fn from(e: SpecimenError) -> Self {
+        BuildError {
+            path: e.path,
+            message: e.message,
+            more: e.more,
+        }
+    }
 }
 
 /// The background medium (docs/physics.md §4, eq. (9)): refractive index, absorption μ_a(λ) and
@@ -76,10 +110,14 @@ pub fn build_grid(
     build_specimen(spec, seed, dye_index, data).map(|(g, _)| g)
 }
 
-/// What building the specimen found out: one record per voxelized neuron.
+/// What building the specimen found out: one record per voxelized neuron, and the warnings
+/// (each naming the JSON path of its object) that `lsfm check`, summary.json, specimen.json
+/// and the service's job status show.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct SpecimenReport {
     pub neurons: Vec<tissue::NeuronRecord>,
+    pub meshes: Vec<mesh::MeshRecord>,
+    pub warnings: Vec<String>,
 }
 
 fn compartments(v: &[Compartment]) -> Compartments {
@@ -97,6 +135,7 @@ fn build_err(e: BuildError) -> SpecimenError {
     SpecimenError {
         path: e.path,
         message: e.message,
+        more: e.more,
     }
 }
 
@@ -105,13 +144,10 @@ pub fn read_swc(
     data: &DataDir,
     json_path: &str,
     file: &str,
-    negative: NegativeRadii,
+    rules: swc::RadiusRules,
 ) -> Result<swc::Morphology, SpecimenError> {
     let text = data.read_text(json_path, file).map_err(build_err)?;
-    swc::parse_with(&text, negative == NegativeRadii::Absolute).map_err(|e| SpecimenError {
-        path: json_path.to_string(),
-        message: format!("{file}: {e}"),
-    })
+    swc::parse_with(&text, rules).map_err(|e| SpecimenError::new(json_path, format!("{file}: {e}")))
 }
 
 /// The `*.swc` files of a directory (relative paths, sorted by name).
@@ -123,10 +159,10 @@ fn list_swc(data: &DataDir, json_path: &str, dir: &str) -> Result<Vec<String>, S
         .filter(|n| n.to_ascii_lowercase().ends_with(".swc"))
         .collect();
     if names.is_empty() {
-        return Err(SpecimenError {
-            path: json_path.to_string(),
-            message: format!("no .swc files in {dir:?}"),
-        });
+        return Err(SpecimenError::new(
+            json_path.to_string(),
+            format!("no .swc files in {dir:?}"),
+        ));
     }
     let base = dir.trim_end_matches('/');
     Ok(names.into_iter().map(|n| format!("{base}/{n}")).collect())
@@ -189,13 +225,14 @@ pub fn build_specimen(
                 scale,
                 compartments,
                 negative_radii,
+                zero_radii,
                 ..
             } => b.add_swc(
                 &obj,
                 file,
                 placement(*position_um, *rotation_deg, *scale),
                 compartments,
-                *negative_radii,
+                (*negative_radii, *zero_radii),
             )?,
             ObjectSpec::Tissue {
                 files,
@@ -210,6 +247,7 @@ pub fn build_specimen(
                 seed: own_seed,
                 compartments,
                 negative_radii,
+                zero_radii,
                 ..
             } => b.add_tissue(
                 &obj,
@@ -226,6 +264,7 @@ pub fn build_specimen(
                     seed: *own_seed,
                     compartments,
                     negative_radii: *negative_radii,
+                    zero_radii: *zero_radii,
                 },
             )?,
             ObjectSpec::ProceduralNeurons {
@@ -288,6 +327,15 @@ pub fn build_specimen(
             )?,
         }
     }
+    if !b.g.holds_dye() {
+        let mut message = String::from(
+            "the specimen holds no dye: no object puts any inside the block (see specimen.size_um and origin_um)",
+        );
+        for w in &b.report.warnings {
+            message += &format!("; {w}");
+        }
+        return Err(SpecimenError::new("specimen.objects", message));
+    }
     Ok((b.g, b.report))
 }
 
@@ -343,6 +391,7 @@ struct TissueFields<'a> {
     seed: Option<u64>,
     compartments: &'a [Compartment],
     negative_radii: NegativeRadii,
+    zero_radii: ZeroRadii,
 }
 
 /// A procedural_neurons object's fields (`ObjectSpec::ProceduralNeurons`).
@@ -371,10 +420,8 @@ struct Builder<'a> {
 impl Builder<'_> {
     /// The scene's index of dye `name`, which the spec names at `path`.
     fn dye(&self, name: &str, path: String) -> Result<u8, SpecimenError> {
-        (self.dye_index)(name).ok_or_else(|| SpecimenError {
-            path,
-            message: format!("no such dye: {name:?}"),
-        })
+        (self.dye_index)(name)
+            .ok_or_else(|| SpecimenError::new(path, format!("no such dye: {name:?}")))
     }
 
     /// What a one-dye object writes into its voxels.
@@ -389,15 +436,66 @@ impl Builder<'_> {
     /// (scene index, name) of each dye of a multi-dye object.
     fn dye_list(&self, dyes: &[String], path: &str) -> Result<Vec<(u8, String)>, SpecimenError> {
         if dyes.is_empty() {
-            return Err(SpecimenError {
-                path: format!("{path}.dyes"),
-                message: "needs at least one dye".into(),
-            });
+            return Err(SpecimenError::new(
+                format!("{path}.dyes"),
+                "needs at least one dye",
+            ));
         }
         dyes.iter()
             .enumerate()
             .map(|(j, d)| Ok((self.dye(d, format!("{path}.dyes[{j}]"))?, d.clone())))
             .collect()
+    }
+
+    /// Warns when object `obj` (a `what`) with bounding box [lo, hi] is cropped by the block.
+    fn warn_crop(&mut self, obj: &Object, what: &str, lo: [f64; 3], hi: [f64; 3]) {
+        let c = crop::classify(lo, hi, self.block);
+        self.report
+            .warnings
+            .extend(crop::warning(&obj.path, what, c));
+    }
+
+    /// Warns when members of a population (neurons) reach past the block's faces.
+    fn warn_population(&mut self, obj: &Object, what: &str, records: &[tissue::NeuronRecord]) {
+        let count = |c: crop::Crop| records.iter().filter(|r| r.crop == c).count();
+        self.report.warnings.extend(crop::population_warning(
+            &obj.path,
+            what,
+            records.len(),
+            count(crop::Crop::Partly),
+            count(crop::Crop::Outside),
+        ));
+    }
+
+    /// How an SWC object's radii are read: a zero radius, where it is allowed, becomes half
+    /// a voxel in the specimen (in the file's units: divided by the object's `scale`).
+    fn radius_rules(
+        &self,
+        (negative, zero): (NegativeRadii, ZeroRadii),
+        scale: f64,
+    ) -> swc::RadiusRules {
+        swc::RadiusRules {
+            abs_negative: negative == NegativeRadii::Absolute,
+            zero_as: (zero == ZeroRadii::MinVoxel).then(|| self.g.voxel_um / 2.0 / scale),
+        }
+    }
+
+    /// Reads an SWC file under `rules`, with a warning when zero radii were replaced.
+    fn read_swc(
+        &mut self,
+        json_path: &str,
+        file: &str,
+        rules: swc::RadiusRules,
+    ) -> Result<swc::Morphology, SpecimenError> {
+        let m = read_swc(self.data, json_path, file, rules)?;
+        if let Some(first) = m.zero_radius_lines.first() {
+            self.report.warnings.push(format!(
+                "{json_path}: {file}: {} point(s) of radius 0 (the first on line {first}) read as half a voxel, {} µm (\"zero_radii\": \"min_voxel\")",
+                m.zero_radius_lines.len(),
+                self.g.voxel_um / 2.0
+            ));
+        }
+        Ok(m)
     }
 
     fn add_box(
@@ -408,6 +506,13 @@ impl Builder<'_> {
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
         shapes::fill_box(&mut self.g, center_um, size_um, fill);
+        let half = size_um.map(|s| s / 2.0);
+        self.warn_crop(
+            obj,
+            "box",
+            [0, 1, 2].map(|k| center_um[k] - half[k]),
+            [0, 1, 2].map(|k| center_um[k] + half[k]),
+        );
         Ok(())
     }
 
@@ -419,6 +524,12 @@ impl Builder<'_> {
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
         shapes::fill_sphere(&mut self.g, center_um, radius_um, fill);
+        self.warn_crop(
+            obj,
+            "sphere",
+            center_um.map(|c| c - radius_um),
+            center_um.map(|c| c + radius_um),
+        );
         Ok(())
     }
 
@@ -444,6 +555,24 @@ impl Builder<'_> {
         };
         let fill = self.fill(obj)?;
         shapes::fill_beads(&mut self.g, positions, radius_um, fill);
+        // a bead under half a voxel goes to the voxel of its centre: only that point counts
+        let reach = if radius_um >= self.g.voxel_um / 2.0 {
+            radius_um
+        } else {
+            0.0
+        };
+        let crops: Vec<crop::Crop> = positions
+            .iter()
+            .map(|p| crop::classify(p.map(|c| c - reach), p.map(|c| c + reach), self.block))
+            .collect();
+        let count = |c: crop::Crop| crops.iter().filter(|&&x| x == c).count();
+        self.report.warnings.extend(crop::population_warning(
+            &obj.path,
+            "beads",
+            crops.len(),
+            count(crop::Crop::Partly),
+            count(crop::Crop::Outside),
+        ));
         Ok(())
     }
 
@@ -456,6 +585,14 @@ impl Builder<'_> {
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
         shapes::fill_layer(&mut self.g, z_um, thickness_um, fill);
+        let [b0, b1] = self.block;
+        let t = thickness_um / 2.0;
+        self.warn_crop(
+            obj,
+            "layer",
+            [b0[0], b0[1], z_um - t],
+            [b1[0], b1[1], z_um + t],
+        );
         Ok(())
     }
 
@@ -466,22 +603,18 @@ impl Builder<'_> {
         file: &str,
         placement: Placement,
         comps: &[Compartment],
-        negative_radii: NegativeRadii,
+        radii: (NegativeRadii, ZeroRadii),
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
-        let morphology = read_swc(
-            self.data,
-            &format!("{}.file", obj.path),
-            file,
-            negative_radii,
-        )?;
+        let rules = self.radius_rules(radii, placement.scale);
+        let morphology = self.read_swc(&format!("{}.file", obj.path), file, rules)?;
         let placed = [tissue::Placed {
             morphology: 0,
             placement,
             label: obj.label,
             dye: Some(0),
         }];
-        self.report.neurons.extend(tissue::fill_population(
+        let records = tissue::fill_population(
             &mut self.g,
             &[morphology],
             &[file.to_string()],
@@ -490,7 +623,12 @@ impl Builder<'_> {
             obj.concentration,
             compartments(comps),
             obj.salt,
-        ));
+        );
+        for r in &records {
+            let w = crop::warning(&obj.path, "neuron", r.crop);
+            self.report.warnings.extend(w);
+        }
+        self.report.neurons.extend(records);
         Ok(())
     }
 
@@ -526,12 +664,15 @@ impl Builder<'_> {
         };
         let max_label = crate::spec::MAX_LABEL;
         if placed.last().is_some_and(|p| p.label > max_label) {
-            return Err(SpecimenError {
-                path: format!("{path}.label"),
-                message: format!("labels run past {max_label} with {} neurons", placed.len()),
-            });
+            return Err(SpecimenError::new(
+                format!("{path}.label"),
+                format!("labels run past {max_label} with {} neurons", placed.len()),
+            ));
         }
+        // every file is read before any error is returned, so each bad one is named
+        let rules = self.radius_rules((t.negative_radii, t.zero_radii), t.scale);
         let mut morphs = Vec::with_capacity(sources.len());
+        let mut errors = Vec::new();
         for (k, f) in sources.iter().enumerate() {
             let used = placed.iter().any(|p| p.morphology == k && p.dye.is_some());
             let json_path = match (t.placement_csv, t.directory) {
@@ -539,16 +680,24 @@ impl Builder<'_> {
                 (None, Some(_)) => format!("{path}.directory"),
                 _ => format!("{path}.files[{k}]"),
             };
-            morphs.push(if used {
-                read_swc(self.data, &json_path, f, t.negative_radii)?
+            let read = if used {
+                self.read_swc(&json_path, f, rules)
             } else {
-                swc::Morphology {
+                Ok(swc::Morphology {
                     points: Vec::new(),
                     soma: swc::Soma::None,
-                }
-            });
+                    zero_radius_lines: Vec::new(),
+                })
+            };
+            match read {
+                Ok(m) => morphs.push(m),
+                Err(e) => errors.push(e),
+            }
         }
-        self.report.neurons.extend(tissue::fill_population(
+        if let Some(e) = SpecimenError::gather(errors) {
+            return Err(e);
+        }
+        let records = tissue::fill_population(
             &mut self.g,
             &morphs,
             &sources,
@@ -557,7 +706,9 @@ impl Builder<'_> {
             obj.concentration,
             compartments(t.compartments),
             obj.salt,
-        ));
+        );
+        self.warn_population(obj, "labelled neurons", &records);
+        self.report.neurons.extend(records);
         Ok(())
     }
 
@@ -574,10 +725,8 @@ impl Builder<'_> {
     ) -> Result<(Vec<String>, Vec<tissue::Placed>), SpecimenError> {
         let json_path = format!("{}.placement_csv", obj.path);
         let text = self.data.read_text(&json_path, csv).map_err(build_err)?;
-        let rows = tissue::parse_placement_csv(&text).map_err(|m| SpecimenError {
-            path: json_path.clone(),
-            message: format!("{csv}: {m}"),
-        })?;
+        let rows = tissue::parse_placement_csv(&text)
+            .map_err(|m| SpecimenError::new(json_path.clone(), format!("{csv}: {m}")))?;
         let mut sources: Vec<String> = Vec::new();
         let mut placed = Vec::new();
         for (k, r) in rows.iter().enumerate() {
@@ -640,7 +789,7 @@ impl Builder<'_> {
         for (next, n) in placed.iter_mut().filter(|n| n.dye.is_some()).enumerate() {
             n.morphology = next;
         }
-        self.report.neurons.extend(tissue::fill_population(
+        let records = tissue::fill_population(
             &mut self.g,
             &morphs,
             &sources,
@@ -649,7 +798,9 @@ impl Builder<'_> {
             obj.concentration,
             compartments(p.compartments),
             obj.salt,
-        ));
+        );
+        self.warn_population(obj, "labelled neurons", &records);
+        self.report.neurons.extend(records);
         Ok(())
     }
 
@@ -663,14 +814,23 @@ impl Builder<'_> {
         let fill = self.fill(obj)?;
         let json_path = format!("{}.file", obj.path);
         let bytes = self.data.read_bytes(&json_path, file).map_err(build_err)?;
-        let m = mesh::parse(file, &bytes).map_err(|e| SpecimenError {
-            path: json_path.clone(),
-            message: format!("{file}: {e}"),
-        })?;
-        mesh::fill(&mut self.g, &m.placed(&placement), fill, obj.salt).map_err(|e| SpecimenError {
-            path: json_path,
-            message: format!("{file}: {e}"),
-        })
+        let at = |e: mesh::MeshError| SpecimenError::new(json_path.clone(), format!("{file}: {e}"));
+        let m = mesh::parse(file, &bytes).map_err(at)?.placed(&placement);
+        let voxelized = mesh::fill(&mut self.g, &m, fill, obj.salt).map_err(at)?;
+        let (lo, hi) = m.bounds();
+        let crop = crop::classify(lo, hi, self.block);
+        self.report
+            .warnings
+            .extend(crop::warning(&obj.path, "mesh", crop));
+        self.report.meshes.push(mesh::MeshRecord {
+            label: obj.label,
+            dye: obj.dye_name.to_string(),
+            source: file.to_string(),
+            mesh_volume_um3: m.volume(),
+            voxelized_volume_um3: voxelized,
+            crop,
+        });
+        Ok(())
     }
 
     /// An imported volume (and its labels), mapped to concentration and labels.
@@ -693,11 +853,10 @@ impl Builder<'_> {
             )?),
             None => None,
         };
-        volume::fill(&mut self.g, &vol, labels.as_ref(), mapping, fill).map_err(|message| {
-            SpecimenError {
-                path: format!("{}.labels_file", obj.path),
-                message,
-            }
-        })
+        volume::fill(&mut self.g, &vol, labels.as_ref(), mapping, fill)
+            .map_err(|message| SpecimenError::new(format!("{}.labels_file", obj.path), message))?;
+        let (lo, hi) = volume::extent(&vol, mapping);
+        self.warn_crop(obj, "volume", lo, hi);
+        Ok(())
     }
 }

@@ -307,6 +307,20 @@ pub fn primitives(m: &Morphology, place: &Placement, comps: Compartments) -> Vec
     out
 }
 
+/// The box holding every primitive (empty, lo > hi, when there are none).
+pub fn prims_bounds(prims: &[Prim]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in prims {
+        let (a, b) = p.bounds();
+        for k in 0..3 {
+            lo[k] = lo[k].min(a[k]);
+            hi[k] = hi[k].max(b[k]);
+        }
+    }
+    (lo, hi)
+}
+
 /// The sum of the volumes of the frusta between points and parents, plus the soma, computed
 /// from the file alone (the overlaps at the joints are counted twice; the spheres at the
 /// points are not counted). Same inclusion rules as [`primitives`].

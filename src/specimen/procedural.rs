@@ -195,6 +195,7 @@ pub fn generate(seed: u64, index: u64, p: &NeuronParams) -> Morphology {
             radius: rs,
         },
         points: pts,
+        zero_radius_lines: Vec::new(),
     }
 }
 

@@ -3,8 +3,9 @@
 //!
 //! The reader checks what the voxelizer relies on and names the line at fault: seven numeric
 //! columns with integer id, type and parent; unique ids; every parent defined, and defined
-//! before its children; no cycles; a single root; radii > 0. The soma is recognised in the
-//! three conventions found in the wild (see [`Soma`]).
+//! before its children; no cycles; a single root; radii > 0 (or the [`RadiusRules`] given),
+//! except on a soma of several points, which its points define. The soma is recognised in
+//! the conventions found in the wild (see [`Soma`]). Errors never quote the file.
 
 use thiserror::Error;
 
@@ -16,7 +17,9 @@ pub mod kind {
     pub const APICAL: u8 = 4;
 }
 
-/// What is wrong with an SWC file, with the 1-based line number.
+/// What is wrong with an SWC file, with the 1-based line number. Like every file reader's
+/// error ([`crate::files::ParseError`]) it says where and what was expected, never what the
+/// line holds: ids and values are named by their line and field, not quoted.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[error("line {line}: {kind}")]
 pub struct SwcError {
@@ -27,33 +30,42 @@ pub struct SwcError {
 /// The kinds of malformed SWC input.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SwcErrorKind {
-    #[error("expected 7 columns (id type x y z radius parent), got {0}")]
+    #[error("expected 7 fields (id type x y z radius parent), found {0}")]
     Columns(usize),
-    #[error("column {column} ({name}) must be {expected}, got {got:?}")]
+    #[error("field {column} ({name}): expected {expected}")]
     BadValue {
         column: usize,
         name: &'static str,
         expected: &'static str,
-        got: String,
     },
-    #[error("id {id} is used twice (first on line {first_line})")]
-    DuplicateId { id: i64, first_line: usize },
-    #[error("radius must be > 0, got {0} (for archived files with negative radii, \"negative_radii\": \"absolute\" reads |r|)")]
-    NonPositiveRadius(f64),
-    #[error("parent {parent} of point {id} is not defined anywhere in the file")]
-    MissingParent { id: i64, parent: i64 },
-    #[error("parent {parent} of point {id} is defined later, on line {parent_line}: parents must come before their children")]
-    ForwardParent {
-        id: i64,
-        parent: i64,
-        parent_line: usize,
-    },
-    #[error("point {id} is its own ancestor (cycle: {cycle})")]
-    Cycle { id: i64, cycle: String },
-    #[error("a second root (parent -1): point {id}; the first root is on line {first_line}")]
-    SeveralRoots { id: i64, first_line: usize },
+    #[error("field 1 (id): the id is used twice (first on line {first_line})")]
+    DuplicateId { first_line: usize },
+    #[error("field 6 (radius): expected a radius > 0, found a negative one (for archived files with negative radii, \"negative_radii\": \"absolute\" reads |r|)")]
+    NegativeRadius,
+    #[error("field 6 (radius): expected a radius > 0, found 0 on a neurite point or a one-point soma (\"zero_radii\": \"min_voxel\" reads such a radius as half a voxel)")]
+    ZeroRadius,
+    #[error("field 7 (parent): the parent id is defined nowhere in the file")]
+    MissingParent,
+    #[error("field 7 (parent): the parent is defined later, on line {parent_line}: parents must come before their children")]
+    ForwardParent { parent_line: usize },
+    #[error("field 7 (parent): the point is its own ancestor (a cycle through lines {cycle})")]
+    Cycle { cycle: String },
+    #[error("field 7 (parent): a second root (parent -1); the first root is on line {first_line}")]
+    SeveralRoots { first_line: usize },
     #[error("the file holds no points")]
     Empty,
+}
+
+/// How radii that are not positive are read (the job spec's `negative_radii` and
+/// `zero_radii`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RadiusRules {
+    /// Read a negative radius as its absolute value (else it is an error).
+    pub abs_negative: bool,
+    /// The radius, in the file's units, given to a point whose radius is 0 where the
+    /// geometry needs one (a neurite point, a one-point soma); None: such a radius is an
+    /// error. A soma outline or stack of soma points needs no radii (MorphIO writes 0).
+    pub zero_as: Option<f64>,
 }
 
 /// One point of a reconstruction.
@@ -85,6 +97,8 @@ pub enum Soma {
 pub struct Morphology {
     pub points: Vec<Point>,
     pub soma: Soma,
+    /// Lines of the points whose radius 0 was read as [`RadiusRules::zero_as`].
+    pub zero_radius_lines: Vec<usize>,
 }
 
 struct Row {
@@ -112,7 +126,6 @@ fn parse_row(line_no: usize, text: &str, abs_negative: bool) -> Result<Row, SwcE
                 column: k + 1,
                 name: NAMES[k],
                 expected: "an integer",
-                got: cols[k].to_string(),
             })
         })
     };
@@ -123,7 +136,6 @@ fn parse_row(line_no: usize, text: &str, abs_negative: bool) -> Result<Row, SwcE
                 column: k + 1,
                 name: NAMES[k],
                 expected: "a finite number",
-                got: cols[k].to_string(),
             })),
         }
     };
@@ -134,7 +146,6 @@ fn parse_row(line_no: usize, text: &str, abs_negative: bool) -> Result<Row, SwcE
             column: 2,
             name: "type",
             expected: "an integer within 0–255",
-            got: cols[1].to_string(),
         }));
     }
     let pos = [num(2)?, num(3)?, num(4)?];
@@ -143,15 +154,14 @@ fn parse_row(line_no: usize, text: &str, abs_negative: bool) -> Result<Row, SwcE
     if abs_negative && radius < 0.0 {
         radius = -radius;
     }
-    if radius <= 0.0 {
-        return Err(fail(SwcErrorKind::NonPositiveRadius(radius)));
+    if radius < 0.0 {
+        return Err(fail(SwcErrorKind::NegativeRadius));
     }
     if id < 0 {
         return Err(fail(SwcErrorKind::BadValue {
             column: 1,
             name: "id",
             expected: "a non-negative integer",
-            got: cols[0].to_string(),
         }));
     }
     Ok(Row {
@@ -164,14 +174,15 @@ fn parse_row(line_no: usize, text: &str, abs_negative: bool) -> Result<Row, SwcE
     })
 }
 
-/// Parses SWC text. Every error names the line (1-based) it was found on.
+/// Parses SWC text with the default rules (radii must be positive, except on a soma outline
+/// or stack). Every error names the line (1-based) it was found on.
 pub fn parse(text: &str) -> Result<Morphology, SwcError> {
-    parse_with(text, false)
+    parse_with(text, RadiusRules::default())
 }
 
-/// Parses SWC text; with `abs_negative_radii`, a negative radius is read as its absolute
-/// value (some archived reconstructions store radii with a stray sign), zero stays an error.
-pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, SwcError> {
+/// Parses SWC text; `rules` say how negative radii (some archived reconstructions store
+/// radii with a stray sign) and zero radii off the soma's outline are read.
+pub fn parse_with(text: &str, rules: RadiusRules) -> Result<Morphology, SwcError> {
     use std::collections::HashMap;
     let mut rows = Vec::new();
     for (i, raw) in text.lines().enumerate() {
@@ -179,7 +190,7 @@ pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, Sw
         if content.is_empty() {
             continue;
         }
-        rows.push(parse_row(i + 1, content, abs_negative_radii)?);
+        rows.push(parse_row(i + 1, content, rules.abs_negative)?);
     }
     if rows.is_empty() {
         return Err(SwcError {
@@ -193,7 +204,6 @@ pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, Sw
             return Err(SwcError {
                 line: r.line,
                 kind: SwcErrorKind::DuplicateId {
-                    id: r.id,
                     first_line: rows[first].line,
                 },
             });
@@ -208,7 +218,6 @@ pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, Sw
                 return Err(SwcError {
                     line: r.line,
                     kind: SwcErrorKind::SeveralRoots {
-                        id: r.id,
                         first_line: rows[f].line,
                     },
                 });
@@ -217,10 +226,7 @@ pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, Sw
         } else if !index.contains_key(&r.parent) {
             return Err(SwcError {
                 line: r.line,
-                kind: SwcErrorKind::MissingParent {
-                    id: r.id,
-                    parent: r.parent,
-                },
+                kind: SwcErrorKind::MissingParent,
             });
         }
     }
@@ -238,12 +244,11 @@ pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, Sw
                 let ids: Vec<String> = path[pos..]
                     .iter()
                     .chain(std::iter::once(&k))
-                    .map(|&p| rows[p].id.to_string())
+                    .map(|&p| rows[p].line.to_string())
                     .collect();
                 return Err(SwcError {
                     line: rows[k].line,
                     kind: SwcErrorKind::Cycle {
-                        id: rows[k].id,
                         cycle: ids.join(" → "),
                     },
                 });
@@ -264,7 +269,6 @@ pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, Sw
         return Err(SwcError {
             line: rows[0].line,
             kind: SwcErrorKind::Cycle {
-                id: rows[0].id,
                 cycle: "no root".into(),
             },
         });
@@ -280,8 +284,6 @@ pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, Sw
                 return Err(SwcError {
                     line: r.line,
                     kind: SwcErrorKind::ForwardParent {
-                        id: r.id,
-                        parent: r.parent,
                         parent_line: rows[p].line,
                     },
                 });
@@ -295,8 +297,43 @@ pub fn parse_with(text: &str, abs_negative_radii: bool) -> Result<Morphology, Sw
             parent,
         });
     }
+    let zero_radius_lines = zero_radii(&mut points, &rows, rules.zero_as)?;
     let soma = soma_of(&points);
-    Ok(Morphology { points, soma })
+    Ok(Morphology {
+        points,
+        soma,
+        zero_radius_lines,
+    })
+}
+
+/// Zero radii: a soma given by several points (an outline, or a stack) needs none, the points
+/// define it (MorphIO writes its contour points with radius 0); anywhere else a zero radius
+/// becomes `zero_as` (the lines so changed are returned), or is an error.
+fn zero_radii(
+    points: &mut [Point],
+    rows: &[Row],
+    zero_as: Option<f64>,
+) -> Result<Vec<usize>, SwcError> {
+    let soma_points = points.iter().filter(|p| p.kind == kind::SOMA).count();
+    let mut lines = Vec::new();
+    for (p, r) in points.iter_mut().zip(rows) {
+        if p.radius > 0.0 || (p.kind == kind::SOMA && soma_points >= 2) {
+            continue;
+        }
+        match zero_as {
+            Some(z) => {
+                p.radius = z;
+                lines.push(r.line);
+            }
+            None => {
+                return Err(SwcError {
+                    line: r.line,
+                    kind: SwcErrorKind::ZeroRadius,
+                })
+            }
+        }
+    }
+    Ok(lines)
 }
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -309,8 +346,9 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 ///   radius r (NeuroMorpho.Org's standardised three-point soma): a sphere of radius r at the
 ///   first point;
 /// - a closed outline (the last soma point back near the first, as Neurolucida contours
-///   are): a sphere at the outline's centroid whose radius is the mean distance of the
-///   outline's points to it (NeuroM's simple-contour soma);
+///   are), or soma points all of radius 0 (MorphIO's contour): a sphere at the outline's
+///   centroid whose radius is the mean distance of the outline's points to it (NeuroM's
+///   simple-contour soma), whatever the points' radii;
 /// - any other chain of soma points: a stack of frusta between consecutive points.
 fn soma_of(points: &[Point]) -> Soma {
     let soma: Vec<usize> = (0..points.len())
@@ -343,7 +381,9 @@ fn soma_of(points: &[Point]) -> Soma {
             let spacing: f64 =
                 (1..n).map(|k| dist(p(k).pos, p(k - 1).pos)).sum::<f64>() / (n - 1) as f64;
             let closed = n >= 4 && dist(p(0).pos, p(n - 1).pos) <= 2.0 * spacing;
-            if closed {
+            // points without radii can only be an outline, closed in the file or not
+            let outline = (0..n).all(|k| p(k).radius == 0.0);
+            if closed || outline {
                 let mut c = [0.0; 3];
                 for k in 0..n {
                     for (ax, ck) in c.iter_mut().enumerate() {
@@ -422,10 +462,7 @@ mod tests {
         assert_eq!(e.line, 2);
         assert!(matches!(
             e.kind,
-            SwcErrorKind::DuplicateId {
-                id: 1,
-                first_line: 1
-            }
+            SwcErrorKind::DuplicateId { first_line: 1 }
         ));
     }
 

@@ -6,10 +6,12 @@
 //! overlap rule of [`super::shapes`]. The merge order is fixed, so the grid does not depend
 //! on the number of threads; memory beyond the grid is bounded by one chunk's lists.
 
+use super::crop::{self, Crop};
 use super::grid::Grid;
 use super::neuron::{self, Compartments, Lattice, Placement, Prim};
 use super::shapes::{self, Fill};
 use super::swc::Morphology;
+use crate::files::{ParseError, Place};
 use crate::rng::hash_uniforms;
 use crate::spec::Orientation;
 use rayon::prelude::*;
@@ -36,6 +38,9 @@ pub struct NeuronRecord {
     pub frusta_volume_um3: f64,
     /// Covered volume inside the block before overlaps with other objects, µm³.
     pub voxelized_volume_um3: f64,
+    /// Where the neuron's bounding box lies against the block: "inside", "partly" (cropped
+    /// at the faces) or "outside".
+    pub crop: Crop,
 }
 
 /// Rotation of a placed neuron from three uniforms.
@@ -90,8 +95,8 @@ pub struct CsvRow {
 }
 
 /// Parses `file,x,y,z[,rotation_deg]` rows (rotation about y, degrees; a header row and `#`
-/// comments are skipped). Errors name the line.
-pub fn parse_placement_csv(text: &str) -> Result<Vec<CsvRow>, String> {
+/// comments are skipped). Errors name the line and field, never the text.
+pub fn parse_placement_csv(text: &str) -> Result<Vec<CsvRow>, ParseError> {
     let mut rows = Vec::new();
     let mut seen_data = false;
     for (i, raw) in text.lines().enumerate() {
@@ -111,21 +116,30 @@ pub fn parse_placement_csv(text: &str) -> Result<Vec<CsvRow>, String> {
         }
         seen_data = true;
         if !(cols.len() == 4 || cols.len() == 5) {
-            return Err(format!(
-                "line {}: expected file,x,y,z[,rotation_deg], got {} columns",
-                i + 1,
-                cols.len()
+            return Err(ParseError::new(
+                Place::Line(i + 1),
+                format!(
+                    "4 or 5 fields (file,x,y,z[,rotation_deg]), found {}",
+                    cols.len()
+                ),
             ));
         }
         if cols[0].is_empty() {
-            return Err(format!("line {}: the file column is empty", i + 1));
+            return Err(ParseError::new(
+                Place::Field {
+                    line: i + 1,
+                    field: 1,
+                },
+                "a file name",
+            ));
         }
         if let Some(k) = nums.iter().position(Option::is_none) {
-            return Err(format!(
-                "line {}: column {} must be a finite number, got {:?}",
-                i + 1,
-                k + 2,
-                cols[k + 1]
+            return Err(ParseError::new(
+                Place::Field {
+                    line: i + 1,
+                    field: k + 2,
+                },
+                "a finite number",
             ));
         }
         let v: Vec<f64> = nums.into_iter().flatten().collect();
@@ -156,19 +170,24 @@ pub fn fill_population(
     salt: u64,
 ) -> Vec<NeuronRecord> {
     let lat = Lattice::of(g);
+    let block = [g.origin_um, g.max_um()];
     let labelled: Vec<&Placed> = placed.iter().filter(|p| p.dye.is_some()).collect();
     let frusta: Vec<f64> = morphs
         .iter()
         .map(|m| neuron::frusta_volume(m, 1.0, comps))
         .collect();
     let mut records = Vec::with_capacity(labelled.len());
-    let raster_chunk = |chunk: &[&Placed]| -> Vec<Vec<(u64, f32)>> {
+    let raster_chunk = |chunk: &[&Placed]| -> Vec<(Vec<(u64, f32)>, Crop)> {
         chunk
             .par_iter()
             .map(|p| {
                 let prims: Vec<Prim> =
                     neuron::primitives(&morphs[p.morphology], &p.placement, comps);
-                neuron::rasterize(&lat, &prims, salt ^ p.label as u64)
+                let (lo, hi) = neuron::prims_bounds(&prims);
+                (
+                    neuron::rasterize(&lat, &prims, salt ^ p.label as u64),
+                    crop::classify(lo, hi, block),
+                )
             })
             .collect()
     };
@@ -183,7 +202,7 @@ pub fn fill_population(
             || next.map(|c| raster_chunk(c)),
         );
         pending = next_rasters;
-        for (p, r) in chunk.iter().zip(&rasters) {
+        for (p, (r, crop)) in chunk.iter().zip(&rasters) {
             let (_, name) = &dyes[p.dye.unwrap_or(0)];
             records.push(NeuronRecord {
                 label: p.label,
@@ -192,6 +211,7 @@ pub fn fill_population(
                 position_um: p.placement.position,
                 frusta_volume_um3: frusta[p.morphology] * p.placement.scale.powi(3),
                 voxelized_volume_um3: neuron::raster_volume(&lat, r),
+                crop: *crop,
             });
         }
     }
@@ -203,11 +223,11 @@ fn merge_chunk(
     g: &mut Grid,
     lat: &Lattice,
     chunk: &[&Placed],
-    rasters: &[Vec<(u64, f32)>],
+    rasters: &[(Vec<(u64, f32)>, Crop)],
     dyes: &[(u8, String)],
     concentration: f64,
 ) {
-    for (p, r) in chunk.iter().zip(rasters) {
+    for (p, (r, _)) in chunk.iter().zip(rasters) {
         let fill = Fill {
             dye: dyes[p.dye.unwrap_or(0)].0,
             concentration,
@@ -231,10 +251,12 @@ mod tests {
         assert_eq!(rows.len(), 2);
         assert_eq!(rows[0].rotation_deg, 90.0);
         assert_eq!(rows[1].position, [0.0; 3]);
-        let e = parse_placement_csv("a.swc,1,2\n").unwrap_err();
+        let e = parse_placement_csv("a.swc,1,2\n").unwrap_err().to_string();
         assert!(e.starts_with("line 1:"), "{e}");
-        let e = parse_placement_csv("a.swc,1,2,3\nb.swc,1,x,3\n").unwrap_err();
-        assert!(e.starts_with("line 2: column 3"), "{e}");
+        let e = parse_placement_csv("a.swc,1,2,3\nb.swc,1,x,3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("line 2, field 3:"), "{e}");
     }
 
     #[test]

@@ -9,7 +9,7 @@
 use super::grid::Grid;
 use super::shapes::{self, Fill};
 use super::SpecimenError;
-use crate::files::DataDir;
+use crate::files::{DataDir, ParseError, Place};
 
 /// A volume of samples, x fastest.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,39 +31,53 @@ pub struct Mapping {
 }
 
 fn e(path: &str, m: impl Into<String>) -> SpecimenError {
-    SpecimenError {
-        path: path.to_string(),
-        message: m.into(),
+    SpecimenError::new(path, m)
+}
+
+/// What a TIFF decoder's error means, in words of our own: its messages can carry values
+/// read from the file, which an error must not repeat.
+fn tiff_reason(e: &tiff::TiffError) -> &'static str {
+    use tiff::TiffError as E;
+    match e {
+        E::FormatError(_) => "a well-formed TIFF (its structure is malformed)",
+        E::UnsupportedError(_) => {
+            "a TIFF this reader supports: uncompressed, LZW, Deflate or PackBits greyscale pages of 8/16/32-bit integers or floats"
+        }
+        E::IoError(_) => "more data: the TIFF ends early",
+        E::LimitsExceeded => "a TIFF within the decoder's memory limits",
+        _ => "a TIFF that can be decoded",
     }
 }
 
-/// Decodes a multi-page greyscale TIFF.
-pub fn decode_tiff(bytes: &[u8]) -> Result<Volume, String> {
+/// Decodes a multi-page greyscale TIFF. Errors name the page (0-based).
+pub fn decode_tiff(bytes: &[u8]) -> Result<Volume, ParseError> {
     use tiff::decoder::{Decoder, DecodingResult};
-    let mut d = Decoder::new(std::io::Cursor::new(bytes)).map_err(|e| e.to_string())?;
+    let page_at = |index: usize| Place::Item {
+        what: "page",
+        index,
+    };
+    let mut d = Decoder::new(std::io::Cursor::new(bytes))
+        .map_err(|e| ParseError::new(Place::File, tiff_reason(&e)))?;
     let mut dims = [0usize; 3];
     let mut data = Vec::new();
     loop {
-        let (w, h) = d.dimensions().map_err(|e| e.to_string())?;
-        match d.colortype().map_err(|e| e.to_string())? {
+        let page = dims[2];
+        let bad = |e: tiff::TiffError| ParseError::new(page_at(page), tiff_reason(&e));
+        let (w, h) = d.dimensions().map_err(bad)?;
+        match d.colortype().map_err(bad)? {
             tiff::ColorType::Gray(_) => {}
-            c => {
-                return Err(format!(
-                    "page {}: only greyscale pages are supported, got {c:?}",
-                    dims[2]
-                ))
-            }
+            _ => return Err(ParseError::new(page_at(dims[2]), "a greyscale page")),
         }
         if dims[2] == 0 {
             dims[0] = w as usize;
             dims[1] = h as usize;
         } else if (w as usize, h as usize) != (dims[0], dims[1]) {
-            return Err(format!(
-                "page {} is {w}×{h}, the first page {}×{}",
-                dims[2], dims[0], dims[1]
+            return Err(ParseError::new(
+                page_at(dims[2]),
+                format!("a page of {} × {}, the first page's size", dims[0], dims[1]),
             ));
         }
-        let page: Vec<f32> = match d.read_image().map_err(|e| e.to_string())? {
+        let page: Vec<f32> = match d.read_image().map_err(bad)? {
             DecodingResult::U8(v) => v.into_iter().map(f32::from).collect(),
             DecodingResult::U16(v) => v.into_iter().map(f32::from).collect(),
             DecodingResult::U32(v) => v.into_iter().map(|x| x as f32).collect(),
@@ -72,21 +86,27 @@ pub fn decode_tiff(bytes: &[u8]) -> Result<Volume, String> {
             DecodingResult::I32(v) => v.into_iter().map(|x| x as f32).collect(),
             DecodingResult::F32(v) => v,
             DecodingResult::F64(v) => v.into_iter().map(|x| x as f32).collect(),
-            _ => return Err("unsupported sample type (use 8/16/32-bit integers or floats)".into()),
+            _ => {
+                return Err(ParseError::new(
+                    page_at(dims[2]),
+                    "8/16/32-bit integer or 32/64-bit float samples",
+                ))
+            }
         };
         data.extend(page);
         dims[2] += 1;
         if !d.more_images() {
             break;
         }
-        d.next_image().map_err(|e| e.to_string())?;
+        d.next_image().map_err(bad)?;
     }
     Ok(Volume { dims, data })
 }
 
+/// A raw volume's JSON header.
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawHeader {
+pub struct RawHeader {
     size: [usize; 3],
     dtype: String,
     #[serde(default = "little")]
@@ -97,36 +117,61 @@ fn little() -> String {
     "little".into()
 }
 
-/// Decodes raw samples with their JSON header.
-pub fn decode_raw(header_json: &str, bytes: &[u8]) -> Result<Volume, String> {
-    let h: RawHeader = serde_json::from_str(header_json).map_err(|e| format!("header: {e}"))?;
-    let big = match h.byte_order.as_str() {
-        "little" => false,
-        "big" => true,
-        o => {
-            return Err(format!(
-                "header: byte_order must be \"little\" or \"big\", got {o:?}"
-            ))
-        }
-    };
+/// What the header must hold, for its errors.
+const HEADER_FORM: &str = "a header {\"size\": [nx, ny, nz], \"dtype\": \"uint8\" | \"uint16\" | \"uint32\" | \"float32\", \"byte_order\": \"little\" | \"big\"} and no other fields";
+
+/// Parses a raw volume's JSON header. serde_json's messages quote the text they stopped at
+/// (a field's name, a string's value), so only its line, column and category are kept.
+pub fn parse_raw_header(json: &str) -> Result<RawHeader, ParseError> {
+    let h: RawHeader = serde_json::from_str(json).map_err(|e| {
+        use serde_json::error::Category;
+        let expected = match e.classify() {
+            Category::Syntax => "valid JSON",
+            Category::Eof => "more JSON: the header ends early",
+            Category::Data | Category::Io => HEADER_FORM,
+        };
+        ParseError::new(
+            Place::Field {
+                line: e.line(),
+                field: e.column(),
+            },
+            expected,
+        )
+    })?;
+    if !matches!(h.byte_order.as_str(), "little" | "big") {
+        return Err(ParseError::new(
+            Place::File,
+            "byte_order \"little\" or \"big\"",
+        ));
+    }
+    if !matches!(h.dtype.as_str(), "uint8" | "uint16" | "uint32" | "float32") {
+        return Err(ParseError::new(
+            Place::File,
+            "dtype \"uint8\", \"uint16\", \"uint32\" or \"float32\"",
+        ));
+    }
+    Ok(h)
+}
+
+/// Decodes raw samples described by their (parsed) header.
+pub fn decode_raw(h: &RawHeader, bytes: &[u8]) -> Result<Volume, ParseError> {
+    let big = h.byte_order == "big";
     let n = h.size.iter().product::<usize>();
     let size = match h.dtype.as_str() {
         "uint8" => 1,
         "uint16" => 2,
-        "uint32" | "float32" => 4,
-        t => {
-            return Err(format!(
-                "header: dtype must be uint8, uint16, uint32 or float32, got {t:?}"
-            ))
-        }
+        _ => 4,
     };
     if bytes.len() != n * size {
-        return Err(format!(
-            "{} bytes, but the header's size {:?} of {} needs {}",
-            bytes.len(),
-            h.size,
-            h.dtype,
-            n * size
+        return Err(ParseError::new(
+            Place::File,
+            format!(
+                "{} bytes for the header's size {:?} of {}, found {}",
+                n * size,
+                h.size,
+                h.dtype,
+                bytes.len()
+            ),
         ));
     }
     let data = bytes
@@ -149,7 +194,8 @@ pub fn decode_raw(header_json: &str, bytes: &[u8]) -> Result<Volume, String> {
 }
 
 /// Reads a volume named by the spec: TIFF by extension (.tif, .tiff), else raw with a header
-/// (`header`, default `file` + ".json").
+/// (`header`, default `file` + ".json"). Errors name the file at fault (the volume or its
+/// header) as the spec gave it, and the place in it.
 pub fn read(
     data: &DataDir,
     json_path: &str,
@@ -167,12 +213,20 @@ pub fn read(
         let text = data
             .read_text(json_path, &hname)
             .map_err(|b| e(&b.path, b.message))?;
-        decode_raw(&text, &bytes).map_err(|m| e(json_path, format!("{file}: {m}")))?
+        let h = parse_raw_header(&text).map_err(|m| e(json_path, format!("{hname}: {m}")))?;
+        decode_raw(&h, &bytes).map_err(|m| e(json_path, format!("{file}: {m}")))?
     };
     if v.data.is_empty() {
         return Err(e(json_path, format!("{file}: the volume is empty")));
     }
     Ok(v)
+}
+
+/// The box the volume covers once mapped: [corner, corner + dims × voxel size].
+pub fn extent(vol: &Volume, m: &Mapping) -> ([f64; 3], [f64; 3]) {
+    let ext = [0, 1, 2].map(|k| vol.dims[k] as f64 * m.voxel_size_um[k]);
+    let corner = m.position_um.unwrap_or(ext.map(|x| -x / 2.0));
+    (corner, [0, 1, 2].map(|k| corner[k] + ext[k]))
 }
 
 /// Writes a volume into the grid (see the module doc). Errors concern the label volume.
@@ -191,9 +245,8 @@ pub fn fill(
             ));
         }
     }
-    let ext = [0, 1, 2].map(|k| vol.dims[k] as f64 * m.voxel_size_um[k]);
-    let corner = m.position_um.unwrap_or(ext.map(|x| -x / 2.0));
-    let range = |k: usize| g.index_range(k, corner[k], corner[k] + ext[k]);
+    let (corner, far) = extent(vol, m);
+    let range = |k: usize| g.index_range(k, corner[k], far[k]);
     let r = [range(0), range(1), range(2)];
     for iz in r[2].0..r[2].1 {
         for iy in r[1].0..r[1].1 {
@@ -223,7 +276,7 @@ pub fn fill(
                     let id = l.data[idx].round();
                     if id < 0.0 || id > crate::spec::MAX_LABEL as f32 {
                         return Err(format!(
-                            "label {id} at sample {s:?} is outside 0–{}",
+                            "sample {s:?}: expected a label within 0–{}",
                             crate::spec::MAX_LABEL
                         ));
                     }
@@ -244,15 +297,21 @@ mod tests {
 
     #[test]
     fn raw_header_sizes_and_byte_orders() {
-        let v = decode_raw(
+        let raw = |h: &str, b: &[u8]| {
+            parse_raw_header(h)
+                .and_then(|h| decode_raw(&h, b))
+                .map_err(|e| e.to_string())
+        };
+        let v = raw(
             r#"{"size": [2, 1, 1], "dtype": "uint16", "byte_order": "big"}"#,
             &[0, 1, 1, 0],
         )
         .unwrap();
         assert_eq!(v.data, vec![1.0, 256.0]);
-        let e = decode_raw(r#"{"size": [2, 2, 1], "dtype": "uint8"}"#, &[0, 1]).unwrap_err();
-        assert!(e.contains("needs 4"), "{e}");
-        assert!(decode_raw(r#"{"size": [1, 1, 1], "dtype": "int7"}"#, &[0]).is_err());
+        let e = raw(r#"{"size": [2, 2, 1], "dtype": "uint8"}"#, &[0, 1]).unwrap_err();
+        assert!(e.contains("4 bytes"), "{e}");
+        let e = raw(r#"{"size": [1, 1, 1], "dtype": "int7"}"#, &[0]).unwrap_err();
+        assert!(!e.contains("int7"), "{e}");
     }
 
     #[test]

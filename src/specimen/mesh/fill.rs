@@ -17,8 +17,9 @@ use glam::DVec3;
 /// number, and voxels off the surface inside.
 type Slice = (Vec<([usize; 3], f64)>, usize, usize);
 
-/// Solid-voxelizes a placed mesh into `g` (see the module doc).
-pub fn fill(g: &mut Grid, m: &TriMesh, fill: Fill, _salt: u64) -> Result<(), MeshError> {
+/// Solid-voxelizes a placed mesh into `g` (see the module doc); returns the covered volume
+/// inside the block, µm³.
+pub fn fill(g: &mut Grid, m: &TriMesh, fill: Fill, _salt: u64) -> Result<f64, MeshError> {
     use rayon::prelude::*;
     let bvh = Bvh::new(m);
     let lat = Lattice::of(g);
@@ -79,10 +80,12 @@ pub fn fill(g: &mut Grid, m: &TriMesh, fill: Fill, _salt: u64) -> Result<(), Mes
             ambiguous_percent: 100.0 * frac,
         });
     }
+    let mut covered = 0.0;
     for (list, _, _) in slices {
         for (i, cov) in list {
             shapes::write(g, i, fill, cov);
+            covered += cov;
         }
     }
-    Ok(())
+    Ok(covered * v * v * v)
 }

@@ -18,16 +18,18 @@ pub use ply::parse_ply;
 pub use stl::parse_stl;
 
 use super::neuron::Placement;
+use crate::files::{ParseError, Place};
 use std::collections::HashMap;
 use thiserror::Error;
 
-/// Why a mesh could not be read or voxelized.
+/// Why a mesh could not be read or voxelized. A reader's error says where (line and field,
+/// byte, or triangle) and what was expected, never what the file holds.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MeshError {
-    #[error("line {line}: {message}")]
-    Line { line: usize, message: String },
     #[error("{0}")]
-    Format(String),
+    Parse(#[from] ParseError),
+    #[error("unknown mesh format: the name must end in .obj, .ply or .stl")]
+    UnknownFormat,
     #[error("the mesh holds no triangles")]
     Empty,
     #[error("the mesh is not closed enough to define an inside: {boundary_edges} boundary edges (of {edges}), and {ambiguous_percent:.1}% of the voxels off its surface have a winding number between 1/4 and 3/4")]
@@ -38,6 +40,21 @@ pub enum MeshError {
     },
 }
 
+/// What one voxelized mesh became (specimen.json's `meshes`).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct MeshRecord {
+    pub label: u32,
+    pub dye: String,
+    pub source: String,
+    /// The volume the placed mesh encloses, |Σ a · (b × c)| / 6 over its triangles
+    /// (divergence theorem; a region enclosed twice, as by duplicated faces, counts twice), µm³.
+    pub mesh_volume_um3: f64,
+    /// Σ coverage × voxel volume inside the block, before overlaps with later objects, µm³.
+    pub voxelized_volume_um3: f64,
+    /// Where the mesh's bounding box lies against the block.
+    pub crop: super::crop::Crop,
+}
+
 /// A triangle mesh.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TriMesh {
@@ -45,8 +62,9 @@ pub struct TriMesh {
     pub tris: Vec<[u32; 3]>,
 }
 
-pub(super) fn fmt_err(m: impl Into<String>) -> MeshError {
-    MeshError::Format(m.into())
+/// A reader's error at `at`, expecting `expected`.
+pub(super) fn parse_err(at: Place, expected: impl Into<String>) -> MeshError {
+    MeshError::Parse(ParseError::new(at, expected))
 }
 
 /// Parses a mesh; the format comes from the file name's extension.
@@ -59,9 +77,7 @@ pub fn parse(name: &str, bytes: &[u8]) -> Result<TriMesh, MeshError> {
     } else if lower.ends_with(".ply") {
         parse_ply(bytes)?
     } else {
-        return Err(fmt_err(
-            "unknown mesh format: the name must end in .obj, .ply or .stl",
-        ));
+        return Err(MeshError::UnknownFormat);
     };
     if m.tris.is_empty() {
         return Err(MeshError::Empty);
@@ -80,6 +96,30 @@ impl TriMesh {
                 .collect(),
             tris: self.tris.clone(),
         }
+    }
+
+    /// The box holding every vertex: (lo, hi).
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in &self.verts {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// The enclosed volume |Σ a · (b × c)| / 6 (divergence theorem).
+    pub fn volume(&self) -> f64 {
+        let v = |k: u32| glam::DVec3::from_array(self.verts[k as usize]);
+        let six: f64 = self
+            .tris
+            .iter()
+            .map(|t| v(t[0]).dot(v(t[1]).cross(v(t[2]))))
+            .sum();
+        six.abs() / 6.0
     }
 
     /// Edges used by exactly one triangle, and all edges.

@@ -1,6 +1,7 @@
 //! The Wavefront OBJ reader.
 
-use super::{MeshError, TriMesh};
+use super::{parse_err, MeshError, TriMesh};
+use crate::files::Place;
 
 /// Wavefront OBJ: `v x y z`, and `f` polygons (fan-triangulated) whose corners are `i`,
 /// `i/t`, `i//n` or `i/t/n`, 1-based or negative (relative to the end).
@@ -9,38 +10,49 @@ pub fn parse_obj(text: &str) -> Result<TriMesh, MeshError> {
     for (i, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
         let mut it = line.split_whitespace();
-        let bad = |message: String| MeshError::Line {
-            line: i + 1,
-            message,
-        };
+        // errors name the line and field (the keyword is field 1), never the text
+        let at = |field: usize| Place::Field { line: i + 1, field };
         match it.next() {
             Some("v") => {
-                let c: Vec<f64> = it.take(3).map_while(|t| t.parse().ok()).collect();
-                if c.len() != 3 || c.iter().any(|x| !x.is_finite()) {
-                    return Err(bad(format!(
-                        "a vertex needs three finite numbers: {line:?}"
-                    )));
+                let mut p = [0.0; 3];
+                for (k, pk) in p.iter_mut().enumerate() {
+                    match it.next().and_then(|t| t.parse::<f64>().ok()) {
+                        Some(x) if x.is_finite() => *pk = x,
+                        _ => {
+                            return Err(parse_err(
+                                at(k + 2),
+                                "three finite numbers for a vertex (v x y z)",
+                            ))
+                        }
+                    }
                 }
-                m.verts.push([c[0], c[1], c[2]]);
+                m.verts.push(p);
             }
             Some("f") => {
                 let mut idx = Vec::new();
-                for t in it {
+                for (c, t) in it.enumerate() {
                     let first = t.split('/').next().unwrap_or("");
-                    let k: i64 = first
-                        .parse()
-                        .map_err(|_| bad(format!("bad face corner {t:?}")))?;
                     let n = m.verts.len() as i64;
+                    let Ok(k) = first.parse::<i64>() else {
+                        return Err(parse_err(
+                            at(c + 2),
+                            "a face corner: a vertex index, as i, i/t, i//n or i/t/n",
+                        ));
+                    };
                     let j = if k < 0 { n + k } else { k - 1 };
                     if j < 0 || j >= n {
-                        return Err(bad(format!(
-                            "face corner {k} refers to no vertex (there are {n} so far)"
-                        )));
+                        return Err(parse_err(
+                            at(c + 2),
+                            format!("a face corner that refers to one of the {n} vertices defined so far"),
+                        ));
                     }
                     idx.push(j as u32);
                 }
                 if idx.len() < 3 {
-                    return Err(bad("a face needs at least three corners".into()));
+                    return Err(parse_err(
+                        Place::Line(i + 1),
+                        "a face with at least three corners",
+                    ));
                 }
                 for k in 1..idx.len() - 1 {
                     m.tris.push([idx[0], idx[k], idx[k + 1]]);
@@ -59,6 +71,6 @@ mod tests {
     #[test]
     fn bad_obj_face_names_the_line() {
         let e = parse_obj("v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap_err();
-        assert!(matches!(e, MeshError::Line { line: 3, .. }), "{e}");
+        assert!(e.to_string().starts_with("line 3, field 4:"), "{e}");
     }
 }

@@ -1,6 +1,7 @@
 //! The Stanford PLY reader: ASCII, binary little- and big-endian.
 
-use super::{fmt_err, MeshError, TriMesh};
+use super::{parse_err, MeshError, TriMesh};
+use crate::files::Place;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum PlyType {
@@ -74,14 +75,51 @@ struct PlyElement {
     props: Vec<PlyProp>,
 }
 
+/// The body's values, read one at a time: whitespace-separated tokens of an ASCII body (each
+/// with its line and field), or binary samples (with their byte offset).
+struct Body<'a> {
+    tokens: Option<Box<dyn Iterator<Item = (usize, usize, &'a str)> + 'a>>,
+    bytes: &'a [u8],
+    /// Offset of the body in the file, for byte positions.
+    start: usize,
+    pos: usize,
+    big: bool,
+    /// Where the last value was read.
+    last: Place,
+}
+
+impl Body<'_> {
+    fn next(&mut self, ty: PlyType) -> Result<f64, MeshError> {
+        if let Some(tk) = self.tokens.as_mut() {
+            let (line, field, s) = tk
+                .next()
+                .ok_or_else(|| parse_err(Place::File, "more values: the PLY body ends early"))?;
+            self.last = Place::Field { line, field };
+            s.parse::<f64>()
+                .map_err(|_| parse_err(self.last, "a number"))
+        } else {
+            let n = ty.size();
+            self.last = Place::Byte(self.start + self.pos);
+            if self.pos + n > self.bytes.len() {
+                return Err(parse_err(self.last, "more values: the PLY body ends early"));
+            }
+            let v = ty.read(&self.bytes[self.pos..self.pos + n], self.big);
+            self.pos += n;
+            Ok(v)
+        }
+    }
+}
+
 /// Stanford PLY (ascii, binary_little_endian, binary_big_endian): the `vertex` element's x,
-/// y, z and the `face` element's `vertex_indices` (or `vertex_index`) lists.
+/// y, z and the `face` element's `vertex_indices` (or `vertex_index`) lists. Errors name the
+/// header line, the body's line and field (ASCII) or byte (binary), never the file's text.
 pub fn parse_ply(bytes: &[u8]) -> Result<TriMesh, MeshError> {
     let end = bytes
         .windows(10)
         .position(|w| w == b"end_header")
-        .ok_or_else(|| fmt_err("no end_header in the PLY header"))?;
+        .ok_or_else(|| parse_err(Place::File, "a PLY header that ends with end_header"))?;
     let header = String::from_utf8_lossy(&bytes[..end]);
+    let header_lines = header.lines().count();
     let mut body_start = end + 10;
     while body_start < bytes.len() && (bytes[body_start] == b'\r' || bytes[body_start] == b'\n') {
         body_start += 1;
@@ -93,17 +131,14 @@ pub fn parse_ply(bytes: &[u8]) -> Result<TriMesh, MeshError> {
     let mut elements: Vec<PlyElement> = Vec::new();
     for (i, raw) in header.lines().enumerate() {
         let t: Vec<&str> = raw.split_whitespace().collect();
-        let bad = |message: String| MeshError::Line {
-            line: i + 1,
-            message,
-        };
+        let at = Place::Line(i + 1);
         match t.first().copied() {
-            Some("format") => format = t.get(1).map(|s| s.to_string()),
+            Some("format") => format = Some((t.get(1).map(|s| s.to_string()), at)),
             Some("element") => {
                 let count = t
                     .get(2)
                     .and_then(|c| c.parse().ok())
-                    .ok_or_else(|| bad(format!("bad element line {raw:?}")))?;
+                    .ok_or_else(|| parse_err(at, "element NAME COUNT, COUNT an integer ≥ 0"))?;
                 elements.push(PlyElement {
                     name: t.get(1).unwrap_or(&"").to_string(),
                     count,
@@ -113,14 +148,17 @@ pub fn parse_ply(bytes: &[u8]) -> Result<TriMesh, MeshError> {
             Some("property") => {
                 let el = elements
                     .last_mut()
-                    .ok_or_else(|| bad("property before any element".into()))?;
+                    .ok_or_else(|| parse_err(at, "an element line before any property"))?;
                 let prop = if t.get(1) == Some(&"list") {
                     let (Some(ct), Some(it), Some(name)) = (
                         t.get(2).and_then(|s| PlyType::parse(s)),
                         t.get(3).and_then(|s| PlyType::parse(s)),
                         t.get(4),
                     ) else {
-                        return Err(bad(format!("bad list property {raw:?}")));
+                        return Err(parse_err(
+                            at,
+                            "property list COUNT_TYPE ITEM_TYPE NAME with PLY scalar types",
+                        ));
                     };
                     PlyProp {
                         name: name.to_string(),
@@ -131,7 +169,7 @@ pub fn parse_ply(bytes: &[u8]) -> Result<TriMesh, MeshError> {
                     let (Some(ty), Some(name)) =
                         (t.get(1).and_then(|s| PlyType::parse(s)), t.get(2))
                     else {
-                        return Err(bad(format!("bad property {raw:?}")));
+                        return Err(parse_err(at, "property TYPE NAME with a PLY scalar type"));
                     };
                     PlyProp {
                         name: name.to_string(),
@@ -144,39 +182,43 @@ pub fn parse_ply(bytes: &[u8]) -> Result<TriMesh, MeshError> {
             _ => {}
         }
     }
-    let (ascii, big) = match format.as_deref() {
-        Some("ascii") => (true, false),
-        Some("binary_little_endian") => (false, false),
-        Some("binary_big_endian") => (false, true),
-        f => return Err(fmt_err(format!("unsupported PLY format {f:?}"))),
+    let (ascii, big) = match format {
+        Some((Some(f), _)) if f == "ascii" => (true, false),
+        Some((Some(f), _)) if f == "binary_little_endian" => (false, false),
+        Some((Some(f), _)) if f == "binary_big_endian" => (false, true),
+        other => {
+            return Err(parse_err(
+                other.map_or(Place::File, |(_, at)| at),
+                "format ascii, binary_little_endian or binary_big_endian",
+            ))
+        }
     };
-    let body = &bytes[body_start.min(bytes.len())..];
-    let mut tokens = if ascii {
-        Some(
-            std::str::from_utf8(body)
-                .map_err(|_| fmt_err("ASCII PLY body is not text"))?
-                .split_whitespace(),
-        )
+    let raw_body = &bytes[body_start.min(bytes.len())..];
+    let first_body_line = header_lines + 2;
+    let tokens: Option<Box<dyn Iterator<Item = (usize, usize, &str)>>> = if ascii {
+        let text = std::str::from_utf8(raw_body).map_err(|e| {
+            parse_err(
+                Place::Byte(body_start + e.valid_up_to()),
+                "an ASCII PLY body of text",
+            )
+        })?;
+        Some(Box::new(text.lines().enumerate().flat_map(
+            move |(li, l)| {
+                l.split_whitespace()
+                    .enumerate()
+                    .map(move |(fi, t)| (first_body_line + li, fi + 1, t))
+            },
+        )))
     } else {
         None
     };
-    let mut pos = 0usize;
-    let mut next = |ty: PlyType| -> Result<f64, MeshError> {
-        if let Some(tk) = tokens.as_mut() {
-            let s = tk
-                .next()
-                .ok_or_else(|| fmt_err("the PLY body ends early"))?;
-            s.parse::<f64>()
-                .map_err(|_| fmt_err(format!("bad number {s:?} in the PLY body")))
-        } else {
-            let n = ty.size();
-            if pos + n > body.len() {
-                return Err(fmt_err("the PLY body ends early"));
-            }
-            let v = ty.read(&body[pos..pos + n], big);
-            pos += n;
-            Ok(v)
-        }
+    let mut body = Body {
+        tokens,
+        bytes: raw_body,
+        start: body_start,
+        pos: 0,
+        big,
+        last: Place::File,
     };
     let mut m = TriMesh::default();
     for el in &elements {
@@ -184,24 +226,31 @@ pub fn parse_ply(bytes: &[u8]) -> Result<TriMesh, MeshError> {
             .iter()
             .map(|n| el.props.iter().position(|p| p.name == *n))
             .collect();
+        if el.name == "vertex" && xyz.iter().any(Option::is_none) {
+            return Err(parse_err(
+                Place::File,
+                "x, y and z properties on the vertex element",
+            ));
+        }
         for _ in 0..el.count {
             let mut vals = [0.0f64; 3];
             for (pi, p) in el.props.iter().enumerate() {
                 match p.list {
                     Some(ct) => {
-                        let n = next(ct)?;
+                        let n = body.next(ct)?;
                         if !(0.0..=1e6).contains(&n) {
-                            return Err(fmt_err(format!("bad list length {n}")));
+                            return Err(parse_err(body.last, "a list length within 0–1000000"));
                         }
+                        let at = body.last;
                         let mut idx = Vec::with_capacity(n as usize);
                         for _ in 0..n as usize {
-                            idx.push(next(p.ty)?);
+                            idx.push(body.next(p.ty)?);
                         }
                         if el.name == "face"
                             && (p.name == "vertex_indices" || p.name == "vertex_index")
                         {
                             if idx.len() < 3 {
-                                return Err(fmt_err("a face needs at least three corners"));
+                                return Err(parse_err(at, "a face with at least three corners"));
                             }
                             for k in 1..idx.len() - 1 {
                                 m.tris
@@ -210,7 +259,7 @@ pub fn parse_ply(bytes: &[u8]) -> Result<TriMesh, MeshError> {
                         }
                     }
                     None => {
-                        let v = next(p.ty)?;
+                        let v = body.next(p.ty)?;
                         for (a, x) in xyz.iter().enumerate() {
                             if *x == Some(pi) {
                                 vals[a] = v;
@@ -220,16 +269,19 @@ pub fn parse_ply(bytes: &[u8]) -> Result<TriMesh, MeshError> {
                 }
             }
             if el.name == "vertex" {
-                if xyz.iter().any(Option::is_none) {
-                    return Err(fmt_err("the vertex element lacks x, y or z"));
-                }
                 m.verts.push(vals);
             }
         }
     }
     let n = m.verts.len() as u32;
-    if let Some(t) = m.tris.iter().find(|t| t.iter().any(|&i| i >= n)) {
-        return Err(fmt_err(format!("a face refers to vertex {:?} of {n}", t)));
+    if let Some(t) = m.tris.iter().position(|t| t.iter().any(|&i| i >= n)) {
+        return Err(parse_err(
+            Place::Item {
+                what: "triangle",
+                index: t,
+            },
+            format!("vertex indices below the vertex count, {n}"),
+        ));
     }
     Ok(m)
 }

@@ -1,6 +1,7 @@
 //! The STL reader, binary and ASCII.
 
-use super::{fmt_err, MeshError, TriMesh};
+use super::{parse_err, MeshError, TriMesh};
+use crate::files::Place;
 use std::collections::HashMap;
 
 /// Merges vertices with identical coordinates (STL stores each triangle's corners apart).
@@ -35,7 +36,13 @@ pub fn parse_stl(bytes: &[u8]) -> Result<TriMesh, MeshError> {
                             as f64
                     });
                     if p.iter().any(|x| !x.is_finite()) {
-                        return Err(fmt_err(format!("triangle {t}: a vertex is not finite")));
+                        return Err(parse_err(
+                            Place::Item {
+                                what: "triangle",
+                                index: t,
+                            },
+                            "three vertices of finite numbers",
+                        ));
                     }
                     pts.push(p);
                 }
@@ -43,28 +50,42 @@ pub fn parse_stl(bytes: &[u8]) -> Result<TriMesh, MeshError> {
             return Ok(weld(pts));
         }
     }
-    let text = std::str::from_utf8(bytes).map_err(|_| {
-        fmt_err("neither a binary STL (size does not match its triangle count) nor ASCII")
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        parse_err(
+            Place::Byte(e.valid_up_to()),
+            "a binary STL (84 + 50 bytes per triangle of its count) or ASCII text",
+        )
     })?;
     let mut pts = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let mut it = raw.split_whitespace();
         if it.next() == Some("vertex") {
-            let c: Vec<f64> = it.map_while(|t| t.parse().ok()).collect();
-            if c.len() != 3 || c.iter().any(|x| !x.is_finite()) {
-                return Err(MeshError::Line {
-                    line: i + 1,
-                    message: format!("a vertex needs three finite numbers: {:?}", raw.trim()),
-                });
+            let mut p = [0.0; 3];
+            for (k, pk) in p.iter_mut().enumerate() {
+                match it.next().and_then(|t| t.parse::<f64>().ok()) {
+                    Some(x) if x.is_finite() => *pk = x,
+                    _ => {
+                        return Err(parse_err(
+                            Place::Field {
+                                line: i + 1,
+                                field: k + 2,
+                            },
+                            "three finite numbers for a vertex (vertex x y z)",
+                        ))
+                    }
+                }
             }
-            pts.push([c[0], c[1], c[2]]);
+            pts.push(p);
         }
     }
     if pts.len() % 3 != 0 {
-        return Err(fmt_err(format!(
-            "{} vertices: not a whole number of triangles",
-            pts.len()
-        )));
+        return Err(parse_err(
+            Place::File,
+            format!(
+                "a whole number of triangles (three vertices each), found {} vertices",
+                pts.len()
+            ),
+        ));
     }
     Ok(weld(pts))
 }
