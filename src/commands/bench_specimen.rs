@@ -65,11 +65,111 @@ fn neurons(count: u32, fraction: f64) -> Value {
              "label": 1 }])
 }
 
+/// A neurite-like closed mesh as OBJ text: a tube of radius 0.6 µm (32 sides) along a
+/// wavy 150 µm path, capped at both ends, and a soma sphere of radius 5 µm (32 × 16) at its
+/// start; 20 000 triangles, thin structures like a real neuron's mesh.
+fn neurite_obj() -> String {
+    use std::f64::consts::TAU;
+    use std::fmt::Write;
+    let mut s = String::new();
+    let (sides, rings, r) = (32usize, 300usize, 0.6);
+    let path = |t: f64| {
+        [
+            -75.0 + 150.0 * t,
+            8.0 * (TAU * 2.0 * t).sin(),
+            4.0 * (TAU * 3.0 * t).cos(),
+        ]
+    };
+    for i in 0..rings {
+        let t = i as f64 / (rings - 1) as f64;
+        let c = path(t);
+        for j in 0..sides {
+            // the ring in the y-z plane (the path runs mostly along x)
+            let a = TAU * j as f64 / sides as f64;
+            let _ = writeln!(
+                s,
+                "v {} {} {}",
+                c[0],
+                c[1] + r * a.cos(),
+                c[2] + r * a.sin()
+            );
+        }
+    }
+    let ring = |i: usize, j: usize| 1 + i * sides + j % sides;
+    for i in 0..rings - 1 {
+        for j in 0..sides {
+            let _ = writeln!(
+                s,
+                "f {} {} {} {}",
+                ring(i, j),
+                ring(i, j + 1),
+                ring(i + 1, j + 1),
+                ring(i + 1, j)
+            );
+        }
+    }
+    // caps: fans about a centre vertex at each end, oriented outward
+    let n = rings * sides;
+    for (k, i) in [0, rings - 1].into_iter().enumerate() {
+        let c = path(i as f64 / (rings - 1) as f64);
+        let _ = writeln!(s, "v {} {} {}", c[0], c[1], c[2]);
+        let centre = n + 1 + k;
+        for j in 0..sides {
+            let (a, b) = if k == 0 {
+                (ring(i, j + 1), ring(i, j))
+            } else {
+                (ring(i, j), ring(i, j + 1))
+            };
+            let _ = writeln!(s, "f {centre} {a} {b}");
+        }
+    }
+    // the soma: a UV sphere, its own closed surface overlapping the tube's start
+    let base = n + 2;
+    let (nu, nv, rs) = (32usize, 16usize, 5.0);
+    let c = path(0.0);
+    for v in 1..nv {
+        let th = std::f64::consts::PI * v as f64 / nv as f64;
+        for u in 0..nu {
+            let ph = TAU * u as f64 / nu as f64;
+            let _ = writeln!(
+                s,
+                "v {} {} {}",
+                c[0] + rs * th.sin() * ph.cos(),
+                c[1] + rs * th.sin() * ph.sin(),
+                c[2] + rs * th.cos()
+            );
+        }
+    }
+    let _ = writeln!(s, "v {} {} {}", c[0], c[1], c[2] + rs);
+    let _ = writeln!(s, "v {} {} {}", c[0], c[1], c[2] - rs);
+    let (top, bottom) = (base + (nv - 1) * nu, base + (nv - 1) * nu + 1);
+    let at = |v: usize, u: usize| base + (v - 1) * nu + u % nu;
+    for u in 0..nu {
+        let _ = writeln!(s, "f {top} {} {}", at(1, u), at(1, u + 1));
+        let _ = writeln!(s, "f {bottom} {} {}", at(nv - 1, u + 1), at(nv - 1, u));
+        for v in 1..nv - 1 {
+            let _ = writeln!(
+                s,
+                "f {} {} {} {}",
+                at(v, u),
+                at(v + 1, u),
+                at(v + 1, u + 1),
+                at(v, u + 1)
+            );
+        }
+    }
+    s
+}
+
 /// Builds a job's scene (voxelization included) and renders its one section when asked.
 fn measure(text: &str, render_section: bool) -> Value {
-    let data = DataDir::confined(".");
+    measure_in(text, render_section, &DataDir::confined("."))
+}
+
+/// [`measure`] with the job's files read from `data`.
+fn measure_in(text: &str, render_section: bool, data: &DataDir) -> Value {
     let t0 = Instant::now();
-    let prepared = match crate::job::prepare(text, &Limits::default(), &data) {
+    let prepared = match crate::job::prepare(text, &Limits::default(), data) {
         Ok(p) => p,
         Err(e) => return json!({ "error": e.to_string() }),
     };
@@ -130,5 +230,22 @@ pub fn run(quick: bool) -> SpecimenBench {
         "dense_100um_block_same_camera".into(),
         measure(&job([100.0; 3], dense, pixels, mag, 4), true),
     ));
+    let dir = std::env::temp_dir().join(format!("lsfm-bench-mesh-{}", std::process::id()));
+    let mesh_case = match std::fs::create_dir_all(&dir)
+        .and_then(|_| std::fs::write(dir.join("neurite.obj"), neurite_obj()))
+    {
+        Ok(()) => {
+            let mesh = json!([{ "type": "mesh", "file": "neurite.obj", "dye": "EGFP",
+                                "concentration_uM": 1.0 }]);
+            measure_in(
+                &job([160.0, 40.0, 30.0], mesh, 64, 20.0, 1),
+                false,
+                &DataDir::confined(&dir),
+            )
+        }
+        Err(e) => json!({ "error": e.to_string() }),
+    };
+    let _ = std::fs::remove_dir_all(&dir);
+    cases.push(("mesh_neurite_20k_triangles_0.5um".into(), mesh_case));
     SpecimenBench { cases }
 }

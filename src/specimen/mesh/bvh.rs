@@ -67,6 +67,41 @@ fn dist2_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
     closest(a + ab * v + ac * w)
 }
 
+/// Where the vertical line through (0, 0) crosses triangle (a, b, c), its corners relative
+/// to the line (only x and y are used for the test): Some((z, s)), s = +1 where the triangle
+/// is counter-clockwise seen from +z (its normal points up), −1 where clockwise; None where
+/// the line misses it or it is edge-on. Watertight (Woop, Benthin & Wald 2013): the edge
+/// functions e = A × B are computed from the corners relative to the line, so a neighbour
+/// sharing an edge computes exactly −e; a line through an edge or a vertex is given to
+/// exactly one of the triangles around it by the top-left rule on the edge's direction (of
+/// two triangles folded over the edge, seen from +z, both or neither: their crossings
+/// cancel), so no crossing is counted twice or lost (docs/physics.md §4.1).
+fn cross_z(a: DVec3, b: DVec3, c: DVec3) -> Option<(f64, i32)> {
+    let e = |p: DVec3, q: DVec3| p.x * q.y - p.y * q.x;
+    let (eab, ebc, eca) = (e(a, b), e(b, c), e(c, a));
+    let det = eab + ebc + eca;
+    if det == 0.0 {
+        return None;
+    }
+    let s = if det > 0.0 { 1.0 } else { -1.0 };
+    // the edge p → q, in the triangle's counter-clockwise order, owns the line through it
+    // when it points up (+y), or along −x when level
+    let owns = |ee: f64, p: DVec3, q: DVec3| {
+        let v = s * ee;
+        if v != 0.0 {
+            return v > 0.0;
+        }
+        let (dx, dy) = (s * (q.x - p.x), s * (q.y - p.y));
+        dy > 0.0 || (dy == 0.0 && dx < 0.0)
+    };
+    if !(owns(eab, a, b) && owns(ebc, b, c) && owns(eca, c, a)) {
+        return None;
+    }
+    // barycentric weights: c's is eab / det, a's ebc / det, b's eca / det
+    let z = (ebc * a.z + eca * b.z + eab * c.z) / det;
+    Some((z, s as i32))
+}
+
 struct Node {
     lo: DVec3,
     hi: DVec3,
@@ -201,6 +236,32 @@ impl<'a> Bvh<'a> {
         omega / (4.0 * std::f64::consts::PI)
     }
 
+    /// Every crossing of the vertical line through (x, y) with the surface, as (z, s), s the
+    /// crossing's sign (see [`cross_z`]), in no particular order; `stack` is scratch space.
+    pub fn crossings_z(&self, x: f64, y: f64, stack: &mut Vec<u32>, out: &mut Vec<(f64, i32)>) {
+        out.clear();
+        stack.clear();
+        stack.push(0);
+        let o = DVec3::new(x, y, 0.0);
+        while let Some(i) = stack.pop() {
+            let n = &self.nodes[i as usize];
+            if x < n.lo.x || x > n.hi.x || y < n.lo.y || y > n.hi.y {
+                continue;
+            }
+            if n.count > 0 {
+                for &t in &self.order[n.first as usize..(n.first + n.count) as usize] {
+                    let [a, b, c] = self.tri(t);
+                    if let Some(hit) = cross_z(a - o, b - o, c - o) {
+                        out.push(hit);
+                    }
+                }
+            } else {
+                stack.push(n.left);
+                stack.push(n.right);
+            }
+        }
+    }
+
     /// Distance from q to the surface when below `cutoff`, else `cutoff`.
     pub fn distance(&self, q: DVec3, cutoff: f64) -> f64 {
         let mut best2 = cutoff * cutoff;
@@ -245,5 +306,32 @@ mod tests {
         assert!((b.winding(centre).abs() - 1.0).abs() < 1e-9);
         assert!(b.winding(DVec3::new(2.0, 0.5, 0.5)).abs() < 1e-9);
         assert!((b.distance(centre, 10.0) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_line_through_edges_and_vertices_crosses_a_closed_cube_exactly_twice() {
+        let m = parse_obj(CUBE_OBJ).unwrap();
+        let b = Bvh::new(&m);
+        let (mut stack, mut hits) = (Vec::new(), Vec::new());
+        // the face diagonals (shared edges of the triangulation), a face edge, a corner,
+        // and an ordinary point: each line in the cube's footprint crosses once down, once up
+        for (x, y) in [
+            (0.5, 0.5),
+            (0.25, 0.25),
+            (0.75, 0.75),
+            (0.3, 0.6),
+            (1.0, 0.5),
+            (1.0, 1.0),
+            (0.0, 0.0),
+        ] {
+            b.crossings_z(x, y, &mut stack, &mut hits);
+            hits.sort_by(|p, q| p.0.total_cmp(&q.0));
+            let total: i32 = hits.iter().map(|h| h.1).sum();
+            assert_eq!(total, 0, "({x}, {y}): {hits:?}");
+            assert!(hits.len() == 2 || hits.is_empty(), "({x}, {y}): {hits:?}");
+        }
+        b.crossings_z(0.5, 0.5, &mut stack, &mut hits);
+        hits.sort_by(|p, q| p.0.total_cmp(&q.0));
+        assert_eq!(hits, vec![(0.0, -1), (1.0, 1)]);
     }
 }

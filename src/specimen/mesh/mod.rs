@@ -1,9 +1,10 @@
 //! Closed surface meshes (OBJ, PLY, STL) voxelized as solids.
 //!
-//! The readers ([`obj`], [`ply`], [`stl`]) give a [`TriMesh`]; [`fill`] voxelizes it by its
-//! generalized winding number, which is 1 inside and 0 outside a closed, outward-oriented
-//! mesh and degrades gracefully near small holes (|w| > ½ is inside, either orientation),
-//! computed fast through a bounding volume hierarchy ([`bvh`]).
+//! The readers ([`obj`], [`ply`], [`stl`]) give a [`TriMesh`]; [`fill`] voxelizes it by the
+//! winding number along vertical lines (exact inside lengths, unbiased coverage), nonzero
+//! inside either orientation, duplicated faces and faces shared by several solids; where
+//! a line passes a hole or a fin, by the generalized winding number, which degrades
+//! gracefully there (|w| > ½ is inside); both through a bounding volume hierarchy ([`bvh`]).
 
 mod bvh;
 mod fill;
@@ -32,7 +33,7 @@ pub enum MeshError {
     UnknownFormat,
     #[error("the mesh holds no triangles")]
     Empty,
-    #[error("the mesh is not closed enough to define an inside: {boundary_edges} boundary edges (of {edges}), and {ambiguous_percent:.1}% of the voxels off its surface have a winding number between 1/4 and 3/4")]
+    #[error("the mesh is not closed enough to define an inside: {boundary_edges} boundary edges (of {edges}), and {ambiguous_percent:.1}% of the length its lines found inside or ambiguous has a winding number between 1/4 and 3/4")]
     NotClosed {
         boundary_edges: usize,
         edges: usize,
