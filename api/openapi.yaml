@@ -395,6 +395,10 @@ components:
         started_at: { type: [string, 'null'], format: date-time, description: Start of the latest run. }
         finished_at: { type: [string, 'null'], format: date-time }
         error: { type: [string, 'null'], description: Why a failed job failed. }
+        warnings:
+          type: array
+          items: { type: string }
+          description: What the job's build found worth telling, each naming its JSON path (an object cropped by the block, or wholly outside it; zero SWC radii read as half a voxel).
         attempts: { type: integer, description: Runs started (2 after a restart resumed it). }
         progress:
           type: object
