@@ -126,8 +126,9 @@ pub fn build(spec: &JobSpec, data: &DataDir) -> Result<Scene, BuildError> {
             .map(|i| (i + 1) as u8)
     };
     let (grid, report) = specimen::build_specimen(&spec.specimen, spec.seed, &dye_index, data)?;
+    // the callers show them (`lsfm check`/`render` on stderr, summary.json, the job status)
     for w in &report.warnings {
-        tracing::warn!(job = %spec.name, "{w}");
+        tracing::debug!(job = %spec.name, "{w}");
     }
     let mut max_density = vec![0.0f64; dyes.len()];
     grid.for_each_occupied(|_, _, _, tag, c| {

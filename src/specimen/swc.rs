@@ -446,7 +446,7 @@ mod tests {
     fn bad_number_names_column_and_line() {
         let e = parse("1 1 0 0 0 5 -1\n2 3 1.0 abc 0 1 1\n").unwrap_err();
         assert_eq!(e.line, 2);
-        assert!(e.to_string().contains("column 4 (y)"), "{e}");
+        assert!(e.to_string().contains("field 4 (y)"), "{e}");
     }
 
     #[test]
