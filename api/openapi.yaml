@@ -453,6 +453,10 @@ components:
                 store's files; render: the renderer stopped; input: a file the job names
                 could not be read any more; internal: a defect of the server (a panic).
             message: { type: string }
+        warnings:
+          type: array
+          items: { type: string }
+          description: What the job's check (at submission) and build (when it starts rendering) found worth telling, each naming its JSON path (an object cropped by the block, or wholly outside it; zero SWC radii read as half a voxel).
         attempts: { type: integer, description: Runs started (2 after a restart resumed it). }
         progress:
           type: object

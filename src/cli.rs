@@ -240,6 +240,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                         c.spec.sampling.samples_per_pixel
                     );
                     print!("{}", estimate_lines(&c.estimate));
+                    for w in &c.warnings {
+                        eprintln!("warning: {w}");
+                    }
                     Ok(ExitCode::SUCCESS)
                 }
                 Err(e) => Ok(report_bad_job(&job, &e)),
@@ -449,6 +452,9 @@ fn render(
         pool.current_num_threads(),
         out.display()
     );
+    for w in &job.scene.warnings {
+        eprintln!("warning: {w}");
+    }
     let bar = progress_bar(&ctl);
     let t0 = Instant::now();
     let result = pool.install(|| {

@@ -108,15 +108,15 @@ impl Estimate {
             .iter()
             .map(|(_, what, b)| format!("{what} {}", format_bytes(*b)))
             .collect();
-        Err(BuildError {
-            path: path.to_string(),
-            message: format!(
+        Err(crate::files::err(
+            path,
+            format!(
                 "the job needs at least {} ({}), more than the {} it may take (lsfm serve's --max-memory; lsfm render: the memory this machine has available)",
                 format_bytes(self.fixed_bytes()),
                 list.join(", "),
                 format_bytes(limit)
             ),
-        })
+        ))
     }
 
     /// The estimate as `lsfm check --json` and the service's 422 give it.

@@ -32,10 +32,11 @@ impl JobError {
     pub fn issues(&self) -> Vec<SpecIssue> {
         match self {
             JobError::Spec(e) => e.issues(),
-            JobError::Build(b) => vec![SpecIssue {
-                path: b.path.clone(),
-                message: b.message.clone(),
-            }],
+            JobError::Build(b) => b
+                .all()
+                .into_iter()
+                .map(|(path, message)| SpecIssue { path, message })
+                .collect(),
             _ => Vec::new(),
         }
     }
@@ -63,6 +64,8 @@ pub struct Checked {
     pub spec: JobSpec,
     pub optics: scene::Optics,
     pub estimate: Estimate,
+    /// What the survey found worth telling (objects cropped by the block).
+    pub warnings: Vec<String>,
 }
 
 /// Parses and validates a job document, reads every file it names (the specimen surveyed,
@@ -77,9 +80,12 @@ pub fn check(text: &str, limits: &Limits, data: &DataDir) -> Result<Checked, Job
             .position(|d| d.answers_to(name))
             .map(|i| (i + 1) as u8)
     };
-    specimen::survey(&c.spec.specimen, c.spec.seed, &dye_index, data)
-        .map_err(|e| crate::files::err(e.path, e.message))?;
-    Ok(c)
+    let report = specimen::survey(&c.spec.specimen, c.spec.seed, &dye_index, data)
+        .map_err(BuildError::from)?;
+    Ok(Checked {
+        warnings: report.warnings,
+        ..c
+    })
 }
 
 /// The spec, its optics and its estimate, refused past the memory limit.
@@ -92,6 +98,7 @@ fn estimated(text: &str, limits: &Limits, data: &DataDir) -> Result<Checked, Job
         spec,
         optics,
         estimate,
+        warnings: Vec::new(),
     })
 }
 

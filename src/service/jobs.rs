@@ -279,6 +279,13 @@ impl Jobs {
         }
     }
 
+    /// Sets a job's warnings to those of its build (a superset of its check's).
+    pub fn set_warnings(&self, id: &str, warnings: Vec<String>) {
+        if let Some(e) = self.lock().map.get_mut(id) {
+            e.rec.warnings = warnings;
+        }
+    }
+
     /// Bytes every job's folder takes together.
     pub fn store_bytes(&self) -> u64 {
         self.lock().map.values().map(|e| e.bytes).sum()

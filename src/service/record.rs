@@ -124,6 +124,10 @@ pub struct JobRecord {
     /// Seconds spent rendering, over all runs.
     #[serde(default)]
     pub render_seconds: f64,
+    /// Warnings (objects cropped by the block, …): the check's at submission, the build's
+    /// once the job runs.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// Milliseconds since the Unix epoch.

@@ -128,6 +128,7 @@ fn view(rec: &JobRecord, percent: f64) -> Value {
         "finished_at": rec.finished_unix_ms.map(rfc3339),
         "error": rec.error,
         "failure": rec.failure,
+        "warnings": rec.warnings,
         "attempts": rec.attempts,
         "progress": {
             "sections_done": rec.sections_done.len(),

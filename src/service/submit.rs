@@ -94,6 +94,7 @@ pub async fn submit(
         resumed_sections: 0,
         sections_done: BTreeSet::new(),
         render_seconds: 0.0,
+        warnings: prepared.warnings.clone(),
     };
     drop(prepared);
     // durable before the 202

@@ -205,6 +205,9 @@ async fn persist_outcome(shared: &Arc<Shared>, rec: &JobRecord) {
 fn render(s: &Shared, rec: &JobRecord, ctl: &Control) -> Result<(), RunError> {
     let text = s.store.request(&rec.id)?;
     let prepared = job::prepare(&text, &s.config.limits, &s.files)?;
+    // the build knows what the check could not (neurons cropped by the block)
+    s.jobs
+        .set_warnings(&rec.id, prepared.scene.warnings.clone());
     if let Some(hook) = &s.config.test_hooks.panic_on_job_named {
         if &prepared.spec.name == hook {
             panic!("test hook: a panic in job {hook}");

@@ -4,6 +4,7 @@
 //! meshes ([`mesh`]) and imported volumes ([`volume`]). Files are read at build time through
 //! the job's data directory; the renderer does no I/O.
 
+pub mod crop;
 pub mod footprint;
 pub mod grid;
 pub mod mesh;
@@ -18,17 +19,50 @@ pub use grid::{Grid, Voxel};
 
 use crate::files::{BuildError, DataDir};
 use crate::physics::spectrum::Spectrum;
-use crate::spec::{Compartment, NegativeRadii, ObjectSpec, Orientation, SpecimenSpec};
+use crate::spec::{Compartment, NegativeRadii, ObjectSpec, Orientation, SpecimenSpec, ZeroRadii};
 use neuron::{Compartments, Placement};
 use shapes::Fill;
 use thiserror::Error;
 
-/// Errors filling the specimen, each with the JSON path of the object at fault.
+/// Errors filling the specimen, each with the JSON path of the object at fault; `more` holds
+/// the further failures found in the same pass (every bad file of a tissue).
 #[derive(Debug, Error)]
-#[error("{path}: {message}")]
+#[error("{path}: {message}{}", crate::files::more_text(more))]
 pub struct SpecimenError {
     pub path: String,
     pub message: String,
+    pub more: Vec<(String, String)>,
+}
+
+impl SpecimenError {
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            path: path.into(),
+            message: message.into(),
+            more: Vec::new(),
+        }
+    }
+
+    /// One error holding all of `errors` (None when there are none), the first as its own.
+    fn gather(errors: Vec<SpecimenError>) -> Option<Self> {
+        let mut it = errors.into_iter();
+        let mut first = it.next()?;
+        for e in it {
+            first.more.push((e.path, e.message));
+            first.more.extend(e.more);
+        }
+        Some(first)
+    }
+}
+
+impl From<SpecimenError> for BuildError {
+    fn from(e: SpecimenError) -> Self {
+        BuildError {
+            path: e.path,
+            message: e.message,
+            more: e.more,
+        }
+    }
 }
 
 /// The background medium (docs/physics.md §4, eq. (9)): refractive index, absorption μ_a(λ) and
@@ -78,10 +112,14 @@ pub fn build_grid(
     build_specimen_within(spec, seed, dye_index, data, budget_bytes).map(|(g, _)| g)
 }
 
-/// What building the specimen found out: one record per voxelized neuron.
+/// What building the specimen found out: one record per voxelized neuron, and the warnings
+/// (each naming the JSON path of its object) that `lsfm check`, summary.json, specimen.json
+/// and the service's job status show.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct SpecimenReport {
     pub neurons: Vec<tissue::NeuronRecord>,
+    pub meshes: Vec<mesh::MeshRecord>,
+    pub warnings: Vec<String>,
 }
 
 fn compartments(v: &[Compartment]) -> Compartments {
@@ -99,6 +137,7 @@ fn build_err(e: BuildError) -> SpecimenError {
     SpecimenError {
         path: e.path,
         message: e.message,
+        more: e.more,
     }
 }
 
@@ -107,13 +146,10 @@ pub fn read_swc(
     data: &DataDir,
     json_path: &str,
     file: &str,
-    negative: NegativeRadii,
+    rules: swc::RadiusRules,
 ) -> Result<swc::Morphology, SpecimenError> {
     let text = data.read_text(json_path, file).map_err(build_err)?;
-    swc::parse_with(&text, negative == NegativeRadii::Absolute).map_err(|e| SpecimenError {
-        path: json_path.to_string(),
-        message: format!("{file}: {e}"),
-    })
+    swc::parse_with(&text, rules).map_err(|e| SpecimenError::new(json_path, format!("{file}: {e}")))
 }
 
 /// The `*.swc` files of a directory (relative paths, sorted by name).
@@ -125,10 +161,10 @@ fn list_swc(data: &DataDir, json_path: &str, dir: &str) -> Result<Vec<String>, S
         .filter(|n| n.to_ascii_lowercase().ends_with(".swc"))
         .collect();
     if names.is_empty() {
-        return Err(SpecimenError {
-            path: json_path.to_string(),
-            message: format!("no .swc files in {dir:?}"),
-        });
+        return Err(SpecimenError::new(
+            json_path.to_string(),
+            format!("no .swc files in {dir:?}"),
+        ));
     }
     let base = dir.trim_end_matches('/');
     Ok(names.into_iter().map(|n| format!("{base}/{n}")).collect())
@@ -160,14 +196,16 @@ pub fn build_specimen_within(
 
 /// Checks a specimen as its build would — every file it names read and parsed, every dye and
 /// placement resolved — without filling a voxel: what `lsfm check` and a submission to the
-/// service do (the grid is built when the job renders).
+/// service do (the grid is built when the job renders). The report holds the warnings known
+/// without voxels (objects cropped by the block: shapes, beads, meshes, volumes); those of
+/// neurons, and whether the specimen holds any dye, come with the build.
 pub fn survey(
     spec: &SpecimenSpec,
     seed: u64,
     dye_index: &dyn Fn(&str) -> Option<u8>,
     data: &DataDir,
-) -> Result<(), SpecimenError> {
-    run_builder(spec, seed, dye_index, data, u64::MAX, true).map(|_| ())
+) -> Result<SpecimenReport, SpecimenError> {
+    run_builder(spec, seed, dye_index, data, u64::MAX, true).map(|(_, r)| r)
 }
 
 fn run_builder(
@@ -191,6 +229,7 @@ fn run_builder(
         block: [g.origin_um, g.max_um()],
         g,
         dry,
+        may_hold_dye: false,
         report: SpecimenReport::default(),
         seed,
         dye_index,
@@ -198,6 +237,15 @@ fn run_builder(
     };
     for (i, o) in spec.objects.iter().enumerate() {
         let obj = Object::new(i, o, seed);
+        // where neurons lie is known once they are voxelized
+        if matches!(
+            o,
+            ObjectSpec::Swc { .. }
+                | ObjectSpec::Tissue { .. }
+                | ObjectSpec::ProceduralNeurons { .. }
+        ) {
+            b.may_hold_dye = true;
+        }
         match o {
             ObjectSpec::Box {
                 center_um, size_um, ..
@@ -232,13 +280,14 @@ fn run_builder(
                 scale,
                 compartments,
                 negative_radii,
+                zero_radii,
                 ..
             } => b.add_swc(
                 &obj,
                 file,
                 placement(*position_um, *rotation_deg, *scale),
                 compartments,
-                *negative_radii,
+                (*negative_radii, *zero_radii),
             )?,
             ObjectSpec::Tissue {
                 files,
@@ -253,6 +302,7 @@ fn run_builder(
                 seed: own_seed,
                 compartments,
                 negative_radii,
+                zero_radii,
                 ..
             } => b.add_tissue(
                 &obj,
@@ -269,6 +319,7 @@ fn run_builder(
                     seed: *own_seed,
                     compartments,
                     negative_radii: *negative_radii,
+                    zero_radii: *zero_radii,
                 },
             )?,
             ObjectSpec::ProceduralNeurons {
@@ -334,19 +385,35 @@ fn run_builder(
             return Err(over_budget(&obj.path, budget_bytes));
         }
     }
+    // a survey fills nothing: it refuses a specimen whose every object lies wholly outside
+    // the block; the build, one whose grid holds no dye
+    let none = if dry {
+        !b.may_hold_dye
+    } else {
+        !b.g.holds_dye()
+    };
+    if none {
+        let mut message = String::from(
+            "the specimen holds no dye: no object puts any inside the block (see specimen.size_um and origin_um)",
+        );
+        for w in &b.report.warnings {
+            message += &format!("; {w}");
+        }
+        return Err(SpecimenError::new("specimen.objects", message));
+    }
     Ok((b.g, b.report))
 }
 
 /// The error of a specimen whose grid would not fit its memory budget.
 fn over_budget(path: &str, budget_bytes: u64) -> SpecimenError {
-    SpecimenError {
-        path: path.to_string(),
-        message: format!(
+    SpecimenError::new(
+        path,
+        format!(
             "the specimen's grid needs more memory than the job may give it ({}; use larger \
              voxels or a smaller block, or raise lsfm serve's --max-memory)",
             crate::machine::format_bytes(budget_bytes)
         ),
-    }
+    )
 }
 
 /// p' = position + R · (scale · p), R from `rotation_deg` (see [`neuron::rotation_from_deg`]).
@@ -401,6 +468,7 @@ struct TissueFields<'a> {
     seed: Option<u64>,
     compartments: &'a [Compartment],
     negative_radii: NegativeRadii,
+    zero_radii: ZeroRadii,
 }
 
 /// A procedural_neurons object's fields (`ObjectSpec::ProceduralNeurons`).
@@ -421,6 +489,8 @@ struct Builder<'a> {
     g: Grid,
     /// A survey: every file read and checked, no voxel filled (see [`survey`]).
     dry: bool,
+    /// Some object reaches into the block (or may: neurons are placed when voxelized).
+    may_hold_dye: bool,
     report: SpecimenReport,
     seed: u64,
     block: [[f64; 3]; 2],
@@ -431,10 +501,8 @@ struct Builder<'a> {
 impl Builder<'_> {
     /// The scene's index of dye `name`, which the spec names at `path`.
     fn dye(&self, name: &str, path: String) -> Result<u8, SpecimenError> {
-        (self.dye_index)(name).ok_or_else(|| SpecimenError {
-            path,
-            message: format!("no such dye: {name:?}"),
-        })
+        (self.dye_index)(name)
+            .ok_or_else(|| SpecimenError::new(path, format!("no such dye: {name:?}")))
     }
 
     /// What a one-dye object writes into its voxels.
@@ -449,15 +517,67 @@ impl Builder<'_> {
     /// (scene index, name) of each dye of a multi-dye object.
     fn dye_list(&self, dyes: &[String], path: &str) -> Result<Vec<(u8, String)>, SpecimenError> {
         if dyes.is_empty() {
-            return Err(SpecimenError {
-                path: format!("{path}.dyes"),
-                message: "needs at least one dye".into(),
-            });
+            return Err(SpecimenError::new(
+                format!("{path}.dyes"),
+                "needs at least one dye",
+            ));
         }
         dyes.iter()
             .enumerate()
             .map(|(j, d)| Ok((self.dye(d, format!("{path}.dyes[{j}]"))?, d.clone())))
             .collect()
+    }
+
+    /// Warns when object `obj` (a `what`) with bounding box [lo, hi] is cropped by the block.
+    fn warn_crop(&mut self, obj: &Object, what: &str, lo: [f64; 3], hi: [f64; 3]) {
+        let c = crop::classify(lo, hi, self.block);
+        self.may_hold_dye |= c != crop::Crop::Outside;
+        self.report
+            .warnings
+            .extend(crop::warning(&obj.path, what, c));
+    }
+
+    /// Warns when members of a population (neurons) reach past the block's faces.
+    fn warn_population(&mut self, obj: &Object, what: &str, records: &[tissue::NeuronRecord]) {
+        let count = |c: crop::Crop| records.iter().filter(|r| r.crop == c).count();
+        self.report.warnings.extend(crop::population_warning(
+            &obj.path,
+            what,
+            records.len(),
+            count(crop::Crop::Partly),
+            count(crop::Crop::Outside),
+        ));
+    }
+
+    /// How an SWC object's radii are read: a zero radius, where it is allowed, becomes half
+    /// a voxel in the specimen (in the file's units: divided by the object's `scale`).
+    fn radius_rules(
+        &self,
+        (negative, zero): (NegativeRadii, ZeroRadii),
+        scale: f64,
+    ) -> swc::RadiusRules {
+        swc::RadiusRules {
+            abs_negative: negative == NegativeRadii::Absolute,
+            zero_as: (zero == ZeroRadii::MinVoxel).then(|| self.g.voxel_um / 2.0 / scale),
+        }
+    }
+
+    /// Reads an SWC file under `rules`, with a warning when zero radii were replaced.
+    fn read_swc(
+        &mut self,
+        json_path: &str,
+        file: &str,
+        rules: swc::RadiusRules,
+    ) -> Result<swc::Morphology, SpecimenError> {
+        let m = read_swc(self.data, json_path, file, rules)?;
+        if let Some(first) = m.zero_radius_lines.first() {
+            self.report.warnings.push(format!(
+                "{json_path}: {file}: {} point(s) of radius 0 (the first on line {first}) read as half a voxel, {} µm (\"zero_radii\": \"min_voxel\")",
+                m.zero_radius_lines.len(),
+                self.g.voxel_um / 2.0
+            ));
+        }
+        Ok(m)
     }
 
     fn add_box(
@@ -467,10 +587,17 @@ impl Builder<'_> {
         size_um: [f64; 3],
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
-        if self.dry {
-            return Ok(()); // surveyed: read and checked, not filled
+        if !self.dry {
+            // a survey reads and checks, and fills nothing
+            shapes::fill_box(&mut self.g, center_um, size_um, fill);
         }
-        shapes::fill_box(&mut self.g, center_um, size_um, fill);
+        let half = size_um.map(|s| s / 2.0);
+        self.warn_crop(
+            obj,
+            "box",
+            [0, 1, 2].map(|k| center_um[k] - half[k]),
+            [0, 1, 2].map(|k| center_um[k] + half[k]),
+        );
         Ok(())
     }
 
@@ -481,10 +608,16 @@ impl Builder<'_> {
         radius_um: f64,
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
-        if self.dry {
-            return Ok(()); // surveyed: read and checked, not filled
+        if !self.dry {
+            // a survey reads and checks, and fills nothing
+            shapes::fill_sphere(&mut self.g, center_um, radius_um, fill);
         }
-        shapes::fill_sphere(&mut self.g, center_um, radius_um, fill);
+        self.warn_crop(
+            obj,
+            "sphere",
+            center_um.map(|c| c - radius_um),
+            center_um.map(|c| c + radius_um),
+        );
         Ok(())
     }
 
@@ -509,10 +642,29 @@ impl Builder<'_> {
             }
         };
         let fill = self.fill(obj)?;
-        if self.dry {
-            return Ok(()); // surveyed: read and checked, not filled
+        if !self.dry {
+            // a survey reads and checks, and fills nothing
+            shapes::fill_beads(&mut self.g, positions, radius_um, fill);
         }
-        shapes::fill_beads(&mut self.g, positions, radius_um, fill);
+        // a bead under half a voxel goes to the voxel of its centre: only that point counts
+        let reach = if radius_um >= self.g.voxel_um / 2.0 {
+            radius_um
+        } else {
+            0.0
+        };
+        let crops: Vec<crop::Crop> = positions
+            .iter()
+            .map(|p| crop::classify(p.map(|c| c - reach), p.map(|c| c + reach), self.block))
+            .collect();
+        let count = |c: crop::Crop| crops.iter().filter(|&&x| x == c).count();
+        self.may_hold_dye |= count(crop::Crop::Outside) < crops.len();
+        self.report.warnings.extend(crop::population_warning(
+            &obj.path,
+            "beads",
+            crops.len(),
+            count(crop::Crop::Partly),
+            count(crop::Crop::Outside),
+        ));
         Ok(())
     }
 
@@ -524,10 +676,18 @@ impl Builder<'_> {
         thickness_um: f64,
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
-        if self.dry {
-            return Ok(()); // surveyed: read and checked, not filled
+        if !self.dry {
+            // a survey reads and checks, and fills nothing
+            shapes::fill_layer(&mut self.g, z_um, thickness_um, fill);
         }
-        shapes::fill_layer(&mut self.g, z_um, thickness_um, fill);
+        let [b0, b1] = self.block;
+        let t = thickness_um / 2.0;
+        self.warn_crop(
+            obj,
+            "layer",
+            [b0[0], b0[1], z_um - t],
+            [b1[0], b1[1], z_um + t],
+        );
         Ok(())
     }
 
@@ -538,15 +698,11 @@ impl Builder<'_> {
         file: &str,
         placement: Placement,
         comps: &[Compartment],
-        negative_radii: NegativeRadii,
+        radii: (NegativeRadii, ZeroRadii),
     ) -> Result<(), SpecimenError> {
         let fill = self.fill(obj)?;
-        let morphology = read_swc(
-            self.data,
-            &format!("{}.file", obj.path),
-            file,
-            negative_radii,
-        )?;
+        let rules = self.radius_rules(radii, placement.scale);
+        let morphology = self.read_swc(&format!("{}.file", obj.path), file, rules)?;
         let placed = [tissue::Placed {
             morphology: 0,
             placement,
@@ -556,7 +712,7 @@ impl Builder<'_> {
         if self.dry {
             return Ok(()); // surveyed: read and checked, not filled
         }
-        self.report.neurons.extend(tissue::fill_population(
+        let records = tissue::fill_population(
             &mut self.g,
             &[morphology],
             &[file.to_string()],
@@ -565,7 +721,12 @@ impl Builder<'_> {
             obj.concentration,
             compartments(comps),
             obj.salt,
-        ));
+        );
+        for r in &records {
+            let w = crop::warning(&obj.path, "neuron", r.crop);
+            self.report.warnings.extend(w);
+        }
+        self.report.neurons.extend(records);
         Ok(())
     }
 
@@ -601,12 +762,15 @@ impl Builder<'_> {
         };
         let max_label = crate::spec::MAX_LABEL;
         if placed.last().is_some_and(|p| p.label > max_label) {
-            return Err(SpecimenError {
-                path: format!("{path}.label"),
-                message: format!("labels run past {max_label} with {} neurons", placed.len()),
-            });
+            return Err(SpecimenError::new(
+                format!("{path}.label"),
+                format!("labels run past {max_label} with {} neurons", placed.len()),
+            ));
         }
+        // every file is read before any error is returned, so each bad one is named
+        let rules = self.radius_rules((t.negative_radii, t.zero_radii), t.scale);
         let mut morphs = Vec::with_capacity(sources.len());
+        let mut errors = Vec::new();
         for (k, f) in sources.iter().enumerate() {
             let used = placed.iter().any(|p| p.morphology == k && p.dye.is_some());
             let json_path = match (t.placement_csv, t.directory) {
@@ -614,19 +778,27 @@ impl Builder<'_> {
                 (None, Some(_)) => format!("{path}.directory"),
                 _ => format!("{path}.files[{k}]"),
             };
-            morphs.push(if used {
-                read_swc(self.data, &json_path, f, t.negative_radii)?
+            let read = if used {
+                self.read_swc(&json_path, f, rules)
             } else {
-                swc::Morphology {
+                Ok(swc::Morphology {
                     points: Vec::new(),
                     soma: swc::Soma::None,
-                }
-            });
+                    zero_radius_lines: Vec::new(),
+                })
+            };
+            match read {
+                Ok(m) => morphs.push(m),
+                Err(e) => errors.push(e),
+            }
+        }
+        if let Some(e) = SpecimenError::gather(errors) {
+            return Err(e);
         }
         if self.dry {
             return Ok(()); // surveyed: read and checked, not filled
         }
-        self.report.neurons.extend(tissue::fill_population(
+        let records = tissue::fill_population(
             &mut self.g,
             &morphs,
             &sources,
@@ -635,7 +807,9 @@ impl Builder<'_> {
             obj.concentration,
             compartments(t.compartments),
             obj.salt,
-        ));
+        );
+        self.warn_population(obj, "labelled neurons", &records);
+        self.report.neurons.extend(records);
         Ok(())
     }
 
@@ -652,10 +826,8 @@ impl Builder<'_> {
     ) -> Result<(Vec<String>, Vec<tissue::Placed>), SpecimenError> {
         let json_path = format!("{}.placement_csv", obj.path);
         let text = self.data.read_text(&json_path, csv).map_err(build_err)?;
-        let rows = tissue::parse_placement_csv(&text).map_err(|m| SpecimenError {
-            path: json_path.clone(),
-            message: format!("{csv}: {m}"),
-        })?;
+        let rows = tissue::parse_placement_csv(&text)
+            .map_err(|m| SpecimenError::new(json_path.clone(), format!("{csv}: {m}")))?;
         let mut sources: Vec<String> = Vec::new();
         let mut placed = Vec::new();
         for (k, r) in rows.iter().enumerate() {
@@ -721,10 +893,7 @@ impl Builder<'_> {
         for (next, n) in placed.iter_mut().filter(|n| n.dye.is_some()).enumerate() {
             n.morphology = next;
         }
-        if self.dry {
-            return Ok(()); // surveyed: read and checked, not filled
-        }
-        self.report.neurons.extend(tissue::fill_population(
+        let records = tissue::fill_population(
             &mut self.g,
             &morphs,
             &sources,
@@ -733,7 +902,9 @@ impl Builder<'_> {
             obj.concentration,
             compartments(p.compartments),
             obj.salt,
-        ));
+        );
+        self.warn_population(obj, "labelled neurons", &records);
+        self.report.neurons.extend(records);
         Ok(())
     }
 
@@ -747,17 +918,27 @@ impl Builder<'_> {
         let fill = self.fill(obj)?;
         let json_path = format!("{}.file", obj.path);
         let bytes = self.data.read_bytes(&json_path, file).map_err(build_err)?;
-        let m = mesh::parse(file, &bytes).map_err(|e| SpecimenError {
-            path: json_path.clone(),
-            message: format!("{file}: {e}"),
-        })?;
+        let at = |e: mesh::MeshError| SpecimenError::new(json_path.clone(), format!("{file}: {e}"));
+        let m = mesh::parse(file, &bytes).map_err(at)?.placed(&placement);
+        let (lo, hi) = m.bounds();
+        let crop = crop::classify(lo, hi, self.block);
+        self.may_hold_dye |= crop != crop::Crop::Outside;
+        self.report
+            .warnings
+            .extend(crop::warning(&obj.path, "mesh", crop));
         if self.dry {
             return Ok(()); // surveyed: read and checked, not filled
         }
-        mesh::fill(&mut self.g, &m.placed(&placement), fill, obj.salt).map_err(|e| SpecimenError {
-            path: json_path,
-            message: format!("{file}: {e}"),
-        })
+        let voxelized = mesh::fill(&mut self.g, &m, fill, obj.salt).map_err(at)?;
+        self.report.meshes.push(mesh::MeshRecord {
+            label: obj.label,
+            dye: obj.dye_name.to_string(),
+            source: file.to_string(),
+            mesh_volume_um3: m.volume(),
+            voxelized_volume_um3: voxelized,
+            crop,
+        });
+        Ok(())
     }
 
     /// An imported volume (and its labels), mapped to concentration and labels.
@@ -780,14 +961,13 @@ impl Builder<'_> {
             )?),
             None => None,
         };
+        let (lo, hi) = volume::extent(&vol, mapping);
+        self.warn_crop(obj, "volume", lo, hi);
         if self.dry {
             return Ok(()); // surveyed: read and checked, not filled
         }
-        volume::fill(&mut self.g, &vol, labels.as_ref(), mapping, fill).map_err(|message| {
-            SpecimenError {
-                path: format!("{}.labels_file", obj.path),
-                message,
-            }
-        })
+        volume::fill(&mut self.g, &vol, labels.as_ref(), mapping, fill)
+            .map_err(|message| SpecimenError::new(format!("{}.labels_file", obj.path), message))?;
+        Ok(())
     }
 }
