@@ -63,6 +63,23 @@ pub struct TriMesh {
     pub tris: Vec<[u32; 3]>,
 }
 
+/// The three finite coordinates that follow a line's keyword (fields 2–4 of line `line`);
+/// an error names the field and `expected`, never the text.
+pub(super) fn vertex_xyz<'a>(
+    fields: &mut impl Iterator<Item = &'a str>,
+    line: usize,
+    expected: &str,
+) -> Result<[f64; 3], MeshError> {
+    let mut p = [0.0; 3];
+    for (k, pk) in p.iter_mut().enumerate() {
+        match fields.next().and_then(|t| t.parse::<f64>().ok()) {
+            Some(x) if x.is_finite() => *pk = x,
+            _ => return Err(parse_err(Place::Field { line, field: k + 2 }, expected)),
+        }
+    }
+    Ok(p)
+}
+
 /// A reader's error at `at`, expecting `expected`.
 pub(super) fn parse_err(at: Place, expected: impl Into<String>) -> MeshError {
     MeshError::Parse(ParseError::new(at, expected))

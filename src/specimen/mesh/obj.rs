@@ -1,6 +1,6 @@
 //! The Wavefront OBJ reader.
 
-use super::{parse_err, MeshError, TriMesh};
+use super::{parse_err, vertex_xyz, MeshError, TriMesh};
 use crate::files::Place;
 
 /// Wavefront OBJ: `v x y z`, and `f` polygons (fan-triangulated) whose corners are `i`,
@@ -13,21 +13,11 @@ pub fn parse_obj(text: &str) -> Result<TriMesh, MeshError> {
         // errors name the line and field (the keyword is field 1), never the text
         let at = |field: usize| Place::Field { line: i + 1, field };
         match it.next() {
-            Some("v") => {
-                let mut p = [0.0; 3];
-                for (k, pk) in p.iter_mut().enumerate() {
-                    match it.next().and_then(|t| t.parse::<f64>().ok()) {
-                        Some(x) if x.is_finite() => *pk = x,
-                        _ => {
-                            return Err(parse_err(
-                                at(k + 2),
-                                "three finite numbers for a vertex (v x y z)",
-                            ))
-                        }
-                    }
-                }
-                m.verts.push(p);
-            }
+            Some("v") => m.verts.push(vertex_xyz(
+                &mut it,
+                i + 1,
+                "three finite numbers for a vertex (v x y z)",
+            )?),
             Some("f") => {
                 let mut idx = Vec::new();
                 for (c, t) in it.enumerate() {

@@ -1,6 +1,6 @@
 //! The STL reader, binary and ASCII.
 
-use super::{parse_err, MeshError, TriMesh};
+use super::{parse_err, vertex_xyz, MeshError, TriMesh};
 use crate::files::Place;
 use std::collections::HashMap;
 
@@ -60,22 +60,11 @@ pub fn parse_stl(bytes: &[u8]) -> Result<TriMesh, MeshError> {
     for (i, raw) in text.lines().enumerate() {
         let mut it = raw.split_whitespace();
         if it.next() == Some("vertex") {
-            let mut p = [0.0; 3];
-            for (k, pk) in p.iter_mut().enumerate() {
-                match it.next().and_then(|t| t.parse::<f64>().ok()) {
-                    Some(x) if x.is_finite() => *pk = x,
-                    _ => {
-                        return Err(parse_err(
-                            Place::Field {
-                                line: i + 1,
-                                field: k + 2,
-                            },
-                            "three finite numbers for a vertex (vertex x y z)",
-                        ))
-                    }
-                }
-            }
-            pts.push(p);
+            pts.push(vertex_xyz(
+                &mut it,
+                i + 1,
+                "three finite numbers for a vertex (vertex x y z)",
+            )?);
         }
     }
     if pts.len() % 3 != 0 {
