@@ -537,6 +537,31 @@ impl Builder<'_> {
             .extend(crop::warning(&obj.path, what, c));
     }
 
+    /// Voxelizes a population of labelled neurons (tissue, procedural), keeping their records
+    /// and the warning for those the block crops.
+    fn fill_neurons(
+        &mut self,
+        obj: &Object,
+        morphs: &[swc::Morphology],
+        sources: &[String],
+        placed: &[tissue::Placed],
+        dyes: &[(u8, String)],
+        comps: &[Compartment],
+    ) {
+        let records = tissue::fill_population(
+            &mut self.g,
+            morphs,
+            sources,
+            placed,
+            dyes,
+            obj.concentration,
+            compartments(comps),
+            obj.salt,
+        );
+        self.warn_population(obj, "labelled neurons", &records);
+        self.report.neurons.extend(records);
+    }
+
     /// Warns when members of a population (neurons) reach past the block's faces.
     fn warn_population(&mut self, obj: &Object, what: &str, records: &[tissue::NeuronRecord]) {
         let count = |c: crop::Crop| records.iter().filter(|r| r.crop == c).count();
@@ -798,18 +823,7 @@ impl Builder<'_> {
         if self.dry {
             return Ok(()); // surveyed: read and checked, not filled
         }
-        let records = tissue::fill_population(
-            &mut self.g,
-            &morphs,
-            &sources,
-            &placed,
-            &dyes,
-            obj.concentration,
-            compartments(t.compartments),
-            obj.salt,
-        );
-        self.warn_population(obj, "labelled neurons", &records);
-        self.report.neurons.extend(records);
+        self.fill_neurons(obj, &morphs, &sources, &placed, &dyes, t.compartments);
         Ok(())
     }
 
@@ -893,18 +907,7 @@ impl Builder<'_> {
         for (next, n) in placed.iter_mut().filter(|n| n.dye.is_some()).enumerate() {
             n.morphology = next;
         }
-        let records = tissue::fill_population(
-            &mut self.g,
-            &morphs,
-            &sources,
-            &placed,
-            &dyes,
-            obj.concentration,
-            compartments(p.compartments),
-            obj.salt,
-        );
-        self.warn_population(obj, "labelled neurons", &records);
-        self.report.neurons.extend(records);
+        self.fill_neurons(obj, &morphs, &sources, &placed, &dyes, p.compartments);
         Ok(())
     }
 
