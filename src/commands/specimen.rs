@@ -73,11 +73,7 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, Expor
         ometiff::specimen_bytes(dims, dyes.len()),
         crate::machine::free_disk_bytes(out),
     )?;
-    let dye_index = |name: &str| {
-        dyes.iter()
-            .position(|d| d.answers_to(name))
-            .map(|i| (i + 1) as u8)
-    };
+    let dye_index = |name: &str| crate::scene::dye_index(&dyes, name);
     let (g, report): (Grid, SpecimenReport) =
         build_specimen(&spec.specimen, spec.seed, &dye_index, data).map_err(BuildError::from)?;
     let voxelize_s = t0.elapsed().as_secs_f64();

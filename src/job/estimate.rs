@@ -46,9 +46,7 @@ impl Estimate {
         let block = Block {
             dims,
             voxel_um: sp.voxel_size_um,
-            origin_um: sp
-                .origin_um
-                .unwrap_or([0, 1, 2].map(|k| -sp.size_um[k] / 2.0)),
+            origin_um: specimen::block_origin(sp),
         };
         let sections = spec.stack.positions();
         let fp = footprint(sp);

@@ -73,13 +73,7 @@ pub struct Checked {
 /// `limits.max_memory_bytes`. What `lsfm check` and a submission to the service run.
 pub fn check(text: &str, limits: &Limits, data: &DataDir) -> Result<Checked, JobError> {
     let c = estimated(text, limits, data)?;
-    let dye_index = |name: &str| {
-        c.optics
-            .dyes
-            .iter()
-            .position(|d| d.answers_to(name))
-            .map(|i| (i + 1) as u8)
-    };
+    let dye_index = |name: &str| scene::dye_index(&c.optics.dyes, name);
     let report = specimen::survey(&c.spec.specimen, c.spec.seed, &dye_index, data)
         .map_err(BuildError::from)?;
     Ok(Checked {

@@ -74,6 +74,13 @@ fn curve(c: &CurveSpec, path: &str, data: &DataDir) -> Result<Spectrum, BuildErr
     }
 }
 
+/// The voxel dye index of `name` in a scene's dye table: 1-based (0 is no dye).
+pub fn dye_index(dyes: &[Dye], name: &str) -> Option<u8> {
+    dyes.iter()
+        .position(|d| d.answers_to(name))
+        .map(|i| (i + 1) as u8)
+}
+
 /// The specimen's dyes: the ones the objects use (every dye of an object that lists
 /// several), in order of first use; custom dyes shadow built-ins. Voxel dye index i refers
 /// to entry i − 1.
@@ -146,12 +153,7 @@ pub fn assemble(
     grid_budget_bytes: u64,
 ) -> Result<Scene, BuildError> {
     let _span = tracing::info_span!("build_scene", job = %spec.name).entered();
-    let dye_index = |name: &str| {
-        o.dyes
-            .iter()
-            .position(|d| d.answers_to(name))
-            .map(|i| (i + 1) as u8)
-    };
+    let dye_index = |name: &str| dye_index(&o.dyes, name);
     let (grid, report) = specimen::build_specimen_within(
         &spec.specimen,
         spec.seed,

@@ -4,7 +4,7 @@
 
 mod build;
 
-pub use build::{assemble, build, optics, scene_dyes, Optics};
+pub use build::{assemble, build, dye_index, optics, scene_dyes, Optics};
 
 use crate::physics::dye::Dye;
 use crate::physics::filter::Filter;

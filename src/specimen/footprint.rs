@@ -19,9 +19,7 @@ pub struct Footprint {
 
 /// The block's corner and far corner, µm.
 fn block_of(spec: &SpecimenSpec) -> ([f64; 3], [f64; 3]) {
-    let origin = spec
-        .origin_um
-        .unwrap_or([0, 1, 2].map(|k| -spec.size_um[k] / 2.0));
+    let origin = super::block_origin(spec);
     let dims = super::grid_dims(spec.size_um, spec.voxel_size_um);
     let far = [0, 1, 2].map(|k| origin[k] + dims[k] as f64 * spec.voxel_size_um);
     (origin, far)

@@ -94,6 +94,13 @@ impl Medium {
     }
 }
 
+/// The block's corner with the smallest coordinates, µm: `origin_um`, else the block
+/// centred on 0.
+pub fn block_origin(spec: &SpecimenSpec) -> [f64; 3] {
+    spec.origin_um
+        .unwrap_or([0, 1, 2].map(|k| -spec.size_um[k] / 2.0))
+}
+
 /// Voxel counts along each axis for a block of `size` at `voxel` (at least one voxel).
 pub fn grid_dims(size_um: [f64; 3], voxel_um: f64) -> [usize; 3] {
     size_um.map(|s| ((s / voxel_um).round().max(1.0)) as usize)
@@ -217,9 +224,7 @@ fn run_builder(
     dry: bool,
 ) -> Result<(Grid, SpecimenReport), SpecimenError> {
     let dims = grid_dims(spec.size_um, spec.voxel_size_um);
-    let origin = spec
-        .origin_um
-        .unwrap_or([0, 1, 2].map(|k| -spec.size_um[k] / 2.0));
+    let origin = block_origin(spec);
     let table = Grid::table_bytes(dims);
     if table > budget_bytes {
         return Err(over_budget("specimen", budget_bytes));
