@@ -150,14 +150,39 @@ async fn direct_seconds(text: &str, out: PathBuf) -> anyhow::Result<f64> {
     .await?
 }
 
-/// Seconds from POST to the job's done status through the service.
+/// Waits for the job's end on its event stream, as a client that follows a job does (a
+/// status poll every few milliseconds would itself cost the service CPU the render lacks),
+/// and returns the name of the last event.
+async fn wait_end(addr: std::net::SocketAddr, id: &str) -> anyhow::Result<String> {
+    let mut s = TcpStream::connect(addr).await?;
+    let head = format!(
+        "GET /v1/jobs/{id}/events HTTP/1.1\r\nHost: bench\r\nAccept: text/event-stream\r\nConnection: close\r\n\r\n"
+    );
+    s.write_all(head.as_bytes()).await?;
+    // the stream ends after the terminal event and the connection closes
+    let mut body = Vec::new();
+    tokio::time::timeout(Duration::from_secs(600), s.read_to_end(&mut body))
+        .await
+        .map_err(|_| anyhow::anyhow!("bench job too slow"))??;
+    let text = String::from_utf8_lossy(&body);
+    let last = text
+        .lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("event:"))
+        .map(|e| e.trim().to_string())
+        .unwrap_or_default();
+    Ok(last)
+}
+
+/// Seconds from POST to the job's end event through the service.
 async fn service_seconds(text: &str, dir: &Path) -> anyhow::Result<f64> {
     let server = start_server(dir, 16, 1).await?;
     let mut conn = Conn::open(server.addr()).await?;
     let t0 = Instant::now();
     let id = submit(&mut conn, text).await?;
-    wait_status(&mut conn, &id, "done").await?;
+    let end = wait_end(server.addr(), &id).await?;
     let s = t0.elapsed().as_secs_f64();
+    anyhow::ensure!(end == "done", "the bench job ended with {end:?}");
     server.shutdown().await?;
     Ok(s)
 }
@@ -224,6 +249,7 @@ async fn latency(root: &Path, quick: bool, background: bool) -> anyhow::Result<V
     // grows with the specimen grid: 2 µm voxels here (27 000 voxels)
     let small = bench_job_voxels("small", 32, 4, 3, 2.0);
     let t0 = Instant::now();
+    let cpu0 = super::bench::cpu_seconds();
     let mut tasks = Vec::new();
     for _ in 0..CLIENTS {
         let small = small.clone();
@@ -243,6 +269,7 @@ async fn latency(root: &Path, quick: bool, background: bool) -> anyhow::Result<V
         all.extend(t.await??);
     }
     let wall = t0.elapsed().as_secs_f64();
+    let cpu = super::bench::cpu_seconds() - cpu0;
     let (_, b) = conn.request("GET", &format!("/v1/jobs/{long}"), "").await?;
     let still: Value = serde_json::from_slice(&b)?;
     server.shutdown().await?;
@@ -256,6 +283,7 @@ async fn latency(root: &Path, quick: bool, background: bool) -> anyhow::Result<V
         "p99_ms": percentile(&all, 99.0),
         "max_ms": all.last(),
         "submissions_per_second": all.len() as f64 / wall,
+        "process_cpu_ms_per_submission": 1e3 * cpu / all.len().max(1) as f64,
         "target_p99_ms": 20.0,
     }))
 }

@@ -16,6 +16,7 @@ pub mod auth;
 pub mod connections;
 pub mod error;
 pub mod events;
+pub mod group_commit;
 pub mod jobs;
 pub mod metrics;
 pub mod record;
@@ -25,6 +26,7 @@ pub mod routes;
 pub mod sse;
 pub mod stack_tar;
 pub mod store;
+pub mod submission_log;
 pub mod submit;
 pub mod worker;
 
@@ -269,11 +271,14 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
     })
 }
 
-/// Nice value of the render threads: a render takes every idle cycle, but the threads that
-/// answer requests get the CPU first, so submissions stay fast while a stack renders.
+/// Nice value of the render threads where the idle scheduling class is refused: a render
+/// takes every idle cycle, but the threads that answer requests get the CPU first.
 pub const RENDER_NICE: i32 = 10;
 
-/// One render thread per core, each lowered to [`RENDER_NICE`] (Linux: per thread).
+/// One render thread per core, each in Linux's idle scheduling class (`SCHED_IDLE`: it runs
+/// on cycles no other thread wants, and a thread that wakes to answer a request preempts it
+/// at once, so submissions stay fast while a stack renders on every core), or lowered to
+/// [`RENDER_NICE`] where that is refused.
 fn render_pool() -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
     rayon::ThreadPoolBuilder::new()
         .thread_name(|i| format!("lsfm-render-{i}"))
@@ -283,6 +288,12 @@ fn render_pool() -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
 
 #[cfg(target_os = "linux")]
 fn lower_priority() {
+    let param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: sched_setscheduler reads `param`, which outlives the call; on Linux, pid 0
+    // names the calling thread alone.
+    if unsafe { libc::sched_setscheduler(0, libc::SCHED_IDLE, &param) } == 0 {
+        return;
+    }
     // SAFETY: setpriority only reads its integer arguments; on Linux, PRIO_PROCESS with
     // who = 0 sets the nice value of the calling thread alone.
     let r = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, RENDER_NICE) };

@@ -1,16 +1,19 @@
 //! The durable job store: one folder per job under `DATA/jobs/<id>/` holding the request as
 //! submitted (`request.json`), the status record (`status.json`) and the job's output files
-//! (`out/`, written by `job::run_to_dir`). Every write is atomic (temporary file, fsync,
-//! rename) and the folder is fsynced, so what a client was told is on disk survives a crash.
+//! (`out/`, written by `job::run_to_dir`). A new job is made durable by the submission log
+//! ([`super::submission_log`], one shared fdatasync) and its folder later; every later write
+//! is atomic (temporary file, fsync, rename) and the folder is fsynced, so what a client was
+//! told is on disk survives a crash.
 
 use super::error::ServiceError;
+use super::group_commit::GroupSync;
 use super::record::JobRecord;
+use super::submission_log::{Entry, SubmissionLog, LOG_NAME};
 use crate::output::{report, write_atomic};
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Condvar, Mutex};
 
 const REQUEST: &str = "request.json";
 const STATUS: &str = "status.json";
@@ -24,6 +27,7 @@ pub struct Store {
     jobs_dir: PathBuf,
     seq: AtomicU64,
     jobs_dir_sync: GroupSync,
+    log: SubmissionLog,
     /// `DATA/lsfm.lock`, held until the store is dropped or the server has shut down: two servers on one data directory would both resume the same
     /// jobs.
     lock: std::sync::Mutex<Option<DataDirLock>>,
@@ -98,53 +102,6 @@ fn lock_data_dir(data: &Path) -> Result<DataDirLock, ServiceError> {
     Ok(DataDirLock { dir, _file: f })
 }
 
-/// Group commit of the fsync of one directory: concurrent callers share one fsync that
-/// started after they asked (every submission needs the `jobs/` folder synced after its
-/// `create_dir`; fsyncs of one directory serialise, so sharing them keeps latency flat).
-#[derive(Debug, Default)]
-struct GroupSync {
-    // A std Mutex + Condvar: called from blocking threads only; held for a few integer
-    // updates, never across the fsync itself.
-    state: Mutex<SyncState>,
-    cv: Condvar,
-}
-
-#[derive(Debug, Default)]
-struct SyncState {
-    requested: u64,
-    done: u64,
-    syncing: bool,
-}
-
-impl GroupSync {
-    fn sync(&self, dir: &Path) -> io::Result<()> {
-        let lock = || self.state.lock().unwrap_or_else(|p| p.into_inner());
-        let mut g = lock();
-        g.requested += 1;
-        let ticket = g.requested;
-        loop {
-            if g.done >= ticket {
-                return Ok(());
-            }
-            if !g.syncing {
-                g.syncing = true;
-                let target = g.requested;
-                drop(g);
-                let r = sync_dir(dir);
-                let mut g2 = lock();
-                g2.syncing = false;
-                if r.is_ok() {
-                    g2.done = g2.done.max(target);
-                }
-                drop(g2);
-                self.cv.notify_all();
-                return r;
-            }
-            g = self.cv.wait(g).unwrap_or_else(|p| p.into_inner());
-        }
-    }
-}
-
 /// Whether `id` has the shape of a job id (so it can never name a path outside the store).
 pub fn valid_id(id: &str) -> bool {
     id.len() == 16
@@ -166,12 +123,114 @@ impl Store {
         let jobs_dir = data.join("jobs");
         std::fs::create_dir_all(&jobs_dir).map_err(io_err(&jobs_dir))?;
         let lock = lock_data_dir(data)?;
-        Ok(Self {
+        let log_path = data.join(LOG_NAME);
+        let (log, entries) = SubmissionLog::open(&log_path).map_err(io_err(&log_path))?;
+        let store = Self {
             jobs_dir,
             seq: AtomicU64::new(0),
             jobs_dir_sync: GroupSync::default(),
+            log,
             lock: std::sync::Mutex::new(Some(lock)),
-        })
+        };
+        let restored = store.replay(entries)?;
+        if restored > 0 {
+            tracing::info!(
+                restored,
+                "rebuilt from the submission log the job folders a crash cut short"
+            );
+        }
+        Ok(store)
+    }
+
+    /// Applies the submission log's records after a stop: every job it accepted and did not
+    /// delete has its folder, request and a status record (the logged one where the folder
+    /// has none); a job it deleted has no folder. Then the log is emptied. Returns how many
+    /// folders needed something rebuilt.
+    fn replay(&self, entries: Vec<Entry>) -> Result<usize, ServiceError> {
+        let mut live: BTreeMap<String, Option<(String, Box<JobRecord>)>> = BTreeMap::new();
+        for e in entries {
+            match e {
+                Entry::Create {
+                    id,
+                    request,
+                    status,
+                } if valid_id(&id) => {
+                    live.insert(id, Some((request, status)));
+                }
+                Entry::Delete { id } if valid_id(&id) => {
+                    live.insert(id, None);
+                }
+                _ => {}
+            }
+        }
+        let mut restored = 0;
+        for (id, job) in &live {
+            let dir = self.job_dir(id);
+            let Some((request, status)) = job else {
+                if dir.exists() {
+                    std::fs::remove_dir_all(&dir).map_err(io_err(&dir))?;
+                }
+                continue;
+            };
+            let mut rebuilt = false;
+            if !dir.exists() {
+                std::fs::create_dir(&dir).map_err(io_err(&dir))?;
+                rebuilt = true;
+            }
+            let req = dir.join(REQUEST);
+            if std::fs::read(&req).ok().as_deref() != Some(request.as_bytes()) {
+                write_atomic(&req, request.as_bytes()).map_err(out_err(&dir))?;
+                rebuilt = true;
+            }
+            let st = dir.join(STATUS);
+            let valid = std::fs::read(&st)
+                .ok()
+                .and_then(|b| serde_json::from_slice::<JobRecord>(&b).ok())
+                .is_some_and(|r| r.id == *id);
+            if !valid {
+                self.save(status)?;
+                rebuilt = true;
+            }
+            restored += usize::from(rebuilt);
+        }
+        // whatever the folders were, they are durable from here on
+        self.log
+            .checkpoint(|_| self.sync_everything(live.keys()))
+            .map_err(io_err(&self.jobs_dir))?;
+        Ok(restored)
+    }
+
+    /// Makes the folders of `ids` durable, and `jobs/` with them.
+    fn sync_everything<'a>(&self, ids: impl IntoIterator<Item = &'a String>) -> io::Result<()> {
+        #[cfg(target_os = "linux")]
+        {
+            // one flush of the whole file system instead of three per folder
+            let _ = ids;
+            let dir = std::fs::File::open(&self.jobs_dir)?;
+            use std::os::fd::AsRawFd;
+            // SAFETY: syncfs only reads the descriptor, which `dir` keeps open.
+            if unsafe { libc::syncfs(dir.as_raw_fd()) } != 0 {
+                return Err(io::Error::last_os_error());
+            }
+            Ok(())
+        }
+        #[cfg(not(target_os = "linux"))]
+        {
+            for id in ids {
+                self.sync_folder(id)?;
+            }
+            sync_dir(&self.jobs_dir)
+        }
+    }
+
+    /// fsyncs a job's request, status and folder (not `jobs/`).
+    #[cfg(not(target_os = "linux"))]
+    fn sync_folder(&self, id: &str) -> io::Result<()> {
+        let dir = self.job_dir(id);
+        for f in [REQUEST, STATUS] {
+            std::fs::File::open(dir.join(f))?.sync_all()?;
+        }
+        sync_dir(&dir)
     }
 
     /// Start-up clean-up, before the jobs are loaded: temporary files left by writes a crash
@@ -222,10 +281,9 @@ impl Store {
     pub fn delete(&self, id: &str) -> Result<(), ServiceError> {
         let dir = self.job_dir(id);
         let trash = self.jobs_dir.join(format!("{TRASH_PREFIX}{id}"));
+        self.log.forget(id).map_err(io_err(&self.jobs_dir))?;
         std::fs::rename(&dir, &trash).map_err(io_err(&dir))?;
-        self.jobs_dir_sync
-            .sync(&self.jobs_dir)
-            .map_err(io_err(&self.jobs_dir))?;
+        self.sync_jobs_dir()?;
         std::fs::remove_dir_all(&trash).map_err(io_err(&trash))
     }
 
@@ -283,25 +341,50 @@ impl Store {
         }
     }
 
-    /// Writes the request and the first status record, durably.
-    pub fn create(&self, rec: &JobRecord, request: &str) -> Result<(), ServiceError> {
+    /// Writes the request and the first status record into the folder `allocate` made and
+    /// returns once the job is durable (through the submission log: see
+    /// [`super::submission_log`]). Returns the bytes the folder takes.
+    pub fn create(&self, rec: &JobRecord, request: &str) -> Result<u64, ServiceError> {
         let dir = self.job_dir(&rec.id);
-        write_atomic(&dir.join(REQUEST), request.as_bytes()).map_err(out_err(&dir))?;
-        self.save(rec)?;
-        self.jobs_dir_sync
-            .sync(&self.jobs_dir)
-            .map_err(io_err(&self.jobs_dir))
+        let status = status_bytes(rec, &dir)?;
+        // written before the log record: a checkpoint that empties the log once the record
+        // is in it must find them there to make durable
+        for (name, bytes) in [(REQUEST, request.as_bytes()), (STATUS, &status[..])] {
+            let p = dir.join(name);
+            std::fs::write(&p, bytes).map_err(io_err(&p))?;
+        }
+        self.log.create(rec, request).map_err(io_err(&dir))?;
+        if self.log.wants_checkpoint() {
+            self.log
+                .checkpoint(|pending| self.sync_everything(pending))
+                .map_err(io_err(&self.jobs_dir))?;
+        }
+        Ok((request.len() + status.len()) as u64)
     }
 
-    /// Persists a status record (atomically).
+    /// Persists a status record (atomically). A job's first save after its creation makes
+    /// its folder durable, so the submission log no longer needs its record.
     pub fn save(&self, rec: &JobRecord) -> Result<(), ServiceError> {
         let dir = self.job_dir(&rec.id);
-        let bytes = serde_json::to_vec_pretty(rec).map_err(|e| ServiceError::Store {
-            path: dir.clone(),
-            source: io::Error::other(e),
-        })?;
+        let bytes = status_bytes(rec, &dir)?;
         write_atomic(&dir.join(STATUS), &bytes).map_err(out_err(&dir))?;
-        sync_dir(&dir).map_err(io_err(&dir))
+        sync_dir(&dir).map_err(io_err(&dir))?;
+        if self.log.is_pending(&rec.id) {
+            let req = dir.join(REQUEST);
+            std::fs::File::open(&req)
+                .and_then(|f| f.sync_all())
+                .map_err(io_err(&req))?;
+            self.sync_jobs_dir()?;
+            self.log.durable(&rec.id).map_err(io_err(&self.jobs_dir))?;
+        }
+        Ok(())
+    }
+
+    /// fsyncs `jobs/`, shared with concurrent callers.
+    fn sync_jobs_dir(&self) -> Result<(), ServiceError> {
+        self.jobs_dir_sync
+            .sync(|| sync_dir(&self.jobs_dir))
+            .map_err(io_err(&self.jobs_dir))
     }
 
     /// The request text as submitted.
@@ -404,6 +487,13 @@ fn out_err(dir: &Path) -> impl FnOnce(crate::output::OutputError) -> ServiceErro
     }
 }
 
+fn status_bytes(rec: &JobRecord, dir: &Path) -> Result<Vec<u8>, ServiceError> {
+    serde_json::to_vec_pretty(rec).map_err(|e| ServiceError::Store {
+        path: dir.to_path_buf(),
+        source: io::Error::other(e),
+    })
+}
+
 /// fsyncs a directory so a rename or a new entry in it is durable.
 fn sync_dir(dir: &Path) -> io::Result<()> {
     #[cfg(unix)]
@@ -419,6 +509,7 @@ fn sync_dir(dir: &Path) -> io::Result<()> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::record::JobStatus;
     use super::*;
 
     #[test]
@@ -432,6 +523,70 @@ mod tests {
         assert!(valid_id(&a) && valid_id(&c));
         assert!(!valid_id("../../etc/passwd"));
         assert!(!valid_id("00000000000003E8"));
+        std::fs::remove_dir_all(&tmp).unwrap();
+    }
+
+    fn queued(id: &str) -> JobRecord {
+        serde_json::from_value(serde_json::json!({
+            "id": id, "name": "t", "status": "queued", "created_unix_ms": 1,
+            "sections_total": 2, "samples_per_section": 4,
+            "outputs": { "exr": true, "png": false, "spectra": true },
+            "attempts": 0, "resumed_sections": 0, "sections_done": [], "render_seconds": 0.0,
+        }))
+        .unwrap()
+    }
+
+    #[test]
+    fn what_a_crash_lost_of_acknowledged_folders_comes_back_from_the_log() {
+        let tmp = std::env::temp_dir().join(format!("lsfm-store-log-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&tmp);
+        let store = Store::open(&tmp).unwrap();
+        let mut ids = Vec::new();
+        for k in 0..4 {
+            let id = store.allocate(5000).unwrap();
+            let bytes = store
+                .create(&queued(&id), &format!("{{\"job\":{k}}}"))
+                .unwrap();
+            assert_eq!(
+                bytes,
+                store.job_bytes(&id),
+                "create reports the folder's bytes"
+            );
+            ids.push(id);
+        }
+        // job 3 starts (its first save makes its folder durable); job 2 is deleted
+        let mut running = queued(&ids[3]);
+        running.status = JobStatus::Running;
+        store.save(&running).unwrap();
+        store.delete(&ids[2]).unwrap();
+        drop(store);
+        let dir = |id: &String| tmp.join("jobs").join(id);
+        // what a power cut could leave of writes never fsynced: job 0's folder gone, job
+        // 1's files empty, job 2's deletion undone
+        std::fs::remove_dir_all(dir(&ids[0])).unwrap();
+        std::fs::write(dir(&ids[1]).join(REQUEST), b"").unwrap();
+        std::fs::remove_file(dir(&ids[1]).join(STATUS)).unwrap();
+        std::fs::create_dir(dir(&ids[2])).unwrap();
+        std::fs::write(dir(&ids[2]).join(REQUEST), b"{}").unwrap();
+
+        let store = Store::open(&tmp).unwrap();
+        for (k, id) in ids.iter().enumerate().take(2) {
+            assert_eq!(store.request(id).unwrap(), format!("{{\"job\":{k}}}"));
+        }
+        assert!(!dir(&ids[2]).exists(), "a deleted job stays deleted");
+        let recs = store.load_all().unwrap();
+        let got: Vec<_> = recs.iter().map(|r| (r.id.clone(), r.status)).collect();
+        assert_eq!(
+            got,
+            vec![
+                (ids[0].clone(), JobStatus::Queued),
+                (ids[1].clone(), JobStatus::Queued),
+                (ids[3].clone(), JobStatus::Running),
+            ],
+            "job 3 keeps the status saved after its creation"
+        );
+        assert_eq!(std::fs::metadata(tmp.join(LOG_NAME)).unwrap().len(), 0);
+        drop(store);
         std::fs::remove_dir_all(&tmp).unwrap();
     }
 }

@@ -101,13 +101,14 @@ pub async fn submit(
     let storer = s.clone();
     let (rec, bytes) = tokio::task::spawn_blocking(move || {
         rec.id = storer.store.allocate(created)?;
-        if let Err(e) = storer.store.create(&rec, &text) {
-            // never acknowledged: nothing of it may stay behind
-            storer.store.discard(&rec.id);
-            return Err(e);
+        match storer.store.create(&rec, &text) {
+            Ok(bytes) => Ok::<_, super::ServiceError>((rec, bytes)),
+            Err(e) => {
+                // never acknowledged: nothing of it may stay behind
+                storer.store.discard(&rec.id);
+                Err(e)
+            }
         }
-        let bytes = storer.store.job_bytes(&rec.id);
-        Ok::<_, super::ServiceError>((rec, bytes))
     })
     .await
     .map_err(|e| ApiError::Internal(format!("storing the job: {e}")))?
