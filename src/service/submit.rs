@@ -40,17 +40,49 @@ pub async fn submit(
         .await
         .map_err(|_| ApiError::Unavailable)?;
     // the permit moves into the check: it is held until the check ends, also when the
-    // client disconnects and this handler is dropped
-    let checker = s.clone();
-    let (text, checked) = tokio::task::spawn_blocking(move || {
-        let running = checker.metrics.build_started();
-        let r = job::check(&text, &checker.config.limits, &checker.files);
+    // client disconnects and this handler is dropped; the same blocking call then stores
+    // the job (one hand-off to a blocking thread per submission, not two)
+    let worker = s.clone();
+    let stored = tokio::task::spawn_blocking(move || {
+        let running = worker.metrics.build_started();
+        let checked = job::check(&text, &worker.config.limits, &worker.files);
         drop(running);
         drop(permit);
-        (text, r)
+        store_checked(&worker, checked, text, retry)
     })
     .await
     .map_err(|e| ApiError::Internal(format!("checking the job: {e}")))?;
+    let rec = stored?;
+    let id = rec.id.clone();
+    tracing::info!(id = %id, name = %rec.name, sections = rec.sections_total, "job queued");
+    s.metrics
+        .jobs_submitted
+        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let url = format!("/v1/jobs/{id}");
+    let mut resp = (
+        StatusCode::ACCEPTED,
+        Json(json!({
+            "id": id,
+            "status": "queued",
+            "status_url": url,
+            "events_url": format!("{url}/events"),
+        })),
+    )
+        .into_response();
+    if let Ok(v) = HeaderValue::from_str(&url) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    Ok(resp)
+}
+
+/// After the check (blocking): a queue slot, the record, and the job stored durably before
+/// it is queued.
+fn store_checked(
+    s: &Arc<Shared>,
+    checked: Result<job::Checked, JobError>,
+    text: String,
+    retry: u64,
+) -> Result<JobRecord, ApiError> {
     let prepared = match checked {
         Ok(p) => p,
         Err(e) => {
@@ -67,10 +99,7 @@ pub async fn submit(
             });
         }
     };
-    let reservation = s
-        .jobs
-        .reserve(retry)
-        .inspect_err(|e| count_refusal(&s, e))?;
+    let reservation = s.jobs.reserve(retry).inspect_err(|e| count_refusal(s, e))?;
     let o = &prepared.spec.outputs;
     let sections = prepared.spec.stack.positions().len();
     let created = now_ms();
@@ -97,48 +126,21 @@ pub async fn submit(
         warnings: prepared.warnings.clone(),
     };
     drop(prepared);
-    // durable before the 202
-    let storer = s.clone();
-    let (rec, bytes) = tokio::task::spawn_blocking(move || {
-        rec.id = storer.store.allocate(created)?;
-        match storer.store.create(&rec, &text) {
-            Ok(bytes) => Ok::<_, super::ServiceError>((rec, bytes)),
-            Err(e) => {
-                // never acknowledged: nothing of it may stay behind
-                storer.store.discard(&rec.id);
-                Err(e)
-            }
-        }
-    })
-    .await
-    .map_err(|e| ApiError::Internal(format!("storing the job: {e}")))?
-    .map_err(|e| match &e {
+    let stored = s.store.allocate(created).and_then(|id| {
+        rec.id = id;
+        s.store.create(&rec, &text).inspect_err(|_| {
+            // never acknowledged: nothing of it may stay behind
+            s.store.discard(&rec.id);
+        })
+    });
+    let bytes = stored.map_err(|e| match &e {
         super::ServiceError::Store { source, .. } if crate::output::is_disk_full(source) => {
             ApiError::InsufficientStorage(e.to_string())
         }
         _ => ApiError::Internal(e.to_string()),
     })?;
-    let id = rec.id.clone();
-    tracing::info!(id = %id, name = %rec.name, sections = rec.sections_total, "job queued");
-    reservation.commit(rec, bytes);
-    s.metrics
-        .jobs_submitted
-        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let url = format!("/v1/jobs/{id}");
-    let mut resp = (
-        StatusCode::ACCEPTED,
-        Json(json!({
-            "id": id,
-            "status": "queued",
-            "status_url": url,
-            "events_url": format!("{url}/events"),
-        })),
-    )
-        .into_response();
-    if let Ok(v) = HeaderValue::from_str(&url) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    Ok(resp)
+    reservation.commit(rec.clone(), bytes);
+    Ok(rec)
 }
 
 pub fn count_refusal(s: &Shared, e: &ApiError) {
