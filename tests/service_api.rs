@@ -426,6 +426,29 @@ async fn list_filters_by_status_newest_first_and_metrics_count_jobs() {
     srv.stop().await;
 }
 
+/// Linux's `SCHED_IDLE` policy number.
+#[cfg(target_os = "linux")]
+const SCHED_IDLE: u32 = 5;
+
+/// The scheduling policy (field 41 of /proc/PID/task/TID/stat) of each of this process's
+/// threads named `lsfm-render-*`.
+#[cfg(target_os = "linux")]
+fn render_thread_policies() -> Vec<u32> {
+    let mut out = Vec::new();
+    for t in std::fs::read_dir("/proc/self/task").unwrap().flatten() {
+        let comm = std::fs::read_to_string(t.path().join("comm")).unwrap_or_default();
+        if !comm.starts_with("lsfm-render-") {
+            continue;
+        }
+        let stat = std::fs::read_to_string(t.path().join("stat")).unwrap();
+        // the fields after the parenthesised name start at field 3
+        let rest = stat.rsplit(')').next().unwrap();
+        let policy = rest.split_whitespace().nth(41 - 3).unwrap();
+        out.push(policy.parse().unwrap());
+    }
+    out
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn fifty_concurrent_submissions_are_all_answered_none_lost_none_duplicated() {
     let _heavy = HEAVY.lock().await;
@@ -437,6 +460,16 @@ async fn fifty_concurrent_submissions_are_all_answered_none_lost_none_duplicated
         v["status"] == "running"
     })
     .await;
+    // the render threads yield to those that answer: Linux's idle scheduling class
+    #[cfg(target_os = "linux")]
+    {
+        let policies = render_thread_policies();
+        assert!(!policies.is_empty(), "no lsfm-render thread found");
+        assert!(
+            policies.iter().all(|&p| p == SCHED_IDLE),
+            "scheduling policies of the render threads: {policies:?}"
+        );
+    }
     let text = tiny_job("many");
     let mut tasks = Vec::new();
     for _ in 0..50 {
