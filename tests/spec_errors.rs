@@ -558,6 +558,80 @@ fn assert_no_panic(stderr: &str) {
 }
 
 #[test]
+fn an_unknown_sampler_is_refused_naming_the_choices_and_the_value() {
+    sole_issue(
+        &with("/sampling/sampler", json!("halton")),
+        "sampling.sampler",
+        &["halton", "independent", "sobol"],
+    );
+    for good in ["independent", "sobol"] {
+        let s = spec::load(
+            &with("/sampling/sampler", json!(good)).to_string(),
+            &Limits::default(),
+        )
+        .expect("valid");
+        assert_eq!(serde_json::to_value(s.sampling.sampler).unwrap(), good);
+    }
+}
+
+#[test]
+fn a_target_noise_outside_0_to_1_is_refused_with_the_range_and_value() {
+    for (v, got) in [
+        (json!(0.0), "got 0"),
+        (json!(-0.1), "got -0.1"),
+        (json!(1.0), "got 1"),
+        (json!(1.5), "got 1.5"),
+    ] {
+        sole_issue(
+            &with("/sampling/target_relative_noise", v),
+            "sampling.target_relative_noise",
+            &["> 0", "< 1", got],
+        );
+    }
+    sole_issue(
+        &with("/sampling/target_relative_noise", json!("low")),
+        "sampling.target_relative_noise",
+        &["invalid type", "low"],
+    );
+    let s = spec::load(
+        &with("/sampling/target_relative_noise", json!(0.01)).to_string(),
+        &Limits::default(),
+    )
+    .expect("valid");
+    assert_eq!(s.sampling.target_relative_noise, Some(0.01));
+}
+
+#[test]
+fn cli_render_of_a_bad_sampling_exits_2_naming_the_field() {
+    let dir = scratch("cli-bad-sampling");
+    let bad = dir.join("bad.json");
+    let out = dir.join("out");
+    for (pointer, v, says) in [
+        (
+            "/sampling/target_relative_noise",
+            json!(2),
+            "sampling.target_relative_noise: must be > 0 and < 1",
+        ),
+        ("/sampling/sampler", json!("halton"), "sampling.sampler"),
+    ] {
+        std::fs::write(&bad, with(pointer, v).to_string()).unwrap();
+        let o = lsfm(
+            &[
+                "render",
+                bad.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &dir,
+        );
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "stderr:\n{stderr}");
+        assert!(stderr.contains(says), "{stderr}");
+        assert_no_panic(&stderr);
+    }
+}
+
+#[test]
 fn cli_render_of_a_bad_job_exits_2_naming_the_field() {
     let dir = scratch("cli-bad");
     let bad = dir.join("bad.json");
@@ -755,6 +829,9 @@ fn defaults_are_written_out_in_job_json() {
     );
     assert_eq!(d["objective"]["side"], "+z");
     assert_eq!(d["objective"]["focus_offset_um"], 0.0);
+    // the sampler is written out (the default: sobol); no target noise unless given
+    assert_eq!(d["sampling"]["sampler"], "sobol");
+    assert!(d["sampling"].get("target_relative_noise").is_none());
     assert_eq!(
         d["outputs"],
         json!({ "exr": true, "png": true, "spectra": true, "ome_tiff": true })

@@ -183,6 +183,8 @@ pub fn assemble(
         channels: o.channels,
         sections_z: spec.stack.positions(),
         samples_per_pixel: spec.sampling.samples_per_pixel,
+        sampler: spec.sampling.sampler,
+        target_relative_noise: spec.sampling.target_relative_noise,
         exposure_s: spec.exposure_s,
         noise: o.noise,
         warnings: report.warnings,

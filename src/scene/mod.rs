@@ -49,7 +49,13 @@ pub struct Scene {
     pub channels: Vec<Channel>,
     /// Sheet position z_s of each section.
     pub sections_z: Vec<f64>,
+    /// The most samples a pixel takes (all of them when `target_relative_noise` is unset).
     pub samples_per_pixel: u32,
+    /// Where the camera samples' random numbers come from.
+    pub sampler: crate::spec::SamplerSpec,
+    /// Adaptive sampling's target: a tile stops once its estimated relative noise is at
+    /// most this (docs/physics.md §10.2).
+    pub target_relative_noise: Option<f64>,
     pub exposure_s: Option<f64>,
     pub noise: Option<NoiseModel>,
     /// What the build found worth telling (objects cropped by the block, zero radii read as

@@ -647,6 +647,14 @@ fn check_sampling(c: &mut Checker, sampling: &SamplingSpec) {
             format!("must be within 1–{}, got {spp}", 1 << 20),
         );
     }
+    if let Some(t) = sampling.target_relative_noise {
+        if !(t > 0.0 && t < 1.0) {
+            c.fail(
+                "sampling.target_relative_noise",
+                format!("must be > 0 and < 1 (a fraction of the pixel value), got {t}"),
+            );
+        }
+    }
 }
 
 /// The work limit: pixels × samples per pixel × sections × channels.

@@ -659,7 +659,26 @@ impl StackSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SamplingSpec {
+    /// The most samples a pixel takes (all of them without a target noise).
     pub samples_per_pixel: u32,
+    /// Where the camera samples' random numbers come from (docs/jobspec.md §13).
+    #[serde(default)]
+    pub sampler: SamplerSpec,
+    /// Adaptive sampling: each tile stops once its estimated relative noise is at most
+    /// this (0 < x < 1), within `samples_per_pixel`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_relative_noise: Option<f64>,
+}
+
+/// The camera samples' random numbers: `"independent"` (a hash per dimension, the output of
+/// jobs before samplers existed) or `"sobol"` (Owen-scrambled Sobol points per dimension
+/// group, docs/physics.md §10.1).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SamplerSpec {
+    Independent,
+    #[default]
+    Sobol,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
