@@ -83,6 +83,9 @@ pub struct ChannelRecord {
     pub emitted_photons: f64,
     pub detected_photoelectrons: f64,
     pub samples: u64,
+    /// The image's estimated relative noise (docs/physics.md, eq. (51)).
+    #[serde(default)]
+    pub estimated_relative_noise: Option<f64>,
     #[serde(default)]
     pub voxels_visited: u64,
     pub seconds: f64,
@@ -122,6 +125,10 @@ pub struct JobReport {
     pixel_00_center_um: [f64; 2],
     pixels: [u32; 2],
     samples_per_pixel: u32,
+    #[serde(default)]
+    sampler: crate::spec::SamplerSpec,
+    #[serde(default)]
+    target_relative_noise: Option<f64>,
     voxel_size_um: f64,
     grid_dims: [usize; 3],
     grid_origin_um: [f64; 3],
@@ -156,6 +163,8 @@ impl JobReport {
             pixel_00_center_um: o.pixel_center(0, 0),
             pixels: [o.width, o.height],
             samples_per_pixel: scene.samples_per_pixel,
+            sampler: scene.sampler,
+            target_relative_noise: scene.target_relative_noise,
             voxel_size_um: scene.grid.voxel_um,
             grid_dims: scene.grid.dims,
             grid_origin_um: scene.grid.origin_um,
@@ -195,6 +204,7 @@ impl JobReport {
                     emitted_photons: c.emitted_photons,
                     detected_photoelectrons: c.detected_photoelectrons,
                     samples: c.samples,
+                    estimated_relative_noise: c.estimated_relative_noise,
                     voxels_visited: c.voxels_visited,
                     seconds: c.seconds,
                     max_absorbed_per_molecule: c.max_absorbed_per_molecule,
@@ -322,6 +332,8 @@ impl JobReport {
                         "emitted_photons": c.emitted_photons,
                         "detected_photoelectrons": c.detected_photoelectrons,
                         "samples": c.samples,
+                        "samples_per_pixel_mean": c.samples as f64 / (self.pixels[0] as f64 * self.pixels[1] as f64),
+                        "estimated_relative_noise": c.estimated_relative_noise,
                         "seconds": c.seconds,
                         "samples_per_second": if c.seconds > 0.0 { c.samples as f64 / c.seconds } else { 0.0 },
                         "voxels_visited_per_sample": if c.samples > 0 { c.voxels_visited as f64 / c.samples as f64 } else { 0.0 },
@@ -369,6 +381,8 @@ impl JobReport {
                 "name": c.name, "excitation_nm": c.excitation_nm, "photons": c.photons, "filter": c.filter,
             })).collect::<Vec<_>>(),
             "samples_per_pixel": self.samples_per_pixel,
+            "sampler": self.sampler,
+            "target_relative_noise": self.target_relative_noise,
             "sections_total": self.sections_total,
             "sections_done": self.sections.len(),
             "sections_z_um": self.sections_z,

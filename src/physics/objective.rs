@@ -132,6 +132,44 @@ impl FilmGeometry {
     }
 }
 
+/// sin and cos of (π/4) t for |t| ≤ 1 by their Taylor series to x¹³ and x¹⁴ (x = (π/4) t;
+/// the next terms are below (π/4)¹⁵/15! = 2.6e-14 and (π/4)¹⁶/16! = 1.0e-15, far below
+/// any length the direction resolves), evaluated in Estrin's scheme (short dependency
+/// chains) without a libm call: the concentric map's angle.
+#[inline(always)]
+fn sin_cos_quarter(t: f64) -> (f64, f64) {
+    let x = std::f64::consts::FRAC_PI_4 * t;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let [s0, s1, s2, s3, s4, s5, s6, _] = SIN_SERIES;
+    let [c0, c1, c2, c3, c4, c5, c6, c7] = COS_SERIES;
+    let s = (s0 + s1 * x2) + x4 * (s2 + s3 * x2) + x8 * ((s4 + s5 * x2) + x4 * s6);
+    let c = (c0 + c1 * x2) + x4 * (c2 + c3 * x2) + x8 * ((c4 + c5 * x2) + x4 * (c6 + c7 * x2));
+    (x * s, c)
+}
+
+/// (−1)ⁿ/(2n+1)! and (−1)ⁿ/(2n)!, n = 0…7.
+const SIN_SERIES: [f64; 8] = series(1);
+const COS_SERIES: [f64; 8] = series(0);
+
+const fn series(odd: u32) -> [f64; 8] {
+    let mut out = [0.0; 8];
+    let mut n = 0;
+    while n < 8 {
+        let m = 2 * n as u32 + odd;
+        let mut f = 1.0;
+        let mut k = 2;
+        while k <= m {
+            f *= k as f64;
+            k += 1;
+        }
+        out[n] = if n % 2 == 0 { 1.0 / f } else { -1.0 / f };
+        n += 1;
+    }
+    out
+}
+
 /// The objective's cone of accepted directions: sin θ_max and the z-sign of rays toward
 /// the objective. What [`Objective::sample_direction`] and the renderer's draw share.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -147,7 +185,6 @@ impl Cone {
     /// onto the hemisphere (Malley's method), its z-sign `side` (toward the objective).
     #[inline]
     pub fn sample(&self, mut uniform: impl FnMut() -> (f64, f64)) -> [f64; 3] {
-        let (sin_theta_max, side) = (self.sin_theta_max, self.side);
         let (x, y) = loop {
             let (u, v) = uniform();
             let (x, y) = (2.0 * u - 1.0, 2.0 * v - 1.0);
@@ -155,8 +192,38 @@ impl Cone {
                 break (x, y);
             }
         };
-        let (dx, dy) = (x * sin_theta_max, y * sin_theta_max);
-        [dx, dy, (1.0 - dx * dx - dy * dy).sqrt() * side]
+        self.lift(x, y)
+    }
+
+    /// The same distribution from one point (u, v) of the unit square, mapped onto the
+    /// disc by Shirley and Chiu's concentric map (area-preserving, so a stratified square
+    /// gives a stratified disc; no rejection, so one point per sample): for samplers whose
+    /// numbers must not be thrown away (docs/physics.md, eq. (49)).
+    #[inline]
+    pub fn from_square(&self, u: f64, v: f64) -> [f64; 3] {
+        let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+        let (x, y) = if a == 0.0 && b == 0.0 {
+            (0.0, 0.0)
+        } else {
+            // φ = (π/4) t with |t| ≤ 1 on the branch |a| > |b|, π/2 − (π/4) t on the other,
+            // whose cos and sin are the sin and cos of (π/4) t
+            if a.abs() > b.abs() {
+                let (s, c) = sin_cos_quarter(b / a);
+                (a * c, a * s)
+            } else {
+                let (s, c) = sin_cos_quarter(a / b);
+                (b * s, b * c)
+            }
+        };
+        self.lift(x, y)
+    }
+
+    /// A point (x, y) of the unit disc, scaled to radius sin θ_max and lifted onto the
+    /// hemisphere toward the objective (Malley's method).
+    #[inline(always)]
+    fn lift(&self, x: f64, y: f64) -> [f64; 3] {
+        let (dx, dy) = (x * self.sin_theta_max, y * self.sin_theta_max);
+        [dx, dy, (1.0 - dx * dx - dy * dy).sqrt() * self.side]
     }
 }
 
@@ -214,5 +281,44 @@ mod tests {
             ..o
         };
         assert!(down.sample_direction(|| rng.uniform_pair())[2] < 0.0);
+    }
+
+    #[test]
+    fn the_quarter_sin_cos_series_is_within_its_truncation_error() {
+        for i in -1000..=1000 {
+            let t = i as f64 / 1000.0;
+            let (s, c) = sin_cos_quarter(t);
+            let x = std::f64::consts::FRAC_PI_4 * t;
+            // the truncated terms, 2.6e-14 and 1.0e-15 at |t| = 1, plus rounding
+            assert!(
+                (s - x.sin()).abs() < 3e-14 && (c - x.cos()).abs() < 2e-15,
+                "{t}"
+            );
+        }
+    }
+
+    #[test]
+    fn concentric_directions_have_the_cone_s_distribution() {
+        // the concentric map fed by a 1000 × 1000 grid of cell centres: the mean of cos θ
+        // and of ρ² = sin²θ/sin²θ_max (1/2 for a uniform disc) to the grid's quadrature
+        // error (the map is area-preserving and piecewise smooth: O(1/√n) near its seams
+        // at worst, 1e-3 of 1e-6 cells here)
+        let o = obj();
+        let c = o.cone();
+        let ct_max = o.theta_max().cos();
+        let m = 1000;
+        let (mut sum, mut rho2) = (0.0, 0.0);
+        for i in 0..m {
+            for j in 0..m {
+                let d = c.from_square((i as f64 + 0.5) / m as f64, (j as f64 + 0.5) / m as f64);
+                assert!(d[2] >= ct_max - 1e-12);
+                sum += d[2];
+                rho2 += (d[0] * d[0] + d[1] * d[1]) / o.sin2_theta_max();
+            }
+        }
+        let n = (m * m) as f64;
+        let expect = 2.0 / 3.0 * (1.0 - ct_max.powi(3)) / o.sin2_theta_max();
+        assert!((sum / n / expect - 1.0).abs() < 1e-5, "{}", sum / n);
+        assert!((rho2 / n - 0.5).abs() < 1e-4, "{}", rho2 / n);
     }
 }

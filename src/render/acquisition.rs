@@ -3,6 +3,7 @@
 //! the spectra. One loop serves the CLI and the service: results go to a sink, progress to
 //! shared counters, and a cancellation flag is checked between tiles.
 
+use super::adaptive;
 use super::excitation::Excitation;
 use super::film::{render_tile, tiles, TileResult};
 use super::integrator::ChannelPass;
@@ -150,7 +151,13 @@ pub struct ChannelImage {
     pub spectra: SectionSpectra,
     pub emitted_photons: f64,
     pub detected_photoelectrons: f64,
+    /// Camera samples taken (fewer than pixels × samples_per_pixel where adaptive sampling
+    /// stopped tiles early).
     pub samples: u64,
+    /// The image's relative noise estimated from each pixel's two halves over the pixels
+    /// above 1 % of the brightest (docs/physics.md, eq. (51)); `None` with one sample per
+    /// pixel or nothing bright.
+    pub estimated_relative_noise: Option<f64>,
     /// Voxels the samples looked at (segments walked plus transmittance look-ups).
     pub voxels_visited: u64,
     pub seconds: f64,
@@ -198,7 +205,6 @@ pub fn render_section(
     let t0 = Instant::now();
     let o = &scene.objective;
     let (w, h) = (o.width, o.height);
-    let spp = scene.samples_per_pixel;
     let tile_list = tiles(w, h);
     let mut channels = Vec::new();
     for (c, ch) in scene.channels.iter().enumerate() {
@@ -213,33 +219,25 @@ pub fn render_section(
         );
         let pass = ChannelPass::new(scene, ch, &exc, z_f);
         let keys = (scene.seed, k as u64, c as u64);
-        let results: Vec<Option<TileResult>> = tile_list
-            .par_iter()
-            .map(|t| {
-                if ctl.is_cancelled() {
-                    return None;
-                }
-                let r = render_tile(&pass, keys, *t, spp);
-                ctl.progress
-                    .samples_done
-                    .fetch_add(t.2 as u64 * t.3 as u64 * spp as u64, Ordering::Relaxed);
-                Some(r)
-            })
-            .collect();
-        if ctl.is_cancelled() {
-            return Err(RenderError::Cancelled);
-        }
+        let results = render_tiles(scene, &pass, keys, &tile_list, ctl)?;
         let mut image = vec![0f32; (w * h) as usize];
+        let mut means = vec![0f64; (w * h) as usize];
+        let mut error2 = vec![0f64; (w * h) as usize];
         let mut spectra = SectionSpectra::zero();
         let mut detected = 0.0;
         let mut visited = 0u64;
-        for t in results.into_iter().flatten() {
+        let mut samples = 0u64;
+        for t in results {
             visited += t.voxels_visited;
+            samples += t.w as u64 * t.h as u64 * t.samples_per_pixel as u64;
             for ty in 0..t.h {
                 for tx in 0..t.w {
                     let v = t.pixels[(ty * t.w + tx) as usize];
                     detected += v;
-                    image[((t.y0 + ty) * w + t.x0 + tx) as usize] = v as f32;
+                    let i = ((t.y0 + ty) * w + t.x0 + tx) as usize;
+                    image[i] = v as f32;
+                    means[i] = v;
+                    error2[i] = t.error2[(ty * t.w + tx) as usize];
                 }
             }
             for b in 0..N_BINS {
@@ -277,7 +275,12 @@ pub fn render_section(
             spectra,
             emitted_photons: exc.emitted_total(),
             detected_photoelectrons: detected,
-            samples: w as u64 * h as u64 * spp as u64,
+            samples,
+            estimated_relative_noise: adaptive::relative_noise(
+                &means,
+                &error2,
+                means.iter().copied().fold(0.0, f64::max),
+            ),
             voxels_visited: visited,
             seconds: tc.elapsed().as_secs_f64(),
             max_absorbed_per_molecule: exc.max_absorbed_per_molecule,
@@ -304,6 +307,52 @@ pub fn render_section(
         label,
         seconds: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// The tiles of one section and channel: all `samples_per_pixel` samples of every pixel,
+/// or adaptively toward the job's target noise. Progress counts samples as they are
+/// taken, and those adaptive sampling did not need once a channel is done.
+fn render_tiles(
+    scene: &Scene,
+    pass: &ChannelPass<'_>,
+    keys: (u64, u64, u64),
+    tile_list: &[(u32, u32, u32, u32)],
+    ctl: &Control,
+) -> Result<Vec<TileResult>, RenderError> {
+    let spp = scene.samples_per_pixel;
+    let done = |n: u64| {
+        ctl.progress.samples_done.fetch_add(n, Ordering::Relaxed);
+    };
+    let results = match scene.target_relative_noise {
+        Some(target) => {
+            adaptive::render_tiles(pass, keys, tile_list, spp, target, scene.sampler, |n| {
+                done(n);
+                !ctl.is_cancelled()
+            })
+        }
+        None => tile_list
+            .par_iter()
+            .map(|t| {
+                if ctl.is_cancelled() {
+                    return None;
+                }
+                let r = render_tile(pass, keys, *t, spp, scene.sampler);
+                done(t.2 as u64 * t.3 as u64 * spp as u64);
+                Some(r)
+            })
+            .collect(),
+    };
+    let results = match results {
+        Some(r) if !ctl.is_cancelled() => r,
+        _ => return Err(RenderError::Cancelled),
+    };
+    let planned = scene.objective.width as u64 * scene.objective.height as u64 * spp as u64;
+    let taken: u64 = results
+        .iter()
+        .map(|t| t.w as u64 * t.h as u64 * t.samples_per_pixel as u64)
+        .sum();
+    done(planned.saturating_sub(taken));
+    Ok(results)
 }
 
 /// Renders the listed sections in order, handing each to `sink` as soon as it is done.

@@ -21,13 +21,16 @@
 
 use super::excitation::Excitation;
 use super::field::{Field, SheetCell};
+use super::sampler::Dims;
 use super::series::{exp_small, exp_thin, phi1, phi1_thin, SERIES_MAX};
 use super::walk::{clip_slab, walk_layers, walk_sheet, SheetRay, VoxelWalk};
 use crate::physics::objective::{Cone, FilmGeometry};
 use crate::physics::sheet::Propagation;
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
-use crate::rng::{AliasTable, SampleStream};
+use crate::rng::AliasTable;
+#[cfg(test)]
+use crate::rng::SampleStream;
 use crate::scene::{Channel, Scene};
 
 /// Optical depth of the majorant below which the dyes' transmittance past the sheet is
@@ -51,9 +54,9 @@ pub struct SampleValue {
 }
 
 /// A drawn camera sample: its point q on the focal plane, direction ω and the ray's ranges,
-/// wavelength bin, and its random stream where the draw left it.
+/// wavelength bin, and its random numbers where the draw left them.
 #[derive(Clone, Copy, Debug)]
-pub struct CameraRay {
+pub struct CameraRay<S> {
     q: [f64; 3],
     w: [f64; 3],
     /// 1/ω per axis.
@@ -63,7 +66,7 @@ pub struct CameraRay {
     span: (f64, f64),
     s_exit: f64,
     b: usize,
-    rng: SampleStream,
+    rng: S,
 }
 
 /// Everything fixed for one section and channel, precomputed per wavelength bin.
@@ -182,7 +185,8 @@ impl<'a> ChannelPass<'a> {
         self.alias.is_some()
     }
 
-    /// One camera sample of pixel (col, row).
+    /// One camera sample of pixel (col, row), from the independent sampler's stream.
+    #[cfg(test)]
     #[inline]
     pub fn sample(
         &self,
@@ -201,15 +205,16 @@ impl<'a> ChannelPass<'a> {
     /// pixel, ω cosine-distributed in the cone, the wavelength bin from p(λ). `None` when
     /// nothing emits. Apart from [`Self::evaluate`] so that a tile can draw the next
     /// sample's ray before it walks this one's: the draw is a chain of latencies (hashes,
-    /// the disc's rejection, a square root) that then overlaps the walk.
+    /// the disc's rejection, a square root) that then overlaps the walk. The numbers come
+    /// from the job's sampler ([`super::sampler`], docs/physics.md §10.1).
     #[inline(always)]
-    pub fn draw(&self, col: u32, row: u32, mut rng: SampleStream) -> Option<CameraRay> {
+    pub fn draw<S: Dims>(&self, col: u32, row: u32, mut rng: S) -> Option<CameraRay<S>> {
         let alias = self.alias.as_ref()?;
-        let (u1, u2) = rng.uniform_pair();
+        let (u1, u2) = rng.film();
         let [qx, qy] = self.film.point(col, row, u1, u2);
         let q = [qx, qy, self.z_f];
-        let w = self.cone.sample(|| rng.uniform_pair());
-        let b = alias.sample(rng.uniform());
+        let w = rng.direction(&self.cone);
+        let b = alias.sample(rng.wavelength());
         let inv = [1.0 / w[0], 1.0 / w[1], 1.0 / w[2]];
         // emission range: the sheet's support in z, the sheet's height in y, the block
         let exc = self.exc;
@@ -236,7 +241,7 @@ impl<'a> ChannelPass<'a> {
 
     /// The value of a drawn camera sample (its stream goes on in the walk past the sheet).
     #[inline(always)]
-    pub fn evaluate(&self, ray: CameraRay, visited: &mut u64) -> SampleValue {
+    pub fn evaluate<S: Dims>(&self, ray: CameraRay<S>, visited: &mut u64) -> SampleValue {
         let b = ray.b;
         let mut rng = ray.rng;
         let s = self.trace(&ray, &mut rng, visited);
@@ -287,7 +292,7 @@ impl<'a> ChannelPass<'a> {
     /// objective), photons/µm² per nm per unit solid angle × 4π. Counts the voxels it looks at
     /// in `visited`.
     #[inline(always)]
-    fn trace(&self, cam: &CameraRay, rng: &mut SampleStream, visited: &mut u64) -> f64 {
+    fn trace<S: Dims>(&self, cam: &CameraRay<S>, rng: &mut S, visited: &mut u64) -> f64 {
         let exc = self.exc;
         let (o, d, inv, b) = (cam.q, cam.w, cam.inv, cam.b);
         let (s0, s1) = cam.span;
@@ -357,7 +362,7 @@ impl<'a> ChannelPass<'a> {
             // null fraction 1 − μ/maj. The first distance −ln(1−u)/maj passes the exit
             // exactly when 1 − u < e^{−maj·len}, which needs no logarithm (the usual case).
             let mut t = s1;
-            let mut u = 1.0 - rng.uniform();
+            let mut u = 1.0 - rng.distance();
             // u < e^{−x}, decided by 1 − x ≤ e^{−x} ≤ 1 − x + x²/2 and libm only in between
             let x = maj * len;
             if u < 1.0 - x || (u < 1.0 - x + 0.5 * x * x && u < (-x).exp()) {

@@ -3,12 +3,15 @@
 //! take near 0, the [`film`] and the [`acquisition`] loop over sections and channels.
 
 pub mod acquisition;
+pub mod adaptive;
 pub mod excitation;
 pub mod field;
 pub mod film;
 pub mod integrator;
 pub mod memory;
+pub mod sampler;
 pub mod series;
+pub mod sobol;
 pub mod walk;
 
 pub use acquisition::{

@@ -1,0 +1,272 @@
+//! Where a camera sample's random numbers come from (docs/physics.md §10.1): the
+//! `independent` sampler (a counter-based hash per dimension, [`SampleStream`]) or the
+//! `sobol` sampler (Owen-scrambled Sobol points, padded per dimension group). Either is a
+//! pure function of (seed, section, channel, pixel, sample index, dimension): never of
+//! threads or of the order tiles run in.
+//!
+//! The sobol sampler's dimension groups are the film point (2-D), the aperture point
+//! (2-D), the wavelength (1-D) and the first distance along the ray past the sheet (1-D,
+//! ratio tracking's first tentative collision). Each group takes the first two (or one)
+//! dimensions of the Sobol sequence, with its own digit scramble per dimension and its
+//! own shuffle of the sample index, both keyed by the pixel and the group (eq. (48)), so
+//! the groups are independent of each other while each is stratified over the pixel's
+//! samples. Further numbers (ratio tracking's later collisions) come from a hash stream.
+
+use super::sobol::{self, Scramble};
+use crate::physics::objective::Cone;
+use crate::rng::{hash_key, mix64, SampleStream};
+
+/// The random numbers one camera sample consumes, by what they are for.
+pub trait Dims: Copy {
+    /// The point in the pixel, (u, v) ∈ [0, 1)².
+    fn film(&mut self) -> (f64, f64);
+    /// The direction in the objective's cone, cosine-distributed (eq. (25)).
+    fn direction(&mut self, cone: &Cone) -> [f64; 3];
+    /// The uniform number that picks the wavelength bin.
+    fn wavelength(&mut self) -> f64;
+    /// The first uniform number of the walk past the sheet.
+    fn distance(&mut self) -> f64;
+    /// Any further uniform number.
+    fn uniform(&mut self) -> f64;
+}
+
+/// The samples of one pixel.
+pub trait PixelSampler {
+    type Stream<'a>: Dims
+    where
+        Self: 'a;
+    /// The sampler of the pixel whose key is `pixel_key` (`rng::pixel_key`).
+    fn new(pixel_key: u64) -> Self;
+    /// The random numbers of sample `k`.
+    fn stream(&self, k: u32) -> Self::Stream<'_>;
+}
+
+/// Today's sampler: every dimension a hash of the pixel's key, the sample and the
+/// dimension's position in the stream (the bytes of every job before samplers existed).
+impl Dims for SampleStream {
+    #[inline(always)]
+    fn film(&mut self) -> (f64, f64) {
+        self.uniform_pair()
+    }
+    #[inline(always)]
+    fn direction(&mut self, cone: &Cone) -> [f64; 3] {
+        cone.sample(|| self.uniform_pair())
+    }
+    #[inline(always)]
+    fn wavelength(&mut self) -> f64 {
+        SampleStream::uniform(self)
+    }
+    #[inline(always)]
+    fn distance(&mut self) -> f64 {
+        SampleStream::uniform(self)
+    }
+    #[inline(always)]
+    fn uniform(&mut self) -> f64 {
+        SampleStream::uniform(self)
+    }
+}
+
+/// The independent sampler of one pixel.
+#[derive(Clone, Copy, Debug)]
+pub struct Independent {
+    key: u64,
+}
+
+impl PixelSampler for Independent {
+    type Stream<'a> = SampleStream;
+    #[inline(always)]
+    fn new(pixel_key: u64) -> Self {
+        Self { key: pixel_key }
+    }
+    #[inline(always)]
+    fn stream(&self, k: u32) -> SampleStream {
+        SampleStream::new(self.key, k as u64)
+    }
+}
+
+/// The dimension groups of the sobol sampler and the seeds each takes: an index shuffle
+/// and one digit scramble per dimension.
+const FILM: usize = 0;
+const APERTURE: usize = 3;
+const WAVELENGTH: usize = 6;
+const DISTANCE: usize = 8;
+const SEEDS: usize = 10;
+
+/// Keeps the hash stream of the sobol sampler's further numbers apart from the
+/// independent sampler's stream of the same pixel and sample.
+const REST_KEY: u64 = 0x736f_626f_6c5f_7273; // "sobol_rs"
+
+/// The sobol sampler of one pixel: the scrambles of its dimension groups (eq. (48)).
+#[derive(Clone, Copy, Debug)]
+pub struct Sobol {
+    scrambles: [Scramble; SEEDS],
+    rest: u64,
+}
+
+impl PixelSampler for Sobol {
+    type Stream<'a> = SobolStream<'a>;
+    #[inline(always)]
+    fn new(pixel_key: u64) -> Self {
+        // groups' seeds: independent hashes of (pixel key, group), eq. (48)
+        let group = |g: u64| hash_key(&[pixel_key, g]);
+        let (f, a, w, d) = (group(1), group(2), group(3), group(4));
+        let (f2, a2) = (mix64(f), mix64(a));
+        let seeds = [
+            f as u32,
+            (f >> 32) as u32,
+            f2 as u32,
+            a as u32,
+            (a >> 32) as u32,
+            a2 as u32,
+            w as u32,
+            (w >> 32) as u32,
+            d as u32,
+            (d >> 32) as u32,
+        ];
+        Self {
+            scrambles: seeds.map(Scramble::new),
+            rest: pixel_key ^ REST_KEY,
+        }
+    }
+    #[inline(always)]
+    fn stream(&self, k: u32) -> SobolStream<'_> {
+        SobolStream {
+            pixel: self,
+            k,
+            k_reversed: k.reverse_bits(),
+            rest: None,
+        }
+    }
+}
+
+/// The numbers of one sample of the sobol sampler.
+#[derive(Clone, Copy, Debug)]
+pub struct SobolStream<'a> {
+    pixel: &'a Sobol,
+    /// The sample index, and its bits reversed (what the scrambles start from).
+    k: u32,
+    k_reversed: u32,
+    /// The hash stream of further numbers, made when first asked for (rarely).
+    rest: Option<SampleStream>,
+}
+
+impl SobolStream<'_> {
+    /// Dimensions 0 and 1 of the film group, in the sequence's own order (the other
+    /// groups' shuffles already make them independent of it).
+    #[inline(always)]
+    fn film_pair(&self) -> (f64, f64) {
+        let s = &self.pixel.scrambles;
+        let (a, b) = sobol::scrambled_pair_in_order(self.k, &s[FILM + 1], &s[FILM + 2]);
+        (sobol::unit(a), sobol::unit(b))
+    }
+    /// Dimensions 0 and 1 of the group whose scrambles start at `g`.
+    #[inline(always)]
+    fn pair(&self, g: usize) -> (f64, f64) {
+        let s = &self.pixel.scrambles;
+        let (a, b) = sobol::scrambled_pair(self.k_reversed, &s[g], &s[g + 1], &s[g + 2]);
+        (sobol::unit(a), sobol::unit(b))
+    }
+    /// Dimension 0 of the one-dimensional group whose scrambles start at `g`.
+    #[inline(always)]
+    fn single(&self, g: usize) -> f64 {
+        let s = &self.pixel.scrambles;
+        sobol::unit(sobol::scrambled_single(self.k_reversed, &s[g], &s[g + 1]))
+    }
+}
+
+impl Dims for SobolStream<'_> {
+    #[inline(always)]
+    fn film(&mut self) -> (f64, f64) {
+        self.film_pair()
+    }
+    #[inline(always)]
+    fn direction(&mut self, cone: &Cone) -> [f64; 3] {
+        let (u, v) = self.pair(APERTURE);
+        cone.from_square(u, v)
+    }
+    #[inline(always)]
+    fn wavelength(&mut self) -> f64 {
+        self.single(WAVELENGTH)
+    }
+    #[inline(always)]
+    fn distance(&mut self) -> f64 {
+        self.single(DISTANCE)
+    }
+    #[inline(always)]
+    fn uniform(&mut self) -> f64 {
+        let (key, k) = (self.pixel.rest, self.k);
+        self.rest
+            .get_or_insert_with(|| SampleStream::new(key, k as u64))
+            .uniform()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::pixel_key;
+
+    /// The film points of 2ᵐ samples of a pixel fill every elementary box of area 2⁻ᵐ once
+    /// (the stratification the sampler is for), and so do the aperture's square points;
+    /// the two groups are not the same points (their scrambles differ).
+    #[test]
+    fn a_pixels_film_and_aperture_points_are_nets() {
+        for px in 0..4u64 {
+            let s = Sobol::new(pixel_key(9, 1, 0, px));
+            let n = 64u32;
+            let mut film = vec![0u32; 64];
+            let mut ap = vec![0u32; 64];
+            let mut same = 0;
+            for k in 0..n {
+                let mut st = s.stream(k);
+                let (u, v) = st.film();
+                film[(u * 8.0) as usize * 8 + (v * 8.0) as usize] += 1;
+                let (a, b) = st.pair(APERTURE);
+                ap[(a * 8.0) as usize * 8 + (b * 8.0) as usize] += 1;
+                same += (u == a) as u32;
+                // the 1-D groups: one sample per interval of 1/64
+                assert!(st.wavelength() < 1.0 && st.distance() < 1.0);
+            }
+            assert!(film.iter().all(|&c| c == 1), "{film:?}");
+            assert!(ap.iter().all(|&c| c == 1), "{ap:?}");
+            assert!(same < 2);
+        }
+    }
+
+    #[test]
+    fn one_dimensional_groups_are_stratified() {
+        let s = Sobol::new(pixel_key(3, 0, 1, 17));
+        let n = 32u32;
+        let mut w = vec![0u32; n as usize];
+        let mut d = vec![0u32; n as usize];
+        for k in 0..n {
+            let mut st = s.stream(k);
+            w[(st.wavelength() * n as f64) as usize] += 1;
+            d[(st.distance() * n as f64) as usize] += 1;
+        }
+        assert!(w.iter().all(|&c| c == 1) && d.iter().all(|&c| c == 1));
+    }
+
+    /// Across pixels, the film point of sample 0 and its wavelength number are uncorrelated
+    /// (different groups are padded apart): covariance 0 within 5 standard errors
+    /// (√(1/144/n) = 4.2e-4 for n = 40 000 independent pixels).
+    #[test]
+    fn groups_are_uncorrelated_across_pixels() {
+        let n = 40_000u64;
+        let (mut su, mut sw, mut suw) = (0.0, 0.0, 0.0);
+        for px in 0..n {
+            let pixel = Sobol::new(pixel_key(5, 0, 0, px));
+            let mut st = pixel.stream(3);
+            let (u, _) = st.film();
+            let w = st.wavelength();
+            su += u;
+            sw += w;
+            suw += u * w;
+        }
+        let (mu, mw) = (su / n as f64, sw / n as f64);
+        let cov = suw / n as f64 - mu * mw;
+        let se = (1.0 / 144.0 / n as f64).sqrt();
+        assert!(cov.abs() < 5.0 * se, "{cov}");
+        assert!((mu - 0.5).abs() < 5.0 * (1.0 / 12.0 / n as f64).sqrt());
+    }
+}
