@@ -59,6 +59,10 @@ pub enum Command {
         /// Smaller problem, for a quick look.
         #[arg(long)]
         quick: bool,
+        /// Time to a clean image instead: relative RMS error against a reference and CPU
+        /// seconds per sampler and samples per pixel, and the seconds to 1 % error.
+        #[arg(long)]
+        noise: bool,
     },
     /// Voxelize a job's specimen only: OME-TIFFs of concentration and labels, and specimen.json.
     Specimen {
@@ -264,7 +268,24 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 ExitCode::from(1)
             })
         }
-        Command::Bench { json, quick } => {
+        Command::Bench {
+            json,
+            quick,
+            noise: true,
+        } => {
+            let v = crate::commands::bench_noise::run(quick);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                print!("{}", crate::commands::bench_noise::text(&v));
+            }
+            Ok(if v.get("error").is_some() {
+                ExitCode::FAILURE
+            } else {
+                ExitCode::SUCCESS
+            })
+        }
+        Command::Bench { json, quick, .. } => {
             let r = crate::commands::bench::run(quick);
             if json {
                 println!("{}", serde_json::to_string_pretty(&r.json())?);

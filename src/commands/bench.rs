@@ -58,6 +58,35 @@ pub fn cpu_seconds() -> f64 {
     (tick(11) + tick(12)) / 100.0
 }
 
+/// The machine in a few words: its logical CPUs.
+pub fn machine_line() -> String {
+    format!(
+        "{} logical CPUs",
+        std::thread::available_parallelism().map_or(0, |n| n.get())
+    )
+}
+
+/// The machine as the benchmarks report it: [`machine_line`], the CPU's model name
+/// (/proc/cpuinfo), the threads rendering and the build of the tile loop picked.
+pub fn machine() -> Value {
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_default();
+    json!({
+        "description": machine_line(),
+        "cpu_model": model,
+        "arch": std::env::consts::ARCH,
+        "threads": rayon::current_num_threads(),
+        "renderer_build": crate::render::film::tile_build(),
+    })
+}
+
 /// Peak resident memory of the process, bytes (VmHWM).
 pub fn peak_memory_bytes() -> u64 {
     std::fs::read_to_string("/proc/self/status")
@@ -163,7 +192,7 @@ pub fn run(quick: bool) -> Bench {
             "voxels_visited_per_sample": c.voxels_visited as f64 / samples,
             "detected_photoelectrons": c.detected_photoelectrons,
             "peak_memory_bytes": peak_memory_bytes(),
-            "machine": format!("{} logical CPUs", std::thread::available_parallelism().map_or(0, |n| n.get())),
+            "machine": machine_line(),
             "renderer_build": crate::render::film::tile_build(),
         }),
     }

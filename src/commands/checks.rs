@@ -733,7 +733,9 @@ pub fn check_convergence(e: Effort) -> Vec<CheckResult> {
             "objective": { "na": 0.5, "magnification": 26, "pixel_pitch_um": 6.5, "pixels": [64, 64] },
             "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12, "filter": { "bandpass_nm": [525, 50] } }],
             "stack": { "z_um": [0.0] },
-            "sampling": { "samples_per_pixel": spp }
+            // the 1/√N law is the independent sampler's; sobol converges faster
+            // (docs/physics.md §10.1, `lsfm bench --noise`)
+            "sampling": { "samples_per_pixel": spp, "sampler": "independent" }
         }))
     };
     let reference = render(&job(e.spp * 64, 999), 0).channels[0]
