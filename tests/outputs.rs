@@ -700,7 +700,9 @@ fn every_scene_in_scenes_dir_is_a_valid_job() {
 
 #[test]
 fn brightness_cube_scene_gives_the_figures_the_readme_quotes() {
-    // README, scenes table: expected F_det = 1.09335e8 photoelectrons, rendered 1.09331e8.
+    // README, scenes table: expected F_det = 1.09335e8 photoelectrons, rendered 1.09364e8
+    // (the default sampler, sobol, since samplers exist; the independent sampler's figure,
+    // 1.09331e8, is the renderer's before them, tests/sampling.rs keeps those bytes).
     // The expectation is the closed form of check C1 (docs/physics.md, eq. (38)); the
     // render is fixed by the scene's seed, so both figures hold to the digits quoted, and
     // the render lies within check C1's 1 % bound of the closed form.
@@ -726,6 +728,6 @@ fn brightness_cube_scene_gives_the_figures_the_readme_quotes() {
     let quoted = |x: f64, q: f64| (x / q - 1.0).abs() < 0.5e-5;
     println!("expected {expected:.6e}, rendered {rendered:.6e}");
     assert!(quoted(expected, 1.09335e8), "expected {expected:.5e}");
-    assert!(quoted(rendered, 1.09331e8), "rendered {rendered:.5e}");
+    assert!(quoted(rendered, 1.09364e8), "rendered {rendered:.5e}");
     assert!((rendered / expected - 1.0).abs() < 0.01);
 }

@@ -200,7 +200,7 @@ impl Cone {
     /// gives a stratified disc; no rejection, so one point per sample): for samplers whose
     /// numbers must not be thrown away (docs/physics.md, eq. (49)).
     #[inline]
-    pub fn from_square(&self, u: f64, v: f64) -> [f64; 3] {
+    pub fn map_square(&self, u: f64, v: f64) -> [f64; 3] {
         let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
         let (x, y) = if a == 0.0 && b == 0.0 {
             (0.0, 0.0)
@@ -310,7 +310,7 @@ mod tests {
         let (mut sum, mut rho2) = (0.0, 0.0);
         for i in 0..m {
             for j in 0..m {
-                let d = c.from_square((i as f64 + 0.5) / m as f64, (j as f64 + 0.5) / m as f64);
+                let d = c.map_square((i as f64 + 0.5) / m as f64, (j as f64 + 0.5) / m as f64);
                 assert!(d[2] >= ct_max - 1e-12);
                 sum += d[2];
                 rho2 += (d[0] * d[0] + d[1] * d[1]) / o.sin2_theta_max();

@@ -204,7 +204,7 @@ mod tests {
     fn relative_noise_counts_bright_pixels_only() {
         // two bright pixels with relative errors 0.1 and 0.2, one below 1 % of the max
         let m = [100.0, 50.0, 0.5];
-        let e2 = [100.0 * 0.01, 2500.0 * 0.04, 1.0];
+        let e2 = [0.01 * 100.0 * 100.0, 0.04 * 50.0 * 50.0, 1.0];
         let r = relative_noise(&m, &e2, 100.0).unwrap();
         assert!((r - (0.025f64).sqrt()).abs() < 1e-12, "{r}");
         assert_eq!(relative_noise(&[0.0; 3], &[0.0; 3], 0.0), None);

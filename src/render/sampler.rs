@@ -182,7 +182,7 @@ impl Dims for SobolStream<'_> {
     #[inline(always)]
     fn direction(&mut self, cone: &Cone) -> [f64; 3] {
         let (u, v) = self.pair(APERTURE);
-        cone.from_square(u, v)
+        cone.map_square(u, v)
     }
     #[inline(always)]
     fn wavelength(&mut self) -> f64 {
