@@ -63,6 +63,10 @@ pub enum Command {
         /// seconds per sampler and samples per pixel, and the seconds to 1 % error.
         #[arg(long)]
         noise: bool,
+        /// The sampler of the section benchmark (`sampling.sampler`: sobol, the default, or
+        /// independent), to compare their CPU per sample in one binary.
+        #[arg(long, value_parser = ["sobol", "independent"], default_value = "sobol")]
+        sampler: String,
     },
     /// Voxelize a job's specimen only: OME-TIFFs of concentration and labels, and specimen.json.
     Specimen {
@@ -272,6 +276,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
             quick,
             noise: true,
+            ..
         } => {
             let v = crate::commands::bench_noise::run(quick);
             if json {
@@ -285,8 +290,13 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 ExitCode::SUCCESS
             })
         }
-        Command::Bench { json, quick, .. } => {
-            let r = crate::commands::bench::run(quick);
+        Command::Bench {
+            json,
+            quick,
+            sampler,
+            ..
+        } => {
+            let r = crate::commands::bench::run(quick, &sampler);
             if json {
                 println!("{}", serde_json::to_string_pretty(&r.json())?);
             } else {

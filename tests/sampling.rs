@@ -202,3 +202,25 @@ fn bench_noise_quick_reports_errors_that_fall_with_samples() {
         assert!((alpha - 0.5).abs() < 0.2, "alpha {alpha}");
     }
 }
+
+/// `lsfm bench --quick --sampler S` renders the dense block with the sampler named, so the
+/// two samplers' CPU per sample compare in one binary; both estimate the same image: the
+/// totals agree within 1 %. (At 8 spp a pixel's relative error is about 0.5 and the 65 536
+/// pixels' errors are independent, so the total's relative error is about 0.5/√65 536 =
+/// 0.2 % per sampler: 1 % is over 3 standard errors of the difference.)
+#[test]
+fn bench_renders_with_the_sampler_named_and_both_agree() {
+    let ind = lsfm::commands::bench::run(true, "independent").json();
+    let sob = lsfm::commands::bench::run(true, "sobol").json();
+    for (v, name) in [(&ind, "independent"), (&sob, "sobol")] {
+        assert!(v.get("error").is_none(), "{v:#}");
+        assert_eq!(v["sampler"], name);
+        assert_eq!(v["samples"], 256 * 256 * 8);
+        assert!(v["cpu_ns_per_sample"].as_f64().unwrap() > 0.0);
+    }
+    let (a, b) = (
+        ind["detected_photoelectrons"].as_f64().unwrap(),
+        sob["detected_photoelectrons"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 0.01 * a, "independent {a:e}, sobol {b:e}");
+}

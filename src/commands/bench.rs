@@ -129,13 +129,15 @@ pub fn dense_block_job(block_um: f64, pixels: u32, spp: u32, objects: usize) -> 
     })
 }
 
-/// Runs the benchmark (`quick`: 256 × 256 px at 8 spp).
-pub fn run(quick: bool) -> Bench {
+/// Runs the benchmark (`quick`: 256 × 256 px at 8 spp) with `sampler` (a
+/// `sampling.sampler` name).
+pub fn run(quick: bool, sampler: &str) -> Bench {
     let (pixels, spp) = if quick { (256, 8) } else { (1024, 32) };
     let block = 100.0;
     let objects = 9000;
     let t0 = Instant::now();
-    let doc = dense_block_job(block, pixels, spp, objects);
+    let mut doc = dense_block_job(block, pixels, spp, objects);
+    doc["sampling"]["sampler"] = json!(sampler);
     let p: Prepared = match job::prepare(
         &doc.to_string(),
         &Limits::default(),
@@ -181,6 +183,7 @@ pub fn run(quick: bool) -> Bench {
             "sheet_thickness_um": 5.0,
             "pixels": pixels,
             "samples_per_pixel": spp,
+            "sampler": sampler,
             "threads": rayon::current_num_threads(),
             "build_seconds": build_s,
             "seconds_per_section": wall,
