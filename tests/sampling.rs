@@ -194,8 +194,17 @@ fn bench_noise_quick_reports_errors_that_fall_with_samples() {
             .map(|d| d["sampler"].as_str().unwrap())
             .collect();
         assert_eq!(names, ["independent", "sobol", "sobol+adaptive"]);
+        // the samples to 1 % follow from the error law; the CPU seconds from the cost fit,
+        // which runs this short (and other tests' threads in the process's CPU clock) may
+        // leave without a rising cost: then none is given, never a negative one
         let ind = &derived[0];
-        assert!(ind["cpu_seconds"].as_f64().unwrap() > 0.0, "{ind}");
+        assert!(ind["samples_per_pixel"].as_f64().unwrap() > 8.0, "{ind}");
+        for d in derived {
+            assert!(
+                d["cpu_seconds"].is_null() || d["cpu_seconds"].as_f64().unwrap() > 0.0,
+                "{d}"
+            );
+        }
         // the fitted exponent of the independent sampler is the 1/√N law's, within the
         // fluctuation of a fit over 4 and 8 spp
         let alpha = ind["alpha"].as_f64().unwrap();

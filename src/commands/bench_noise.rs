@@ -153,9 +153,12 @@ fn to_one_percent(runs: &[&Run]) -> Value {
         (Some((a, b)), Some((c0, c1))) if b < 0.0 => {
             let alpha = -b;
             let spp = ((a - TARGET_ERROR.ln()) / alpha).exp();
+            // runs shorter than the CPU clock's tick (or a busy machine) can make the cost
+            // look flat or falling in spp: then no time is derived, rather than a wrong one
+            let cpu = (c1 > 0.0).then(|| c0.max(0.0) + c1 * spp);
             json!({ "method": "err = A spp^-alpha fitted log-log over spp >= 4; cpu = c0 + c1 spp",
                     "alpha": alpha, "samples_per_pixel": spp,
-                    "cpu_seconds": c0.max(0.0) + c1 * spp, "cpu_seconds_per_spp": c1, "cpu_seconds_fixed": c0 })
+                    "cpu_seconds": cpu, "cpu_seconds_per_spp": c1, "cpu_seconds_fixed": c0 })
         }
         _ => json!({ "method": "no decreasing error to fit", "cpu_seconds": null }),
     }
