@@ -189,7 +189,7 @@ fn tile_loop<P: PixelSampler>(
             for tx in 0..w {
                 let (col, row) = (x0 + tx, y0 + ty);
                 let key = pixel_key(keys.0, keys.1, keys.2, row as u64 * width + col as u64);
-                let sampler = P::new(key);
+                let mut sampler = P::new(key);
                 let (mut acc, mut first) = (0.0, 0.0);
                 // each sample's ray is drawn one sample ahead (see `ChannelPass::draw`)
                 let mut next = pass.draw(col, row, sampler.stream(0));
@@ -249,7 +249,7 @@ fn batch_loop<P: PixelSampler>(
             for tx in 0..w {
                 let (col, row) = (x0 + tx, y0 + ty);
                 let key = pixel_key(keys.0, keys.1, keys.2, row as u64 * width + col as u64);
-                let sampler = P::new(key);
+                let mut sampler = P::new(key);
                 let mut acc = 0.0;
                 let mut next = pass.draw(col, row, sampler.stream(k0));
                 for k in k0..k1 {

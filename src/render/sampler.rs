@@ -12,7 +12,7 @@
 //! the groups are independent of each other while each is stratified over the pixel's
 //! samples. Further numbers (ratio tracking's later collisions) come from a hash stream.
 
-use super::sobol::{self, Scramble};
+use super::sobol::{self, Block, Scramble};
 use crate::physics::objective::Cone;
 use crate::rng::{hash_key, mix64, SampleStream};
 
@@ -32,13 +32,11 @@ pub trait Dims: Copy {
 
 /// The samples of one pixel.
 pub trait PixelSampler {
-    type Stream<'a>: Dims
-    where
-        Self: 'a;
+    type Stream: Dims;
     /// The sampler of the pixel whose key is `pixel_key` (`rng::pixel_key`).
     fn new(pixel_key: u64) -> Self;
     /// The random numbers of sample `k`.
-    fn stream(&self, k: u32) -> Self::Stream<'_>;
+    fn stream(&mut self, k: u32) -> Self::Stream;
 }
 
 /// Today's sampler: every dimension a hash of the pixel's key, the sample and the
@@ -73,13 +71,13 @@ pub struct Independent {
 }
 
 impl PixelSampler for Independent {
-    type Stream<'a> = SampleStream;
+    type Stream = SampleStream;
     #[inline(always)]
     fn new(pixel_key: u64) -> Self {
         Self { key: pixel_key }
     }
     #[inline(always)]
-    fn stream(&self, k: u32) -> SampleStream {
+    fn stream(&mut self, k: u32) -> SampleStream {
         SampleStream::new(self.key, k as u64)
     }
 }
@@ -96,105 +94,140 @@ const SEEDS: usize = 10;
 /// independent sampler's stream of the same pixel and sample.
 const REST_KEY: u64 = 0x736f_626f_6c5f_7273; // "sobol_rs"
 
-/// The sobol sampler of one pixel: the scrambles of its dimension groups (eq. (48)).
+/// The groups' seeds of one pixel, at the positions above: independent hashes of (pixel
+/// key, group), eq. (48).
+#[inline(always)]
+fn group_seeds(pixel_key: u64) -> [u32; SEEDS] {
+    let group = |g: u64| hash_key(&[pixel_key, g]);
+    let (f, a, w, d) = (group(1), group(2), group(3), group(4));
+    let (f2, a2) = (mix64(f), mix64(a));
+    [
+        f as u32,
+        (f >> 32) as u32,
+        f2 as u32,
+        a as u32,
+        (a >> 32) as u32,
+        a2 as u32,
+        w as u32,
+        (w >> 32) as u32,
+        d as u32,
+        (d >> 32) as u32,
+    ]
+}
+
+/// The sobol sampler of one pixel: the scrambles of its dimension groups (eq. (48)), and
+/// the numbers of the block of eight samples it computed last.
 #[derive(Clone, Copy, Debug)]
 pub struct Sobol {
     scrambles: [Scramble; SEEDS],
+    /// The first sample of the block in `words` (a multiple of 8), or `u32::MAX` before
+    /// the first.
+    block: u32,
+    /// Per group dimension (film 0 and 1, aperture 0 and 1, wavelength, distance), the
+    /// 32-bit fractions of the block's eight samples.
+    words: [Block; 6],
     rest: u64,
 }
 
+impl Sobol {
+    /// The numbers of samples `base..base + 8` (`base` a multiple of 8), eqs. (47)–(48):
+    /// with O the scramble of [`sobol::owen`], the film group (O(x₀(k)), O(x₁(k))), and for
+    /// each other group j = O(k; s_idx) and its dimensions O(x_d(j)). In the bit-reversed
+    /// domain where the scrambles work, x₀(j) reversed is j itself, so each group is a
+    /// chain of scrambles and bit reversals, each step done to eight samples at once.
+    #[inline(always)]
+    fn fill(&mut self, base: u32) {
+        let s = &self.scrambles;
+        let w = &mut self.words;
+        // dimension 1 of the film group, in order: one look-up for the block (see
+        // `sobol1_reversed_aligned`)
+        let film1 = sobol::sobol1_reversed_aligned(base);
+        // one sample per iteration, the same steps in every iteration: a loop the
+        // compiler runs eight samples wide
+        for i in 0..8 {
+            let k = base | i as u32;
+            let kr = k.reverse_bits();
+            let ja = s[APERTURE].reversed(kr).reverse_bits();
+            let jw = s[WAVELENGTH].reversed(kr).reverse_bits();
+            let jd = s[DISTANCE].reversed(kr).reverse_bits();
+            w[0][i] = s[FILM + 1].reversed(k).reverse_bits();
+            w[1][i] = s[FILM + 2].reversed(film1[i]).reverse_bits();
+            w[2][i] = s[APERTURE + 1].reversed(ja).reverse_bits();
+            w[3][i] = s[APERTURE + 2]
+                .reversed(sobol::sobol1_reversed(ja))
+                .reverse_bits();
+            w[4][i] = s[WAVELENGTH + 1].reversed(jw).reverse_bits();
+            w[5][i] = s[DISTANCE + 1].reversed(jd).reverse_bits();
+        }
+        self.block = base;
+    }
+}
+
 impl PixelSampler for Sobol {
-    type Stream<'a> = SobolStream<'a>;
+    type Stream = SobolStream;
     #[inline(always)]
     fn new(pixel_key: u64) -> Self {
-        // groups' seeds: independent hashes of (pixel key, group), eq. (48)
-        let group = |g: u64| hash_key(&[pixel_key, g]);
-        let (f, a, w, d) = (group(1), group(2), group(3), group(4));
-        let (f2, a2) = (mix64(f), mix64(a));
-        let seeds = [
-            f as u32,
-            (f >> 32) as u32,
-            f2 as u32,
-            a as u32,
-            (a >> 32) as u32,
-            a2 as u32,
-            w as u32,
-            (w >> 32) as u32,
-            d as u32,
-            (d >> 32) as u32,
-        ];
         Self {
-            scrambles: seeds.map(Scramble::new),
+            scrambles: group_seeds(pixel_key).map(Scramble::new),
+            block: u32::MAX,
+            words: [[0; 8]; 6],
             rest: pixel_key ^ REST_KEY,
         }
     }
     #[inline(always)]
-    fn stream(&self, k: u32) -> SobolStream<'_> {
+    fn stream(&mut self, k: u32) -> SobolStream {
+        if k & !7 != self.block {
+            self.fill(k & !7);
+        }
+        let i = (k & 7) as usize;
         SobolStream {
-            pixel: self,
+            words: [
+                self.words[0][i],
+                self.words[1][i],
+                self.words[2][i],
+                self.words[3][i],
+                self.words[4][i],
+                self.words[5][i],
+            ],
             k,
-            k_reversed: k.reverse_bits(),
+            rest_key: self.rest,
             rest: None,
         }
     }
 }
 
-/// The numbers of one sample of the sobol sampler.
+/// The numbers of one sample of the sobol sampler: the 32-bit fractions of the film
+/// point, the aperture point, the wavelength and the first distance, in that order.
 #[derive(Clone, Copy, Debug)]
-pub struct SobolStream<'a> {
-    pixel: &'a Sobol,
-    /// The sample index, and its bits reversed (what the scrambles start from).
+pub struct SobolStream {
+    words: [u32; 6],
+    /// The sample index and the key of the hash stream of further numbers, made when
+    /// first asked for (rarely).
     k: u32,
-    k_reversed: u32,
-    /// The hash stream of further numbers, made when first asked for (rarely).
+    rest_key: u64,
     rest: Option<SampleStream>,
 }
 
-impl SobolStream<'_> {
-    /// Dimensions 0 and 1 of the film group, in the sequence's own order (the other
-    /// groups' shuffles already make them independent of it).
-    #[inline(always)]
-    fn film_pair(&self) -> (f64, f64) {
-        let s = &self.pixel.scrambles;
-        let (a, b) = sobol::scrambled_pair_in_order(self.k, &s[FILM + 1], &s[FILM + 2]);
-        (sobol::unit(a), sobol::unit(b))
-    }
-    /// Dimensions 0 and 1 of the group whose scrambles start at `g`.
-    #[inline(always)]
-    fn pair(&self, g: usize) -> (f64, f64) {
-        let s = &self.pixel.scrambles;
-        let (a, b) = sobol::scrambled_pair(self.k_reversed, &s[g], &s[g + 1], &s[g + 2]);
-        (sobol::unit(a), sobol::unit(b))
-    }
-    /// Dimension 0 of the one-dimensional group whose scrambles start at `g`.
-    #[inline(always)]
-    fn single(&self, g: usize) -> f64 {
-        let s = &self.pixel.scrambles;
-        sobol::unit(sobol::scrambled_single(self.k_reversed, &s[g], &s[g + 1]))
-    }
-}
-
-impl Dims for SobolStream<'_> {
+impl Dims for SobolStream {
     #[inline(always)]
     fn film(&mut self) -> (f64, f64) {
-        self.film_pair()
+        (sobol::unit(self.words[0]), sobol::unit(self.words[1]))
     }
     #[inline(always)]
     fn direction(&mut self, cone: &Cone) -> [f64; 3] {
-        let (u, v) = self.pair(APERTURE);
-        cone.map_square(u, v)
+        cone.map_square(sobol::unit(self.words[2]), sobol::unit(self.words[3]))
     }
     #[inline(always)]
     fn wavelength(&mut self) -> f64 {
-        self.single(WAVELENGTH)
+        sobol::unit(self.words[4])
     }
     #[inline(always)]
     fn distance(&mut self) -> f64 {
-        self.single(DISTANCE)
+        sobol::unit(self.words[5])
     }
     #[inline(always)]
     fn uniform(&mut self) -> f64 {
-        let (key, k) = (self.pixel.rest, self.k);
+        let (key, k) = (self.rest_key, self.k);
         self.rest
             .get_or_insert_with(|| SampleStream::new(key, k as u64))
             .uniform()
@@ -212,7 +245,7 @@ mod tests {
     #[test]
     fn a_pixels_film_and_aperture_points_are_nets() {
         for px in 0..4u64 {
-            let s = Sobol::new(pixel_key(9, 1, 0, px));
+            let mut s = Sobol::new(pixel_key(9, 1, 0, px));
             let n = 64u32;
             let mut film = vec![0u32; 64];
             let mut ap = vec![0u32; 64];
@@ -221,7 +254,7 @@ mod tests {
                 let mut st = s.stream(k);
                 let (u, v) = st.film();
                 film[(u * 8.0) as usize * 8 + (v * 8.0) as usize] += 1;
-                let (a, b) = st.pair(APERTURE);
+                let (a, b) = (sobol::unit(st.words[2]), sobol::unit(st.words[3]));
                 ap[(a * 8.0) as usize * 8 + (b * 8.0) as usize] += 1;
                 same += (u == a) as u32;
                 // the 1-D groups: one sample per interval of 1/64
@@ -233,9 +266,37 @@ mod tests {
         }
     }
 
+    /// The lane-parallel stream gives the numbers of eqs. (47)–(48) as written: film
+    /// (O(x₀(k); s₁), O(x₁(k); s₂)), and O(x_d(O(k; s_idx)); s_d) for the other groups.
+    #[test]
+    fn the_stream_is_the_definition() {
+        use sobol::{owen, sobol as x};
+        for px in 0..64u64 {
+            let key = pixel_key(11, 2, 1, px * 7919);
+            let (mut pixel, s) = (Sobol::new(key), group_seeds(key));
+            for t in 0..64u64 {
+                let k = (mix64(px ^ t << 8) as u32) >> (t % 32);
+                let (ja, jw, jd) = (
+                    owen(k, s[APERTURE]),
+                    owen(k, s[WAVELENGTH]),
+                    owen(k, s[DISTANCE]),
+                );
+                let expected = [
+                    owen(x(k, 0), s[FILM + 1]),
+                    owen(x(k, 1), s[FILM + 2]),
+                    owen(x(ja, 0), s[APERTURE + 1]),
+                    owen(x(ja, 1), s[APERTURE + 2]),
+                    owen(x(jw, 0), s[WAVELENGTH + 1]),
+                    owen(x(jd, 0), s[DISTANCE + 1]),
+                ];
+                assert_eq!(pixel.stream(k).words, expected, "pixel {px}, sample {k}");
+            }
+        }
+    }
+
     #[test]
     fn one_dimensional_groups_are_stratified() {
-        let s = Sobol::new(pixel_key(3, 0, 1, 17));
+        let mut s = Sobol::new(pixel_key(3, 0, 1, 17));
         let n = 32u32;
         let mut w = vec![0u32; n as usize];
         let mut d = vec![0u32; n as usize];
@@ -255,7 +316,7 @@ mod tests {
         let n = 40_000u64;
         let (mut su, mut sw, mut suw) = (0.0, 0.0, 0.0);
         for px in 0..n {
-            let pixel = Sobol::new(pixel_key(5, 0, 0, px));
+            let mut pixel = Sobol::new(pixel_key(5, 0, 0, px));
             let mut st = pixel.stream(3);
             let (u, _) = st.film();
             let w = st.wavelength();

@@ -149,6 +149,21 @@ impl Scramble {
     }
 }
 
+/// Eight words: the sobol sampler computes a pixel's samples eight at a time, in a loop
+/// the compiler runs eight lanes wide (exact integer arithmetic, so the same numbers on
+/// every CPU as one by one).
+pub type Block = [u32; 8];
+
+/// [`sobol1_reversed`] of the aligned block of indices `base..base + 8` (`base` a multiple
+/// of 8): the matrix is linear over GF(2) and `base + i = base ⊕ i`, so one look-up for
+/// `base` and the columns of the three low bits.
+#[inline(always)]
+pub fn sobol1_reversed_aligned(base: u32) -> Block {
+    let b = sobol1_reversed(base);
+    let low = &DIM1_REVERSED[0];
+    std::array::from_fn(|i| b ^ low[i])
+}
+
 /// Dimension 1's matrix with its columns bit-reversed, as four tables of 256 (the XOR of
 /// the columns each byte of an index selects): `sobol1_reversed(j) = sobol(j, 1).reverse_bits()`
 /// in four look-ups.
@@ -185,42 +200,6 @@ pub fn sobol1_reversed(j: u32) -> u32 {
         ^ t[1][((j >> 8) & 0xff) as usize]
         ^ t[2][((j >> 16) & 0xff) as usize]
         ^ t[3][(j >> 24) as usize]
-}
-
-/// Dimensions 0 and 1 of Sobol point `k` (its bits reversed: `k_reversed`), the index
-/// shuffled by `index` and the dimensions scrambled by `d0` and `d1`: the same as
-/// `(owen(sobol(owen(k, i), 0), s0), owen(sobol(owen(k, i), 1), s1))` with three bit
-/// reversals instead of seven (dimension 0 is the reversed index itself).
-#[inline(always)]
-pub fn scrambled_pair(
-    k_reversed: u32,
-    index: &Scramble,
-    d0: &Scramble,
-    d1: &Scramble,
-) -> (u32, u32) {
-    let j = index.reversed(k_reversed).reverse_bits();
-    (
-        d0.reversed(j).reverse_bits(),
-        d1.reversed(sobol1_reversed(j)).reverse_bits(),
-    )
-}
-
-/// Dimensions 0 and 1 of Sobol point `k` itself (no shuffle), scrambled by `d0` and `d1`:
-/// `(owen(sobol(k, 0), s0), owen(sobol(k, 1), s1))`.
-#[inline(always)]
-pub fn scrambled_pair_in_order(k: u32, d0: &Scramble, d1: &Scramble) -> (u32, u32) {
-    (
-        d0.reversed(k).reverse_bits(),
-        d1.reversed(sobol1_reversed(k)).reverse_bits(),
-    )
-}
-
-/// Dimension 0 of Sobol point `k` (bits reversed: `k_reversed`), shuffled by `index` and
-/// scrambled by `d0`: `owen(sobol(owen(k, i), 0), s0)`.
-#[inline(always)]
-pub fn scrambled_single(k_reversed: u32, index: &Scramble, d0: &Scramble) -> u32 {
-    d0.reversed(index.reversed(k_reversed).reverse_bits())
-        .reverse_bits()
 }
 
 /// A 32-bit fraction as a number in [0, 1).
@@ -308,23 +287,13 @@ mod tests {
     fn the_fast_paths_equal_the_definitions() {
         for t in 0..2000u64 {
             let h = mix64(t);
-            let (si, s0, s1) = (h as u32, (h >> 32) as u32, mix64(h) as u32);
             let k = (mix64(h ^ 1) as u32) >> (t % 32);
             assert_eq!(sobol1_reversed(k), sobol(k, 1).reverse_bits());
-            let (i, d0, d1) = (Scramble::new(si), Scramble::new(s0), Scramble::new(s1));
-            let j = owen(k, si);
-            assert_eq!(
-                scrambled_pair(k.reverse_bits(), &i, &d0, &d1),
-                (owen(sobol(j, 0), s0), owen(sobol(j, 1), s1))
-            );
-            assert_eq!(
-                scrambled_single(k.reverse_bits(), &i, &d0),
-                owen(sobol(j, 0), s0)
-            );
-            assert_eq!(
-                scrambled_pair_in_order(k, &d0, &d1),
-                (owen(sobol(k, 0), s0), owen(sobol(k, 1), s1))
-            );
+            let base = k & !7;
+            let aligned = sobol1_reversed_aligned(base);
+            for (i, &a) in aligned.iter().enumerate() {
+                assert_eq!(a, sobol(base + i as u32, 1).reverse_bits());
+            }
         }
     }
 
