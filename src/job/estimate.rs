@@ -66,7 +66,9 @@ impl Estimate {
                 .saturating_add(fp.bricks_at_least.saturating_mul(Grid::BRICK_BYTES)),
             grid_from_spec_alone: fp.from_spec_alone,
             field_bytes: field_bytes_max(&block, &optics.channels, &sections),
-            film_bytes: film_bytes(o.width, o.height, optics.channels.len()),
+            // the film, and an sCMOS camera's maps beside it
+            film_bytes: film_bytes(o.width, o.height, optics.channels.len())
+                + optics.noise.as_ref().map_or(0, |n| n.sensor.map_bytes()),
         }
     }
 

@@ -145,6 +145,12 @@ impl JobWriter {
         write_atomic(&dir.join("job.json"), &json)?;
         let report = JobReport::new(spec, scene);
         write_atomic(&dir.join(report::REPORT_FILE), &report.description_json())?;
+        // an sCMOS camera's fixed pattern, the maps its counts use
+        if let Some(maps) = scene.noise.as_ref().and_then(|n| n.sensor.maps()) {
+            let o = &scene.objective;
+            let bytes = exr::camera_maps_exr_bytes((o.width, o.height), maps)?;
+            write_atomic(&dir.join(exr::CAMERA_MAPS), &bytes)?;
+        }
         Ok(Self {
             dir: dir.to_path_buf(),
             outputs: spec.outputs.clone(),
@@ -158,7 +164,11 @@ impl JobWriter {
     /// A directory holding a different job's files is refused rather than mixed.
     pub fn resume(dir: &Path, spec: &JobSpec, scene: &Scene) -> Result<Self, OutputError> {
         if let Ok(old) = std::fs::read_to_string(dir.join("job.json")) {
-            let same = serde_json::from_str::<JobSpec>(&old).is_ok_and(|o| &o == spec);
+            // an older version may have filled fewer defaults: compare both filled
+            let same = serde_json::from_str::<JobSpec>(&old).is_ok_and(|mut o| {
+                o.fill_defaults();
+                &o == spec
+            });
             if !same {
                 return Err(OutputError::Io {
                     path: dir.join("job.json"),

@@ -1,10 +1,34 @@
-//! The camera noise model (docs/physics.md §8, eq. (29)): expected photoelectrons e become counts
-//! ADU = clamp(round(gain · (Poisson(e + dark) + Normal(0, read))) + offset, 0, 2^bits − 1).
-//! Random numbers come from a hash of (seed, section, channel, pixel): deterministic.
+//! The camera models (docs/physics.md §8, eqs. (29), (65)–(67)): expected photoelectrons e
+//! become counts in ADU through shot noise, the sensor (one gain, offset and read noise for
+//! every pixel; an sCMOS's per-pixel maps; an EMCCD's multiplication register), the full
+//! well and the ADC's range. Random numbers come from a hash of (seed, section, channel,
+//! pixel): deterministic.
 
-use crate::rng::{hash_key, mix64, to_unit};
+use super::sensor_maps::{MapParams, PixelMaps};
+use super::variates::{gamma, normal, poisson, Stream};
+use crate::rng::hash_key;
+use std::sync::{Arc, OnceLock};
 
-/// The camera noise model (docs/physics.md, eq. (29): shot, read, dark, gain, offset, bit depth).
+/// The sensor behind the read-out.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Sensor {
+    /// One offset, gain, read noise and dark signal for every pixel (eq. (29)).
+    Ccd,
+    /// Each pixel its own (eq. (65)), drawn from `params` for a sensor of `pixels` pixels
+    /// when first used (once per job, shared by its sections and threads; a check of the
+    /// spec alone never draws them).
+    Scmos {
+        params: MapParams,
+        pixels: usize,
+        maps: Arc<OnceLock<PixelMaps>>,
+    },
+    /// An electron-multiplying register of mean gain `em_gain` (eq. (66)), with clock-induced
+    /// charge `cic_e` per pixel and frame.
+    Emccd { em_gain: f64, cic_e: f64 },
+}
+
+/// A camera (docs/physics.md §8: shot, read and dark noise, gain, offset, full well, bit
+/// depth, and the sensor).
 #[derive(Clone, Debug, PartialEq)]
 pub struct NoiseModel {
     pub read_noise_e: f64,
@@ -13,83 +37,107 @@ pub struct NoiseModel {
     pub offset_adu: f64,
     pub bit_depth: u32,
     pub seed: u64,
+    /// Electrons a pixel holds (for an EMCCD: after the register); `None`: no limit.
+    pub full_well_e: Option<f64>,
+    pub sensor: Sensor,
 }
 
-/// A small counter-based stream for one pixel.
-struct Stream(u64, u64);
+impl Sensor {
+    /// An sCMOS sensor of `pixels` pixels whose maps are drawn from `params`.
+    pub fn scmos(params: MapParams, pixels: usize) -> Self {
+        Self::Scmos {
+            params,
+            pixels,
+            maps: Arc::new(OnceLock::new()),
+        }
+    }
 
-impl Stream {
-    fn next(&mut self) -> f64 {
-        self.1 += 1;
-        to_unit(mix64(self.0 ^ self.1.wrapping_mul(0x9e37_79b9_7f4a_7c15)))
+    /// Bytes the per-pixel maps take (four float32 per pixel), 0 without maps.
+    pub fn map_bytes(&self) -> u64 {
+        match self {
+            Self::Scmos { pixels, .. } => 16 * *pixels as u64,
+            _ => 0,
+        }
     }
-}
 
-/// Poisson variate: inversion for small means, Hörmann's transformed rejection (PTRS,
-/// 1993) above 10.
-fn poisson(lam: f64, s: &mut Stream) -> f64 {
-    if lam <= 0.0 {
-        return 0.0;
-    }
-    if lam < 10.0 {
-        let mut k = 0.0;
-        let mut p = (-lam).exp();
-        let mut cdf = p;
-        let u = s.next();
-        while u > cdf && k < 1000.0 {
-            k += 1.0;
-            p *= lam / k;
-            cdf += p;
-        }
-        return k;
-    }
-    let slam = lam.sqrt();
-    let loglam = lam.ln();
-    let b = 0.931 + 2.53 * slam;
-    let a = -0.059 + 0.024_83 * b;
-    let inv_alpha = 1.1239 + 1.1328 / (b - 3.4);
-    let vr = 0.9277 - 3.6224 / (b - 2.0);
-    loop {
-        let u = s.next() - 0.5;
-        let v = s.next();
-        let us = 0.5 - u.abs();
-        let k = ((2.0 * a / us + b) * u + lam + 0.43).floor();
-        if us >= 0.07 && v <= vr {
-            return k;
-        }
-        if k < 0.0 || (us < 0.013 && v > us) {
-            continue;
-        }
-        if v.ln() + inv_alpha.ln() - (a / (us * us) + b).ln()
-            <= -lam + k * loglam - libm::lgamma(k + 1.0)
-        {
-            return k;
+    /// The per-pixel maps of an sCMOS sensor (drawn on the first call).
+    pub fn maps(&self) -> Option<&PixelMaps> {
+        match self {
+            Self::Scmos {
+                params,
+                pixels,
+                maps,
+            } => Some(maps.get_or_init(|| PixelMaps::draw(params, *pixels))),
+            _ => None,
         }
     }
 }
 
-fn normal(s: &mut Stream) -> f64 {
-    let (u1, u2) = (s.next(), s.next());
-    (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+impl NoiseModel {
+    /// The highest count the ADC gives.
+    pub fn max_adu(&self) -> f64 {
+        ((1u64 << self.bit_depth.min(32)) - 1) as f64
+    }
+
+    /// Pixel i's (offset, gain, read noise, dark electrons).
+    fn pixel(&self, i: usize) -> (f64, f64, f64, f64) {
+        match self.sensor.maps() {
+            Some(m) => (
+                m.offset_adu.get(i).map_or(self.offset_adu, |v| *v as f64),
+                m.gain_adu_per_e
+                    .get(i)
+                    .map_or(self.gain_adu_per_e, |v| *v as f64),
+                m.read_noise_e
+                    .get(i)
+                    .map_or(self.read_noise_e, |v| *v as f64),
+                m.dark_e.get(i).map_or(self.dark_e, |v| *v as f64),
+            ),
+            None => (
+                self.offset_adu,
+                self.gain_adu_per_e,
+                self.read_noise_e,
+                self.dark_e,
+            ),
+        }
+    }
+
+    /// The count of pixel i of frame (section, channel) for expected photoelectrons e.
+    pub fn count(&self, e: f64, i: usize, section: u64, channel: u64) -> f32 {
+        let mut s = Stream::new(hash_key(&[self.seed, 0x0a0153, section, channel, i as u64]));
+        let (offset, gain, read, dark) = self.pixel(i);
+        let mut electrons = match self.sensor {
+            Sensor::Emccd { em_gain, cic_e } => {
+                em_register(poisson(e + dark + cic_e, &mut s), em_gain, &mut s)
+            }
+            _ => poisson(e + dark, &mut s),
+        };
+        if let Some(fw) = self.full_well_e {
+            electrons = electrons.min(fw);
+        }
+        let electrons = electrons + read * normal(&mut s);
+        (gain * electrons + offset)
+            .round()
+            .clamp(0.0, self.max_adu()) as f32
+    }
+}
+
+/// The electrons out of a multiplication register of mean gain G for n electrons in
+/// (eq. (66)): gamma-distributed with mean nG and variance nG(G − 1), so that Poisson
+/// light leaves with excess noise factor F² = 2 − 1/G (√2 at high gain).
+fn em_register(n: f64, em_gain: f64, s: &mut Stream) -> f64 {
+    if n <= 0.0 || em_gain <= 1.0 {
+        return n;
+    }
+    let scale = em_gain - 1.0;
+    scale * gamma(n * em_gain / scale, s)
 }
 
 /// Camera counts of a section's channel image.
 pub fn apply(model: &NoiseModel, expected_e: &[f32], section: u64, channel: u64) -> Vec<f32> {
-    let max = ((1u64 << model.bit_depth) - 1) as f64;
     expected_e
         .iter()
         .enumerate()
-        .map(|(i, e)| {
-            let mut s = Stream(
-                hash_key(&[model.seed, 0x0a0153, section, channel, i as u64]),
-                0,
-            );
-            let electrons =
-                poisson(*e as f64 + model.dark_e, &mut s) + model.read_noise_e * normal(&mut s);
-            (model.gain_adu_per_e * electrons + model.offset_adu)
-                .round()
-                .clamp(0.0, max) as f32
-        })
+        .map(|(i, e)| model.count(*e as f64, i, section, channel))
         .collect()
 }
 
@@ -97,37 +145,62 @@ pub fn apply(model: &NoiseModel, expected_e: &[f32], section: u64, channel: u64)
 mod tests {
     use super::*;
 
-    #[test]
-    fn poisson_mean_and_variance_match_lambda() {
-        for lam in [0.7f64, 4.0, 25.0, 900.0] {
-            let mut s = Stream(hash_key(&[lam.to_bits()]), 0);
-            let n = 40_000;
-            let xs: Vec<f64> = (0..n).map(|_| poisson(lam, &mut s)).collect();
-            let m = xs.iter().sum::<f64>() / n as f64;
-            let var = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1) as f64;
-            // 5 standard errors of the mean (sqrt(λ/n)) and of the variance (≈ λ sqrt(2/n))
-            assert!(
-                (m - lam).abs() < 5.0 * (lam / n as f64).sqrt(),
-                "λ {lam}: mean {m}"
-            );
-            assert!(
-                (var - lam).abs() < 5.0 * lam * (2.0 / n as f64).sqrt() + 0.05,
-                "λ {lam}: var {var}"
-            );
-        }
-    }
-
-    #[test]
-    fn counts_are_offset_and_clamped_to_bit_depth() {
-        let m = NoiseModel {
+    fn ccd() -> NoiseModel {
+        NoiseModel {
             read_noise_e: 0.0,
             dark_e: 0.0,
             gain_adu_per_e: 1.0,
             offset_adu: 100.0,
             bit_depth: 8,
             seed: 1,
-        };
-        let c = apply(&m, &[0.0, 1e6], 0, 0);
+            full_well_e: None,
+            sensor: Sensor::Ccd,
+        }
+    }
+
+    #[test]
+    fn counts_are_offset_and_clamped_to_bit_depth() {
+        let c = apply(&ccd(), &[0.0, 1e6], 0, 0);
         assert_eq!(c, vec![100.0, 255.0]);
+    }
+
+    #[test]
+    fn a_full_well_clips_before_the_read_out() {
+        let m = NoiseModel {
+            bit_depth: 16,
+            full_well_e: Some(1000.0),
+            ..ccd()
+        };
+        // far past the well: exactly gain · full well + offset (no read noise here)
+        assert_eq!(apply(&m, &[1e5, 5e6], 0, 0), vec![1100.0, 1100.0]);
+        // an EMCCD's well holds the register's output
+        let em = NoiseModel {
+            sensor: Sensor::Emccd {
+                em_gain: 300.0,
+                cic_e: 0.0,
+            },
+            ..m
+        };
+        assert_eq!(apply(&em, &[50.0], 0, 0), vec![1100.0]);
+    }
+
+    #[test]
+    fn an_em_register_of_gain_one_passes_electrons_through() {
+        let m = NoiseModel {
+            bit_depth: 16,
+            sensor: Sensor::Emccd {
+                em_gain: 1.0,
+                cic_e: 0.0,
+            },
+            ..ccd()
+        };
+        let plain = NoiseModel {
+            bit_depth: 16,
+            ..ccd()
+        };
+        assert_eq!(
+            apply(&m, &[37.0; 64], 2, 0),
+            apply(&plain, &[37.0; 64], 2, 0)
+        );
     }
 }

@@ -6,14 +6,15 @@ use super::{Channel, Scene};
 use crate::files::{err, BuildError, DataDir};
 use crate::physics::dye::{self, Dye};
 use crate::physics::filter::{curve_from_points, Filter};
-use crate::physics::noise::NoiseModel;
+use crate::physics::noise::{NoiseModel, Sensor};
 use crate::physics::objective::{Objective, Side};
+use crate::physics::sensor_maps::MapParams;
 use crate::physics::sheet::{Propagation, SheetGeometry, SheetShape};
 use crate::physics::spectrum::Spectrum;
 use crate::physics::units;
 use crate::spec::{
-    CurveSpec, FilterSpec, JobSpec, NoiseSpec, ObjectiveSide, SheetFrom, SheetProfileSpec,
-    SpectralValue, SpectrumSource,
+    CameraModelSpec, CurveSpec, FilterSpec, JobSpec, ObjectiveSide, SheetFrom, SheetProfileSpec,
+    SpectralValue, SpectrumSource, DEFAULT_CIC_E, DEFAULT_EM_GAIN,
 };
 use crate::specimen::{self, Medium};
 
@@ -191,6 +192,52 @@ pub fn assemble(
     })
 }
 
+/// The camera of a validated, default-filled spec: `None` for the ideal camera
+/// (docs/physics.md §8).
+fn camera_model(spec: &JobSpec) -> Option<NoiseModel> {
+    let model = spec.camera.sensor();
+    let n = spec.camera.noise.as_ref()?;
+    let t = spec.exposure_s.unwrap_or(0.0);
+    let dark_e = n.dark_current_e_per_s * t;
+    let sensor = match model {
+        CameraModelSpec::Ideal => return None,
+        CameraModelSpec::Ccd => Sensor::Ccd,
+        CameraModelSpec::Emccd => Sensor::Emccd {
+            em_gain: n.em_gain.unwrap_or(DEFAULT_EM_GAIN),
+            cic_e: n.clock_induced_charge_e.unwrap_or(DEFAULT_CIC_E),
+        },
+        CameraModelSpec::Scmos => {
+            let m = n.maps.clone().unwrap_or_default();
+            let [w, h] = spec.objective.pixels;
+            Sensor::scmos(
+                MapParams {
+                    seed: m.seed,
+                    offset_adu: n.offset_adu,
+                    offset_spread_adu: m.offset_spread_adu,
+                    gain_adu_per_e: n.gain_adu_per_e,
+                    gain_spread: m.gain_spread,
+                    read_noise_e: n.read_noise_e,
+                    read_noise_spread_e: m.read_noise_spread_e,
+                    dark_e,
+                    hot_pixel_fraction: m.hot_pixel_fraction,
+                    hot_dark_e: m.hot_pixel_dark_e_per_s * t,
+                },
+                w as usize * h as usize,
+            )
+        }
+    };
+    Some(NoiseModel {
+        read_noise_e: n.read_noise_e,
+        dark_e,
+        gain_adu_per_e: n.gain_adu_per_e,
+        offset_adu: n.offset_adu,
+        bit_depth: n.bit_depth,
+        seed: n.seed.unwrap_or(spec.seed),
+        full_well_e: n.full_well_e,
+        sensor,
+    })
+}
+
 /// The [`Optics`] of a validated job spec with its defaults filled in.
 pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
     let dyes = scene_dyes(spec, data)?;
@@ -276,14 +323,7 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
         });
     }
 
-    let noise = spec.camera.noise.as_ref().map(|n: &NoiseSpec| NoiseModel {
-        read_noise_e: n.read_noise_e,
-        dark_e: n.dark_current_e_per_s * spec.exposure_s.unwrap_or(0.0),
-        gain_adu_per_e: n.gain_adu_per_e,
-        offset_adu: n.offset_adu,
-        bit_depth: n.bit_depth,
-        seed: n.seed.unwrap_or(spec.seed),
-    });
+    let noise = camera_model(spec);
 
     Ok(Optics {
         dyes,

@@ -438,26 +438,101 @@ fn check_objective(c: &mut Checker, ob: &ObjectiveSpec, limits: &Limits) {
     }
 }
 
-/// The camera's QE curve and noise model (dark current needs `exposure_s`).
+/// The camera's QE curve, sensor and noise model (dark current needs `exposure_s`; each
+/// sensor's own parameters only with that sensor).
 fn check_camera(c: &mut Checker, spec: &JobSpec) {
     c.curve("camera.qe", &spec.camera.qe);
-    if let Some(n) = &spec.camera.noise {
-        c.non_negative("camera.noise.read_noise_e", n.read_noise_e);
-        c.non_negative("camera.noise.dark_current_e_per_s", n.dark_current_e_per_s);
-        c.positive("camera.noise.gain_adu_per_e", n.gain_adu_per_e);
-        c.non_negative("camera.noise.offset_adu", n.offset_adu);
-        if !(1..=32).contains(&n.bit_depth) {
+    let model = spec.camera.model;
+    let Some(n) = &spec.camera.noise else {
+        return;
+    };
+    if model == Some(CameraModelSpec::Ideal) {
+        c.fail(
+            "camera.noise",
+            "has no effect with camera.model \"ideal\" (expected photoelectrons only): \
+             remove it, or pick \"ccd\", \"scmos\" or \"emccd\"",
+        );
+    }
+    c.non_negative("camera.noise.read_noise_e", n.read_noise_e);
+    c.non_negative("camera.noise.dark_current_e_per_s", n.dark_current_e_per_s);
+    c.positive_at_most(
+        "camera.noise.gain_adu_per_e",
+        n.gain_adu_per_e,
+        1e6,
+        " ADU/e⁻",
+        "past any camera's gain",
+    );
+    c.non_negative("camera.noise.offset_adu", n.offset_adu);
+    if !(8..=32).contains(&n.bit_depth) {
+        c.fail(
+            "camera.noise.bit_depth",
+            format!("must be within 8–32 bits, got {}", n.bit_depth),
+        );
+    }
+    if let Some(fw) = n.full_well_e {
+        c.positive_at_most(
+            "camera.noise.full_well_e",
+            fw,
+            1e9,
+            " e⁻",
+            "past any sensor's well",
+        );
+    }
+    let only = |c: &mut Checker, field: &str, set: bool, wanted: CameraModelSpec, name: &str| {
+        if set && model.is_some_and(|m| m != wanted) {
             c.fail(
-                "camera.noise.bit_depth",
-                format!("must be within 1–32, got {}", n.bit_depth),
+                format!("camera.noise.{field}"),
+                format!("applies only with camera.model \"{name}\""),
             );
         }
-        if spec.exposure_s.is_none() && n.dark_current_e_per_s > 0.0 {
+    };
+    let emccd = CameraModelSpec::Emccd;
+    only(c, "em_gain", n.em_gain.is_some(), emccd, "emccd");
+    only(
+        c,
+        "clock_induced_charge_e",
+        n.clock_induced_charge_e.is_some(),
+        emccd,
+        "emccd",
+    );
+    only(c, "maps", n.maps.is_some(), CameraModelSpec::Scmos, "scmos");
+    if let Some(g) = n.em_gain {
+        c.within("camera.noise.em_gain", g, 1.0, 10_000.0, "");
+    }
+    if let Some(cic) = n.clock_induced_charge_e {
+        c.within("camera.noise.clock_induced_charge_e", cic, 0.0, 10.0, " e⁻");
+    }
+    if let Some(m) = &n.maps {
+        c.non_negative("camera.noise.maps.offset_spread_adu", m.offset_spread_adu);
+        c.within("camera.noise.maps.gain_spread", m.gain_spread, 0.0, 1.0, "");
+        c.non_negative(
+            "camera.noise.maps.read_noise_spread_e",
+            m.read_noise_spread_e,
+        );
+        c.within(
+            "camera.noise.maps.hot_pixel_fraction",
+            m.hot_pixel_fraction,
+            0.0,
+            1.0,
+            "",
+        );
+        c.non_negative(
+            "camera.noise.maps.hot_pixel_dark_e_per_s",
+            m.hot_pixel_dark_e_per_s,
+        );
+        if spec.exposure_s.is_none() && m.hot_pixel_dark_e_per_s > 0.0 && m.hot_pixel_fraction > 0.0
+        {
             c.fail(
                 "exposure_s",
-                "is required for camera.noise.dark_current_e_per_s",
+                "is required for camera.noise.maps.hot_pixel_dark_e_per_s",
             );
         }
+    }
+    if spec.exposure_s.is_none() && n.dark_current_e_per_s > 0.0 {
+        c.fail(
+            "exposure_s",
+            "is required for camera.noise.dark_current_e_per_s",
+        );
     }
 }
 

@@ -544,15 +544,92 @@ pub enum ObjectiveSide {
     MinusZ,
 }
 
-/// Camera properties beyond the geometry: quantum efficiency and an optional noise model.
+/// Camera properties beyond the geometry: quantum efficiency, the sensor model and its
+/// noise parameters.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
     #[serde(default)]
     pub qe: CurveSpec,
-    /// When present, sections also get a `counts.<channel>` layer of simulated camera counts.
+    /// The sensor (docs/jobspec.md §10): `ideal` (expected photoelectrons only), `ccd`,
+    /// `scmos` or `emccd`. Default: `ccd` when `noise` is given, else `ideal`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<CameraModelSpec>,
+    /// The sensor's noise parameters; with any model but `ideal`, sections also get a
+    /// `counts.<channel>` layer of simulated camera counts.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise: Option<NoiseSpec>,
+}
+
+impl CameraSpec {
+    /// The sensor as given, or its default: `ccd` with a noise block, else `ideal`.
+    pub fn sensor(&self) -> CameraModelSpec {
+        self.model.unwrap_or(if self.noise.is_some() {
+            CameraModelSpec::Ccd
+        } else {
+            CameraModelSpec::Ideal
+        })
+    }
+}
+
+/// The camera's sensor (docs/physics.md §8).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum CameraModelSpec {
+    /// Expected photoelectrons, no counts.
+    Ideal,
+    /// One offset, gain and read noise for every pixel (eq. (29)).
+    Ccd,
+    /// Per-pixel offset, gain, read noise and dark maps, the camera's fixed pattern.
+    Scmos,
+    /// An electron-multiplying register before the read-out.
+    Emccd,
+}
+
+/// An sCMOS camera's fixed pattern, drawn once per camera from `seed` (not the job's seed:
+/// the same camera gives the same maps in every job).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PixelMapsSpec {
+    #[serde(default)]
+    pub seed: u64,
+    /// Standard deviation of the pixels' offsets around `offset_adu`.
+    #[serde(default = "default_offset_spread")]
+    pub offset_spread_adu: f64,
+    /// Relative standard deviation of the pixels' gains around `gain_adu_per_e`.
+    #[serde(default = "default_gain_spread")]
+    pub gain_spread: f64,
+    /// Standard deviation of the pixels' read noise around `read_noise_e` (log-normal).
+    #[serde(default = "default_read_spread")]
+    pub read_noise_spread_e: f64,
+    /// Fraction of hot pixels, and the extra dark current each has.
+    #[serde(default)]
+    pub hot_pixel_fraction: f64,
+    #[serde(default)]
+    pub hot_pixel_dark_e_per_s: f64,
+}
+
+impl Default for PixelMapsSpec {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            offset_spread_adu: default_offset_spread(),
+            gain_spread: default_gain_spread(),
+            read_noise_spread_e: default_read_spread(),
+            hot_pixel_fraction: 0.0,
+            hot_pixel_dark_e_per_s: 0.0,
+        }
+    }
+}
+
+fn default_offset_spread() -> f64 {
+    1.5
+}
+fn default_gain_spread() -> f64 {
+    0.015
+}
+fn default_read_spread() -> f64 {
+    0.5
 }
 
 /// A curve over wavelength in 0..1: ideal (1 everywhere), inline points, or a CSV file.
@@ -582,7 +659,40 @@ pub struct NoiseSpec {
     /// Seed of the noise; default: the job's seed.
     #[serde(default)]
     pub seed: Option<u64>,
+    /// Electrons a pixel holds before it saturates; default: no limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub full_well_e: Option<f64>,
+    /// EMCCD only: the mean gain of the electron-multiplying register (default 300).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub em_gain: Option<f64>,
+    /// EMCCD only: clock-induced charge, electrons per pixel and frame (default 0.005).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clock_induced_charge_e: Option<f64>,
+    /// sCMOS only: the per-pixel maps (default: drawn with the default spreads).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub maps: Option<PixelMapsSpec>,
 }
+
+impl Default for NoiseSpec {
+    fn default() -> Self {
+        Self {
+            read_noise_e: default_read_noise(),
+            dark_current_e_per_s: 0.0,
+            gain_adu_per_e: one(),
+            offset_adu: default_offset(),
+            bit_depth: default_bits(),
+            seed: None,
+            full_well_e: None,
+            em_gain: None,
+            clock_induced_charge_e: None,
+            maps: None,
+        }
+    }
+}
+
+/// Defaults of an EMCCD's register.
+pub const DEFAULT_EM_GAIN: f64 = 300.0;
+pub const DEFAULT_CIC_E: f64 = 0.005;
 
 fn default_read_noise() -> f64 {
     1.6
@@ -742,6 +852,23 @@ impl JobSpec {
         }
         self.sheet.height_um.get_or_insert(sp.size_um[1]);
         self.sheet.center_y_um.get_or_insert(centre[1]);
+        // the camera: a noise block alone means today's CCD model; any other sensor gets
+        // the default noise parameters and its own (docs/jobspec.md §10)
+        let cam = &mut self.camera;
+        let model = *cam.model.get_or_insert(cam.sensor());
+        if model != CameraModelSpec::Ideal {
+            let n = cam.noise.get_or_insert_with(NoiseSpec::default);
+            match model {
+                CameraModelSpec::Emccd => {
+                    n.em_gain.get_or_insert(DEFAULT_EM_GAIN);
+                    n.clock_induced_charge_e.get_or_insert(DEFAULT_CIC_E);
+                }
+                CameraModelSpec::Scmos => {
+                    n.maps.get_or_insert_with(PixelMapsSpec::default);
+                }
+                _ => {}
+            }
+        }
         if self.sheet.profile == SheetProfileSpec::Gaussian {
             self.sheet.waist_x_um.get_or_insert(centre[0]);
         }
