@@ -1,5 +1,6 @@
 //! The physics of docs/physics.md: units, spectra, dyes, the light sheet, the objective, the
-//! detection path's filters and the camera's noise.
+//! detection path's filters, the camera's noise, and photon transport in a scattering
+//! medium.
 
 pub mod dye;
 pub mod filter;
@@ -7,4 +8,5 @@ pub mod noise;
 pub mod objective;
 pub mod sheet;
 pub mod spectrum;
+pub mod transport;
 pub mod units;
