@@ -1,4 +1,5 @@
-//! The command line: `lsfm render | check | specimen | validate | bench | bench-specimen | dyes`.
+//! The command line: `lsfm render | check | specimen | validate | bench | bench-specimen |
+//! bench-transport | slab | dyes | serve | health | bench-service`.
 
 use crate::files::DataDir;
 use crate::job::{self, JobError};
@@ -88,6 +89,49 @@ pub enum Command {
         /// Smaller problems, for a quick look.
         #[arg(long)]
         quick: bool,
+    },
+    /// Total reflectance, total transmittance and absorbed fraction of a plane-parallel
+    /// slab under collimated light at normal incidence, each with its standard error, from
+    /// the photon-transport kernel (docs/physics.md §14). The result does not depend on the
+    /// number of threads.
+    Slab {
+        /// Single-scattering albedo μs/(μa + μs), 0–1.
+        #[arg(long, allow_negative_numbers = true)]
+        albedo: f64,
+        /// Optical thickness (μa + μs)·d, ≥ 0.
+        #[arg(long, allow_negative_numbers = true)]
+        optical_thickness: f64,
+        /// Henyey–Greenstein anisotropy g, > −1 and < 1.
+        #[arg(long, allow_negative_numbers = true)]
+        g: f64,
+        /// Refractive index of the slab, ≥ 1.
+        #[arg(long, allow_negative_numbers = true)]
+        n: f64,
+        /// Refractive index above the slab (where the light comes from).
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        n_above: f64,
+        /// Refractive index below the slab.
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        n_below: f64,
+        /// Photons to trace (1e6 or 1000000).
+        #[arg(long, default_value = "1000000", value_parser = crate::commands::slab::parse_count)]
+        photons: u64,
+        /// Seed of the photons' random numbers.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print machine-readable JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Measure the photon-transport kernel on MCX's cube60 benchmark: photons per
+    /// millisecond per core, the absorbed fraction, the machine.
+    BenchTransport {
+        /// Photons to trace (1e7 or 10000000).
+        #[arg(long, default_value = "10000000", value_parser = crate::commands::slab::parse_count)]
+        photons: u64,
+        /// Print machine-readable JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// List the built-in dyes.
     Dyes {
@@ -333,6 +377,56 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 println!("{}", serde_json::to_string_pretty(&r.json())?);
             } else {
                 print!("{}", r.text());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Slab {
+            albedo,
+            optical_thickness,
+            g,
+            n,
+            n_above,
+            n_below,
+            photons,
+            seed,
+            json,
+        } => {
+            let params = crate::physics::transport::slab::SlabParams {
+                albedo,
+                optical_thickness,
+                g,
+                n,
+                n_above,
+                n_below,
+            };
+            match crate::commands::slab::run(params, photons, seed) {
+                Ok(r) => {
+                    if json {
+                        println!("{}", serde_json::to_string_pretty(&r.json())?);
+                    } else {
+                        print!("{}", r.text());
+                    }
+                    Ok(ExitCode::SUCCESS)
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    Ok(ExitCode::from(2))
+                }
+            }
+        }
+        Command::BenchTransport { photons, json } => {
+            if !(2..=crate::commands::slab::MAX_PHOTONS).contains(&photons) {
+                eprintln!(
+                    "error: --photons: must be within 2–{}, got {photons}",
+                    crate::commands::slab::MAX_PHOTONS
+                );
+                return Ok(ExitCode::from(2));
+            }
+            let v = crate::commands::bench_transport::run(photons);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                print!("{}", crate::commands::bench_transport::text(&v));
             }
             Ok(ExitCode::SUCCESS)
         }

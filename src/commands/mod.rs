@@ -1,10 +1,15 @@
 //! The command harnesses on top of everything: the physics checks of `lsfm validate`
-//! ([`checks`]), the benchmarks ([`bench`], [`bench_noise`], [`bench_specimen`], [`bench_service`]) and
-//! `lsfm specimen` ([`specimen`]).
+//! ([`checks`]), the benchmarks ([`bench`], [`bench_noise`], [`bench_specimen`],
+//! [`bench_service`], [`bench_transport`]), `lsfm specimen` ([`specimen`]) and `lsfm slab`
+//! ([`slab`], with [`photon_chunks`], the thread-independent photon loop it shares with
+//! `bench_transport`).
 
 pub mod bench;
 pub mod bench_noise;
 pub mod bench_service;
 pub mod bench_specimen;
+pub mod bench_transport;
 pub mod checks;
+pub mod photon_chunks;
+pub mod slab;
 pub mod specimen;
