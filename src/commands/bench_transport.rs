@@ -121,18 +121,20 @@ pub fn text(v: &Value) -> String {
     let num = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
     let frac = |k: &str| {
         format!(
-            "{:.5} ± {:.5}",
+            "{:.4e} ± {:.1e}",
             v[k]["value"].as_f64().unwrap_or(f64::NAN),
             v[k]["standard_error"].as_f64().unwrap_or(f64::NAN)
         )
     };
+    let threads = v["threads"].as_u64().unwrap_or(0);
     format!(
-        "cube60: 60³ mm, μa 0.005 /mm, μs 1 /mm, g 0.01, n 1.37, matched faces, 5 ns gate ({:.1} mm); {} photons on {} threads ({}, {})\n\
+        "cube60: 60³ mm, μa 0.005 /mm, μs 1 /mm, g 0.01, n 1.37, matched faces, 5 ns gate ({:.1} mm); {} photons on {} thread{} ({}, {})\n\
          {:.2} s wall, {:.2} s CPU: {:.1} photons/ms, {:.1} photons/ms per core (goal {}, MCX's CPU port about {})\n\
          absorbed {}  escaped {}  gated {}  ({:.1} scatterings per photon)\n",
         v["medium"]["time_gate_path_mm"].as_f64().unwrap_or(f64::NAN),
         v["photons"],
-        v["threads"],
+        threads,
+        if threads == 1 { "" } else { "s" },
         v["machine"]["description"].as_str().unwrap_or(""),
         v["machine"]["cpu_model"].as_str().unwrap_or(""),
         num("seconds"),
