@@ -1,5 +1,6 @@
 //! The physics of docs/physics.md: units, spectra, dyes, the light sheet, the objective, the
-//! detection path's filters and the camera models.
+//! detection path's filters, the camera models, and photon transport in a scattering
+//! medium.
 
 pub mod dye;
 pub mod filter;
@@ -9,5 +10,6 @@ pub mod photon_transfer;
 pub mod sensor_maps;
 pub mod sheet;
 pub mod spectrum;
+pub mod transport;
 pub mod units;
 pub mod variates;
