@@ -1,4 +1,4 @@
-//! The checks C1–C7 of docs/physics.md §12, asserted: each runs the same code as
+//! The checks C1–C8 of docs/physics.md §12, asserted: each runs the same code as
 //! `lsfm validate --quick` (its scenes go through the job spec like a user's), with
 //! tolerances set from the Monte Carlo error each check measures over independent seeds
 //! (see src/commands/checks.rs).
@@ -84,4 +84,9 @@ fn a_check_can_fail_brightness_against_a_wrong_expectation() {
     }
     let dark = checks::brightness_row("+z", &[0.0; 4], f_det, 4);
     assert!(!dark.pass && dark.rel_error == 1.0, "{dark:?}");
+}
+
+#[test]
+fn c8_camera_models() {
+    assert_all(checks::check_camera(quick()));
 }

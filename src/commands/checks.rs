@@ -1,4 +1,4 @@
-//! The checks C1–C7 of docs/physics.md §12 as code (`lsfm validate`): each builds its own
+//! The checks C1–C8 of docs/physics.md §12 as code (`lsfm validate`): each builds its own
 //! scene through the job spec (the same path a user's job takes), renders it, and compares
 //! with the closed form.
 //!
@@ -831,12 +831,116 @@ pub fn check_determinism(e: Effort) -> Vec<CheckResult> {
     vec![r]
 }
 
+/// The camera of a job with the given `camera` block, on a sensor of `side`² pixels.
+fn camera_of(camera: Value, side: u32) -> crate::physics::noise::NoiseModel {
+    let p = prepare(&json!({
+        "version": 1, "name": "camera", "seed": 8,
+        "specimen": { "voxel_size_um": 1.0, "size_um": [10, 10, 10],
+                      "objects": [{ "type": "sphere", "center_um": [0, 0, 0], "radius_um": 3,
+                                    "dye": "EGFP", "concentration_uM": 1.0 }] },
+        "objective": { "na": 0.5, "magnification": 20, "pixel_pitch_um": 6.5, "pixels": [side, side] },
+        "sheet": { "profile": "uniform", "thickness_um": 4.0 },
+        "channels": [{ "name": "g", "excitation_nm": 488, "photons": 1e9 }],
+        "camera": camera,
+        "stack": { "z_um": [0.0] },
+        "sampling": { "samples_per_pixel": 1 }
+    }));
+    p.scene
+        .noise
+        .clone()
+        .unwrap_or_else(|| panic!("the camera check's job has no camera model"))
+}
+
+/// Check C8: the camera models against their own inputs (docs/physics.md §8.3): each
+/// sCMOS pixel's photon transfer curve gives back its map's gain and read noise (z² of
+/// the fits averaging 1 within 5 of its standard errors √(2/n)), an EMCCD's excess noise
+/// factor is √(2 − 1/G) within 4 standard errors, and counts clip at the full well and at
+/// the ADC's range exactly.
+pub fn check_camera(e: Effort) -> Vec<CheckResult> {
+    use crate::physics::photon_transfer::{excess_noise, fit_pixels};
+    let side = if e.spp <= 4 { 8 } else { 16 };
+    let frames = if e.spp <= 4 { 200 } else { 400 };
+    let scmos = camera_of(
+        json!({ "model": "scmos", "noise": { "gain_adu_per_e": 0.5, "read_noise_e": 3.0,
+                "maps": { "gain_spread": 0.2, "read_noise_spread_e": 1.5, "offset_spread_adu": 3.0 } } }),
+        side,
+    );
+    let n = (side * side) as usize;
+    let fits = fit_pixels(&scmos, n, &[0.0, 50.0, 200.0, 800.0, 3200.0], frames);
+    let (mut zg2, mut zc2) = (0.0, 0.0);
+    if let Some(maps) = scmos.sensor.maps() {
+        for (i, f) in fits.iter().enumerate() {
+            let (g, r) = (maps.gain_adu_per_e[i] as f64, maps.read_noise_e[i] as f64);
+            let c = g * g * r * r + 1.0 / 12.0;
+            zg2 += ((f.gain - g) / f.gain_se).powi(2);
+            zc2 += ((f.intercept - c) / f.intercept_se).powi(2);
+        }
+    }
+    let tol = 5.0 * (2.0 / n as f64).sqrt();
+    let note = format!("{n} pixels, {frames} frames at 5 levels");
+    let mut rows = vec![
+        row(
+            "8 camera: sCMOS PTC gain z², pixel mean",
+            1.0,
+            zg2 / n as f64,
+            tol,
+            note.clone(),
+        ),
+        row(
+            "8 camera: sCMOS PTC intercept z², pixel mean",
+            1.0,
+            zc2 / n as f64,
+            tol,
+            note,
+        ),
+    ];
+    let em_gain: f64 = 1000.0;
+    let emccd = camera_of(
+        json!({ "model": "emccd", "noise": { "gain_adu_per_e": 0.02, "read_noise_e": 40.0,
+                "offset_adu": 500, "em_gain": em_gain } }),
+        side,
+    );
+    let expected = (2.0 - 1.0 / em_gain).sqrt();
+    let (f, se) = excess_noise(&emccd, n, 20.0, frames).unwrap_or((f64::NAN, f64::NAN));
+    rows.push(row(
+        "8 camera: EMCCD excess noise factor",
+        expected,
+        f,
+        4.0 * se / expected,
+        format!(
+            "G {em_gain}, 20 e⁻ per pixel, {} pixel frames",
+            n as u64 * frames
+        ),
+    ));
+    // a well of 1500 e⁻ read at 2 ADU/e⁻ on 16 bits saturates at 3100 ADU; at 4 ADU/e⁻ on
+    // 12 bits the ADC's 4095 comes first
+    let clip = |gain: f64, bits: u32| {
+        camera_of(
+            json!({ "model": "ccd", "noise": { "gain_adu_per_e": gain, "read_noise_e": 0.0,
+                    "offset_adu": 100, "bit_depth": bits, "full_well_e": 1500 } }),
+            side,
+        )
+        .count(1e6, 0, 0, 0)
+    };
+    let (well, adc) = (clip(2.0, 16), clip(4.0, 12));
+    let mut r = row(
+        "8 camera: full well and ADC clip, exact",
+        2.0,
+        (well == 3100.0) as u8 as f64 + (adc == 4095.0) as u8 as f64,
+        0.0,
+        format!("{well} ADU past a 1500 e⁻ well (expected 3100), {adc} at 12 bits (4095)"),
+    );
+    r.pass = well == 3100.0 && adc == 4095.0;
+    rows.push(r);
+    rows
+}
+
 /// Runs every check.
 pub fn run_all(quick: bool) -> Report {
     let e = Effort::new(quick);
     let mut checks = Vec::new();
     type Check = fn(Effort) -> Vec<CheckResult>;
-    let all: [(&str, Check); 7] = [
+    let all: [(&str, Check); 8] = [
         ("brightness", check_brightness),
         ("spectrum", check_spectrum),
         ("defocus", check_defocus),
@@ -844,6 +948,7 @@ pub fn run_all(quick: bool) -> Report {
         ("energy", check_energy),
         ("convergence", check_convergence),
         ("determinism", check_determinism),
+        ("camera", check_camera),
     ];
     for (name, f) in all {
         let _s = tracing::info_span!("check", name).entered();
