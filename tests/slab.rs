@@ -13,12 +13,13 @@
 
 mod common;
 
-use common::reference_dir;
+use common::{assert_no_panic, reference_dir, run_lsfm};
 use lsfm::commands::photon_chunks::CHUNK;
 use lsfm::commands::slab;
 use lsfm::physics::transport::slab::{Slab, SlabParams};
 use serde_json::Value;
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
 /// Photons per reference row (the 10⁶).
 const PHOTONS: u64 = 1_000_000;
@@ -26,17 +27,7 @@ const PHOTONS: u64 = 1_000_000;
 const SEED: u64 = 0;
 
 fn lsfm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lsfm"))
-        .args(args)
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("run lsfm")
-}
-
-fn assert_no_panic(stderr: &str) {
-    for bad in ["panicked", "RUST_BACKTRACE", "stack backtrace"] {
-        assert!(!stderr.contains(bad), "stderr has {bad:?}:\n{stderr}");
-    }
+    run_lsfm(args, Path::new("."))
 }
 
 /// The reference table's rows, by its header's column names.

@@ -5,14 +5,13 @@
 
 mod common;
 
-use common::{minimal_job, read_json, remove, scratch, set};
+use common::{assert_no_panic, minimal_job, read_json, remove, run_lsfm, scratch, set};
 use lsfm::files::DataDir;
 use lsfm::job;
 use lsfm::render::Control;
 use lsfm::spec::{self, Limits, SpecIssue};
 use serde_json::{json, Value};
 use std::path::Path;
-use std::process::Command;
 
 /// All issues of a job that must be refused.
 fn issues(job: &Value) -> Vec<SpecIssue> {
@@ -543,18 +542,7 @@ fn limits_refuse_oversized_jobs_with_path() {
 // ---- the command line ----
 
 fn lsfm(args: &[&str], cwd: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_lsfm"))
-        .args(args)
-        .current_dir(cwd)
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("run lsfm")
-}
-
-fn assert_no_panic(stderr: &str) {
-    for bad in ["panicked", "RUST_BACKTRACE", "stack backtrace"] {
-        assert!(!stderr.contains(bad), "stderr has {bad:?}:\n{stderr}");
-    }
+    run_lsfm(args, cwd)
 }
 
 #[test]

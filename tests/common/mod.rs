@@ -7,6 +7,7 @@
 
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 /// The smallest job that names only the required fields (docs/jobspec.md §3): one EGFP
 /// box, one channel given in photons, one section, 1 sample per pixel.
@@ -105,4 +106,22 @@ pub fn read_json(path: &Path) -> Value {
     let text = std::fs::read_to_string(path)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Runs the `lsfm` binary with `args` in `cwd`, with no backtrace asked for (so that a
+/// panic shows as one, see [`assert_no_panic`]).
+pub fn run_lsfm(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lsfm"))
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("run lsfm")
+}
+
+/// A command's stderr shows no panic: bad input is an error message, never a crash.
+pub fn assert_no_panic(stderr: &str) {
+    for bad in ["panicked", "RUST_BACKTRACE", "stack backtrace"] {
+        assert!(!stderr.contains(bad), "stderr has {bad:?}:\n{stderr}");
+    }
 }
