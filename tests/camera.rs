@@ -29,13 +29,30 @@ fn job_with_camera(camera: Value) -> Value {
 }
 
 fn render(job: &Value, dir: &Path) {
+    render_with_data(job, dir, Path::new("."));
+}
+
+fn render_with_data(job: &Value, dir: &Path, data: &Path) {
     let p = job::prepare(
         &job.to_string(),
         &Limits::default(),
-        &DataDir::confined("."),
+        &DataDir::confined(data),
     )
     .expect("valid");
     job::run_to_dir(&p, dir, &Control::default(), false, |_| {}).expect("renders");
+}
+
+/// A float32 TIFF of `w` × `h` pixels, pixel (col, row) = f(col, row).
+fn write_tiff(path: &Path, (w, h): (u32, u32), f: impl Fn(u32, u32) -> f32) {
+    use tiff::encoder::{colortype, TiffEncoder};
+    let mut buf = std::io::Cursor::new(Vec::new());
+    {
+        let mut enc = TiffEncoder::new(&mut buf).expect("encoder");
+        let px: Vec<f32> = (0..w * h).map(|i| f(i % w, i / w)).collect();
+        enc.write_image::<colortype::Gray32Float>(w, h, &px)
+            .expect("write");
+    }
+    std::fs::write(path, buf.into_inner()).expect("write tiff");
 }
 
 fn layers(path: &Path) -> BTreeMap<String, Vec<f32>> {
@@ -259,4 +276,60 @@ fn bad_camera_input_is_refused_with_its_path_range_and_value() {
         text.contains("camera.model") && text.contains("scmos"),
         "{text}"
     );
+}
+
+/// A measured camera: maps given as files replace the drawn ones, pixel (column, row) of
+/// the image being the sensor's; the maps file written is what they gave; a map of the
+/// wrong shape or with a value out of range is refused with its path.
+#[test]
+fn an_scmos_camera_can_be_given_its_measured_maps() {
+    let data = scratch("scmos-files-data");
+    // minimal_job's sensor: 8 × 6
+    write_tiff(&data.join("offset.tif"), (8, 6), |c, r| {
+        100.0 + c as f32 + 10.0 * r as f32
+    });
+    write_tiff(&data.join("gain.tif"), (8, 6), |c, _| 0.5 + 0.1 * c as f32);
+    write_tiff(&data.join("small.tif"), (4, 6), |_, _| 1.0);
+    write_tiff(&data.join("negative.tif"), (8, 6), |c, r| {
+        if (c, r) == (3, 2) {
+            -1.0
+        } else {
+            1.0
+        }
+    });
+    let camera = |offset: &str| {
+        json!({ "model": "scmos", "noise": { "read_noise_e": 0.0,
+                "maps": { "offset_file": offset, "gain_file": "gain.tif" } } })
+    };
+    let mut j = job_with_camera(camera("offset.tif"));
+    set(&mut j, "/channels/0/photons", json!(1e-20));
+    let out = scratch("scmos-files");
+    render_with_data(&j, &out, &data);
+    let maps = layers(&out.join("camera-maps.exr"));
+    let counts = &layers(&out.join("section-0000.exr"))["counts.GFP"];
+    for i in 0..48 {
+        let (c, r) = ((i % 8) as f32, (i / 8) as f32);
+        assert_eq!(maps["offset_adu"][i], 100.0 + c + 10.0 * r, "pixel {i}");
+        assert_eq!(maps["gain_adu_per_e"][i], 0.5 + 0.1 * c, "pixel {i}");
+        assert_eq!(counts[i], (100.0 + c + 10.0 * r).round(), "pixel {i}");
+    }
+    for (file, fragments) in [
+        ("small.tif", vec!["8 × 6", "4 × 6 × 1"]),
+        ("negative.tif", vec!["column 3, row 2", "≥ 0"]),
+        ("missing.tif", vec!["missing.tif"]),
+    ] {
+        let j = job_with_camera(camera(file));
+        let e = job::prepare(
+            &j.to_string(),
+            &Limits::default(),
+            &DataDir::confined(&data),
+        )
+        .err()
+        .unwrap_or_else(|| panic!("{file} was accepted"));
+        let text = e.to_string();
+        assert!(text.contains("camera.noise.maps.offset_file"), "{text}");
+        for f in fragments {
+            assert!(text.contains(f), "{file}: {text} lacks {f:?}");
+        }
+    }
 }

@@ -166,6 +166,7 @@ mod tests {
             dark_e: 0.0,
             hot_pixel_fraction: 0.0,
             hot_dark_e: 0.0,
+            given: Default::default(),
         };
         let m = camera(Sensor::scmos(params, pixels));
         let fits = fit_pixels(&m, pixels, &[0.0, 50.0, 200.0, 800.0, 3200.0], 400);

@@ -4,6 +4,7 @@
 
 use super::variates::{normal, Stream};
 use crate::rng::hash_key;
+use std::sync::Arc;
 
 /// What the maps are drawn from: the camera's means and spreads.
 #[derive(Clone, Debug, PartialEq)]
@@ -20,6 +21,17 @@ pub struct MapParams {
     pub dark_e: f64,
     pub hot_pixel_fraction: f64,
     pub hot_dark_e: f64,
+    /// Measured maps that replace the drawn ones, each of the sensor's size.
+    pub given: GivenMaps,
+}
+
+/// A measured camera's maps, where given (dark: electrons per exposure).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GivenMaps {
+    pub offset_adu: Option<Arc<Vec<f32>>>,
+    pub gain_adu_per_e: Option<Arc<Vec<f32>>>,
+    pub read_noise_e: Option<Arc<Vec<f32>>>,
+    pub dark_e: Option<Arc<Vec<f32>>>,
 }
 
 /// The per-pixel maps, row-major over the sensor: what the counts use, and what the job
@@ -64,6 +76,17 @@ impl PixelMaps {
             m.dark_e
                 .push((p.dark_e + if hot { p.hot_dark_e } else { 0.0 }) as f32);
         }
+        let g = &p.given;
+        for (given, map) in [
+            (&g.offset_adu, &mut m.offset_adu),
+            (&g.gain_adu_per_e, &mut m.gain_adu_per_e),
+            (&g.read_noise_e, &mut m.read_noise_e),
+            (&g.dark_e, &mut m.dark_e),
+        ] {
+            if let Some(v) = given.as_ref().filter(|v| v.len() == pixels) {
+                map.copy_from_slice(v);
+            }
+        }
         m
     }
 }
@@ -84,6 +107,7 @@ mod tests {
             dark_e: 0.1,
             hot_pixel_fraction: 0.01,
             hot_dark_e: 40.0,
+            given: GivenMaps::default(),
         }
     }
 

@@ -8,7 +8,7 @@ use crate::physics::dye::{self, Dye};
 use crate::physics::filter::{curve_from_points, Filter};
 use crate::physics::noise::{NoiseModel, Sensor};
 use crate::physics::objective::{Objective, Side};
-use crate::physics::sensor_maps::MapParams;
+use crate::physics::sensor_maps::{GivenMaps, MapParams};
 use crate::physics::sheet::{Propagation, SheetGeometry, SheetShape};
 use crate::physics::spectrum::Spectrum;
 use crate::physics::units;
@@ -17,6 +17,7 @@ use crate::spec::{
     SpectralValue, SpectrumSource, DEFAULT_CIC_E, DEFAULT_EM_GAIN,
 };
 use crate::specimen::{self, Medium};
+use std::sync::Arc;
 
 fn spectral(v: &SpectralValue, path: &str) -> Result<Spectrum, BuildError> {
     match v {
@@ -194,13 +195,15 @@ pub fn assemble(
 
 /// The camera of a validated, default-filled spec: `None` for the ideal camera
 /// (docs/physics.md §8).
-fn camera_model(spec: &JobSpec) -> Option<NoiseModel> {
+fn camera_model(spec: &JobSpec, data: &DataDir) -> Result<Option<NoiseModel>, BuildError> {
     let model = spec.camera.sensor();
-    let n = spec.camera.noise.as_ref()?;
+    let Some(n) = spec.camera.noise.as_ref() else {
+        return Ok(None);
+    };
     let t = spec.exposure_s.unwrap_or(0.0);
     let dark_e = n.dark_current_e_per_s * t;
     let sensor = match model {
-        CameraModelSpec::Ideal => return None,
+        CameraModelSpec::Ideal => return Ok(None),
         CameraModelSpec::Ccd => Sensor::Ccd,
         CameraModelSpec::Emccd => Sensor::Emccd {
             em_gain: n.em_gain.unwrap_or(DEFAULT_EM_GAIN),
@@ -221,12 +224,30 @@ fn camera_model(spec: &JobSpec) -> Option<NoiseModel> {
                     dark_e,
                     hot_pixel_fraction: m.hot_pixel_fraction,
                     hot_dark_e: m.hot_pixel_dark_e_per_s * t,
+                    given: GivenMaps {
+                        offset_adu: given_map(&m.offset_file, "offset_file", [w, h], 1.0, data)?,
+                        gain_adu_per_e: given_map(&m.gain_file, "gain_file", [w, h], 1.0, data)?,
+                        read_noise_e: given_map(
+                            &m.read_noise_file,
+                            "read_noise_file",
+                            [w, h],
+                            1.0,
+                            data,
+                        )?,
+                        dark_e: given_map(
+                            &m.dark_current_file,
+                            "dark_current_file",
+                            [w, h],
+                            t,
+                            data,
+                        )?,
+                    },
                 },
                 w as usize * h as usize,
             )
         }
     };
-    Some(NoiseModel {
+    Ok(Some(NoiseModel {
         read_noise_e: n.read_noise_e,
         dark_e,
         gain_adu_per_e: n.gain_adu_per_e,
@@ -235,7 +256,51 @@ fn camera_model(spec: &JobSpec) -> Option<NoiseModel> {
         seed: n.seed.unwrap_or(spec.seed),
         full_well_e: n.full_well_e,
         sensor,
-    })
+    }))
+}
+
+/// A measured sCMOS map named by `camera.noise.maps.<field>`: a sensor-sized image (TIFF
+/// or raw with a header, as volumes are read), every value finite and ≥ 0 (gains > 0),
+/// times `scale` (the exposure, for a dark current).
+fn given_map(
+    file: &Option<String>,
+    field: &str,
+    [w, h]: [u32; 2],
+    scale: f64,
+    data: &DataDir,
+) -> Result<Option<Arc<Vec<f32>>>, BuildError> {
+    let Some(file) = file else {
+        return Ok(None);
+    };
+    let path = format!("camera.noise.maps.{field}");
+    let v = specimen::volume::read(data, &path, file, None).map_err(|e| err(&e.path, e.message))?;
+    if v.dims != [w as usize, h as usize, 1] {
+        return Err(err(
+            &path,
+            format!(
+                "{file}: must be one image of the sensor's {w} × {h} pixels (objective.pixels), got {} × {} × {}",
+                v.dims[0], v.dims[1], v.dims[2]
+            ),
+        ));
+    }
+    let gain = field == "gain_file";
+    if let Some(i) = v
+        .data
+        .iter()
+        .position(|x| !x.is_finite() || *x < 0.0 || (gain && *x <= 0.0))
+    {
+        let (col, row) = (i % w as usize, i / w as usize);
+        return Err(err(
+            &path,
+            format!(
+                "{file}: pixel (column {col}, row {row}) is out of range: every value must be finite and {}",
+                if gain { "> 0" } else { "≥ 0" }
+            ),
+        ));
+    }
+    Ok(Some(Arc::new(
+        v.data.iter().map(|x| (*x as f64 * scale) as f32).collect(),
+    )))
 }
 
 /// The [`Optics`] of a validated job spec with its defaults filled in.
@@ -323,7 +388,7 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
         });
     }
 
-    let noise = camera_model(spec);
+    let noise = camera_model(spec, data)?;
 
     Ok(Optics {
         dyes,

@@ -607,6 +607,17 @@ pub struct PixelMapsSpec {
     pub hot_pixel_fraction: f64,
     #[serde(default)]
     pub hot_pixel_dark_e_per_s: f64,
+    /// A measured camera's maps, each a sensor-sized image (TIFF, or raw with a JSON
+    /// header as for volumes): offsets in ADU, gains in ADU/e⁻, read noise in e⁻ rms,
+    /// dark current in e⁻/s. A map given replaces the drawn one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_file: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gain_file: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub read_noise_file: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dark_current_file: Option<String>,
 }
 
 impl Default for PixelMapsSpec {
@@ -618,6 +629,10 @@ impl Default for PixelMapsSpec {
             read_noise_spread_e: default_read_spread(),
             hot_pixel_fraction: 0.0,
             hot_pixel_dark_e_per_s: 0.0,
+            offset_file: None,
+            gain_file: None,
+            read_noise_file: None,
+            dark_current_file: None,
         }
     }
 }
