@@ -52,10 +52,19 @@ impl Sensor {
         }
     }
 
-    /// Bytes the per-pixel maps take (four float32 per pixel), 0 without maps.
+    /// Bytes the per-pixel maps take (four float32 per pixel, and the measured maps read
+    /// from files beside them), 0 without maps.
     pub fn map_bytes(&self) -> u64 {
         match self {
-            Self::Scmos { pixels, .. } => 16 * *pixels as u64,
+            Self::Scmos { params, pixels, .. } => {
+                let g = &params.given;
+                let given = [&g.offset_adu, &g.gain_adu_per_e, &g.read_noise_e, &g.dark_e]
+                    .iter()
+                    .filter_map(|m| m.as_ref())
+                    .map(|m| 4 * m.len() as u64)
+                    .sum::<u64>();
+                16 * *pixels as u64 + given
+            }
             _ => 0,
         }
     }

@@ -527,6 +527,13 @@ fn check_camera(c: &mut Checker, spec: &JobSpec) {
                 "is required for camera.noise.maps.hot_pixel_dark_e_per_s",
             );
         }
+        // a dark-current map is electrons per second: without an exposure it would be 0
+        if spec.exposure_s.is_none() && m.dark_current_file.is_some() {
+            c.fail(
+                "exposure_s",
+                "is required for camera.noise.maps.dark_current_file",
+            );
+        }
     }
     if spec.exposure_s.is_none() && n.dark_current_e_per_s > 0.0 {
         c.fail(
