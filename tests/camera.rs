@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{minimal_job, read_json, scratch, set};
+use common::{minimal_job, read_json, scratch, set, sole_issue};
 use exr::prelude::{read_all_flat_layers_from_file, FlatSamples};
 use lsfm::files::DataDir;
 use lsfm::job;
@@ -67,19 +67,6 @@ fn layers(path: &Path) -> BTreeMap<String, Vec<f32>> {
             _ => None,
         })
         .collect()
-}
-
-/// The one issue of a refused job: its path and the fragments its message must hold.
-fn refused(job: &Value, path: &str, fragments: &[&str]) {
-    let issues = match spec::load(&job.to_string(), &Limits::default()) {
-        Ok(_) => panic!("accepted but must be refused:\n{job:#}"),
-        Err(e) => e.issues(),
-    };
-    assert_eq!(issues.len(), 1, "{issues:?}");
-    assert_eq!(issues[0].path, path, "{issues:?}");
-    for f in fragments {
-        assert!(issues[0].message.contains(f), "{:?} lacks {f:?}", issues[0]);
-    }
 }
 
 #[test]
@@ -205,65 +192,70 @@ fn an_emccd_amplifies_the_light_by_its_register_gain() {
 #[test]
 fn bad_camera_input_is_refused_with_its_path_range_and_value() {
     let j = |camera: Value| job_with_camera(camera);
-    refused(
+    sole_issue(
         &j(json!({ "model": "ideal", "noise": {} })),
         "camera.noise",
         &["ideal"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "ccd", "noise": { "bit_depth": 4 } })),
         "camera.noise.bit_depth",
         &["8–32", "4"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "ccd", "noise": { "gain_adu_per_e": -1 } })),
         "camera.noise.gain_adu_per_e",
         &["> 0", "-1"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "ccd", "noise": { "read_noise_e": -0.5 } })),
         "camera.noise.read_noise_e",
         &["≥ 0", "-0.5"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "ccd", "noise": { "full_well_e": 0 } })),
         "camera.noise.full_well_e",
         &["> 0", "0"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "ccd", "noise": { "em_gain": 100 } })),
         "camera.noise.em_gain",
         &["emccd"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "emccd", "noise": { "em_gain": 0.5 } })),
         "camera.noise.em_gain",
         &["1–10000", "0.5"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "emccd", "noise": { "clock_induced_charge_e": -1 } })),
         "camera.noise.clock_induced_charge_e",
         &["0–10", "-1"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "emccd", "noise": { "maps": {} } })),
         "camera.noise.maps",
         &["scmos"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "scmos", "noise": { "maps": { "gain_spread": 2 } } })),
         "camera.noise.maps.gain_spread",
         &["0–1", "2"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "scmos", "noise": { "maps": { "hot_pixel_fraction": -0.1 } } })),
         "camera.noise.maps.hot_pixel_fraction",
         &["0–1", "-0.1"],
     );
-    refused(
+    sole_issue(
         &j(json!({ "model": "scmos", "noise": { "maps": { "read_noise_spread_e": -1 } } })),
         "camera.noise.maps.read_noise_spread_e",
         &["≥ 0", "-1"],
+    );
+    sole_issue(
+        &j(json!({ "model": "scmos", "noise": { "maps": { "dark_current_file": "dark.tif" } } })),
+        "exposure_s",
+        &["dark_current_file"],
     );
     // an unknown model: a parse error naming the path and the variants
     let e = spec::load(

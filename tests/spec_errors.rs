@@ -5,36 +5,15 @@
 
 mod common;
 
-use common::{assert_no_panic, minimal_job, read_json, remove, run_lsfm, scratch, set};
+use common::{
+    assert_no_panic, issues, minimal_job, read_json, remove, run_lsfm, scratch, set, sole_issue,
+};
 use lsfm::files::DataDir;
 use lsfm::job;
 use lsfm::render::Control;
-use lsfm::spec::{self, Limits, SpecIssue};
+use lsfm::spec::{self, Limits};
 use serde_json::{json, Value};
 use std::path::Path;
-
-/// All issues of a job that must be refused.
-fn issues(job: &Value) -> Vec<SpecIssue> {
-    match spec::load(&job.to_string(), &Limits::default()) {
-        Ok(_) => panic!("job was accepted but must be refused:\n{job:#}"),
-        Err(e) => e.issues(),
-    }
-}
-
-/// The one issue of a job with exactly one fault; checks its path and that its message
-/// contains every fragment (the expected range, the value given).
-fn sole_issue(job: &Value, path: &str, fragments: &[&str]) -> SpecIssue {
-    let all = issues(job);
-    assert_eq!(all.len(), 1, "expected one issue at {path}, got {all:?}");
-    let i = all.into_iter().next().unwrap();
-    assert_eq!(i.path, path, "wrong path in {i:?}");
-    for f in fragments {
-        assert!(i.message.contains(f), "{i:?} does not say {f:?}");
-    }
-    // the one-line form users see starts with the path
-    assert!(i.to_string().starts_with(path), "{i}");
-    i
-}
 
 fn with(pointer: &str, v: Value) -> Value {
     let mut j = minimal_job();

@@ -5,6 +5,7 @@
 //! Each test binary uses a different subset of these helpers.
 #![allow(dead_code)]
 
+use lsfm::spec::{self, Limits, SpecIssue};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -124,4 +125,27 @@ pub fn assert_no_panic(stderr: &str) {
     for bad in ["panicked", "RUST_BACKTRACE", "stack backtrace"] {
         assert!(!stderr.contains(bad), "stderr has {bad:?}:\n{stderr}");
     }
+}
+
+/// All issues of a job that must be refused.
+pub fn issues(job: &Value) -> Vec<SpecIssue> {
+    match spec::load(&job.to_string(), &Limits::default()) {
+        Ok(_) => panic!("job was accepted but must be refused:\n{job:#}"),
+        Err(e) => e.issues(),
+    }
+}
+
+/// The one issue of a job with exactly one fault; checks its path and that its message
+/// contains every fragment (the expected range, the value given).
+pub fn sole_issue(job: &Value, path: &str, fragments: &[&str]) -> SpecIssue {
+    let all = issues(job);
+    assert_eq!(all.len(), 1, "expected one issue at {path}, got {all:?}");
+    let i = all.into_iter().next().unwrap();
+    assert_eq!(i.path, path, "wrong path in {i:?}");
+    for f in fragments {
+        assert!(i.message.contains(f), "{i:?} does not say {f:?}");
+    }
+    // the one-line form users see starts with the path
+    assert!(i.to_string().starts_with(path), "{i}");
+    i
 }
