@@ -3,7 +3,7 @@
 //! counts and used by them, an EMCCD's amplified counts, and bad camera input refused with
 //! the JSON path, the range and the value.
 
-mod common;
+use crate::common;
 
 use common::{minimal_job, read_json, scratch, set, sole_issue};
 use exr::prelude::{read_all_flat_layers_from_file, FlatSamples};

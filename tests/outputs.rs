@@ -3,7 +3,7 @@
 //! orientation, spectra.json, summary.json, PNG previews, camera counts, byte-for-byte
 //! determinism across runs and thread counts, and the scenes shipped in scenes/.
 
-mod common;
+use crate::common;
 
 use common::{read_json, scratch};
 use exr::prelude::{read_all_flat_layers_from_file, FlatSamples};

@@ -9,7 +9,7 @@
 //! the slab's fluence F = N_ph / (H T) to within that, which bounds the tolerances below
 //! (with the f32 rounding of the stored concentrations, ≤ 10⁻⁷ per exposure).
 
-mod common;
+use crate::common;
 
 use common::{run_lsfm, scratch, set, sole_issue};
 use lsfm::files::DataDir;

@@ -31,7 +31,7 @@
 //! excitation spectrum's shape ($LSFM_REFERENCE_DIR/PROVENANCE.md); the fits were made to
 //! these same files, so no extra allowance is needed for that.
 
-mod common;
+use crate::common;
 
 use common::{read_csv, reference_dir};
 use lsfm::files::DataDir;

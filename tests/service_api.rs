@@ -1,8 +1,7 @@
 //! The HTTP API at the socket: submit, watch, fetch, cancel, stream, and the same bytes as
 //! `lsfm render`.
 
-#[path = "service_common/mod.rs"]
-mod common;
+use crate::service_common as common;
 
 use common::*;
 use serde_json::Value;

@@ -1,8 +1,7 @@
 //! Bad input at the socket: every case answers with its status code and names the field or
 //! the limit; nothing is queued unless the whole spec is valid; the token guards /v1.
 
-#[path = "service_common/mod.rs"]
-mod common;
+use crate::service_common as common;
 
 use common::*;
 use serde_json::{json, Value};

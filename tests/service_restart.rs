@@ -3,8 +3,7 @@
 //! sections, with the same bytes as `lsfm render`. A graceful shutdown checkpoints a running
 //! job back to queued.
 
-#[path = "service_common/mod.rs"]
-mod common;
+use crate::service_common as common;
 
 use common::*;
 use serde_json::Value;

@@ -2,8 +2,7 @@
 //! links included), only regular files are read (a FIFO must not hang a submission), and no
 //! error quotes a file's contents or the server's absolute paths.
 
-#[path = "service_common/mod.rs"]
-mod common;
+use crate::service_common as common;
 
 use common::*;
 use serde_json::Value;

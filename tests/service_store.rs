@@ -6,8 +6,7 @@
 //! The full disk is real: a write's temporary file is a symbolic link to /dev/full, whose
 //! writes fail with ENOSPC (so the test works as root, where permissions do not bind).
 
-#[path = "service_common/mod.rs"]
-mod common;
+use crate::service_common as common;
 
 use common::*;
 use serde_json::Value;

@@ -1,7 +1,7 @@
 //! The service shows the build's warnings in the job's status, and refuses a specimen that
 //! holds no dye with 422 naming `specimen.objects`.
 
-mod service_common;
+use crate::service_common;
 
 use serde_json::Value;
 use service_common::*;

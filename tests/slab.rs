@@ -11,7 +11,7 @@
 //! bound (0.0004–0.0015) and 0.002 is never the one that decides. The table's own error
 //! (about 10⁻⁴ for 16 quadrature points) is a fraction of one SE.
 
-mod common;
+use crate::common;
 
 use common::{assert_no_panic, reference_dir, run_lsfm};
 use lsfm::commands::photon_chunks::CHUNK;

@@ -3,7 +3,7 @@
 //! defaults are written out in job.json, and files a spec names resolve inside the job's
 //! data directory.
 
-mod common;
+use crate::common;
 
 use common::{
     assert_no_panic, issues, minimal_job, read_json, remove, run_lsfm, scratch, set, sole_issue,

@@ -4,7 +4,7 @@
 //! faces, edges shared by three or four faces); and each mesh's volume in specimen.json.
 //! The coverage model is docs/physics.md §4.1.
 
-mod common;
+use crate::common;
 
 use lsfm::files::DataDir;
 use lsfm::physics::units::MOLECULES_PER_UM3_PER_UM;

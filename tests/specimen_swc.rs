@@ -1,7 +1,7 @@
 //! The SWC reader on hand-written files (each soma convention, each malformed case, the
 //! line number in every error) and on the real reconstructions of LSFM_REFERENCE_DIR.
 
-mod common;
+use crate::common;
 
 use lsfm::specimen::neuron::{self, Compartments, Lattice, Placement};
 use lsfm::specimen::swc::{self, Soma, SwcErrorKind};

@@ -3,7 +3,7 @@
 //! outside adds nothing, and a specimen that holds no dye at all is refused as a bad job
 //! (exit 2, naming `specimen.objects`). Zero SWC radii read as half a voxel warn the same way.
 
-mod common;
+use crate::common;
 
 use lsfm::files::DataDir;
 use lsfm::job;

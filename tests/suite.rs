@@ -1,0 +1,33 @@
+//! Every integration test, in one test binary: each file beside this one is a module of it,
+//! so the library is linked once for the suite instead of once per file (most of CI's build
+//! time). Run one file's tests with `cargo test --test suite <file>::`, for example
+//! `cargo test --test suite photophysics::`.
+
+mod common;
+mod service_common;
+
+mod camera;
+mod layering;
+mod outputs;
+mod photophysics;
+mod physics;
+mod reference_data;
+mod resume;
+mod sampling;
+mod section_cost;
+mod service_api;
+mod service_errors;
+mod service_openapi;
+mod service_restart;
+mod service_security;
+mod service_store;
+mod service_warnings;
+mod slab;
+mod spec_errors;
+mod specimen_meshes;
+mod specimen_ometiff;
+mod specimen_parse_errors;
+mod specimen_swc;
+mod specimen_tissue;
+mod specimen_volumes;
+mod specimen_warnings;
