@@ -8,6 +8,7 @@ pub mod noise;
 pub mod objective;
 pub mod photon_transfer;
 pub mod photophysics;
+pub mod psf;
 pub mod sensor_maps;
 pub mod sheet;
 pub mod spectrum;
