@@ -68,6 +68,10 @@ pub enum Command {
         /// independent), to compare their CPU per sample in one binary.
         #[arg(long, value_parser = ["sobol", "independent"], default_value = "sobol")]
         sampler: String,
+        /// The detection PSF of the section benchmark (`objective.psf`: geometric, the
+        /// default, scalar or vectorial), to compare their CPU per sample in one binary.
+        #[arg(long, value_parser = ["geometric", "scalar", "vectorial"], default_value = "geometric")]
+        psf: String,
     },
     /// Voxelize a job's specimen only: OME-TIFFs of concentration and labels, and specimen.json.
     Specimen {
@@ -79,6 +83,16 @@ pub enum Command {
         /// Worker threads (default: all cores). The output does not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+    },
+    /// Write each channel's effective 3-D detection PSF (the job's NA, immersion index,
+    /// dyes, filter, QE, pixel size and z step; `objective.psf` scalar or vectorial) as
+    /// psf.ome.tif, with psf.json (docs/physics.md §16).
+    Psf {
+        /// The job spec.
+        job: PathBuf,
+        /// Output directory (created if needed).
+        #[arg(long, short)]
+        out: PathBuf,
     },
     /// Measure specimen building: voxelizing a cortex-like block, memory of a sparse 1 mm
     /// block, render time of one of its sections.
@@ -338,9 +352,10 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
             quick,
             sampler,
+            psf,
             ..
         } => {
-            let r = crate::commands::bench::run(quick, &sampler);
+            let r = crate::commands::bench::run(quick, &sampler, &psf);
             if json {
                 println!("{}", serde_json::to_string_pretty(&r.json())?);
             } else {
@@ -371,6 +386,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Specimen { job, out, threads } => specimen(&job, &out, threads),
+        Command::Psf { job, out } => psf(&job, &out),
         Command::BenchSpecimen { json, quick } => {
             let r = crate::commands::bench_specimen::run(quick);
             if json {
@@ -537,6 +553,42 @@ fn specimen(job_path: &Path, out: &Path, threads: Option<usize>) -> anyhow::Resu
             eprintln!("error: {}: {e}", job_path.display());
             Ok(ExitCode::from(2))
         }
+        Err(e) => Err(e.into()),
+    }
+}
+
+fn psf(job_path: &Path, out: &Path) -> anyhow::Result<ExitCode> {
+    use crate::commands::psf_export::{export, PsfExportError};
+    let text = std::fs::read_to_string(job_path)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", job_path.display()))?;
+    let spec = match crate::spec::load(&text, &local_limits()) {
+        Ok(s) => s,
+        Err(e) => return Ok(report_bad_job(job_path, &JobError::Spec(e))),
+    };
+    match export(&spec, &data_dir_of(job_path), out) {
+        Ok(s) => {
+            for c in s["channels"].as_array().into_iter().flatten() {
+                println!(
+                    "{}: {} PSF, lateral FWHM {:.3} µm, axial FWHM {:.3} µm",
+                    c["name"].as_str().unwrap_or(""),
+                    s["model"].as_str().unwrap_or(""),
+                    c["lateral_fwhm_um"].as_f64().unwrap_or(0.0),
+                    c["axial_fwhm_um"].as_f64().unwrap_or(0.0)
+                );
+            }
+            println!(
+                "{} × {} × {} voxels of {:.4} × {:.4} × {:.4} µm in {}",
+                s["size"][0],
+                s["size"][1],
+                s["size"][2],
+                s["pixel_size_um"].as_f64().unwrap_or(0.0),
+                s["pixel_size_um"].as_f64().unwrap_or(0.0),
+                s["z_step_um"].as_f64().unwrap_or(0.0),
+                out.join("psf.ome.tif").display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(PsfExportError::Build(b)) => Ok(report_bad_job(job_path, &JobError::Build(b))),
         Err(e) => Err(e.into()),
     }
 }

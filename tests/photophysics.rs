@@ -11,7 +11,7 @@
 
 use crate::common;
 
-use common::{run_lsfm, scratch, set, sole_issue};
+use common::{exr_channel, run_lsfm, scratch, set, sole_issue};
 use lsfm::files::DataDir;
 use lsfm::job;
 use lsfm::physics::dye::find_builtin;
@@ -202,19 +202,7 @@ fn the_emission_saturates_as_the_closed_form_from_a_thousandth_to_ten_times_satu
 
 /// The expected photoelectrons of section k's channel (the EXR channel named `GFP`).
 fn image(dir: &Path, k: usize) -> Vec<f32> {
-    let path = dir.join(format!("section-{k:04}.exr"));
-    let img = exr::prelude::read_all_flat_layers_from_file(&path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    img.layer_data[0]
-        .channel_data
-        .list
-        .iter()
-        .find(|c| c.name.to_string() == "GFP")
-        .and_then(|c| match &c.sample_data {
-            exr::prelude::FlatSamples::F32(v) => Some(v.clone()),
-            _ => None,
-        })
-        .expect("the channel's expected image, f32")
+    exr_channel(dir, k, "GFP")
 }
 
 #[test]

@@ -18,7 +18,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 /// Attribute `name` of the first element `elem` in the XML (a tiny reader, enough here).
-fn attr(xml: &str, elem: &str, name: &str) -> String {
+pub(crate) fn attr(xml: &str, elem: &str, name: &str) -> String {
     let start = xml
         .find(&format!("<{elem} "))
         .unwrap_or_else(|| panic!("no <{elem}> in {xml}"));
@@ -31,13 +31,13 @@ fn attr(xml: &str, elem: &str, name: &str) -> String {
     tag[a..a + tag[a..].find('"').unwrap()].to_string()
 }
 
-struct Read {
-    xml: String,
-    planes: Vec<DecodingResult>,
-    dims: (u32, u32),
+pub(crate) struct Read {
+    pub(crate) xml: String,
+    pub(crate) planes: Vec<DecodingResult>,
+    pub(crate) dims: (u32, u32),
 }
 
-fn read(path: &Path) -> Read {
+pub(crate) fn read(path: &Path) -> Read {
     let bytes = std::fs::read(path).unwrap();
     let mut d = Decoder::new(std::io::Cursor::new(bytes)).unwrap();
     let xml = d

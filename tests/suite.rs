@@ -7,6 +7,7 @@ mod common;
 mod service_common;
 
 mod camera;
+mod diffraction;
 mod layering;
 mod outputs;
 mod photophysics;

@@ -5,6 +5,7 @@
 
 use crate::files::DataDir;
 use crate::job::{self, Prepared};
+use crate::physics::psf::PsfTable;
 use crate::render::{render_section, Control};
 use crate::rng::hash_uniforms;
 use crate::spec::Limits;
@@ -130,14 +131,15 @@ pub fn dense_block_job(block_um: f64, pixels: u32, spp: u32, objects: usize) -> 
 }
 
 /// Runs the benchmark (`quick`: 256 × 256 px at 8 spp) with `sampler` (a
-/// `sampling.sampler` name).
-pub fn run(quick: bool, sampler: &str) -> Bench {
+/// `sampling.sampler` name) and the detection PSF `psf` (an `objective.psf` name).
+pub fn run(quick: bool, sampler: &str, psf: &str) -> Bench {
     let (pixels, spp) = if quick { (256, 8) } else { (1024, 32) };
     let block = 100.0;
     let objects = 9000;
     let t0 = Instant::now();
     let mut doc = dense_block_job(block, pixels, spp, objects);
     doc["sampling"]["sampler"] = json!(sampler);
+    doc["objective"]["psf"] = json!(psf);
     let p: Prepared = match job::prepare(
         &doc.to_string(),
         &Limits::default(),
@@ -151,6 +153,13 @@ pub fn run(quick: bool, sampler: &str) -> Bench {
         }
     };
     let build_s = t0.elapsed().as_secs_f64();
+    // the PSF table again, timed on its own (the build above made the scene's): one per
+    // job, however many channels
+    let psf_table = p.scene.psf.as_ref().map(|t| {
+        let t1 = Instant::now();
+        let again = PsfTable::build(t.model, t.sin_alpha, t.b_max());
+        (t1.elapsed().as_secs_f64(), again.memory_bytes())
+    });
     let g = &p.scene.grid;
     let mut filled = 0usize;
     g.for_each_occupied(|_, _, _, _, _| filled += 1);
@@ -184,6 +193,9 @@ pub fn run(quick: bool, sampler: &str) -> Bench {
             "pixels": pixels,
             "samples_per_pixel": spp,
             "sampler": sampler,
+            "psf": psf,
+            "psf_table_seconds": psf_table.map(|t| t.0),
+            "psf_table_bytes": psf_table.map(|t| t.1),
             "threads": rayon::current_num_threads(),
             "build_seconds": build_s,
             "seconds_per_section": wall,

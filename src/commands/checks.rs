@@ -75,7 +75,13 @@ impl Report {
     }
 }
 
-fn row(check: &str, expected: f64, measured: f64, tolerance: f64, note: String) -> CheckResult {
+pub(super) fn row(
+    check: &str,
+    expected: f64,
+    measured: f64,
+    tolerance: f64,
+    note: String,
+) -> CheckResult {
     let rel_error = if expected != 0.0 {
         (measured - expected).abs() / expected.abs()
     } else {
@@ -106,7 +112,7 @@ pub fn prepare(doc: &Value) -> Prepared {
     .unwrap_or_else(|e| panic!("validation scene does not build: {e}"))
 }
 
-fn render(p: &Prepared, k: usize) -> SectionResult {
+pub(super) fn render(p: &Prepared, k: usize) -> SectionResult {
     render_section(&p.scene, k, &Control::default())
         .unwrap_or_else(|e| panic!("validation render: {e}"))
 }
@@ -1031,7 +1037,7 @@ pub fn run_all(quick: bool) -> Report {
     let e = Effort::new(quick);
     let mut checks = Vec::new();
     type Check = fn(Effort) -> Vec<CheckResult>;
-    let all: [(&str, Check); 9] = [
+    let all: [(&str, Check); 10] = [
         ("brightness", check_brightness),
         ("spectrum", check_spectrum),
         ("defocus", check_defocus),
@@ -1041,6 +1047,7 @@ pub fn run_all(quick: bool) -> Report {
         ("determinism", check_determinism),
         ("camera", check_camera),
         ("photophysics", check_photophysics),
+        ("diffraction", super::checks_diffraction::check_diffraction),
     ];
     for (name, f) in all {
         let _s = tracing::info_span!("check", name).entered();

@@ -10,6 +10,8 @@ pub mod bench_service;
 pub mod bench_specimen;
 pub mod bench_transport;
 pub mod checks;
+pub mod checks_diffraction;
 pub mod photon_chunks;
+pub mod psf_export;
 pub mod slab;
 pub mod specimen;

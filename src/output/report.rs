@@ -5,7 +5,8 @@
 //! grows with the stack; spectra.json and summary.json, which hold every section, are
 //! written when a run ends (or assembled from the records on demand, [`JobReport::load`]).
 
-use crate::physics::spectrum::{LAMBDA_MIN_NM, STEP_NM};
+use crate::physics::psf::{effective_fwhm, PsfModel};
+use crate::physics::spectrum::{bin_wavelength, LAMBDA_MIN_NM, N_BINS, STEP_NM};
 use crate::render::acquisition::{ActiveFraction, SectionSpectra};
 use crate::render::SectionResult;
 use crate::scene::Scene;
@@ -129,6 +130,67 @@ struct PhotophysicsInfo {
     dyes: Vec<DyePhotophysicsInfo>,
 }
 
+/// The detection PSF the job rendered with (docs/physics.md §16): its model and, for the
+/// diffraction models, the largest tail fraction its table folds back and each channel's
+/// effective lateral and axial FWHM (eq. (80)).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+struct PsfInfo {
+    model: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    truncated_fraction: Option<f64>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    channels: Vec<PsfChannelInfo>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+struct PsfChannelInfo {
+    name: String,
+    lateral_fwhm_um: f64,
+    axial_fwhm_um: f64,
+}
+
+impl PsfInfo {
+    fn of(scene: &Scene) -> Self {
+        let Some(table) = &scene.psf else {
+            return PsfInfo {
+                model: PsfModel::Geometric.name().into(),
+                ..Default::default()
+            };
+        };
+        let o = &scene.objective;
+        let q = scene.qe.values();
+        let channels = scene
+            .channels
+            .iter()
+            .map(|c| {
+                let f = c.transmission.values();
+                let weights: Vec<(f64, f64)> = (0..N_BINS)
+                    .map(|b| {
+                        let w: f64 = scene
+                            .dyes
+                            .iter()
+                            .map(|d| d.sigma(c.lambda_ex_nm) * d.phi * d.emission.bin(b))
+                            .sum();
+                        (bin_wavelength(b), w * f[b] * q[b])
+                    })
+                    .collect();
+                let (lateral, axial) =
+                    effective_fwhm(table.model, table.sin_alpha, o.immersion_index, &weights);
+                PsfChannelInfo {
+                    name: c.name.clone(),
+                    lateral_fwhm_um: lateral,
+                    axial_fwhm_um: axial,
+                }
+            })
+            .collect();
+        PsfInfo {
+            model: table.model.name().into(),
+            truncated_fraction: Some(table.truncated),
+            channels,
+        }
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct ChannelInfo {
     name: String,
@@ -167,6 +229,8 @@ pub struct JobReport {
     warnings: Vec<String>,
     #[serde(default)]
     photophysics: PhotophysicsInfo,
+    #[serde(default)]
+    psf: PsfInfo,
     /// Kept in their own files (see [`section_record_name`]), not in [`REPORT_FILE`].
     #[serde(skip)]
     pub sections: BTreeMap<usize, SectionRecord>,
@@ -226,6 +290,7 @@ impl JobReport {
                     })
                     .collect(),
             },
+            psf: PsfInfo::of(scene),
             sections: BTreeMap::new(),
         }
     }
@@ -435,6 +500,7 @@ impl JobReport {
             "sections": sections,
             "warnings": self.warnings,
             "photophysics": self.photophysics,
+            "psf": self.psf,
             "totals": { "seconds": seconds, "samples": samples,
                         "samples_per_second": if seconds > 0.0 { samples as f64 / seconds } else { 0.0 } },
         })

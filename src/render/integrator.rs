@@ -25,8 +25,9 @@ use super::sampler::Dims;
 use super::series::{exp_small, exp_thin, phi1, phi1_thin, SERIES_MAX};
 use super::walk::{clip_slab, walk_layers, walk_sheet, SheetRay, VoxelWalk};
 use crate::physics::objective::{Cone, FilmGeometry};
+use crate::physics::psf::PsfTable;
 use crate::physics::sheet::Propagation;
-use crate::physics::spectrum::N_BINS;
+use crate::physics::spectrum::{bin_wavelength, N_BINS};
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::AliasTable;
 #[cfg(test)]
@@ -100,6 +101,15 @@ pub struct ChannelPass<'a> {
     cone: Cone,
     /// The sheet's extent in y.
     y_band: (f64, f64),
+    /// With a diffraction PSF: its table and the wavenumber per bin (docs/physics.md §16).
+    psf: Option<PsfPass<'a>>,
+}
+
+/// What the diffraction estimator (eq. (79)) needs besides the pass: the scene's PSF table
+/// and k = 2πn/λ per wavelength bin, µm⁻¹.
+struct PsfPass<'a> {
+    table: &'a PsfTable,
+    k: Vec<f64>,
 }
 
 impl<'a> ChannelPass<'a> {
@@ -177,6 +187,14 @@ impl<'a> ChannelPass<'a> {
             film: o.film(),
             cone: o.cone(),
             y_band: exc.sheet.y_band(),
+            psf: scene.psf.as_deref().map(|table| PsfPass {
+                table,
+                k: (0..N_BINS)
+                    .map(|b| {
+                        2.0 * std::f64::consts::PI * o.immersion_index / (bin_wavelength(b) * 1e-3)
+                    })
+                    .collect(),
+            }),
         }
     }
 
@@ -244,7 +262,10 @@ impl<'a> ChannelPass<'a> {
     pub fn evaluate<S: Dims>(&self, ray: CameraRay<S>, visited: &mut u64) -> SampleValue {
         let b = ray.b;
         let mut rng = ray.rng;
-        let s = self.trace(&ray, &mut rng, visited);
+        let s = match &self.psf {
+            None => self.trace(&ray, &mut rng, visited),
+            Some(psf) => self.trace_psf(&ray, psf, &mut rng, visited),
+        };
         if s == 0.0 {
             return SampleValue {
                 bin: b,
@@ -343,9 +364,34 @@ impl<'a> ChannelPass<'a> {
         if sum == 0.0 {
             return 0.0;
         }
-        let mut sum = sum * e0.unwrap_or(1.0) / w;
+        let sum = sum * e0.unwrap_or(1.0) / w;
         // past the sheet: to the block's exit
-        let s_exit = cam.s_exit;
+        self.transmitted::<false, S>(sum, o, d, inv, (s1, cam.s_exit), b, rng, visited)
+    }
+
+    /// `sum` times the transmittance toward the objective along o + s d over s in
+    /// `range` (to the block's exit) at bin b: the medium's exp(−μ L), then the dyes' by
+    /// ratio tracking against the bin's majorant when its optical depth is at most
+    /// [`RATIO_TRACKING_MAX_DEPTH`], walked exactly otherwise (eq. (24)). `FRESH`: the
+    /// first tentative collision takes a further uniform number, not the sampler's
+    /// distance dimension (which the diffraction estimator spends on the emitter's depth).
+    #[allow(clippy::too_many_arguments)] // the ray's state, kept in registers
+    #[inline(always)]
+    fn transmitted<const FRESH: bool, S: Dims>(
+        &self,
+        mut sum: f64,
+        o: [f64; 3],
+        d: [f64; 3],
+        inv: [f64; 3],
+        (s1, s_exit): (f64, f64),
+        b: usize,
+        rng: &mut S,
+        visited: &mut u64,
+    ) -> f64 {
+        let g = &self.scene.grid;
+        let stride = self.n_dyes + 1;
+        let coef = &self.coef[b * stride..(b + 1) * stride];
+        let mu_m = self.mu_m[b];
         let len = s_exit - s1;
         if len <= 0.0 {
             return sum;
@@ -362,7 +408,7 @@ impl<'a> ChannelPass<'a> {
             // null fraction 1 − μ/maj. The first distance −ln(1−u)/maj passes the exit
             // exactly when 1 − u < e^{−maj·len}, which needs no logarithm (the usual case).
             let mut t = s1;
-            let mut u = 1.0 - rng.distance();
+            let mut u = 1.0 - if FRESH { rng.uniform() } else { rng.distance() };
             // u < e^{−x}, decided by 1 − x ≤ e^{−x} ≤ 1 − x + x²/2 and libm only in between
             let x = maj * len;
             if u < 1.0 - x || (u < 1.0 - x + 0.5 * x * x && u < (-x).exp()) {
@@ -396,6 +442,96 @@ impl<'a> ChannelPass<'a> {
             sum *= (-tau).exp();
         }
         sum
+    }
+}
+
+impl ChannelPass<'_> {
+    /// Eq. (79) without its constant a² π sin² θ_max / (4π): the emission 4π j at an
+    /// emitter drawn at depth z ~ p(z) and lateral offset from the PSF at b = k|z − z_f|,
+    /// times the transmittance from it along ω, over p(z) |ω_z|.
+    #[inline(never)]
+    fn trace_psf<S: Dims>(
+        &self,
+        cam: &CameraRay<S>,
+        psf: &PsfPass<'_>,
+        rng: &mut S,
+        visited: &mut u64,
+    ) -> f64 {
+        let exc = self.exc;
+        let b = cam.b;
+        let Some((z, pdf_z)) = self.depth(cam.q, rng.distance()) else {
+            return 0.0;
+        };
+        let k = psf.k[b];
+        let a = psf
+            .table
+            .sample_radius(k * (z - self.z_f).abs(), rng.uniform(), rng.uniform());
+        let rho = a / k;
+        let (sin_phi, cos_phi) = (std::f64::consts::TAU * rng.uniform()).sin_cos();
+        let r = [cam.q[0] + rho * cos_phi, cam.q[1] + rho * sin_phi, z];
+        // the emission at r: its voxel's cell, the sheet's profile and attenuation there
+        let g = &self.scene.grid;
+        *visited += 1;
+        let Some([ix, iy, iz]) = g.voxel_of(r) else {
+            return 0.0;
+        };
+        let Some(cell) = exc.field.cell(ix, iy, iz) else {
+            return 0.0;
+        };
+        if cell.dye == 0 || (z - exc.z_s).abs() > exc.sheet.half_support(r[0]) {
+            return 0.0;
+        }
+        let v = g.voxel_um;
+        let face = g.origin_um[0] + ix as f64 * v;
+        let d0 = match exc.sheet.propagation {
+            Propagation::PlusX => r[0] - face,
+            Propagation::MinusX => face + v - r[0],
+        };
+        let att = cell.att as f64 * (-(cell.mu_ex as f64) * d0.clamp(0.0, v)).exp();
+        let irradiance = exc.photons * exc.sheet.irradiance_per_photon(r[0], r[1], z, exc.z_s);
+        let em = self.coef[b * (self.n_dyes + 1) + cell.dye as usize][0] * cell.conc as f64;
+        let j = em * att * irradiance;
+        if j == 0.0 {
+            return 0.0;
+        }
+        let d = cam.w;
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        let s_exit = self.clip_block(r, cam.inv, all).map_or(0.0, |s| s.1);
+        let t = self.transmitted::<true, S>(j, r, d, cam.inv, (0.0, s_exit), b, rng, visited);
+        t / (pdf_z * d[2].abs())
+    }
+
+    /// The emitter's depth z and its pdf p(z) (docs/physics.md §16): uniform over a uniform
+    /// sheet's thickness; for the Gaussian sheet, half a logistic density about z_s of
+    /// the profile's standard deviation w/2 at the pixel's x, half uniform over the
+    /// support ±3 w_max. `None` where u falls on an end.
+    #[inline(always)]
+    fn depth(&self, q: [f64; 3], u: f64) -> Option<(f64, f64)> {
+        let exc = self.exc;
+        let h = exc.half_support;
+        if !exc.sheet.is_gaussian() {
+            return (h > 0.0).then(|| (exc.z_s - h + 2.0 * h * u, 1.0 / (2.0 * h)));
+        }
+        // the logistic of scale s has standard deviation s π/√3
+        let s = exc.sheet.w(q[0]) * 3f64.sqrt() / (2.0 * std::f64::consts::PI);
+        let z = if u < 0.5 {
+            let v = 2.0 * u;
+            if v <= 0.0 {
+                return None;
+            }
+            exc.z_s + s * (v / (1.0 - v)).ln()
+        } else {
+            exc.z_s - h + 2.0 * h * (2.0 * u - 1.0)
+        };
+        let t = (z - exc.z_s) / s;
+        let ch = (0.5 * t).cosh();
+        let logistic = 1.0 / (4.0 * s * ch * ch);
+        let uniform = if (z - exc.z_s).abs() <= h {
+            1.0 / (2.0 * h)
+        } else {
+            0.0
+        };
+        Some((z, 0.5 * logistic + 0.5 * uniform))
     }
 }
 

@@ -8,13 +8,14 @@ use crate::physics::dye::{self, Dye};
 use crate::physics::filter::{curve_from_points, Filter};
 use crate::physics::noise::{NoiseModel, Sensor};
 use crate::physics::objective::{Objective, Side};
+use crate::physics::psf::{PsfModel, PsfTable, MAX_TABLE_WORK};
 use crate::physics::sensor_maps::{GivenMaps, MapParams};
 use crate::physics::sheet::{Propagation, SheetGeometry, SheetShape};
-use crate::physics::spectrum::Spectrum;
+use crate::physics::spectrum::{bin_wavelength, Spectrum, LAMBDA_MIN_NM};
 use crate::physics::units;
 use crate::spec::{
-    CameraModelSpec, CurveSpec, FilterSpec, JobSpec, ObjectiveSide, SheetFrom, SheetProfileSpec,
-    SpectralValue, SpectrumSource, DEFAULT_CIC_E, DEFAULT_EM_GAIN,
+    CameraModelSpec, CurveSpec, FilterSpec, JobSpec, ObjectiveSide, PsfSpec, SheetFrom,
+    SheetProfileSpec, SpectralValue, SpectrumSource, DEFAULT_CIC_E, DEFAULT_EM_GAIN,
 };
 use crate::specimen::{self, Medium};
 use std::sync::Arc;
@@ -166,6 +167,10 @@ pub struct Optics {
     pub qe: Spectrum,
     pub channels: Vec<Channel>,
     pub noise: Option<NoiseModel>,
+    /// The detection PSF's model, and the reach b_max = k_max |Δz|_max its table needs
+    /// (docs/physics.md, eq. (77)).
+    pub psf: PsfModel,
+    pub psf_reach: f64,
 }
 
 /// Builds the scene of a validated job spec with its defaults filled in; the specimen's
@@ -201,6 +206,14 @@ pub fn assemble(
         let d = (tag >> 24) as usize - 1;
         max_density[d] = max_density[d].max(units::number_density(c as f64));
     });
+    let psf = match o.psf {
+        PsfModel::Geometric => None,
+        model => {
+            let _span = tracing::info_span!("psf_table", model = model.name()).entered();
+            let sin_alpha = o.objective.sin2_theta_max().sqrt();
+            Some(Arc::new(PsfTable::build(model, sin_alpha, o.psf_reach)))
+        }
+    };
     Ok(Scene {
         name: spec.name.clone(),
         seed: spec.seed,
@@ -221,6 +234,7 @@ pub fn assemble(
         bleaching: spec.acquisition.bleaching,
         order: spec.stack.acquisition_order(spec.stack.positions().len()),
         noise: o.noise,
+        psf,
         warnings: report.warnings,
     })
 }
@@ -421,6 +435,31 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
     }
 
     let noise = camera_model(spec, data)?;
+    let psf = match o.psf {
+        PsfSpec::Geometric => PsfModel::Geometric,
+        PsfSpec::Scalar => PsfModel::Scalar,
+        PsfSpec::Vectorial => PsfModel::Vectorial,
+    };
+    let psf_reach = psf_reach(spec, &objective, &dyes, &channels);
+    if psf != PsfModel::Geometric {
+        let plan = PsfTable::plan(psf, objective.sin2_theta_max().sqrt(), psf_reach);
+        if plan.work > MAX_TABLE_WORK {
+            return Err(err(
+                "objective.psf",
+                format!(
+                    "the {} PSF's table would take {} planes of up to {} radii ({:.1e} \
+                     multiply-adds, at most {MAX_TABLE_WORK:.0e}): the sheet's support \
+                     (±{:.1} µm about the focal plane) is too deep for this NA; use a \
+                     thinner sheet, or \"geometric\"",
+                    psf.name(),
+                    plan.planes,
+                    plan.radii,
+                    plan.work,
+                    defocus_reach(spec, &objective, &channels),
+                ),
+            ));
+        }
+    }
 
     Ok(Optics {
         dyes,
@@ -430,7 +469,35 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
         qe: curve(&spec.camera.qe, "camera.qe", data)?,
         channels,
         noise,
+        psf,
+        psf_reach,
     })
+}
+
+/// The largest |z − z_f| an emitter can have: the sheet's half-support over the block's x
+/// (the widest of the channels' sheets) plus the focus offset, µm.
+fn defocus_reach(spec: &JobSpec, objective: &Objective, channels: &[Channel]) -> f64 {
+    let s = &spec.specimen;
+    let x0 = crate::specimen::block_origin(s)[0] - s.voxel_size_um;
+    let x1 = x0 + s.size_um[0] + 2.0 * s.voxel_size_um;
+    let h = channels
+        .iter()
+        .map(|c| c.sheet.max_half_support(x0, x1))
+        .fold(0.0, f64::max);
+    h + objective.focus_offset_um.abs()
+}
+
+/// b_max = k_max · |Δz|_max, k_max = 2πn/λ_min over the wavelengths any dye emits at
+/// (docs/physics.md, eq. (77)), with one voxel's depth of margin.
+fn psf_reach(spec: &JobSpec, objective: &Objective, dyes: &[Dye], channels: &[Channel]) -> f64 {
+    let lambda_min = dyes
+        .iter()
+        .filter_map(|d| d.emission.values().iter().position(|&v| v > 0.0))
+        .min()
+        .map(bin_wavelength)
+        .unwrap_or(LAMBDA_MIN_NM);
+    let k_max = 2.0 * std::f64::consts::PI * objective.immersion_index / (lambda_min * 1e-3);
+    k_max * (defocus_reach(spec, objective, channels) + spec.specimen.voxel_size_um)
 }
 
 #[cfg(test)]

@@ -11,6 +11,7 @@ use crate::physics::filter::Filter;
 use crate::physics::noise::NoiseModel;
 use crate::physics::objective::Objective;
 use crate::physics::photophysics::DyePhotophysics;
+use crate::physics::psf::PsfTable;
 use crate::physics::sheet::{Sheet, SheetGeometry};
 use crate::physics::spectrum::Spectrum;
 use crate::specimen::{Grid, Medium};
@@ -66,6 +67,9 @@ pub struct Scene {
     /// The section indices in the order they are acquired.
     pub order: Vec<usize>,
     pub noise: Option<NoiseModel>,
+    /// The diffraction PSF's table (docs/physics.md §16), shared by every section and
+    /// channel; `None` for the geometric model.
+    pub psf: Option<std::sync::Arc<PsfTable>>,
     /// What the build found worth telling (objects cropped by the block, zero radii read as
     /// half a voxel), each naming its JSON path: `lsfm check` and `render` print them,
     /// summary.json and the service's job status hold them.

@@ -577,6 +577,20 @@ pub struct ObjectiveSpec {
     /// Optical axis position (x, y) in the specimen frame: the centre of the image.
     #[serde(default)]
     pub center_um: [f64; 2],
+    /// The detection PSF (docs/physics.md §16): `geometric` (§7, the founding paper's
+    /// model), `scalar` or `vectorial` diffraction of the circular pupil.
+    #[serde(default)]
+    pub psf: PsfSpec,
+}
+
+/// `objective.psf`.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PsfSpec {
+    #[default]
+    Geometric,
+    Scalar,
+    Vectorial,
 }
 
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]

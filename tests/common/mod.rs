@@ -149,3 +149,20 @@ pub fn sole_issue(job: &Value, path: &str, fragments: &[&str]) -> SpecIssue {
     assert!(i.to_string().starts_with(path), "{i}");
     i
 }
+
+/// Channel `name` of section k's EXR in `dir` (the expected photoelectrons, f32, row-major).
+pub fn exr_channel(dir: &Path, k: usize, name: &str) -> Vec<f32> {
+    let path = dir.join(format!("section-{k:04}.exr"));
+    let img = exr::prelude::read_all_flat_layers_from_file(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    img.layer_data[0]
+        .channel_data
+        .list
+        .iter()
+        .find(|c| c.name.to_string() == name)
+        .and_then(|c| match &c.sample_data {
+            exr::prelude::FlatSamples::F32(v) => Some(v.clone()),
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("no f32 channel {name} in {}", path.display()))
+}

@@ -1,0 +1,234 @@
+//! `lsfm psf JOB --out DIR`: each channel's effective 3-D detection PSF (docs/physics.md
+//! §16, eq. (80)) as an OME-TIFF with its physical sizes, for users who deconvolve or
+//! compare with measured bead stacks: the job's NA, immersion index, filter, QE, dyes and
+//! pixel size; the z step of its stack. Each voxel holds the photoelectrons a pixel records
+//! per photon a point emitter at the origin emits, integrated over the pixel.
+
+use crate::files::{err, BuildError, DataDir};
+use crate::output::ometiff::{self, OmeChannel, OmeMeta};
+use crate::output::OutputError;
+use crate::physics::psf::{effective_fwhm, PsfModel, PsfTable, MAX_TABLE_WORK};
+use crate::physics::spectrum::{bin_wavelength, N_BINS};
+use crate::scene::{optics, Optics};
+use crate::spec::JobSpec;
+use serde_json::{json, Value};
+use std::path::Path;
+
+/// Width of the wavelength bands the export sums the PSF over, nm.
+const BAND_NM: usize = 5;
+
+/// Sub-samples per pixel side for the pixel integral.
+const SUB: usize = 3;
+
+/// Largest half-extents of the stack, in pixels and in planes.
+const MAX_HALF_PIXELS: usize = 128;
+const MAX_HALF_PLANES: usize = 64;
+
+#[derive(Debug, thiserror::Error)]
+pub enum PsfExportError {
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// One channel's detected spectrum per emitted photon: Σ_d σ_d(λ_ex) φ_d em_d(λ) F(λ) Q(λ),
+/// the emission part normalised to one photon (eq. (80)'s weights, with their sum).
+fn detected_spectrum(o: &Optics, channel: usize) -> Vec<(f64, f64)> {
+    let c = &o.channels[channel];
+    let emitted: Vec<f64> = (0..N_BINS)
+        .map(|b| {
+            o.dyes
+                .iter()
+                .map(|d| d.sigma(c.lambda_ex_nm) * d.phi * d.emission.bin(b))
+                .sum()
+        })
+        .collect();
+    let total: f64 = emitted.iter().sum();
+    let (f, q) = (c.transmission.values(), o.qe.values());
+    (0..N_BINS)
+        .map(|b| {
+            let w = if total > 0.0 { emitted[b] / total } else { 0.0 };
+            (bin_wavelength(b), w * f[b] * q[b])
+        })
+        .collect()
+}
+
+/// Writes `psf.ome.tif` (channels × z × y × x, float32) and `psf.json` into `out`; returns
+/// the JSON.
+pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfExportError> {
+    let o = optics(spec, data)?;
+    if o.psf == PsfModel::Geometric {
+        return Err(err(
+            "objective.psf",
+            "is \"geometric\": set \"scalar\" or \"vectorial\" to export a diffraction PSF",
+        )
+        .into());
+    }
+    let n = o.objective.immersion_index;
+    let sin_alpha = o.objective.sin2_theta_max().sqrt();
+    let tan_alpha = sin_alpha / (1.0 - sin_alpha * sin_alpha).sqrt();
+    let a = o.objective.pixel_um();
+    let spectra: Vec<Vec<(f64, f64)>> = (0..o.channels.len())
+        .map(|c| detected_spectrum(&o, c))
+        .collect();
+    let fwhm: Vec<(f64, f64)> = spectra
+        .iter()
+        .map(|s| effective_fwhm(o.psf, sin_alpha, n, s))
+        .collect();
+    let lateral = fwhm.iter().map(|f| f.0).fold(0.0, f64::max);
+    let axial = fwhm.iter().map(|f| f.1).fold(0.0, f64::max);
+    // the z step of the job's stack where it has one, else an eighth of the axial FWHM
+    let z = spec.stack.positions();
+    let dz = match z.as_slice() {
+        [z0, z1, ..] if (z1 - z0).abs() > 0.0 => (z1 - z0).abs(),
+        _ => axial / 8.0,
+    };
+    let half_planes = ((2.0 * axial / dz).ceil() as usize).clamp(1, MAX_HALF_PLANES);
+    let reach_z = half_planes as f64 * dz;
+    let half_px =
+        (((3.0 * lateral + reach_z * tan_alpha) / a).ceil() as usize).clamp(4, MAX_HALF_PIXELS);
+    let lambda_min = spectra
+        .iter()
+        .flat_map(|s| s.iter().filter(|p| p.1 > 0.0).map(|p| p.0))
+        .fold(f64::INFINITY, f64::min);
+    if !lambda_min.is_finite() {
+        return Err(err("channels", "no channel detects any of the job's emission").into());
+    }
+    let k_max = 2.0 * std::f64::consts::PI * n / (lambda_min * 1e-3);
+    let b_max = k_max * (reach_z + dz);
+    let plan = PsfTable::plan(o.psf, sin_alpha, b_max);
+    if plan.work > MAX_TABLE_WORK {
+        return Err(err(
+            "objective.psf",
+            format!(
+                "the PSF stack (±{reach_z:.1} µm) needs a table of {:.1e} multiply-adds, at most {MAX_TABLE_WORK:.0e}",
+                plan.work
+            ),
+        )
+        .into());
+    }
+    let table = PsfTable::build(o.psf, sin_alpha, b_max);
+    let side = 2 * half_px + 1;
+    let planes = 2 * half_planes + 1;
+    // per channel and plane: the radial profile summed over the bands, then the pixels
+    let stack: Vec<Vec<Vec<f32>>> = spectra
+        .iter()
+        .map(|s| channel_stack(&table, n, s, a, dz, half_px, half_planes))
+        .collect();
+    std::fs::create_dir_all(out).map_err(|source| OutputError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let meta = OmeMeta {
+        name: format!("{} PSF", spec.name),
+        size: [side as u32, side as u32, planes as u32],
+        channels: o
+            .channels
+            .iter()
+            .map(|c| OmeChannel {
+                name: c.name.clone(),
+                emission_nm: None,
+                excitation_nm: Some(c.lambda_ex_nm),
+            })
+            .collect(),
+        physical_um: [a, a, dz],
+    };
+    ometiff::write_f32(&out.join("psf.ome.tif"), &meta, |c, z| stack[c][z].clone())?;
+    let summary = json!({
+        "name": spec.name,
+        "model": o.psf.name(),
+        "na": o.objective.na,
+        "immersion_index": n,
+        "pixel_size_um": a,
+        "z_step_um": dz,
+        "size": [side, side, planes],
+        "value": "photoelectrons per pixel per photon emitted by a point at the centre voxel",
+        "truncated_fraction": table.truncated,
+        "channels": o.channels.iter().enumerate().map(|(i, c)| json!({
+            "name": c.name,
+            "lateral_fwhm_um": fwhm[i].0,
+            "axial_fwhm_um": fwhm[i].1,
+            "sum_in_focus": stack[i][half_planes].iter().map(|&v| v as f64).sum::<f64>(),
+        })).collect::<Vec<_>>(),
+    });
+    let text = serde_json::to_string_pretty(&summary).unwrap_or_default();
+    std::fs::write(out.join("psf.json"), text).map_err(|source| OutputError::Io {
+        path: out.join("psf.json"),
+        source,
+    })?;
+    Ok(summary)
+}
+
+/// One channel's planes: per plane the PSF summed over wavelength bands of [`BAND_NM`]
+/// (each at its weighted mean wavelength) as a radial profile, integrated over each pixel
+/// by SUB × SUB points.
+#[allow(clippy::too_many_arguments)]
+fn channel_stack(
+    table: &PsfTable,
+    n: f64,
+    spectrum: &[(f64, f64)],
+    a: f64,
+    dz: f64,
+    half_px: usize,
+    half_planes: usize,
+) -> Vec<Vec<f32>> {
+    use rayon::prelude::*;
+    let bands: Vec<(f64, f64)> = spectrum
+        .chunks(BAND_NM)
+        .filter_map(|c| {
+            let w: f64 = c.iter().map(|p| p.1).sum();
+            (w > 0.0).then(|| (c.iter().map(|p| p.0 * p.1).sum::<f64>() / w, w))
+        })
+        .collect();
+    let side = 2 * half_px + 1;
+    let r_max = (half_px as f64 + 1.0) * a * std::f64::consts::SQRT_2;
+    let dr = a / 16.0;
+    let radii = (r_max / dr).ceil() as usize + 2;
+    (0..2 * half_planes + 1)
+        .into_par_iter()
+        .map(|p| {
+            let z = (p as f64 - half_planes as f64) * dz;
+            let profile: Vec<f64> = (0..radii)
+                .map(|i| {
+                    let rho = i as f64 * dr;
+                    bands
+                        .iter()
+                        .map(|&(lambda, w)| {
+                            let k = 2.0 * std::f64::consts::PI * n / (lambda * 1e-3);
+                            w * k * k * table.density(k * rho, k * z.abs())
+                        })
+                        .sum()
+                })
+                .collect();
+            let at = |rho: f64| {
+                let t = rho / dr;
+                let i = t as usize;
+                if i + 1 >= radii {
+                    return 0.0;
+                }
+                let f = t - i as f64;
+                profile[i] * (1.0 - f) + profile[i + 1] * f
+            };
+            let mut plane = vec![0f32; side * side];
+            let cell = a * a / (SUB * SUB) as f64;
+            for row in 0..side {
+                // rows run along −y (docs/physics.md, eq. (22))
+                let y0 = (half_px as f64 - row as f64 - 0.5) * a;
+                for col in 0..side {
+                    let x0 = (col as f64 - half_px as f64 - 0.5) * a;
+                    let mut v = 0.0;
+                    for i in 0..SUB {
+                        for j in 0..SUB {
+                            let x = x0 + (i as f64 + 0.5) * a / SUB as f64;
+                            let y = y0 + (j as f64 + 0.5) * a / SUB as f64;
+                            v += at((x * x + y * y).sqrt());
+                        }
+                    }
+                    plane[row * side + col] = (v * cell) as f32;
+                }
+            }
+            plane
+        })
+        .collect()
+}
