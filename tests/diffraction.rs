@@ -9,7 +9,7 @@ use crate::common::{
 };
 use lsfm::commands::checks::{self, Effort};
 use lsfm::commands::checks_diffraction;
-use lsfm::physics::psf::{density_direct, effective_fwhm, PsfModel, PsfTable};
+use lsfm::physics::psf::{density_direct, PsfModel, PsfTable};
 use serde_json::json;
 use std::f64::consts::PI;
 
@@ -57,7 +57,7 @@ fn richards_wolf(sin_alpha: f64, a: f64, b: f64) -> f64 {
     (i2(0) + 2.0 * i2(1) + i2(2)) / (16.0 * PI)
 }
 
-/// Airy's [2 J₁(v)/v]² (paraxial, in focus) and its first zero.
+/// Airy's [2 J₁(v)/v]² (paraxial, in focus).
 fn airy(v: f64) -> f64 {
     if v < 1e-9 {
         1.0
@@ -66,11 +66,10 @@ fn airy(v: f64) -> f64 {
         j * j
     }
 }
-const AIRY_ZERO: f64 = 3.831_705_970_207_512;
 
-/// In focus at NA/n = 0.1 the scalar PSF is Airy's to within the O(sin² α) of the
-/// non-paraxial pupil: profile within 0.5 % of the peak, FWHM 0.514 λ/NA within 1 % and
-/// 83.8 % of the energy inside the first zero within 0.5 % (points of the table).
+/// In focus at NA/n = 0.1 the table's scalar PSF is Airy's to within the O(sin² α) of the
+/// non-paraxial pupil: within 0.5 % of the peak from v = 0 to 12 (its FWHM, the energy
+/// inside the first zero and the on-axis sinc² are rows of check C10, asserted below).
 #[test]
 fn scalar_in_focus_is_the_airy_pattern() {
     let s = 0.1;
@@ -84,44 +83,6 @@ fn scalar_in_focus_is_the_airy_pattern() {
             "v = {v}: {got} vs {}",
             airy(v)
         );
-    }
-    // FWHM from the direct profile, in units of λ/NA (v = 2π NA ρ / λ)
-    let (lateral, _) = effective_fwhm(PsfModel::Scalar, s, 1.0, &[(500.0, 1.0)]);
-    let fwhm_per_lambda_na = lateral / (0.5 / s);
-    assert!(
-        (fwhm_per_lambda_na / 0.5145 - 1.0).abs() < 0.01,
-        "FWHM {fwhm_per_lambda_na} λ/NA"
-    );
-    // encircled energy inside the first zero, against the collection efficiency
-    let eta = (1.0 - (1.0 - s * s).sqrt()) / 2.0;
-    let a0 = AIRY_ZERO / s;
-    let n = 2000;
-    let da = a0 / n as f64;
-    let ee: f64 = (0..n)
-        .map(|i| {
-            let a = (i as f64 + 0.5) * da;
-            2.0 * PI * a * t.density(a, 0.0) * da
-        })
-        .sum::<f64>()
-        / eta;
-    assert!((ee - 0.838).abs() < 0.005, "encircled energy {ee}");
-}
-
-/// On axis the paraxial scalar PSF is [sin(u/4)/(u/4)]², u = b sin² α.
-#[test]
-fn scalar_on_axis_is_the_sinc_squared() {
-    let s = 0.1;
-    let peak = density_direct(PsfModel::Scalar, s, 0.0, 0.0);
-    for i in 0..40 {
-        let u = i as f64 * 0.5;
-        let b = u / (s * s);
-        let want = if u == 0.0 {
-            1.0
-        } else {
-            ((u / 4.0).sin() / (u / 4.0)).powi(2)
-        };
-        let got = density_direct(PsfModel::Scalar, s, 0.0, b) / peak;
-        assert!((got - want).abs() < 5e-3, "u = {u}: {got} vs {want}");
     }
 }
 
@@ -169,22 +130,9 @@ fn energy_and_the_geometric_limit() {
     let b = 200.0 / tan;
     let t = PsfTable::build(PsfModel::Vectorial, s, b + 1.0);
     assert!(t.truncated < 0.01, "truncated {}", t.truncated);
-    let (mut inside, mut all) = (0.0, 0.0);
-    let da = 0.05;
-    for i in 0..((200.0 + 120.0 / s) / da) as usize {
-        let a = (i as f64 + 0.5) * da;
-        let e = 2.0 * PI * a * t.density(a, b) * da;
-        all += e;
-        if (a - 0.0).abs() <= 1.1 * 200.0 {
-            inside += e;
-        }
-    }
-    let eta = (1.0 - (1.0 - s * s).sqrt()) / 2.0;
-    assert!(
-        (all / eta - 1.0).abs() < 0.01,
-        "plane energy {} of η",
-        all / eta
-    );
+    let all = t.encircled_energy(200.0 + 120.0 / s, b);
+    let inside = t.encircled_energy(1.1 * 200.0, b);
+    assert!((all - 1.0).abs() < 0.01, "plane energy {all} of η");
     assert!(
         inside / all > 0.95,
         "within 1.1 × the disc: {}",

@@ -6,7 +6,6 @@
 use super::checks::{mean_sem, prepare, render, row, CheckResult, Effort};
 use crate::physics::psf::{density_direct, effective_fwhm, PsfModel, PsfTable};
 use serde_json::{json, Value};
-use std::f64::consts::PI;
 
 /// Airy's first zero, v = 3.8317.
 const AIRY_ZERO: f64 = 3.831_705_970_207_512;
@@ -41,17 +40,7 @@ pub fn check_diffraction(e: Effort) -> Vec<CheckResult> {
         0.01,
         "Airy [2J1(v)/v]^2: 0.5145 λ/NA".into(),
     ));
-    let t = PsfTable::build(PsfModel::Scalar, s, 1.0);
-    let eta = (1.0 - (1.0 - s * s).sqrt()) / 2.0;
-    let (a0, n) = (AIRY_ZERO / s, 2000);
-    let da = a0 / n as f64;
-    let ee: f64 = (0..n)
-        .map(|i| {
-            let a = (i as f64 + 0.5) * da;
-            2.0 * PI * a * t.density(a, 0.0) * da
-        })
-        .sum::<f64>()
-        / eta;
+    let ee = PsfTable::build(PsfModel::Scalar, s, 1.0).encircled_energy(AIRY_ZERO / s, 0.0);
     rows.push(row(
         "10 energy inside the first zero (scalar, NA/n 0.1)",
         0.838,

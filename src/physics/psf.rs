@@ -329,6 +329,21 @@ impl PsfTable {
         (a0 * a0 + f * (a1 * a1 - a0 * a0)).sqrt()
     }
 
+    /// The share of the collection efficiency (1 − cos α)/2 within radius `a` at `b`:
+    /// ∫₀ᵃ 2π a' H(a', b) da' / η by the midpoint rule on 2000 steps.
+    pub fn encircled_energy(&self, a: f64, b: f64) -> f64 {
+        let eta = (1.0 - (1.0 - self.sin_alpha * self.sin_alpha).sqrt()) / 2.0;
+        let n = 2000;
+        let da = a / n as f64;
+        (0..n)
+            .map(|i| {
+                let r = (i as f64 + 0.5) * da;
+                2.0 * PI * r * self.density(r, b) * da
+            })
+            .sum::<f64>()
+            / eta
+    }
+
     /// H(a, b), the normalised intensity (k⁻² h), interpolated bilinearly in the table; 0
     /// past a plane's last radius.
     pub fn density(&self, a: f64, b: f64) -> f64 {
