@@ -14,7 +14,7 @@ use crate::physics::sheet::{Propagation, SheetGeometry, SheetShape};
 use crate::physics::spectrum::{bin_wavelength, Spectrum, LAMBDA_MIN_NM};
 use crate::physics::units;
 use crate::spec::{
-    CameraModelSpec, CurveSpec, FilterSpec, JobSpec, ObjectiveSide, PsfSpec, SheetFrom,
+    dye_key, CameraModelSpec, CurveSpec, FilterSpec, JobSpec, ObjectiveSide, PsfSpec, SheetFrom,
     SheetProfileSpec, SpectralValue, SpectrumSource, DEFAULT_CIC_E, DEFAULT_EM_GAIN,
 };
 use crate::specimen::{self, Medium};
@@ -122,14 +122,10 @@ fn with_photophysics(
     a: &crate::spec::AcquisitionSpec,
     custom: &[crate::spec::DyeSpec],
 ) -> Dye {
-    let builtin = !custom.iter().any(|c| c.name.eq_ignore_ascii_case(&d.name));
+    let names: Vec<&str> = custom.iter().map(|c| c.name.as_str()).collect();
+    let key = dye_key(&d.name, &names);
     for (name, p) in &a.dyes {
-        let names_it = if builtin {
-            d.answers_to(name) && !custom.iter().any(|c| c.name.eq_ignore_ascii_case(name))
-        } else {
-            d.name.eq_ignore_ascii_case(name)
-        };
-        if !names_it {
+        if key.is_none() || dye_key(name, &names) != key {
             continue;
         }
         if let Some(t) = p.lifetime_ns {

@@ -1,8 +1,8 @@
 //! Range checks of every field of a parsed job spec, in one place, before any rendering.
 
 use super::*;
+use crate::physics::photophysics;
 use crate::physics::spectrum::{LAMBDA_MAX_NM, LAMBDA_MIN_NM};
-use crate::physics::{dye, photophysics};
 
 /// Highest label id: labels share 32 bits with the dye index (24 + 8), and ImageJ shows
 /// uint32 labels exactly only below 2²⁴ (docs/formats.md §4).
@@ -272,9 +272,7 @@ fn check_object(
     dye_names: &[String],
     used_dyes: &mut Vec<String>,
 ) {
-    let dye_known = |n: &str| {
-        dye_names.iter().any(|d| d.eq_ignore_ascii_case(n)) || dye::find_builtin(n).is_some()
-    };
+    let dye_known = |n: &str| dye_key(n, dye_names).is_some();
     let (_, conc, label) = o.fluor();
     let multi = matches!(
         o,
@@ -764,12 +762,7 @@ const MAX_LIFETIME_NS: f64 = 1000.0;
 /// bleaching on, a bleaching yield for every dye the objects use (docs/jobspec.md §12.1).
 fn check_acquisition(c: &mut Checker, a: &AcquisitionSpec, custom: &[String], used: &[String]) {
     // custom dyes shadow built-ins; a built-in answers to its aliases too
-    let resolve = |n: &str| -> Option<String> {
-        if let Some(d) = custom.iter().find(|d| d.eq_ignore_ascii_case(n)) {
-            return Some(format!("custom:{}", d.to_ascii_lowercase()));
-        }
-        dye::find_builtin(n).map(|d| d.name.clone())
-    };
+    let resolve = |n: &str| dye_key(n, custom);
     for (name, d) in &a.dyes {
         let p = format!("acquisition.dyes.{name}");
         if resolve(name).is_none() {
@@ -799,10 +792,8 @@ fn check_acquisition(c: &mut Checker, a: &AcquisitionSpec, custom: &[String], us
         let given = a.dyes.iter().any(|(n, d)| {
             d.bleaching_quantum_yield.is_some() && key.is_some() && resolve(n) == key
         });
-        let tabled = custom.iter().all(|d| !d.eq_ignore_ascii_case(u))
-            && dye::find_builtin(u)
-                .and_then(|d| photophysics::lookup(&d.name))
-                .is_some_and(|r| r.bleaching_yield.is_some());
+        let tabled = matches!(&key, Some(DyeKey::Builtin(b))
+            if photophysics::lookup(b).is_some_and(|r| r.bleaching_yield.is_some()));
         if !given && !tabled {
             c.fail(
                 format!("acquisition.dyes.{u}.bleaching_quantum_yield"),

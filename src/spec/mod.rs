@@ -13,6 +13,26 @@ pub use constraints::{validate, MAX_LABEL};
 pub use error::{SpecError, SpecIssue};
 pub use limits::Limits;
 
+/// What a dye name in a job refers to: one of the job's custom dyes (matched ignoring
+/// case; they shadow the built-ins) or a built-in dye by its table name (matched by name
+/// or alias). Two names mean the same dye when their keys are equal; `None`: no such dye.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum DyeKey {
+    Custom(String),
+    Builtin(String),
+}
+
+/// The [`DyeKey`] of `name` in a job whose custom dyes are named `custom`.
+pub fn dye_key<S: AsRef<str>>(name: &str, custom: &[S]) -> Option<DyeKey> {
+    if let Some(c) = custom
+        .iter()
+        .find(|c| c.as_ref().eq_ignore_ascii_case(name))
+    {
+        return Some(DyeKey::Custom(c.as_ref().to_ascii_lowercase()));
+    }
+    crate::physics::dye::find_builtin(name).map(|d| DyeKey::Builtin(d.name.clone()))
+}
+
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
