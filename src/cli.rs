@@ -1,4 +1,4 @@
-//! The command line: `lsfm render | check | specimen | validate | bench | bench-specimen |
+//! The command line: `lsfm render | check | specimen | psf | validate | bench | bench-specimen |
 //! bench-transport | slab | dyes | serve | health | bench-service`.
 
 use crate::files::DataDir;

@@ -320,3 +320,20 @@ fn bench_transport_reports_throughput_fractions_and_the_machine() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--photons: must be within 2–"));
 }
+
+/// Check C11 of `lsfm validate` passes: van de Hulst's slab and the absorbing slab's
+/// closed forms, within 4 standard errors.
+#[test]
+fn check_c11_passes() {
+    let rows = lsfm::commands::checks_transport::check_transport(
+        lsfm::commands::checks::Effort::new(true),
+    );
+    assert_eq!(rows.len(), 4);
+    for r in rows {
+        println!(
+            "{} expected {} measured {} tolerance {:.2e}",
+            r.check, r.expected, r.measured, r.tolerance
+        );
+        assert!(r.pass, "{r:?}");
+    }
+}

@@ -1,4 +1,5 @@
-//! The checks C1–C8 of docs/physics.md §12 as code (`lsfm validate`): each builds its own
+//! The checks C1–C9 of docs/physics.md §12 as code (`lsfm validate`; C10 and C11 are in
+//! checks_diffraction and checks_transport, `run_all` runs them all): each builds its own
 //! scene through the job spec (the same path a user's job takes), renders it, and compares
 //! with the closed form.
 //!
@@ -1037,7 +1038,7 @@ pub fn run_all(quick: bool) -> Report {
     let e = Effort::new(quick);
     let mut checks = Vec::new();
     type Check = fn(Effort) -> Vec<CheckResult>;
-    let all: [(&str, Check); 10] = [
+    let all: [(&str, Check); 11] = [
         ("brightness", check_brightness),
         ("spectrum", check_spectrum),
         ("defocus", check_defocus),
@@ -1048,6 +1049,7 @@ pub fn run_all(quick: bool) -> Report {
         ("camera", check_camera),
         ("photophysics", check_photophysics),
         ("diffraction", super::checks_diffraction::check_diffraction),
+        ("transport", super::checks_transport::check_transport),
     ];
     for (name, f) in all {
         let _s = tracing::info_span!("check", name).entered();
