@@ -94,15 +94,7 @@ fn vectorial_matches_an_independent_richards_wolf_evaluation() {
         let s: f64 = na / 1.33;
         let t = PsfTable::build(PsfModel::Vectorial, s, 12.0);
         let peak = richards_wolf(s, 0.0, 0.0);
-        for &(v, b) in &[
-            (0.0, 0.0),
-            (1.0, 0.0),
-            (2.5, 0.0),
-            (4.0, 0.0),
-            (0.0, 3.0),
-            (2.0, 6.0),
-            (7.0, 10.0),
-        ] {
+        for &(v, b) in &checks_diffraction::VECTORIAL_POINTS {
             let a = v / s;
             let want = richards_wolf(s, a, b);
             let direct = density_direct(PsfModel::Vectorial, s, a, b);

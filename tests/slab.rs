@@ -67,14 +67,7 @@ fn reference_rows() -> Vec<(SlabParams, f64, f64)> {
                         .unwrap_or_else(|_| panic!("{}: bad number in {l:?}", path.display()))
                 })
                 .collect();
-            let p = SlabParams {
-                albedo: f[c[0]],
-                optical_thickness: f[c[1]],
-                g: f[c[2]],
-                n: f[c[3]],
-                n_above: 1.0,
-                n_below: 1.0,
-            };
+            let p = SlabParams::in_air(f[c[0]], f[c[1]], f[c[2]], f[c[3]]);
             (p, f[c[4]], f[c[5]])
         })
         .collect()

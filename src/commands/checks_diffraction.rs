@@ -10,6 +10,18 @@ use serde_json::{json, Value};
 /// Airy's first zero, v = 3.8317.
 const AIRY_ZERO: f64 = 3.831_705_970_207_512;
 
+/// The points (v = a sin α, b) where the vectorial table is compared with quadrature: the
+/// core, the first ring, defocused planes (tests/diffraction.rs uses them too).
+pub const VECTORIAL_POINTS: [(f64, f64); 7] = [
+    (0.0, 0.0),
+    (1.0, 0.0),
+    (2.5, 0.0),
+    (4.0, 0.0),
+    (0.0, 3.0),
+    (2.0, 6.0),
+    (7.0, 10.0),
+];
+
 /// The scene of the rendered row: a 2 µm cube of EGFP under a 32 µm film (0.5 µm
 /// pixels), which holds all the table spreads (20 λ/NA past the geometric disc).
 pub fn cube_job(psf: &str, seed: u64, spp: u32) -> Value {
@@ -68,20 +80,12 @@ pub fn check_diffraction(e: Effort) -> Vec<CheckResult> {
     let s = 1.1 / 1.33;
     let t = PsfTable::build(PsfModel::Vectorial, s, 12.0);
     let peak = density_direct(PsfModel::Vectorial, s, 0.0, 0.0);
-    let worst = [
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (2.5, 0.0),
-        (4.0, 0.0),
-        (0.0, 3.0),
-        (2.0, 6.0),
-        (7.0, 10.0),
-    ]
-    .iter()
-    .map(|&(v, b)| {
-        (t.density(v / s, b) - density_direct(PsfModel::Vectorial, s, v / s, b)).abs() / peak
-    })
-    .fold(0.0, f64::max);
+    let worst = VECTORIAL_POINTS
+        .iter()
+        .map(|&(v, b)| {
+            (t.density(v / s, b) - density_direct(PsfModel::Vectorial, s, v / s, b)).abs() / peak
+        })
+        .fold(0.0, f64::max);
     rows.push(row(
         "10 vectorial table vs quadrature, NA 1.1 water",
         0.0,

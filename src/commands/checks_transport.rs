@@ -16,17 +16,6 @@ const VAN_DE_HULST: (f64, f64) = (0.09739, 0.66096);
 /// The tables' own precision: their last digit.
 const TABLE_PRECISION: f64 = 1e-5;
 
-fn params(albedo: f64, b: f64, g: f64, n: f64) -> SlabParams {
-    SlabParams {
-        albedo,
-        optical_thickness: b,
-        g,
-        n,
-        n_above: 1.0,
-        n_below: 1.0,
-    }
-}
-
 fn run(p: SlabParams, photons: u64) -> SlabFractions {
     // the parameters are ours: a refusal is a defect of this module
     slab::run(p, photons, 0)
@@ -37,7 +26,7 @@ fn run(p: SlabParams, photons: u64) -> SlabFractions {
 pub fn check_transport(e: Effort) -> Vec<CheckResult> {
     let photons = if e.seeds >= 16 { 1_000_000 } else { 200_000 };
     let mut rows = Vec::new();
-    let f = run(params(0.9, 2.0, 0.75, 1.0), photons);
+    let f = run(SlabParams::in_air(0.9, 2.0, 0.75, 1.0), photons);
     for (name, got, want) in [
         (
             "11 slab R, a 0.9 b 2 g 0.75 n 1 (van de Hulst)",
@@ -61,7 +50,7 @@ pub fn check_transport(e: Effort) -> Vec<CheckResult> {
     // a pure absorber of index 1.4 in air: every photon stays on the normal, so the slab
     // is a Fabry–Perot of intensities (eq. (62)): T = (1 − R)² e^{−b} / (1 − R² e^{−2b}),
     // R_total = R + (1 − R)² R e^{−2b} / (1 − R² e^{−2b}), R the face's reflectance
-    let p = params(0.0, 1.0, 0.0, 1.4);
+    let p = SlabParams::in_air(0.0, 1.0, 0.0, 1.4);
     let r = reflectance(1.0, 1.4, 1.0);
     let e2 = (-2.0 * p.optical_thickness).exp();
     let t_want = (1.0 - r) * (1.0 - r) * (-p.optical_thickness).exp() / (1.0 - r * r * e2);

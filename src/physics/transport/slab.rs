@@ -26,6 +26,21 @@ pub struct SlabParams {
     pub n_below: f64,
 }
 
+impl SlabParams {
+    /// A slab of `albedo`, optical thickness `b`, anisotropy `g` and index `n` with air
+    /// (n = 1) above and below.
+    pub fn in_air(albedo: f64, b: f64, g: f64, n: f64) -> Self {
+        SlabParams {
+            albedo,
+            optical_thickness: b,
+            g,
+            n,
+            n_above: 1.0,
+            n_below: 1.0,
+        }
+    }
+}
+
 /// Which of the [`SlabParams`] is out of range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SlabParam {
@@ -294,14 +309,7 @@ mod tests {
     use crate::rng::hash_key;
 
     fn params(albedo: f64, b: f64, g: f64, n: f64) -> SlabParams {
-        SlabParams {
-            albedo,
-            optical_thickness: b,
-            g,
-            n,
-            n_above: 1.0,
-            n_below: 1.0,
-        }
+        SlabParams::in_air(albedo, b, g, n)
     }
 
     fn run(p: SlabParams, photons: u64, seed: u64) -> SlabCounts {
