@@ -158,25 +158,32 @@ where
         source,
     };
     let tmp = path.with_extension("tif.tmp");
-    let file = std::fs::File::create(&tmp).map_err(io)?;
-    let mut out = BufWriter::new(file);
-    let xml = ome_xml(m, type_name);
-    let bytes = m.size.iter().map(|&x| x as u64).product::<u64>()
-        * m.channels.len() as u64
-        * std::mem::size_of::<C::Inner>() as u64;
-    if needs_bigtiff(bytes) {
-        let mut enc =
-            TiffEncoder::<_, TiffKindBig>::new_big(&mut out).map_err(|e| encode_err(&what, e))?;
-        write_planes::<_, _, C>(&mut enc, m, &xml, &mut plane, &what)?;
-    } else {
-        let mut enc =
-            TiffEncoder::<_, TiffKindStandard>::new(&mut out).map_err(|e| encode_err(&what, e))?;
-        write_planes::<_, _, C>(&mut enc, m, &xml, &mut plane, &what)?;
+    let written = (|| {
+        let file = std::fs::File::create(&tmp).map_err(io)?;
+        let mut out = BufWriter::new(file);
+        let xml = ome_xml(m, type_name);
+        let bytes = m.size.iter().map(|&x| x as u64).product::<u64>()
+            * m.channels.len() as u64
+            * std::mem::size_of::<C::Inner>() as u64;
+        if needs_bigtiff(bytes) {
+            let mut enc = TiffEncoder::<_, TiffKindBig>::new_big(&mut out)
+                .map_err(|e| encode_err(&what, e))?;
+            write_planes::<_, _, C>(&mut enc, m, &xml, &mut plane, &what)?;
+        } else {
+            let mut enc = TiffEncoder::<_, TiffKindStandard>::new(&mut out)
+                .map_err(|e| encode_err(&what, e))?;
+            write_planes::<_, _, C>(&mut enc, m, &xml, &mut plane, &what)?;
+        }
+        let file = out.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        drop(file);
+        std::fs::rename(&tmp, path).map_err(io)
+    })();
+    // a failed write (a full disk, say) leaves neither half a file nor the space it took
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
-    let file = out.into_inner().map_err(|e| io(e.into_error()))?;
-    file.sync_all().map_err(io)?;
-    drop(file);
-    std::fs::rename(&tmp, path).map_err(io)
+    written
 }
 
 /// Writes a float32 stack.
@@ -288,4 +295,33 @@ pub fn write_stack(
     plane: impl FnMut(usize, usize) -> Vec<f32>,
 ) -> Result<(), OutputError> {
     write_f32(path, m, plane)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A write that fails part-way (here a plane of the wrong size, which the encoder
+    /// refuses) leaves neither the file nor its temporary file behind.
+    #[test]
+    fn a_failed_write_leaves_no_file() {
+        let dir = std::env::temp_dir().join(format!("lsfm-ometiff-fail-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("x.ome.tif");
+        let m = OmeMeta {
+            name: "x".into(),
+            size: [4, 4, 2],
+            channels: vec![OmeChannel {
+                name: "c".into(),
+                emission_nm: None,
+                excitation_nm: None,
+            }],
+            physical_um: [1.0; 3],
+        };
+        let r = write_f32(&path, &m, |_, z| vec![0.0; if z == 0 { 16 } else { 3 }]);
+        assert!(r.is_err());
+        assert!(!path.exists());
+        assert!(!path.with_extension("tif.tmp").exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
