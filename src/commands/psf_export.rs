@@ -6,10 +6,9 @@
 
 use crate::files::{err, BuildError, DataDir};
 use crate::output::ometiff::{self, OmeChannel, OmeMeta};
-use crate::output::OutputError;
+use crate::output::{write_atomic, OutputError};
 use crate::physics::psf::{effective_fwhm, PsfModel, PsfTable, MAX_TABLE_WORK};
-use crate::physics::spectrum::{bin_wavelength, N_BINS};
-use crate::scene::{optics, Optics};
+use crate::scene::optics;
 use crate::spec::JobSpec;
 use serde_json::{json, Value};
 use std::path::Path;
@@ -32,28 +31,6 @@ pub enum PsfExportError {
     Output(#[from] OutputError),
 }
 
-/// One channel's detected spectrum per emitted photon: Σ_d σ_d(λ_ex) φ_d em_d(λ) F(λ) Q(λ),
-/// the emission part normalised to one photon (eq. (80)'s weights, with their sum).
-fn detected_spectrum(o: &Optics, channel: usize) -> Vec<(f64, f64)> {
-    let c = &o.channels[channel];
-    let emitted: Vec<f64> = (0..N_BINS)
-        .map(|b| {
-            o.dyes
-                .iter()
-                .map(|d| d.sigma(c.lambda_ex_nm) * d.phi * d.emission.bin(b))
-                .sum()
-        })
-        .collect();
-    let total: f64 = emitted.iter().sum();
-    let (f, q) = (c.transmission.values(), o.qe.values());
-    (0..N_BINS)
-        .map(|b| {
-            let w = if total > 0.0 { emitted[b] / total } else { 0.0 };
-            (bin_wavelength(b), w * f[b] * q[b])
-        })
-        .collect()
-}
-
 /// Writes `psf.ome.tif` (channels × z × y × x, float32) and `psf.json` into `out`; returns
 /// the JSON.
 pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfExportError> {
@@ -69,8 +46,10 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
     let sin_alpha = o.objective.sin2_theta_max().sqrt();
     let tan_alpha = sin_alpha / (1.0 - sin_alpha * sin_alpha).sqrt();
     let a = o.objective.pixel_um();
-    let spectra: Vec<Vec<(f64, f64)>> = (0..o.channels.len())
-        .map(|c| detected_spectrum(&o, c))
+    let spectra: Vec<Vec<(f64, f64)>> = o
+        .channels
+        .iter()
+        .map(|c| c.detected_spectrum(&o.dyes, &o.qe))
         .collect();
     let fwhm: Vec<(f64, f64)> = spectra
         .iter()
@@ -153,10 +132,7 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
         })).collect::<Vec<_>>(),
     });
     let text = serde_json::to_string_pretty(&summary).unwrap_or_default();
-    std::fs::write(out.join("psf.json"), text).map_err(|source| OutputError::Io {
-        path: out.join("psf.json"),
-        source,
-    })?;
+    write_atomic(&out.join("psf.json"), text.as_bytes())?;
     Ok(summary)
 }
 

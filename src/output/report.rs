@@ -6,7 +6,7 @@
 //! written when a run ends (or assembled from the records on demand, [`JobReport::load`]).
 
 use crate::physics::psf::{effective_fwhm, PsfModel};
-use crate::physics::spectrum::{bin_wavelength, LAMBDA_MIN_NM, N_BINS, STEP_NM};
+use crate::physics::spectrum::{LAMBDA_MIN_NM, STEP_NM};
 use crate::render::acquisition::{ActiveFraction, SectionSpectra};
 use crate::render::SectionResult;
 use crate::scene::Scene;
@@ -158,22 +158,11 @@ impl PsfInfo {
             };
         };
         let o = &scene.objective;
-        let q = scene.qe.values();
         let channels = scene
             .channels
             .iter()
             .map(|c| {
-                let f = c.transmission.values();
-                let weights: Vec<(f64, f64)> = (0..N_BINS)
-                    .map(|b| {
-                        let w: f64 = scene
-                            .dyes
-                            .iter()
-                            .map(|d| d.sigma(c.lambda_ex_nm) * d.phi * d.emission.bin(b))
-                            .sum();
-                        (bin_wavelength(b), w * f[b] * q[b])
-                    })
-                    .collect();
+                let weights = c.detected_spectrum(&scene.dyes, &scene.qe);
                 let (lateral, axial) =
                     effective_fwhm(table.model, table.sin_alpha, o.immersion_index, &weights);
                 PsfChannelInfo {

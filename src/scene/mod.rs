@@ -13,7 +13,7 @@ use crate::physics::objective::Objective;
 use crate::physics::photophysics::DyePhotophysics;
 use crate::physics::psf::PsfTable;
 use crate::physics::sheet::{Sheet, SheetGeometry};
-use crate::physics::spectrum::Spectrum;
+use crate::physics::spectrum::{bin_wavelength, Spectrum, N_BINS};
 use crate::specimen::{Grid, Medium};
 
 /// One acquisition channel as the renderer sees it.
@@ -29,6 +29,29 @@ pub struct Channel {
     pub filter: Filter,
     /// F(λ) per bin.
     pub transmission: Spectrum,
+}
+
+impl Channel {
+    /// The channel's detected spectrum per emitted photon, (λ, weight) per bin: the
+    /// emission of `dyes` under this channel's excitation, Σ_d σ_d(λ_ex) φ_d em_d(λ),
+    /// normalised to one photon, times F(λ) Q(λ) (the weights of docs/physics.md, eq. (80)).
+    pub fn detected_spectrum(&self, dyes: &[Dye], qe: &Spectrum) -> Vec<(f64, f64)> {
+        let emitted: Vec<f64> = (0..N_BINS)
+            .map(|b| {
+                dyes.iter()
+                    .map(|d| d.sigma(self.lambda_ex_nm) * d.phi * d.emission.bin(b))
+                    .sum()
+            })
+            .collect();
+        let total: f64 = emitted.iter().sum();
+        let (f, q) = (self.transmission.values(), qe.values());
+        (0..N_BINS)
+            .map(|b| {
+                let w = if total > 0.0 { emitted[b] / total } else { 0.0 };
+                (bin_wavelength(b), w * f[b] * q[b])
+            })
+            .collect()
+    }
 }
 
 /// Everything the renderer needs, with no trace of JSON.
