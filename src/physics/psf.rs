@@ -182,6 +182,10 @@ pub struct TablePlan {
     pub radii: usize,
     pub nodes: usize,
     pub work: f64,
+    /// Plane and radial steps, in b and a; tan α.
+    pub db: f64,
+    pub da: f64,
+    pub tan_alpha: f64,
 }
 
 impl PsfTable {
@@ -206,6 +210,9 @@ impl PsfTable {
             radii,
             nodes,
             work,
+            db,
+            da,
+            tan_alpha,
         }
     }
 
@@ -216,9 +223,7 @@ impl PsfTable {
         use rayon::prelude::*;
         let plan = Self::plan(model, sin_alpha, b_max);
         let cos_alpha = (1.0 - sin_alpha * sin_alpha).sqrt();
-        let tan_alpha = sin_alpha / cos_alpha;
-        let db = PHASE_STEP / (1.0 - cos_alpha);
-        let da = DV / sin_alpha;
+        let (db, da, tan_alpha) = (plan.db, plan.da, plan.tan_alpha);
         let pupil = Pupil::new(model, sin_alpha, plan.nodes);
         let nodes = plan.nodes;
         // the Bessel factors J_m(a_i sin θ_n) times the pupil's weights, per order
