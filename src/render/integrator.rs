@@ -234,6 +234,18 @@ impl<'a> ChannelPass<'a> {
         let w = rng.direction(&self.cone);
         let b = alias.sample(rng.wavelength());
         let inv = [1.0 / w[0], 1.0 / w[1], 1.0 / w[2]];
+        if self.psf.is_some() {
+            // the diffraction estimator draws its own emitter and clips from it
+            return Some(CameraRay {
+                q,
+                w,
+                inv,
+                span: (0.0, 0.0),
+                s_exit: 0.0,
+                b,
+                rng,
+            });
+        }
         // emission range: the sheet's support in z, the sheet's height in y, the block
         let exc = self.exc;
         let all = (f64::NEG_INFINITY, f64::INFINITY);
