@@ -11,12 +11,9 @@
 
 use crate::common;
 
-use common::{exr_channel, run_lsfm, scratch, set, sole_issue};
-use lsfm::files::DataDir;
-use lsfm::job;
+use common::{exr_channel, render_fresh, run_lsfm, scratch, set, sole_issue};
 use lsfm::physics::dye::find_builtin;
 use lsfm::physics::units::number_density;
-use lsfm::render::Control;
 use lsfm::spec::Limits;
 use serde_json::{json, Value};
 use std::path::Path;
@@ -55,19 +52,6 @@ fn bleaching(job: &mut Value, yield_: f64) {
     );
 }
 
-/// Renders `job` into a fresh directory; its summary.json.
-fn render(job: &Value, name: &str) -> (Value, std::path::PathBuf) {
-    let dir = scratch(name);
-    let mut p = job::prepare(
-        &job.to_string(),
-        &Limits::default(),
-        &DataDir::confined(&dir),
-    )
-    .expect("valid job");
-    job::run_to_dir(&mut p, &dir, &Control::default(), false, |_| {}).expect("renders");
-    (common::read_json(&dir.join("summary.json")), dir)
-}
-
 fn emitted(summary: &Value) -> Vec<f64> {
     summary["sections"]
         .as_array()
@@ -100,7 +84,7 @@ fn repeated_exposures_of_one_layer_decay_as_the_closed_form() {
     let (photons, yield_) = (1e14, 1e-5);
     let mut j = layer_job(2.0, 4.0, photons, &[0.0, 0.0, 0.0, 0.0, 0.0]);
     bleaching(&mut j, yield_);
-    let (summary, _) = render(&j, "bleach-repeat");
+    let (summary, _) = render_fresh(&j, "bleach-repeat");
     let f = photons / (H * 4.0);
     let (sigma, phi, s) = egfp(f);
     // eqs. (69)–(71): x = φ_b σ s F per exposure; exposure j emits φ N V (1 − e^{−x}) e^{−jx} / φ_b
@@ -146,7 +130,7 @@ fn two_stacks_in_opposite_order_differ_as_the_dose_map_says() {
         let mut j = layer_job(8.0, 3.0, photons, &z);
         bleaching(&mut j, yield_);
         set(&mut j, "/stack/order", json!(name));
-        let (summary, _) = render(&j, &format!("bleach-{name}"));
+        let (summary, _) = render_fresh(&j, &format!("bleach-{name}"));
         assert_eq!(summary["photophysics"]["order"], json!(order));
         let got = emitted(&summary);
         for (pos, &k) in order.iter().enumerate() {
@@ -190,7 +174,7 @@ fn the_emission_saturates_as_the_closed_form_from_a_thousandth_to_ten_times_satu
     for ratio in [1e-3, 1e-2, 0.1, 1.0, 10.0] {
         let f = ratio * f_sat;
         let j = layer_job(2.0, 4.0, f * H * 4.0, &[0.0]);
-        let (summary, _) = render(&j, &format!("saturation-{ratio}"));
+        let (summary, _) = render_fresh(&j, &format!("saturation-{ratio}"));
         let e = emitted(&summary)[0];
         let expect = phi * n_v * sigma * f / (1.0 + f / f_sat);
         assert!(close(e, expect, TOL), "F = {ratio} F_sat: {e} vs {expect}");
@@ -214,7 +198,7 @@ fn the_camera_sees_the_effective_density_of_the_exposure() {
     let z = [0.0, 0.0, 0.0];
     let mut j = layer_job(2.0, 4.0, photons, &z);
     bleaching(&mut j, yield_);
-    let (_, dir) = render(&j, "bleach-camera");
+    let (_, dir) = render_fresh(&j, "bleach-camera");
     let f = photons / (H * 4.0);
     let (sigma, _, s) = egfp(f);
     let x = yield_ * sigma * s * f;
@@ -223,7 +207,7 @@ fn the_camera_sees_the_effective_density_of_the_exposure() {
         let mut lin = layer_job(2.0, 4.0, photons, &z);
         set(&mut lin, "/specimen/objects/0/concentration_uM", json!(c));
         set(&mut lin, "/acquisition", json!({ "saturation": false }));
-        let (_, ldir) = render(&lin, &format!("bleach-camera-linear-{k}"));
+        let (_, ldir) = render_fresh(&lin, &format!("bleach-camera-linear-{k}"));
         let (a, b) = (image(&dir, k), image(&ldir, k));
         let peak = b.iter().copied().fold(0.0f32, f32::max) as f64;
         assert!(peak > 0.0);
@@ -241,7 +225,7 @@ fn a_resumed_bleaching_job_replays_the_exposures_before_and_writes_the_same_byte
     let mut j = layer_job(8.0, 3.0, 2e14, &[-1.5, -0.5, 0.5, 1.5]);
     bleaching(&mut j, 1e-5);
     set(&mut j, "/stack/order", json!([2, 0, 3, 1]));
-    let (_, full) = render(&j, "bleach-resume-full");
+    let (_, full) = render_fresh(&j, "bleach-resume-full");
     let dir = scratch("bleach-resume");
     std::fs::write(dir.join("job.json"), j.to_string()).expect("write");
     let job_path = dir.join("job.json");
@@ -298,8 +282,8 @@ fn with_bleaching_and_saturation_off_an_exposure_changes_nothing() {
     );
     let mut none = j.clone();
     common::remove(&mut none, "/exposure_s");
-    let (_, a) = render(&off, "linear-off");
-    let (_, b) = render(&none, "linear-none");
+    let (_, a) = render_fresh(&off, "linear-off");
+    let (_, b) = render_fresh(&none, "linear-none");
     for k in 0..2 {
         let name = format!("section-{k:04}.exr");
         assert_eq!(
@@ -309,7 +293,7 @@ fn with_bleaching_and_saturation_off_an_exposure_changes_nothing() {
         );
     }
     // and saturation on changes them (it is modelled)
-    let (_, c) = render(&j, "linear-saturating");
+    let (_, c) = render_fresh(&j, "linear-saturating");
     assert_ne!(
         std::fs::read(a.join("section-0000.exr")).ok(),
         std::fs::read(c.join("section-0000.exr")).ok()

@@ -71,6 +71,20 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// Renders `job` in process into a fresh scratch directory named `name`: its summary.json
+/// and the directory.
+pub fn render_fresh(job: &Value, name: &str) -> (Value, PathBuf) {
+    let dir = scratch(name);
+    let mut p = lsfm::job::prepare(
+        &job.to_string(),
+        &Limits::default(),
+        &lsfm::files::DataDir::confined(&dir),
+    )
+    .expect("valid job");
+    lsfm::job::run_to_dir(&mut p, &dir, &Default::default(), false, |_| {}).expect("renders");
+    (read_json(&dir.join("summary.json")), dir)
+}
+
 /// The reference data directory of `LSFM_REFERENCE_DIR`. Tests that call this are marked
 /// `#[cfg_attr(not(lsfm_reference_data), ignore = …)]` (build.rs sets the cfg when the
 /// variable is set at build time), so here it must be there: a missing or wrong directory
