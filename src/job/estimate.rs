@@ -20,7 +20,8 @@ pub const NS_PER_SAMPLE: f64 = 170.0;
 pub struct Estimate {
     /// Voxels of the specimen's block.
     pub voxels: u64,
-    /// Samples over the whole stack: pixels × samples per pixel × sections × channels.
+    /// Samples over the whole stack: pixels × samples per pixel × sections × channels ×
+    /// sheets (two with a two-sided sheet).
     pub samples: u64,
     /// The grid's brick table (allocated whatever the specimen holds).
     pub grid_table_bytes: u64,
@@ -58,7 +59,8 @@ impl Estimate {
                 * o.height as u64
                 * spec.sampling.samples_per_pixel as u64
                 * sections.len() as u64
-                * optics.channels.len() as u64,
+                * optics.channels.len() as u64
+                * optics.sheet.sides.sheets() as u64,
             grid_table_bytes: table,
             grid_bytes_at_most: table
                 .saturating_add(fp.bricks_at_most.saturating_mul(2 * Grid::BRICK_BYTES)),
@@ -66,11 +68,19 @@ impl Estimate {
                 .saturating_add(fp.bricks_at_least.saturating_mul(Grid::BRICK_BYTES)),
             grid_from_spec_alone: fp.from_spec_alone,
             // with bleaching, each cell's survival (a slot and a factor, 16 bytes) beside it
+            // both sides lit at once hold a field each
             field_bytes: field_bytes_max(&block, &optics.channels, &sections)
-                .saturating_mul(if spec.acquisition.bleaching { 2 } else { 1 }),
+                .saturating_mul(if spec.acquisition.bleaching { 2 } else { 1 })
+                .saturating_mul(
+                    optics.sheet.sides.sheets() as u64 / optics.sheet.sides.exposures() as u64,
+                ),
             // the film, and an sCMOS camera's maps beside it
-            film_bytes: film_bytes(o.width, o.height, optics.channels.len())
-                + optics.noise.as_ref().map_or(0, |n| n.sensor.map_bytes()),
+            film_bytes: film_bytes(
+                o.width,
+                o.height,
+                optics.channels.len(),
+                optics.sheet.sides.sheets(),
+            ) + optics.noise.as_ref().map_or(0, |n| n.sensor.map_bytes()),
         }
     }
 

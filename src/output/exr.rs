@@ -74,6 +74,12 @@ pub fn section_exr_bytes(r: &SectionResult) -> std::result::Result<Vec<u8>, Outp
                 FlatSamples::F32(counts.clone()),
             ));
         }
+        for side in &c.sides {
+            list.push(AnyChannel::new(
+                format!("{}.{}", c.name, side.from.layer()).as_str(),
+                FlatSamples::F32(side.expected_e.clone()),
+            ));
+        }
     }
     list.push(AnyChannel::new("label", FlatSamples::U32(r.label.clone())));
     encode(

@@ -28,6 +28,47 @@ pub enum Propagation {
     MinusX,
 }
 
+/// Which sides light the specimen and, with two, how their images become one
+/// (docs/physics.md §17).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sides {
+    /// One sheet, travelling along [`SheetGeometry::propagation`].
+    One,
+    /// Two opposed sheets of the same shape and photons, one entering at each face.
+    Both(Fusion),
+}
+
+/// How a two-sided sheet's sides make one image (docs/physics.md §17).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fusion {
+    /// Both lit at once: one exposure, irradiance E₊ + E₋ (eq. (81)).
+    Simultaneous,
+    /// Two exposures, one per side, added pixel by pixel.
+    Sum,
+    /// Two exposures averaged pixel by pixel.
+    Mean,
+    /// Two exposures weighted per pixel by their local contrast at scale σ₁ (eq. (82)).
+    Contrast { sigma_px: f64 },
+}
+
+impl Sides {
+    /// Whether the two sides are two exposures (fused afterwards) rather than one.
+    pub fn exposures(&self) -> usize {
+        match self {
+            Sides::Both(f) if *f != Fusion::Simultaneous => 2,
+            _ => 1,
+        }
+    }
+
+    /// Sheets lit over the section: 2 with both sides, whether at once or one after the other.
+    pub fn sheets(&self) -> usize {
+        match self {
+            Sides::One => 1,
+            Sides::Both(_) => 2,
+        }
+    }
+}
+
 /// A light sheet of one excitation line (N_ph is carried by the channel): what the renderer
 /// reads, resolved per channel by [`SheetGeometry::for_channel`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,6 +77,9 @@ pub struct Sheet {
     pub height_um: f64,
     pub center_y_um: f64,
     pub propagation: Propagation,
+    /// The half-angle θ_p of the pivot sweep in the xy plane, radians; 0 for a sheet that
+    /// does not pivot (docs/physics.md §18).
+    pub pivot_rad: f64,
 }
 
 /// The profile of a job's sheet before a channel's excitation wavelength is known: the
@@ -56,7 +100,11 @@ pub struct SheetGeometry {
     pub shape: SheetShape,
     pub height_um: f64,
     pub center_y_um: f64,
+    /// The direction of the one sheet, or of the first of two (the one entering at −x).
     pub propagation: Propagation,
+    pub sides: Sides,
+    /// The pivot sweep's half-angle, radians (0: none).
+    pub pivot_rad: f64,
 }
 
 /// The Rayleigh range x_R = π w₀² n / λ_ex of a Gaussian beam of waist w₀ in a medium of
@@ -117,6 +165,7 @@ impl SheetGeometry {
             height_um: self.height_um,
             center_y_um: self.center_y_um,
             propagation: self.propagation,
+            pivot_rad: self.pivot_rad,
         }
     }
 
@@ -127,6 +176,18 @@ impl SheetGeometry {
 }
 
 impl Sheet {
+    /// The same sheet entering from the opposite face (the other side of a two-sided
+    /// sheet: the same shape, height and photons; docs/physics.md §17).
+    pub fn reversed(&self) -> Sheet {
+        Sheet {
+            propagation: match self.propagation {
+                Propagation::PlusX => Propagation::MinusX,
+                Propagation::MinusX => Propagation::PlusX,
+            },
+            ..*self
+        }
+    }
+
     /// Beam radius w(x) = w₀ √(1 + ((x − x_f)/x_R)²) (Gaussian), or half the slab (uniform).
     pub fn w(&self, x: f64) -> f64 {
         match self.profile {
@@ -293,6 +354,7 @@ mod tests {
             height_um: 100.0,
             center_y_um: 0.0,
             propagation: Propagation::PlusX,
+            pivot_rad: 0.0,
         }
     }
 

@@ -5,9 +5,12 @@
 
 use super::adaptive;
 use super::excitation::Excitation;
+use super::exposure::{exposures, fields, Exposure};
 use super::film::{render_tile, tiles, TileResult};
+use super::fusion;
 use super::integrator::ChannelPass;
 use crate::physics::noise;
+use crate::physics::sheet::{Propagation, Sides};
 use crate::physics::spectrum::N_BINS;
 use crate::scene::Scene;
 use rayon::prelude::*;
@@ -148,6 +151,9 @@ pub struct ChannelImage {
     pub expected_e: Vec<f32>,
     /// Camera counts (ADU) when the job has a noise model.
     pub counts: Option<Vec<f32>>,
+    /// With a two-sided sheet: each side's expected photoelectrons alone, −x side first
+    /// (docs/formats.md: the `<channel>.from_minus_x` layers); empty with one side.
+    pub sides: Vec<SideImage>,
     pub spectra: SectionSpectra,
     pub emitted_photons: f64,
     pub detected_photoelectrons: f64,
@@ -164,6 +170,30 @@ pub struct ChannelImage {
     /// Photons absorbed per molecule over the exposure at the brightest voxel.
     pub max_absorbed_per_molecule: f64,
     pub warnings: Vec<String>,
+}
+
+/// The face a sheet enters from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SheetSide {
+    MinusX,
+    PlusX,
+}
+
+impl SheetSide {
+    /// The EXR layer suffix of this side's image.
+    pub fn layer(&self) -> &'static str {
+        match self {
+            SheetSide::MinusX => "from_minus_x",
+            SheetSide::PlusX => "from_plus_x",
+        }
+    }
+}
+
+/// One side's image of a two-sided sheet: the expected photoelectrons it alone gives.
+#[derive(Clone, Debug)]
+pub struct SideImage {
+    pub from: SheetSide,
+    pub expected_e: Vec<f32>,
 }
 
 /// A dye's active fraction: its molecules not yet bleached over those before the first
@@ -198,6 +228,7 @@ pub fn samples_per_section(scene: &Scene) -> u64 {
         * scene.objective.height as u64
         * scene.samples_per_pixel as u64
         * scene.channels.len() as u64
+        * scene.sheet.sides.sheets() as u64
 }
 
 /// Renders section `k` of the stack with the concentrations the scene holds now (an
@@ -211,14 +242,19 @@ pub fn render_section(
     let _e = span.enter();
     let t0 = Instant::now();
     let mut channels = Vec::new();
-    for c in 0..scene.channels.len() {
-        channels.push(render_channel(scene, k, c, z_s, ctl)?.0);
+    for (c, ch) in scene.channels.iter().enumerate() {
+        let tc = Instant::now();
+        let mut shots = Vec::new();
+        for e in exposures(scene, ch) {
+            shots.push(render_exposure(scene, k, c, z_s, e, ctl)?.0);
+        }
+        channels.push(channel_image(scene, k, c, shots, tc));
     }
     Ok(finish_section(scene, k, channels, t0, ctl))
 }
 
-/// Renders section `k`, each channel's exposure bleaching the dye before the next
-/// (docs/physics.md, eq. (70)).
+/// Renders section `k`, each exposure bleaching the dye before the next (docs/physics.md,
+/// eq. (70)).
 fn render_section_bleaching(
     scene: &mut Scene,
     k: usize,
@@ -229,9 +265,14 @@ fn render_section_bleaching(
     let t0 = Instant::now();
     let mut channels = Vec::new();
     for c in 0..scene.channels.len() {
-        let (image, survival) = render_channel(scene, k, c, z_s, ctl)?;
-        scene.grid.scale_slots(&survival);
-        channels.push(image);
+        let tc = Instant::now();
+        let mut shots = Vec::new();
+        for e in exposures(scene, &scene.channels[c]) {
+            let (shot, survival) = render_exposure(scene, k, c, z_s, e, ctl)?;
+            scene.grid.scale_slots(&survival);
+            shots.push(shot);
+        }
+        channels.push(channel_image(scene, k, c, shots, tc));
     }
     Ok(finish_section(scene, k, channels, t0, ctl))
 }
@@ -242,8 +283,10 @@ fn replay_exposures(scene: &mut Scene, k: usize) {
     let z_s = scene.sections_z[k];
     let _span = tracing::debug_span!("replay_exposure", k, z_um = z_s).entered();
     for c in 0..scene.channels.len() {
-        let survival = Excitation::compute(scene, &scene.channels[c], z_s).survival;
-        scene.grid.scale_slots(&survival);
+        for e in exposures(scene, &scene.channels[c]) {
+            let survival = fields(scene, &scene.channels[c], e, z_s).1;
+            scene.grid.scale_slots(&survival);
+        }
     }
 }
 
@@ -257,48 +300,113 @@ fn section_span(scene: &Scene, k: usize) -> Result<(f64, tracing::Span), RenderE
     Ok((z_s, tracing::info_span!("section", k, z_um = z_s)))
 }
 
-/// Channel c of section k: its excitation field, the camera pass, the spectra, the camera
-/// counts, and (with bleaching) the survival the exposure leaves in each voxel it reached.
-fn render_channel(
+/// The camera pass over one excitation field: each pixel's mean and squared error, the
+/// film spectra, the samples taken and the voxels they looked at.
+struct Lit {
+    means: Vec<f64>,
+    error2: Vec<f64>,
+    spectra: SectionSpectra,
+    /// The means' sum, in tile order.
+    detected: f64,
+    samples: u64,
+    visited: u64,
+}
+
+/// One exposure of a channel: the sum of its fields' passes, each field's image (its
+/// side's, for the per-side layers), and what the fields emitted and absorbed.
+struct Shot {
+    lit: Lit,
+    sides: Vec<(Propagation, Vec<f64>)>,
+    emitted: f64,
+    max_absorbed: f64,
+    max_absorbed_linear: f64,
+}
+
+/// Exposure `e` of channel c in section k: its fields, the camera pass over each (with
+/// the channel's sample keys, so a side renders as the one-sided job from its face does),
+/// and the survival it leaves (with bleaching).
+fn render_exposure(
     scene: &Scene,
     k: usize,
     c: usize,
     z_s: f64,
+    e: Exposure,
     ctl: &Control,
-) -> Result<(ChannelImage, Vec<(usize, f64)>), RenderError> {
+) -> Result<(Shot, Vec<(usize, f64)>), RenderError> {
+    let ch = &scene.channels[c];
+    let tc = Instant::now();
+    let (excs, survival) = fields(scene, ch, e, z_s);
+    let mut shot: Option<Shot> = None;
+    for exc in &excs {
+        tracing::debug!(
+            channel = %ch.name,
+            layout = ?exc.field.layout(),
+            field_mib = exc.field.memory_bytes() as f64 / (1u64 << 20) as f64,
+            seconds = tc.elapsed().as_secs_f64(),
+            "excitation field built"
+        );
+        let lit = light(scene, k, c, exc, ctl)?;
+        let side = (exc.sheet.propagation, lit.means.clone());
+        match &mut shot {
+            None => {
+                shot = Some(Shot {
+                    lit,
+                    sides: vec![side],
+                    emitted: exc.emitted_total(),
+                    max_absorbed: exc.max_absorbed_per_molecule,
+                    max_absorbed_linear: exc.max_absorbed_linear,
+                })
+            }
+            Some(s) => {
+                // lit at once: the passes share their sample keys, so their errors are
+                // bounded by full correlation, σ ≤ σ₁ + σ₂; a molecule absorbs from both
+                for (i, m) in lit.means.iter().enumerate() {
+                    s.lit.means[i] += m;
+                    let e = s.lit.error2[i].sqrt() + lit.error2[i].sqrt();
+                    s.lit.error2[i] = e * e;
+                }
+                s.lit.spectra.add(&lit.spectra);
+                s.lit.detected += lit.detected;
+                s.lit.samples += lit.samples;
+                s.lit.visited += lit.visited;
+                s.sides.push(side);
+                s.emitted += exc.emitted_total();
+                s.max_absorbed += exc.max_absorbed_per_molecule;
+                s.max_absorbed_linear += exc.max_absorbed_linear;
+            }
+        }
+    }
+    let shot = shot.ok_or(RenderError::Cancelled)?;
+    Ok((shot, survival))
+}
+
+/// The camera pass of channel c in section k over the field `exc`.
+fn light(
+    scene: &Scene,
+    k: usize,
+    c: usize,
+    exc: &Excitation,
+    ctl: &Control,
+) -> Result<Lit, RenderError> {
     let ch = &scene.channels[c];
     let (w, h) = (scene.objective.width, scene.objective.height);
-    let tile_list = tiles(w, h);
-    let tc = Instant::now();
-    let mut exc = Excitation::compute(scene, ch, z_s);
-    tracing::debug!(
-        channel = %ch.name,
-        layout = ?exc.field.layout(),
-        field_mib = exc.field.memory_bytes() as f64 / (1u64 << 20) as f64,
-        seconds = tc.elapsed().as_secs_f64(),
-        "excitation field built"
-    );
-    let survival = std::mem::take(&mut exc.survival);
-    let pass = ChannelPass::new(scene, ch, &exc, scene.focal_z(k));
+    let pass = ChannelPass::new(scene, ch, exc, scene.focal_z(k));
     let keys = (scene.seed, k as u64, c as u64);
-    let results = render_tiles(scene, &pass, keys, &tile_list, ctl)?;
-    let mut image = vec![0f32; (w * h) as usize];
+    let results = render_tiles(scene, &pass, keys, &tiles(w, h), ctl)?;
     let mut means = vec![0f64; (w * h) as usize];
     let mut error2 = vec![0f64; (w * h) as usize];
     let mut spectra = SectionSpectra::zero();
-    let mut detected = 0.0;
     let mut visited = 0u64;
     let mut samples = 0u64;
+    let mut detected = 0.0;
     for t in results {
         visited += t.voxels_visited;
         samples += t.w as u64 * t.h as u64 * t.samples_per_pixel as u64;
         for ty in 0..t.h {
             for tx in 0..t.w {
-                let v = t.pixels[(ty * t.w + tx) as usize];
-                detected += v;
                 let i = ((t.y0 + ty) * w + t.x0 + tx) as usize;
-                image[i] = v as f32;
-                means[i] = v;
+                means[i] = t.pixels[(ty * t.w + tx) as usize];
+                detected += means[i];
                 error2[i] = t.error2[(ty * t.w + tx) as usize];
             }
         }
@@ -312,12 +420,91 @@ fn render_channel(
             spectra.emitted[b] += exc.emitted_per_dye[d] * dye.emission.bin(b);
         }
     }
+    Ok(Lit {
+        means,
+        error2,
+        spectra,
+        detected,
+        samples,
+        visited,
+    })
+}
+
+/// Channel c's image of section k from its exposures: one, or two fused pixel by pixel
+/// (docs/physics.md §17), the expected image and the camera counts each with the weights
+/// their own exposures give. The totals and spectra count every exposure's photons.
+fn channel_image(scene: &Scene, k: usize, c: usize, shots: Vec<Shot>, tc: Instant) -> ChannelImage {
+    let ch = &scene.channels[c];
+    let width = scene.objective.width as usize;
+    let mut spectra = SectionSpectra::zero();
+    let (mut emitted, mut detected, mut samples, mut visited) = (0.0, 0.0, 0u64, 0u64);
+    let (mut max_abs, mut max_abs_linear) = (0.0f64, 0.0f64);
+    let mut sides = Vec::new();
+    for s in &shots {
+        spectra.add(&s.lit.spectra);
+        emitted += s.emitted;
+        detected += s.lit.detected;
+        samples += s.lit.samples;
+        visited += s.lit.visited;
+        max_abs = max_abs.max(s.max_absorbed);
+        max_abs_linear = max_abs_linear.max(s.max_absorbed_linear);
+        if scene.sheet.sides != Sides::One {
+            for (p, m) in &s.sides {
+                sides.push(SideImage {
+                    from: match p {
+                        Propagation::PlusX => SheetSide::MinusX,
+                        Propagation::MinusX => SheetSide::PlusX,
+                    },
+                    expected_e: m.iter().map(|&v| v as f32).collect(),
+                });
+            }
+        }
+    }
+    // the second exposure's camera noise is its own: keyed apart from the first's
+    let count = |image: &[f32], shot: usize| {
+        scene
+            .noise
+            .as_ref()
+            .map(|m| noise::apply(m, image, k as u64, c as u64 | (shot as u64) << 32))
+    };
+    let expected = |s: &Shot| -> Vec<f32> { s.lit.means.iter().map(|&v| v as f32).collect() };
+    let (image, counts, means, error2) = match (scene.sheet.sides, shots.as_slice()) {
+        (Sides::Both(fusion), [a, b]) => {
+            let (ia, ib) = (expected(a), expected(b));
+            let wts = fusion::weights(fusion, &ia, &ib, width);
+            let image = fusion::apply(&wts, &ia, &ib);
+            let counts = match (count(&ia, 0), count(&ib, 1)) {
+                (Some(ca), Some(cb)) => Some(fusion::apply(
+                    &fusion::weights(fusion, &ca, &cb, width),
+                    &ca,
+                    &cb,
+                )),
+                _ => None,
+            };
+            let means: Vec<f64> = image.iter().map(|&v| v as f64).collect();
+            let error2 = wts
+                .iter()
+                .enumerate()
+                .map(|(i, &(wa, wb))| {
+                    let e = wa * a.lit.error2[i].sqrt() + wb * b.lit.error2[i].sqrt();
+                    e * e
+                })
+                .collect();
+            (image, counts, means, error2)
+        }
+        _ => {
+            let s = &shots[0];
+            let image = expected(s);
+            let counts = count(&image, 0);
+            (image, counts, s.lit.means.clone(), s.lit.error2.clone())
+        }
+    };
     let mut warnings = Vec::new();
     if let Some(t) = scene.exposure_s {
         // one excitation cycle per lifetime at most: warn from a tenth of that, for the dyes
         // whose saturation is not modelled
         let cycles = t / LIFETIME_S;
-        if exc.max_absorbed_linear > 0.1 * cycles {
+        if max_abs_linear > 0.1 * cycles {
             let why = if scene.saturation {
                 "a dye without a known lifetime (give acquisition.dyes.<dye>.lifetime_ns)"
             } else {
@@ -327,22 +514,19 @@ fn render_channel(
                 "channel {}: up to {:.3e} photons absorbed per molecule in {t} s, over 10% of the {:.3e} \
                  excitation cycles a {LIFETIME_S:e} s lifetime allows: ground-state saturation is not modelled \
                  ({why})",
-                ch.name, exc.max_absorbed_linear, cycles
+                ch.name, max_abs_linear, cycles
             );
             tracing::warn!("{msg}");
             warnings.push(msg);
         }
     }
-    let counts = scene
-        .noise
-        .as_ref()
-        .map(|m| noise::apply(m, &image, k as u64, c as u64));
-    let image = ChannelImage {
+    ChannelImage {
         name: ch.name.clone(),
         expected_e: image,
         counts,
+        sides,
         spectra,
-        emitted_photons: exc.emitted_total(),
+        emitted_photons: emitted,
         detected_photoelectrons: detected,
         samples,
         estimated_relative_noise: adaptive::relative_noise(
@@ -352,10 +536,9 @@ fn render_channel(
         ),
         voxels_visited: visited,
         seconds: tc.elapsed().as_secs_f64(),
-        max_absorbed_per_molecule: exc.max_absorbed_per_molecule,
+        max_absorbed_per_molecule: max_abs,
         warnings,
-    };
-    Ok((image, survival))
+    }
 }
 
 /// Section k's result from its channels: the label image at the focal plane, timings.

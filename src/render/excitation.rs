@@ -4,6 +4,7 @@
 //! computed from the model voxel by voxel (docs/physics.md, eq. (18)).
 
 use super::field::{BrickBuild, Field, Layout, RowFill, SheetCell, SheetSlab, LAYER_SIN2_MAX};
+use super::pivot::PivotMap;
 use super::series::phi1;
 use crate::physics::photophysics::{DyePhotophysics, VoxelExposure};
 use crate::physics::sheet::{Propagation, Sheet};
@@ -77,6 +78,12 @@ struct RowBuild<'a> {
     z_s: f64,
     iz: (usize, usize),
     band: (f64, f64),
+    /// Of a two-sided sheet lit at once, the other side's field: its fluence adds to this
+    /// side's in each voxel's exposure (docs/physics.md, eq. (81)).
+    other: Option<&'a Field>,
+    /// Of a pivoted sheet, the sweep-averaged transmittance at each voxel's entry face
+    /// (docs/physics.md, eq. (84)), in place of the straight path's exp(−τ).
+    pivot: Option<&'a PivotMap>,
 }
 
 impl RowFill for RowBuild<'_> {
@@ -148,24 +155,36 @@ impl RowFill for RowBuild<'_> {
                 let n = units::number_density(c as f64);
                 let (sig, photo) = (self.sigma_ex[dye - 1], &self.photo[dye - 1]);
                 let xc = lo[0] + (jx as f64 + 0.5) * v;
-                let a = (-tau).exp();
+                let a = self
+                    .pivot
+                    .and_then(|p| p.att(jx, jy, jz))
+                    .unwrap_or_else(|| (-tau).exp());
                 // ∫_voxel E dV = N_ph · overlap_y · ∫ profile dz / H · ∫ exp(−τ) dx
                 // (the beam radius w(x) taken at the voxel centre), without the last factor's
                 // exp(−μ x) average φ1(−μ v), which depends on the voxel's own μ
-                let lit = if oy > 0.0 {
-                    self.n_ph * oy * sheet.z_integral_per_photon(xc, z0, z1, self.z_s) * a * v
+                let unattenuated = if oy > 0.0 {
+                    self.n_ph * oy * sheet.z_integral_per_photon(xc, z0, z1, self.z_s) * v
                 } else {
                     0.0
                 };
+                let lit = unattenuated * a;
                 // the molecules' response to the exposure: linear, or saturating and
                 // bleaching at the voxel's mean fluence, which depends on how much the voxel
                 // itself absorbs (three fixed-point steps; docs/physics.md §15, eq. (72))
                 let mut f = 1.0;
                 let mut exposure = None;
                 if !photo.is_linear() && lit > 0.0 {
+                    // the other side's ∫_voxel E dV, lit at once (the same profile and height)
+                    let other = self
+                        .other
+                        .and_then(|f| f.cell(jx, jy, jz))
+                        .map_or(0.0, |o| {
+                            unattenuated * o.att as f64 * phi1(-(o.mu_ex as f64) * v)
+                        });
                     for _ in 0..FIXED_POINT_STEPS {
                         let m = sig * n * f + self.mu_m;
-                        let e = VoxelExposure::at(sig, lit * phi1(-m * v) / (v * v * v), photo);
+                        let e_dv = lit * phi1(-m * v) + other;
+                        let e = VoxelExposure::at(sig, e_dv / (v * v * v), photo);
                         f = e.effective();
                         exposure = Some(e);
                     }
@@ -235,8 +254,21 @@ impl Excitation {
         z_s: f64,
         layout: Option<Layout>,
     ) -> Self {
+        Self::compute_side(scene, channel, channel.sheet, z_s, None, layout)
+    }
+
+    /// [`Excitation::compute_with`] for `sheet`, the channel's or its other side
+    /// ([`Sheet::reversed`]); with `other`, the field of the other side lit at once, whose
+    /// fluence each voxel's saturation and bleaching see beside this side's (eq. (81)).
+    pub fn compute_side(
+        scene: &Scene,
+        channel: &Channel,
+        sheet: Sheet,
+        z_s: f64,
+        other: Option<&Excitation>,
+        layout: Option<Layout>,
+    ) -> Self {
         let g = &scene.grid;
-        let sheet = channel.sheet;
         let lo = g.origin_um;
         let hi = g.max_um();
         let half_support = sheet.max_half_support(lo[0], hi[0]);
@@ -252,18 +284,21 @@ impl Excitation {
         let photo: Vec<DyePhotophysics> = (0..scene.dyes.len())
             .map(|d| scene.photophysics(channel, d))
             .collect();
-        let build = RowBuild {
+        let mu_m = scene.medium.mu_ext_at(channel.lambda_ex_nm);
+        let mut build = RowBuild {
             g,
             sheet: &sheet,
             sigma_ex: &sigma_ex,
             phi: &phi,
             photo: &photo,
             deplete: scene.bleaching,
-            mu_m: scene.medium.mu_ext_at(channel.lambda_ex_nm),
+            mu_m,
             n_ph: channel.photons,
             z_s,
             iz,
             band,
+            other: other.map(|o| &o.field),
+            pivot: None,
         };
         let bricks = BrickBuild::plan(g, iz, iy);
         let slab_cells = SheetSlab::cells_for(g, iz, iy);
@@ -276,15 +311,52 @@ impl Excitation {
                 Layout::Bricks
             },
         );
-        let (field, rows) = match layout {
+        // the plan is spent by a build: a second build (a pivoted sheet's) plans again
+        let mut plan = Some(bricks);
+        let mut run = |build: &RowBuild| match layout {
             Layout::Bricks => {
-                let (f, rows) = bricks.build(&build);
+                let p = plan.take().unwrap_or_else(|| BrickBuild::plan(g, iz, iy));
+                let (f, rows) = p.build(build);
                 (Field::Bricks(f), rows)
             }
             Layout::Slab => {
-                let (s, rows) = SheetSlab::build(&build, iz, iy);
+                let (s, rows) = SheetSlab::build(build, iz, iy);
                 (Field::Slab(s), rows)
             }
+        };
+        // μ_ext(λ_ex) of a voxel with its dye's molecules all active (linear), and whether
+        // it holds dye (the voxels whose transmittance the field keeps)
+        let linear_mu = |ix: usize, jy: usize, jz: usize| -> (f64, bool) {
+            let (tag, c) = g.raw(ix, jy, jz);
+            match (tag >> 24) as usize {
+                0 => (mu_m, false),
+                d => (
+                    sigma_ex[d - 1] * units::number_density(c as f64) + mu_m,
+                    true,
+                ),
+            }
+        };
+        let (field, rows) = if sheet.pivot_rad > 0.0 {
+            // a pivoted sheet: the sweep-averaged transmittance of eq. (84) over the
+            // voxels' μ; where a dye saturates or bleaches its μ depends on the fluence,
+            // so the μ are those the straight sheet's field settled (docs/physics.md §18)
+            let settled = photo.iter().any(|p| !p.is_linear()).then(|| run(&build).0);
+            let map = PivotMap::build(
+                g.dims,
+                g.voxel_um,
+                iy,
+                iz,
+                sheet.propagation,
+                sheet.pivot_rad,
+                |ix, jy, jz| match settled.as_ref().and_then(|f| f.cell(ix, jy, jz)) {
+                    Some(c) if c.dye > 0 => (c.mu_ex as f64, true),
+                    _ => linear_mu(ix, jy, jz),
+                },
+            );
+            build.pivot = Some(&map);
+            run(&build)
+        } else {
+            run(&build)
         };
         let nd = sigma_ex.len();
         let mut emitted_per_dye = vec![0.0; nd];

@@ -5,6 +5,7 @@
 
 use super::field::SheetCell;
 use super::film::TILE;
+use super::pivot::PivotMap;
 use crate::physics::spectrum::N_BINS;
 use crate::scene::Channel;
 use crate::specimen::grid::{index_range, BRICK};
@@ -49,7 +50,18 @@ pub fn field_bytes_max(block: &Block, channels: &[Channel], sections_z: &[f64]) 
                 .map(|&n| n.div_ceil(BRICK) as u64 + 1)
                 .product::<u64>()
                 * 4;
-            most = most.max(cells * std::mem::size_of::<SheetCell>() as u64 + table);
+            let field = cells * std::mem::size_of::<SheetCell>() as u64 + table;
+            // a pivoted sheet: its transmittance map over the slab, a layer's μ and sums
+            // while it is built, and where a dye saturates the straight sheet's field that
+            // settled the μ (docs/physics.md §18)
+            let pivot = if sheet.pivot_rad > 0.0 {
+                PivotMap::bytes_for(block.dims[0], iy.1 - iy.0, iz.1 - iz.0)
+                    + 16 * (block.dims[0] * block.dims[1]) as u64
+                    + field
+            } else {
+                0
+            };
+            most = most.max(field + pivot);
         }
     }
     most
@@ -58,13 +70,20 @@ pub fn field_bytes_max(block: &Block, channels: &[Channel], sections_z: &[f64]) 
 /// Bytes one section's film takes at its peak with `channels` channels of `width`×`height`:
 /// per pixel, the tile sums of the channel being rendered (an f64 and its share of the
 /// tile's two spectra), every channel's expected image and camera counts (f32 each), the
-/// label image (u32), and as much again per channel for the writers' encoded copies.
-pub fn film_bytes(width: u32, height: u32, channels: usize) -> u64 {
+/// label image (u32), and as much again per channel for the writers' encoded copies. With
+/// two sheets, each side's pass keeps its means and errors (f64 each) until the channel's
+/// image is made, and each channel keeps a side image (f32) per sheet and its copy.
+pub fn film_bytes(width: u32, height: u32, channels: usize, sheets: usize) -> u64 {
     let px = width as u64 * height as u64;
     let tile_px = (TILE * TILE) as u64;
     let spectra_per_px = ((2 * N_BINS * 8) as u64).div_ceil(tile_px);
     let per_channel = 4 + 4 + 8;
-    px * (8 + spectra_per_px + channels as u64 * per_channel + 4)
+    let sides = if sheets > 1 {
+        sheets as u64 * (8 + 8) + channels as u64 * sheets as u64 * 8
+    } else {
+        0
+    };
+    px * (8 + spectra_per_px + channels as u64 * per_channel + 4 + sides)
 }
 
 #[cfg(test)]

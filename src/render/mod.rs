@@ -5,10 +5,13 @@
 pub mod acquisition;
 pub mod adaptive;
 pub mod excitation;
+pub mod exposure;
 pub mod field;
 pub mod film;
+pub mod fusion;
 pub mod integrator;
 pub mod memory;
+pub mod pivot;
 pub mod sampler;
 pub mod series;
 pub mod sobol;

@@ -10,12 +10,12 @@ use crate::physics::noise::{NoiseModel, Sensor};
 use crate::physics::objective::{Objective, Side};
 use crate::physics::psf::{PsfModel, PsfTable, MAX_TABLE_WORK};
 use crate::physics::sensor_maps::{GivenMaps, MapParams};
-use crate::physics::sheet::{Propagation, SheetGeometry, SheetShape};
+use crate::physics::sheet::{Fusion, Propagation, SheetGeometry, SheetShape, Sides};
 use crate::physics::spectrum::{bin_wavelength, Spectrum, LAMBDA_MIN_NM};
 use crate::physics::units;
 use crate::spec::{
-    dye_key, CameraModelSpec, CurveSpec, FilterSpec, JobSpec, ObjectiveSide, PsfSpec, SheetFrom,
-    SheetProfileSpec, SpectralValue, SpectrumSource, DEFAULT_CIC_E, DEFAULT_EM_GAIN,
+    dye_key, CameraModelSpec, CurveSpec, FilterSpec, FusionSpec, JobSpec, ObjectiveSide, PsfSpec,
+    SheetFrom, SheetProfileSpec, SpectralValue, SpectrumSource, DEFAULT_CIC_E, DEFAULT_EM_GAIN,
 };
 use crate::specimen::{self, Medium};
 use std::sync::Arc;
@@ -142,7 +142,7 @@ fn with_photophysics(
 
 /// A value [`JobSpec::fill_defaults`] fills: an error naming its JSON path where a spec
 /// reaches the build without it (the build never guesses a default of its own).
-fn filled(v: Option<f64>, path: &str) -> Result<f64, BuildError> {
+fn filled<T>(v: Option<T>, path: &str) -> Result<T, BuildError> {
     v.ok_or_else(|| {
         err(
             path,
@@ -373,9 +373,21 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
         height_um: filled(sh.height_um, "sheet.height_um")?,
         center_y_um: filled(sh.center_y_um, "sheet.center_y_um")?,
         propagation: match sh.from {
-            SheetFrom::MinusX => Propagation::PlusX,
+            SheetFrom::MinusX | SheetFrom::Both => Propagation::PlusX,
             SheetFrom::PlusX => Propagation::MinusX,
         },
+        sides: match sh.from {
+            SheetFrom::Both => Sides::Both(match filled(sh.fusion, "sheet.fusion")? {
+                FusionSpec::Simultaneous => Fusion::Simultaneous,
+                FusionSpec::Sum => Fusion::Sum,
+                FusionSpec::Mean => Fusion::Mean,
+                FusionSpec::Contrast => Fusion::Contrast {
+                    sigma_px: filled(sh.fusion_sigma_px, "sheet.fusion_sigma_px")?,
+                },
+            }),
+            _ => Sides::One,
+        },
+        pivot_rad: sh.pivot_deg.map_or(0.0, f64::to_radians),
     };
 
     let o = &spec.objective;

@@ -403,6 +403,26 @@ fn check_sheet(c: &mut Checker, sh: &SheetSpec) {
             );
         }
     }
+    if sh.fusion.is_some() && sh.from != SheetFrom::Both {
+        c.fail("sheet.fusion", "applies only to \"from\": \"both\"");
+    }
+    if let Some(s) = sh.fusion_sigma_px {
+        c.within("sheet.fusion_sigma_px", s, 0.5, 64.0, " px");
+        if sh.fusion != Some(FusionSpec::Contrast) {
+            c.fail(
+                "sheet.fusion_sigma_px",
+                "applies only to \"fusion\": \"contrast\"",
+            );
+        }
+    }
+    if let Some(p) = sh.pivot_deg {
+        if !(p.is_finite() && p > 0.0 && p < 90.0) {
+            c.fail(
+                "sheet.pivot_deg",
+                format!("must be within (0, 90) degrees, exclusive, got {p}"),
+            );
+        }
+    }
 }
 
 /// The objective and its pixel grid.
@@ -580,10 +600,17 @@ fn check_channels(c: &mut Checker, spec: &JobSpec) {
                     ch.name
                 ),
             );
-        } else if ch.name == "label" || ch.name.starts_with("counts.") {
+        } else if ch.name == "label"
+            || ch.name.starts_with("counts.")
+            || ch.name.ends_with(".from_minus_x")
+            || ch.name.ends_with(".from_plus_x")
+        {
             c.fail(
                 format!("{p}.name"),
-                format!("{:?} is reserved for the label and counts layers", ch.name),
+                format!(
+                    "{:?} is reserved for the label, counts and side layers",
+                    ch.name
+                ),
             );
         } else if cnames.contains(&ch.name.as_str()) {
             c.fail(format!("{p}.name"), format!("is used twice: {:?}", ch.name));

@@ -559,6 +559,18 @@ pub struct SheetSpec {
     pub waist_x_um: Option<f64>,
     #[serde(default)]
     pub from: SheetFrom,
+    /// With `"from": "both"`: both sides at once (`simultaneous`, the default) or as two
+    /// exposures fused per pixel (`sum`, `mean`, `contrast`; docs/physics.md §17).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fusion: Option<FusionSpec>,
+    /// `"fusion": "contrast"` only: the scale σ₁ of the local-contrast weight, pixels
+    /// (default 2; eq. (82)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fusion_sigma_px: Option<f64>,
+    /// Pivot scanning: the half-angle, degrees, over which the sheet's direction is swept
+    /// in the xy plane during the exposure (docs/physics.md §18); none: no sweep.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pivot_deg: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
@@ -577,6 +589,23 @@ pub enum SheetFrom {
     MinusX,
     #[serde(rename = "+x")]
     PlusX,
+    /// Two opposed sheets, one from each side (docs/physics.md §17).
+    #[serde(rename = "both")]
+    Both,
+}
+
+/// How a two-sided sheet's two sides make one image (docs/physics.md §17).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum FusionSpec {
+    /// Both sides lit at once: one exposure.
+    Simultaneous,
+    /// Two exposures, one per side, added pixel by pixel.
+    Sum,
+    /// Two exposures averaged pixel by pixel.
+    Mean,
+    /// Two exposures weighted per pixel by their local contrast (eq. (82)).
+    Contrast,
 }
 
 /// The detection objective and camera geometry (docs/physics.md §7, docs/jobspec.md §9).
@@ -782,6 +811,9 @@ impl Default for NoiseSpec {
         }
     }
 }
+
+/// Default scale of the contrast fusion's weight, pixels (docs/physics.md, eq. (82)).
+pub const DEFAULT_FUSION_SIGMA_PX: f64 = 2.0;
 
 /// Defaults of an EMCCD's register.
 pub const DEFAULT_EM_GAIN: f64 = 300.0;
@@ -992,6 +1024,14 @@ impl JobSpec {
         }
         if self.sheet.profile == SheetProfileSpec::Gaussian {
             self.sheet.waist_x_um.get_or_insert(centre[0]);
+        }
+        if self.sheet.from == SheetFrom::Both {
+            let fusion = *self.sheet.fusion.get_or_insert(FusionSpec::Simultaneous);
+            if fusion == FusionSpec::Contrast {
+                self.sheet
+                    .fusion_sigma_px
+                    .get_or_insert(DEFAULT_FUSION_SIGMA_PX);
+            }
         }
         self.stack
             .order
