@@ -95,3 +95,8 @@ fn c8_camera_models() {
 fn c9_saturation_and_bleaching() {
     assert_all(checks::check_photophysics(quick()));
 }
+
+#[test]
+fn two_sided_and_pivoted_sheets_match_their_closed_forms() {
+    assert_all(lsfm::commands::checks_sheets::check_sheets(quick()));
+}

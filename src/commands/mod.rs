@@ -11,6 +11,7 @@ pub mod bench_specimen;
 pub mod bench_transport;
 pub mod checks;
 pub mod checks_diffraction;
+pub mod checks_sheets;
 pub mod checks_transport;
 pub mod photon_chunks;
 pub mod psf_export;
