@@ -51,7 +51,11 @@ fn far_rows(img: &[f32]) -> Vec<f64> {
 #[test]
 fn a_pivoting_sheet_spreads_the_shadow_an_absorber_casts_behind_it() {
     let (_, d0) = render_fresh(&job(None), "pivot-straight");
-    let (_, d1) = render_fresh(&job(Some(10.0)), "pivot-swept");
+    let (summary, d1) = render_fresh(&job(Some(10.0)), "pivot-swept");
+    // summary.json says what was swept: K = ⌈2 θ_p L / v⌉ = ⌈2 · 0.1745 · 62 / 0.5⌉ = 44
+    assert_eq!(summary["sheet"]["pivot_deg"], json!(10.0));
+    assert_eq!(summary["sheet"]["pivot_directions"], json!(44));
+    assert_eq!(summary["sheet"]["from"], json!("-x"));
     let (straight, swept) = (
         far_rows(&exr_channel(&d0, 0, "GFP")),
         far_rows(&exr_channel(&d1, 0, "GFP")),

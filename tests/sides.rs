@@ -96,7 +96,10 @@ fn two_exposures_summed_equal_both_at_once_and_their_mean_is_half() {
 fn contrast_fusion_takes_each_half_from_the_side_that_lights_it() {
     let mut j = job("both");
     set(&mut j, "/sheet/fusion", json!("contrast"));
-    let (_, d) = render_fresh(&j, "sides-contrast");
+    let (summary, d) = render_fresh(&j, "sides-contrast");
+    assert_eq!(summary["sheet"]["from"], json!("both"));
+    assert_eq!(summary["sheet"]["fusion"], json!("contrast"));
+    assert_eq!(summary["sheet"]["fusion_sigma_px"], json!(2.0));
     let fused = exr_channel(&d, 0, "GFP");
     let (l, r) = (
         exr_channel(&d, 0, "GFP.from_minus_x"),

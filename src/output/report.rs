@@ -211,6 +211,10 @@ pub struct JobReport {
     theta_max_deg: f64,
     collection_fraction: f64,
     sheet_thickness_um: f64,
+    /// summary.json's `sheet` block beyond the thickness: the sides, fusion and pivot
+    /// (absent from the records of earlier versions: then the thickness alone).
+    #[serde(default)]
+    sheet_extra: Value,
     channels: Vec<ChannelInfo>,
     dyes: Vec<String>,
     /// The build's warnings (Scene::warnings).
@@ -251,6 +255,7 @@ impl JobReport {
             theta_max_deg: o.theta_max().to_degrees(),
             collection_fraction: o.collection_fraction(),
             sheet_thickness_um: scene.sheet.thickness_fwhm(),
+            sheet_extra: sheet_extra(scene),
             channels: scene
                 .channels
                 .iter()
@@ -453,6 +458,10 @@ impl JobReport {
             .values()
             .flat_map(|s| s.channels.iter().map(|c| c.samples))
             .sum();
+        let mut sheet = json!({ "thickness_um": self.sheet_thickness_um });
+        if let (Some(m), Some(extra)) = (sheet.as_object_mut(), self.sheet_extra.as_object()) {
+            m.extend(extra.clone());
+        }
         json!({
             "name": self.name,
             "seed": self.seed,
@@ -468,7 +477,7 @@ impl JobReport {
                 "value": "expected photoelectrons per pixel",
             },
             "objective": { "theta_max_deg": self.theta_max_deg, "collection_fraction": self.collection_fraction },
-            "sheet": { "thickness_um": self.sheet_thickness_um },
+            "sheet": sheet,
             "specimen": {
                 "voxel_size_um": self.voxel_size_um,
                 "dims": self.grid_dims,
@@ -494,4 +503,38 @@ impl JobReport {
                         "samples_per_second": if seconds > 0.0 { samples as f64 / seconds } else { 0.0 } },
         })
     }
+}
+
+/// The sheet's sides, fusion and pivot for summary.json (docs/formats.md): `from` always;
+/// `fusion` (and `fusion_sigma_px`) with two sides; `pivot_deg` and the directions K of
+/// eq. (84) with a pivot.
+fn sheet_extra(scene: &Scene) -> Value {
+    use crate::physics::sheet::{Fusion, Propagation, Sides};
+    let sh = &scene.sheet;
+    let mut v = serde_json::Map::new();
+    let from = match (sh.sides, sh.propagation) {
+        (Sides::Both(_), _) => "both",
+        (Sides::One, Propagation::PlusX) => "-x",
+        (Sides::One, Propagation::MinusX) => "+x",
+    };
+    v.insert("from".into(), json!(from));
+    if let Sides::Both(f) = sh.sides {
+        let (name, sigma) = match f {
+            Fusion::Simultaneous => ("simultaneous", None),
+            Fusion::Sum => ("sum", None),
+            Fusion::Mean => ("mean", None),
+            Fusion::Contrast { sigma_px } => ("contrast", Some(sigma_px)),
+        };
+        v.insert("fusion".into(), json!(name));
+        if let Some(s) = sigma {
+            v.insert("fusion_sigma_px".into(), json!(s));
+        }
+    }
+    if sh.pivot_rad > 0.0 {
+        let g = &scene.grid;
+        let k = crate::render::pivot::directions(sh.pivot_rad, g.dims[0] as f64 * g.voxel_um, g.voxel_um).len();
+        v.insert("pivot_deg".into(), json!(sh.pivot_rad.to_degrees()));
+        v.insert("pivot_directions".into(), json!(k));
+    }
+    Value::Object(v)
 }
