@@ -277,3 +277,46 @@ fn dense_files_larger_than_the_free_disk_are_refused_before_the_build() {
     // refused from the spec, before the build and before the output folder is made
     assert!(!out.exists());
 }
+
+#[test]
+fn a_sparse_specimen_is_written_compressed_and_reads_back_exactly() {
+    // a 256 × 256 × 16 grid with one 8³ brick of dye: 4 MiB per file dense
+    let dir = tmp("ome-sparse");
+    let mut g = Grid::new([256, 256, 16], 0.5, [0.0; 3]);
+    for (ix, iy, iz) in
+        (0..8).flat_map(|x| (0..8).flat_map(move |y| (0..8).map(move |z| (x, y, z))))
+    {
+        g.set(
+            100 + ix,
+            40 + iy,
+            4 + iz,
+            Voxel {
+                dye: 1,
+                concentration: 2.0 + ix as f32,
+                label: 5,
+            },
+        );
+    }
+    ometiff::write_specimen(&dir, "sparse", &g, &[("EGFP".to_string(), 507.0)]).unwrap();
+    let path = dir.join(ometiff::SPECIMEN_CONCENTRATION);
+    let mut d = Decoder::new(std::io::Cursor::new(std::fs::read(&path).unwrap())).unwrap();
+    // TIFF compression 8: Adobe Deflate, which Bio-Formats and tifffile read
+    assert_eq!(d.get_tag_u32(Tag::Compression).unwrap(), 8);
+    let dense = 256 * 256 * 16 * 4;
+    let written = std::fs::metadata(&path).unwrap().len();
+    assert!(written * 20 < dense, "{written} bytes for {dense} dense");
+    // every value back: the brick's concentrations where it is, zeros elsewhere
+    let c = read(&path);
+    for (z, plane) in c.planes.iter().enumerate() {
+        let DecodingResult::F32(v) = plane else {
+            panic!("float32 planes")
+        };
+        for (k, &x) in v.iter().enumerate() {
+            let (row, ix) = (k / 256, k % 256);
+            let iy = 255 - row;
+            let inside = (100..108).contains(&ix) && (40..48).contains(&iy) && (4..12).contains(&z);
+            let want = if inside { 2.0 + (ix - 100) as f32 } else { 0.0 };
+            assert_eq!(x, want, "({ix}, {iy}, {z})");
+        }
+    }
+}

@@ -2,7 +2,8 @@
 //! (docs/formats.md §4): one IFD per plane in XYZCT order (z fastest, then channel), the
 //! OME-XML as raw UTF-8 bytes in the first IFD's ImageDescription (so `µm` stays `µm`),
 //! `<TiffData IFD="0" PlaneCount="C·Z"/>` without a UUID, physical sizes in µm, one file
-//! per pixel type, BigTIFF when the pixel data would pass 2³² − 2²⁵ bytes.
+//! per pixel type, BigTIFF when the pixel data would pass 2³² − 2²⁵ bytes (uncompressed:
+//! the strips are Deflate-compressed, so the file is smaller).
 //!
 //! Writers: [`write_specimen`] (the annotated grid: concentration per dye, float32, and the
 //! labels, uint32) and [`write_stack`] (a rendered z-stack: expected photoelectrons per
@@ -13,7 +14,9 @@ use crate::specimen::Grid;
 use std::io::{BufWriter, Seek, Write};
 use std::path::Path;
 use tiff::encoder::colortype::{ColorType, Gray32, Gray32Float};
-use tiff::encoder::{TiffEncoder, TiffKind, TiffKindBig, TiffKindStandard, TiffValue};
+use tiff::encoder::{
+    Compression, DeflateLevel, TiffEncoder, TiffKind, TiffKindBig, TiffKindStandard, TiffValue,
+};
 use tiff::tags::{Tag, Type};
 
 /// A channel's name and wavelengths, nm.
@@ -98,6 +101,11 @@ pub fn needs_bigtiff(data_bytes: u64) -> bool {
     data_bytes > (1u64 << 32) - (1u64 << 25)
 }
 
+/// Every strip is Deflate-compressed (TIFF compression 8, which Bio-Formats, tifffile and
+/// napari read), at zlib's fastest level: a sparse specimen's empty planes shrink to almost
+/// nothing, at the throughput of a level-1 encoder (docs/formats.md §4).
+const COMPRESSION: Compression = Compression::Deflate(DeflateLevel::Fast);
+
 fn encode_err(what: &str, e: impl std::fmt::Display) -> OutputError {
     OutputError::Encode {
         what: what.to_string(),
@@ -167,11 +175,13 @@ where
             * std::mem::size_of::<C::Inner>() as u64;
         if needs_bigtiff(bytes) {
             let mut enc = TiffEncoder::<_, TiffKindBig>::new_big(&mut out)
-                .map_err(|e| encode_err(&what, e))?;
+                .map_err(|e| encode_err(&what, e))?
+                .with_compression(COMPRESSION);
             write_planes::<_, _, C>(&mut enc, m, &xml, &mut plane, &what)?;
         } else {
             let mut enc = TiffEncoder::<_, TiffKindStandard>::new(&mut out)
-                .map_err(|e| encode_err(&what, e))?;
+                .map_err(|e| encode_err(&what, e))?
+                .with_compression(COMPRESSION);
             write_planes::<_, _, C>(&mut enc, m, &xml, &mut plane, &what)?;
         }
         let file = out.into_inner().map_err(|e| io(e.into_error()))?;

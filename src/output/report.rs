@@ -532,7 +532,12 @@ fn sheet_extra(scene: &Scene) -> Value {
     }
     if sh.pivot_rad > 0.0 {
         let g = &scene.grid;
-        let k = crate::render::pivot::directions(sh.pivot_rad, g.dims[0] as f64 * g.voxel_um, g.voxel_um).len();
+        let k = crate::render::pivot::directions(
+            sh.pivot_rad,
+            g.dims[0] as f64 * g.voxel_um,
+            g.voxel_um,
+        )
+        .len();
         v.insert("pivot_deg".into(), json!(sh.pivot_rad.to_degrees()));
         v.insert("pivot_directions".into(), json!(k));
     }
