@@ -1,7 +1,7 @@
 //! Tests that need the reference data set (measured spectra, filters, cameras, neurons: not
 //! the project's to ship) are compiled as ignored, with the reason in `cargo test`'s own
 //! summary, unless `LSFM_REFERENCE_DIR` names it at build time; then they run, and fail
-//! like any other test.
+//! like any other test. Tests that need Python readers (`LSFM_PYTHON`) work the same way.
 
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
@@ -9,5 +9,12 @@ fn main() {
     println!("cargo::rustc-check-cfg=cfg(lsfm_reference_data)");
     if std::env::var_os("LSFM_REFERENCE_DIR").is_some_and(|d| !d.is_empty()) {
         println!("cargo::rustc-cfg=lsfm_reference_data");
+    }
+    // the same for the tests that read outputs with independent Python readers (zarr-python
+    // in a venv .ci/run makes): LSFM_PYTHON names that venv's interpreter
+    println!("cargo::rerun-if-env-changed=LSFM_PYTHON");
+    println!("cargo::rustc-check-cfg=cfg(lsfm_python)");
+    if std::env::var_os("LSFM_PYTHON").is_some_and(|d| !d.is_empty()) {
+        println!("cargo::rustc-cfg=lsfm_python");
     }
 }

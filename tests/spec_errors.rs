@@ -801,7 +801,7 @@ fn defaults_are_written_out_in_job_json() {
     assert!(d["sampling"].get("target_relative_noise").is_none());
     assert_eq!(
         d["outputs"],
-        json!({ "exr": true, "png": true, "spectra": true, "ome_tiff": true })
+        json!({ "exr": true, "png": true, "spectra": true, "ome_tiff": true, "ome_zarr": true })
     );
     // job.json is itself a valid job that reads back as the same spec
     let again = spec::load(&d.to_string(), &Limits::default()).expect("job.json is valid");
@@ -815,6 +815,7 @@ fn defaults_are_written_out_in_job_json() {
     ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
+    assert!(dir.join("stack.ome.zarr/zarr.json").is_file());
 }
 
 #[test]

@@ -9,6 +9,7 @@ mod service_common;
 mod camera;
 mod diffraction;
 mod layering;
+mod omezarr;
 mod outputs;
 mod photophysics;
 mod physics;

@@ -5,6 +5,7 @@
 pub mod dye_table;
 pub mod exr;
 pub mod ometiff;
+pub mod omezarr;
 pub mod png;
 pub mod report;
 
@@ -88,6 +89,8 @@ pub struct JobWriter {
     pub report: JobReport,
     /// What stack.ome.tif will say about itself.
     stack_meta: ometiff::OmeMeta,
+    /// stack.ome.zarr, open for the sections as they finish.
+    zarr: Option<omezarr::ZarrStack>,
 }
 
 /// Name of the file that keeps section k's channel planes (f32, little-endian, channel after
@@ -134,6 +137,12 @@ fn stack_meta(scene: &Scene) -> ometiff::OmeMeta {
 impl JobWriter {
     /// Creates the directory and writes `job.json` (the spec with every default filled in).
     pub fn create(dir: &Path, spec: &JobSpec, scene: &Scene) -> Result<Self, OutputError> {
+        Self::open(dir, spec, scene, true)
+    }
+
+    /// [`create`](Self::create), starting stack.ome.zarr afresh (`fresh`) or keeping the
+    /// chunks an earlier run of the job wrote.
+    fn open(dir: &Path, spec: &JobSpec, scene: &Scene, fresh: bool) -> Result<Self, OutputError> {
         std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
             path: dir.to_path_buf(),
             source,
@@ -151,11 +160,24 @@ impl JobWriter {
             let bytes = exr::camera_maps_exr_bytes((o.width, o.height), maps)?;
             write_atomic(&dir.join(exr::CAMERA_MAPS), &bytes)?;
         }
+        let meta = stack_meta(scene);
+        let zarr = if spec.outputs.ome_zarr {
+            let mut labels = std::collections::BTreeSet::new();
+            scene.grid.for_each_occupied(|_, _, _, tag, _| {
+                labels.insert(tag & 0x00ff_ffff);
+            });
+            labels.remove(&0);
+            let labels: Vec<u32> = labels.into_iter().collect();
+            Some(omezarr::ZarrStack::open(dir, &meta, &labels, fresh)?)
+        } else {
+            None
+        };
         Ok(Self {
             dir: dir.to_path_buf(),
             outputs: spec.outputs.clone(),
             report,
-            stack_meta: stack_meta(scene),
+            stack_meta: meta,
+            zarr,
         })
     }
 
@@ -178,7 +200,7 @@ impl JobWriter {
                 });
             }
         }
-        let mut w = Self::create(dir, spec, scene)?;
+        let mut w = Self::open(dir, spec, scene, false)?;
         w.report.restore_sections(dir, spec.outputs.exr);
         w.migrate_legacy_state()?;
         Ok(w)
@@ -238,6 +260,10 @@ impl JobWriter {
                 }
             }
             write_atomic(&self.dir.join(stack_spill_name(r.index)), &bytes)?;
+        }
+        if let Some(z) = &self.zarr {
+            let planes: Vec<&[f32]> = r.channels.iter().map(|c| c.expected_e.as_slice()).collect();
+            z.write_section(r.index, &planes, &r.label)?;
         }
         self.report.add_section(r);
         if let Some(bytes) = self.report.section_record_json(r.index) {

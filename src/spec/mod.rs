@@ -956,6 +956,10 @@ pub struct OutputsSpec {
     /// The whole z-stack as one `stack.ome.tif` (channels × z, float32).
     #[serde(default = "yes")]
     pub ome_tiff: bool,
+    /// The z-stack as OME-Zarr 0.5, `stack.ome.zarr`, written as sections finish (with a
+    /// pyramid and the label image; docs/formats.md §4.2).
+    #[serde(default = "yes")]
+    pub ome_zarr: bool,
 }
 
 fn yes() -> bool {
@@ -969,6 +973,7 @@ impl Default for OutputsSpec {
             png: true,
             spectra: true,
             ome_tiff: true,
+            ome_zarr: true,
         }
     }
 }

@@ -1,0 +1,298 @@
+//! `stack.ome.zarr`: the rendered z-stack as OME-Zarr 0.5 (Zarr v3, docs/formats.md §4.2),
+//! written with the zarrs crate section by section as they finish, so a reader sees the
+//! finished sections while the job runs: the image `0`, `1`, … (channels × z × y × x,
+//! float32 expected photoelectrons, each level half the last in x and y), and the label
+//! image `labels/label/0`, … (uint32, one channel). Chunks of one channel, one section and
+//! 256 × 256 pixels, zstd-compressed; a section writes only its own chunks.
+
+use super::ometiff::OmeMeta;
+use super::OutputError;
+use serde_json::{json, Value};
+use std::path::Path;
+use std::sync::Arc;
+use zarrs::array::codec::ZstdCodec;
+use zarrs::array::{data_type, Array, ArrayBuilder};
+use zarrs::filesystem::FilesystemStore;
+use zarrs::group::GroupBuilder;
+use zarrs::storage::ReadableWritableListableStorage;
+
+/// The store's directory name in a job's output.
+pub const STACK_ZARR: &str = "stack.ome.zarr";
+
+/// Chunk edge in x and y, pixels.
+const CHUNK: u64 = 256;
+
+/// zstd level: fast, and a noisy float image's bytes gain little from more.
+const ZSTD_LEVEL: i32 = 3;
+
+type Store = ReadableWritableListableStorage;
+
+/// The open store of one job's stack.
+pub struct ZarrStack {
+    image: Vec<Array<dyn zarrs::storage::ReadableWritableListableStorageTraits>>,
+    labels: Vec<Array<dyn zarrs::storage::ReadableWritableListableStorageTraits>>,
+    /// (width, height) of each level.
+    sizes: Vec<(u64, u64)>,
+    channels: u64,
+}
+
+fn err(what: &str, e: impl std::fmt::Display) -> OutputError {
+    OutputError::Encode {
+        what: format!("{STACK_ZARR}: {what}"),
+        message: e.to_string(),
+    }
+}
+
+/// The pyramid's levels: level 0 the sensor's W × H, each next one ⌈½⌉ of the last in x
+/// and y, until both fit in one chunk.
+pub fn level_sizes(w: u64, h: u64) -> Vec<(u64, u64)> {
+    let mut out = vec![(w, h)];
+    while let Some(&(a, b)) = out.last() {
+        if a <= CHUNK && b <= CHUNK {
+            break;
+        }
+        out.push((a.div_ceil(2), b.div_ceil(2)));
+    }
+    out
+}
+
+/// The `multiscales` entry of an image with `axes`, its levels scaled from `scale0`
+/// (the per-axis size of a level-0 sample) by 2^l in x and y.
+fn multiscales(name: &str, axes: Value, levels: usize, scale0: [f64; 4]) -> Value {
+    let datasets: Vec<Value> = (0..levels)
+        .map(|l| {
+            let f = (1u64 << l) as f64;
+            json!({
+                "path": l.to_string(),
+                "coordinateTransformations": [{
+                    "type": "scale",
+                    "scale": [scale0[0], scale0[1], scale0[2] * f, scale0[3] * f],
+                }],
+            })
+        })
+        .collect();
+    json!([{ "name": name, "axes": axes, "datasets": datasets }])
+}
+
+/// Distinct label colours for viewers (RGBA), cycling through a fixed palette.
+fn label_colour(i: usize) -> [u8; 4] {
+    const PALETTE: [[u8; 3]; 8] = [
+        [230, 25, 75],
+        [60, 180, 75],
+        [255, 225, 25],
+        [0, 130, 200],
+        [245, 130, 48],
+        [145, 30, 180],
+        [70, 240, 240],
+        [240, 50, 230],
+    ];
+    let [r, g, b] = PALETTE[i % PALETTE.len()];
+    [r, g, b, 255]
+}
+
+impl ZarrStack {
+    /// Creates (or, `fresh` false, reopens for a resumed job: the chunks of the sections
+    /// already written stay) the store in `dir` for a stack described by `meta`, with
+    /// `labels` the label ids the specimen holds (for their colours).
+    pub fn open(
+        dir: &Path,
+        meta: &OmeMeta,
+        labels: &[u32],
+        fresh: bool,
+    ) -> Result<Self, OutputError> {
+        let path = dir.join(STACK_ZARR);
+        if fresh && path.exists() {
+            std::fs::remove_dir_all(&path).map_err(|source| OutputError::Io {
+                path: path.clone(),
+                source,
+            })?;
+        }
+        let store: Store =
+            Arc::new(FilesystemStore::new(&path).map_err(|e| err("opening the store", e))?);
+        let [w, h, nz] = meta.size;
+        let (w, h, nz) = (w as u64, h as u64, nz as u64);
+        let channels = meta.channels.len() as u64;
+        let sizes = level_sizes(w, h);
+        let [px, py, pz] = meta.physical_um;
+        let space = |n: &str| json!({ "name": n, "type": "space", "unit": "micrometer" });
+        let axes = json!([
+            { "name": "c", "type": "channel" },
+            space("z"),
+            space("y"),
+            space("x")
+        ]);
+        let scale0 = [1.0, pz, py, px];
+        let mut root = GroupBuilder::new()
+            .build(store.clone(), "/")
+            .map_err(|e| err("the root group", e))?;
+        let omero: Vec<Value> = meta
+            .channels
+            .iter()
+            .map(|c| json!({ "label": c.name, "active": true }))
+            .collect();
+        root.attributes_mut().insert(
+            "ome".into(),
+            json!({
+                "version": "0.5",
+                "multiscales": multiscales(&meta.name, axes.clone(), sizes.len(), scale0),
+                "omero": { "channels": omero },
+            }),
+        );
+        root.store_metadata()
+            .map_err(|e| err("the root group", e))?;
+        let group = |path: &str, ome: Value| -> Result<(), OutputError> {
+            let mut g = GroupBuilder::new()
+                .build(store.clone(), path)
+                .map_err(|e| err(path, e))?;
+            g.attributes_mut().insert("ome".into(), ome);
+            g.store_metadata().map_err(|e| err(path, e))
+        };
+        group("/labels", json!({ "version": "0.5", "labels": ["label"] }))?;
+        let colours: Vec<Value> = labels
+            .iter()
+            .enumerate()
+            .map(|(i, &l)| json!({ "label-value": l, "rgba": label_colour(i) }))
+            .collect();
+        group(
+            "/labels/label",
+            json!({
+                "version": "0.5",
+                "multiscales": multiscales("label", axes, sizes.len(), scale0),
+                "image-label": { "version": "0.5", "colors": colours, "source": { "image": "../../" } },
+            }),
+        )?;
+        let array = |path: String, c: u64, float: bool| {
+            let (w, h) = sizes[path_level(&path)];
+            let mut b = if float {
+                ArrayBuilder::new(
+                    vec![c, nz, h, w],
+                    vec![1, 1, CHUNK, CHUNK],
+                    data_type::float32(),
+                    0.0f32,
+                )
+            } else {
+                ArrayBuilder::new(
+                    vec![c, nz, h, w],
+                    vec![1, 1, CHUNK, CHUNK],
+                    data_type::uint32(),
+                    0u32,
+                )
+            };
+            let a = b
+                .bytes_to_bytes_codecs(vec![Arc::new(ZstdCodec::new(ZSTD_LEVEL, false))])
+                .dimension_names(["c", "z", "y", "x"].into())
+                .build(store.clone(), &path)
+                .map_err(|e| err(&path, e))?;
+            a.store_metadata().map_err(|e| err(&path, e))?;
+            Ok::<_, OutputError>(a)
+        };
+        let image = (0..sizes.len())
+            .map(|l| array(format!("/{l}"), channels, true))
+            .collect::<Result<Vec<_>, _>>()?;
+        let labels = (0..sizes.len())
+            .map(|l| array(format!("/labels/label/{l}"), 1, false))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            image,
+            labels,
+            sizes,
+            channels,
+        })
+    }
+
+    /// Writes section `z`: `planes[c]` its channel images and `label` its label image, row
+    /// major at the sensor's size, into every level (the mean of each 2 × 2 block of the
+    /// level below for the image, its top-left label for the labels).
+    pub fn write_section(
+        &self,
+        z: usize,
+        planes: &[&[f32]],
+        label: &[u32],
+    ) -> Result<(), OutputError> {
+        let z = z as u64;
+        for (c, plane) in planes.iter().enumerate().take(self.channels as usize) {
+            let mut img = plane.to_vec();
+            for (l, &(w, h)) in self.sizes.iter().enumerate() {
+                if l > 0 {
+                    img = halve_mean(&img, self.sizes[l - 1]);
+                }
+                let c = c as u64;
+                self.image[l]
+                    .store_array_subset(&[c..c + 1, z..z + 1, 0..h, 0..w], &img)
+                    .map_err(|e| err("a section's image", e))?;
+            }
+        }
+        let mut lab = label.to_vec();
+        for (l, &(w, h)) in self.sizes.iter().enumerate() {
+            if l > 0 {
+                lab = halve_pick(&lab, self.sizes[l - 1]);
+            }
+            self.labels[l]
+                .store_array_subset(&[0..1, z..z + 1, 0..h, 0..w], &lab)
+                .map_err(|e| err("a section's labels", e))?;
+        }
+        Ok(())
+    }
+}
+
+/// The level of an array path (its last component).
+fn path_level(path: &str) -> usize {
+    path.rsplit('/')
+        .next()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0)
+}
+
+/// The next level of a `(w, h)` image: each pixel the mean of the (up to) 2 × 2 pixels
+/// below it.
+fn halve_mean(img: &[f32], (w, h): (u64, u64)) -> Vec<f32> {
+    let (w, h) = (w as usize, h as usize);
+    let (w2, h2) = (w.div_ceil(2), h.div_ceil(2));
+    let mut out = vec![0.0f32; w2 * h2];
+    for y in 0..h2 {
+        for x in 0..w2 {
+            let (mut s, mut n) = (0.0f64, 0u32);
+            for (yy, xx) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                let (sy, sx) = (2 * y + yy, 2 * x + xx);
+                if sy < h && sx < w {
+                    s += img[sy * w + sx] as f64;
+                    n += 1;
+                }
+            }
+            out[y * w2 + x] = (s / n as f64) as f32;
+        }
+    }
+    out
+}
+
+/// The next level of a `(w, h)` label image: each pixel the label at the top-left of the
+/// 2 × 2 block below it (labels are ids: they are picked, never averaged).
+fn halve_pick(img: &[u32], (w, h): (u64, u64)) -> Vec<u32> {
+    let (w, h) = (w as usize, h as usize);
+    let (w2, h2) = (w.div_ceil(2), h.div_ceil(2));
+    let mut out = vec![0u32; w2 * h2];
+    for y in 0..h2 {
+        for x in 0..w2 {
+            out[y * w2 + x] = img[2 * y * w + 2 * x];
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pyramid_halves_until_a_level_fits_one_chunk() {
+        assert_eq!(level_sizes(200, 100), vec![(200, 100)]);
+        assert_eq!(
+            level_sizes(1000, 300),
+            vec![(1000, 300), (500, 150), (250, 75)]
+        );
+        let img = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        // 3 × 2: the last column averages one pixel pair
+        assert_eq!(halve_mean(&img, (3, 2)), vec![3.0, 4.5]);
+        assert_eq!(halve_pick(&[7, 8, 9, 1, 2, 3], (3, 2)), vec![7, 9]);
+    }
+}

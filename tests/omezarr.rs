@@ -1,0 +1,166 @@
+//! stack.ome.zarr read back with zarr-python 3 (tests/python/read_ome_zarr.py, an
+//! independent Zarr v3 reader in the venv .ci/run makes, named by `LSFM_PYTHON`): Zarr v3
+//! with OME-Zarr 0.5 metadata whose scales are the pixel size and z step, level 0 equal
+//! to the EXR sections value for value, a pyramid that keeps the mean, the label image,
+//! and the sections there as soon as each is written.
+
+use crate::common::{exr_channel, read_json, scratch};
+use lsfm::files::DataDir;
+use lsfm::output::JobWriter;
+use lsfm::render::{render_section, Control};
+use lsfm::spec::Limits;
+use serde_json::{json, Value};
+use std::path::Path;
+
+const W: usize = 300;
+const H: usize = 200;
+const Z: usize = 3;
+
+fn job() -> Value {
+    json!({
+        "version": 1, "name": "zarr-check", "seed": 3,
+        "specimen": { "voxel_size_um": 0.5, "size_um": [40, 30, 12],
+            "objects": [
+                { "type": "sphere", "center_um": [-5, 0, 0], "radius_um": 6, "dye": "EGFP",
+                  "concentration_uM": 5.0, "label": 3 },
+                { "type": "box", "center_um": [8, 4, 0], "size_um": [8, 8, 8], "dye": "mCherry",
+                  "concentration_uM": 5.0, "label": 9 }
+            ] },
+        "sheet": { "thickness_um": 3.0 },
+        "objective": { "na": 0.5, "magnification": 50, "pixel_pitch_um": 6.5, "pixels": [W, H] },
+        "channels": [
+            { "name": "GFP", "excitation_nm": 488, "photons": 1e12, "filter": { "bandpass_nm": [525, 50] } },
+            { "name": "RFP", "excitation_nm": 561, "photons": 1e12, "filter": { "bandpass_nm": [620, 60] } }
+        ],
+        "stack": { "start_um": -3.0, "step_um": 3.0, "count": Z },
+        "sampling": { "samples_per_pixel": 2 }
+    })
+}
+
+/// Runs the reader on `dir`'s store: its JSON, level 0's image (c, z, y, x) and labels.
+fn read_with_zarr_python(dir: &Path) -> (Value, Vec<f32>, Vec<u32>) {
+    let python = option_env!("LSFM_PYTHON").unwrap_or("python3");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_ome_zarr.py");
+    let out = std::process::Command::new(python)
+        .arg(&script)
+        .arg(dir.join("stack.ome.zarr"))
+        .arg(dir)
+        .output()
+        .unwrap_or_else(|e| panic!("{python}: {e}"));
+    assert!(
+        out.status.success(),
+        "zarr-python failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta: Value = serde_json::from_slice(&out.stdout).expect("the reader's JSON");
+    let bytes = std::fs::read(dir.join("image.f32")).expect("image.f32");
+    let image = bytes
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    let bytes = std::fs::read(dir.join("labels.u32")).expect("labels.u32");
+    let labels = bytes
+        .chunks_exact(4)
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    (meta, image, labels)
+}
+
+#[test]
+#[cfg_attr(
+    not(lsfm_python),
+    ignore = "needs LSFM_PYTHON: a Python with zarr>=3 and numpy (.ci/run makes the venv)"
+)]
+fn the_stack_reads_back_in_zarr_python_as_sections_finish_and_equals_the_exr() {
+    let dir = scratch("omezarr");
+    let p = lsfm::job::prepare(
+        &job().to_string(),
+        &Limits::default(),
+        &DataDir::confined(&dir),
+    )
+    .expect("valid job");
+    let mut w = JobWriter::create(&dir, &p.spec, &p.scene).expect("writer");
+    let plane = W * H;
+    // one section written: it is there, the others read as the fill value
+    let first = render_section(&p.scene, 0, &Control::default()).expect("renders");
+    w.write_section(&first).expect("writes");
+    let (_, image, labels) = read_with_zarr_python(&dir);
+    for (c, ch) in first.channels.iter().enumerate() {
+        let at = |z: usize| &image[(c * Z + z) * plane..(c * Z + z + 1) * plane];
+        assert_eq!(at(0), ch.expected_e.as_slice(), "channel {c}, section 0");
+        assert!(at(1).iter().chain(at(2)).all(|&v| v == 0.0));
+    }
+    assert_eq!(&labels[..plane], first.label.as_slice());
+    // the rest
+    for k in 1..Z {
+        let r = render_section(&p.scene, k, &Control::default()).expect("renders");
+        w.write_section(&r).expect("writes");
+    }
+    let (meta, image, labels) = read_with_zarr_python(&dir);
+    assert_eq!(meta["zarr_format"], json!(3));
+    let ome = &meta["ome"];
+    assert_eq!(ome["version"], json!("0.5"));
+    let ms = &ome["multiscales"][0];
+    let axes: Vec<&str> = ms["axes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(axes, ["c", "z", "y", "x"]);
+    // level 0's scale: the pixel size and the z step of summary.json's geometry
+    let summary = read_json(&dir.join("summary.json"));
+    let px = summary["image"]["pixel_size_um"].as_f64().unwrap();
+    let scale = |l: usize| -> Vec<f64> {
+        ms["datasets"][l]["coordinateTransformations"][0]["scale"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(scale(0), vec![1.0, 3.0, px, px]);
+    assert_eq!(scale(1), vec![1.0, 3.0, 2.0 * px, 2.0 * px]);
+    assert_eq!(meta["shapes"], json!([[2, Z, H, W], [2, Z, H / 2, W / 2]]));
+    assert_eq!(
+        meta["label_shapes"],
+        json!([[1, Z, H, W], [1, Z, H / 2, W / 2]])
+    );
+    assert!(meta["compressors"][0].as_str().unwrap().contains("Zstd"));
+    // level 0 is the EXR sections, value for value
+    for (c, name) in ["GFP", "RFP"].iter().enumerate() {
+        for z in 0..Z {
+            let exr = exr_channel(&dir, z, name);
+            assert_eq!(
+                &image[(c * Z + z) * plane..(c * Z + z + 1) * plane],
+                exr.as_slice(),
+                "{name} z {z}"
+            );
+        }
+    }
+    assert!(labels.contains(&3) && labels.contains(&9));
+    // level 1 averages 2 × 2 blocks of an even-sized level 0: the same mean per plane
+    let means = &meta["level_means"];
+    for c in 0..2 {
+        for z in 0..Z {
+            let (m0, m1) = (
+                means[0][c][z].as_f64().unwrap(),
+                means[1][c][z].as_f64().unwrap(),
+            );
+            assert!(
+                (m1 - m0).abs() <= 1e-6 * m0.abs().max(1e-30),
+                "c {c} z {z}: {m0} {m1}"
+            );
+        }
+    }
+    // the labels' OME metadata points at its image and colours its labels
+    let lab = &meta["labels_ome"];
+    assert_eq!(lab["image-label"]["source"]["image"], json!("../../"));
+    let values: Vec<u64> = lab["image-label"]["colors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["label-value"].as_u64().unwrap())
+        .collect();
+    assert_eq!(values, [3, 9]);
+}
