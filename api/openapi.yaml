@@ -266,6 +266,41 @@ paths:
         '401': { $ref: '#/components/responses/Unauthorized' }
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
+  /v1/jobs/{id}/zarr/{path}:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+      - name: path
+        in: path
+        required: true
+        description: A key of the job's stack.ome.zarr store (`zarr.json`, `0/zarr.json`, `0/c/0/3/0/0`, `labels/label/zarr.json`, …; docs/formats.md §4.2). Components of letters, digits, `.`, `_` and `-` only.
+        schema: { type: string }
+    get:
+      operationId: getZarrKey
+      summary: One object of the job's OME-Zarr store, as a static Zarr v3 store
+      description: |
+        Open `…/v1/jobs/{id}/zarr` with zarr-python, napari-ome-zarr, vizarr or Neuroglancer
+        while the job runs: a chunk of a section not rendered yet is 404, which Zarr readers
+        read as the fill value. Supports one byte range (`Range: bytes=a-b`, `a-`, `-n`),
+        a strong ETag (`If-None-Match` gives 304), and CORS headers for the origins given
+        by `lsfm serve --cors-origin` (none by default).
+      responses:
+        '200':
+          description: The object.
+          content:
+            application/json:
+              schema: { type: object }
+            application/octet-stream:
+              schema: { type: string, contentMediaType: application/octet-stream }
+        '206':
+          description: The requested byte range (`Content-Range` says which).
+          content:
+            application/octet-stream:
+              schema: { type: string, contentMediaType: application/octet-stream }
+        '304': { description: Not modified (the ETag matches). }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '416': { description: The range lies outside the object (`Content-Range` gives its size). }
   /v1/jobs/{id}/events:
     parameters:
       - $ref: '#/components/parameters/JobId'

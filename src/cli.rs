@@ -186,6 +186,10 @@ pub struct ServeArgs {
     /// Bearer token required on every /v1 route (also from LSFM_TOKEN).
     #[arg(long, env = "LSFM_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
+    /// An origin whose browsers may read jobs' OME-Zarr stores (repeatable; `*` for any).
+    /// Without one, no CORS headers are sent
+    #[arg(long = "cors-origin")]
+    pub cors_origins: Vec<String>,
     /// Jobs waiting in the queue before submissions are refused with 429.
     #[arg(long, default_value_t = crate::service::DEFAULT_MAX_QUEUED)]
     pub max_queued: usize,
@@ -233,6 +237,7 @@ impl ServeArgs {
         c.files = self.files.clone();
         c.workers = self.workers.max(1);
         c.token = self.token.clone();
+        c.cors_origins = self.cors_origins.clone();
         c.max_queued = self.max_queued;
         c.max_body_bytes = self.max_body_bytes;
         c.connections = crate::service::connections::ConnectionLimits {

@@ -25,6 +25,7 @@ mod service_restart;
 mod service_security;
 mod service_store;
 mod service_warnings;
+mod service_zarr;
 mod sides;
 mod slab;
 mod spec_errors;

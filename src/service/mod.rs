@@ -29,6 +29,7 @@ pub mod store;
 pub mod submission_log;
 pub mod submit;
 pub mod worker;
+pub mod zarr_http;
 
 pub use error::{ApiError, ServiceError};
 
@@ -55,6 +56,8 @@ pub struct Config {
     pub workers: usize,
     /// Bearer token every /v1 route requires, when set.
     pub token: Option<String>,
+    /// Origins whose browsers may read a job's OME-Zarr store (`*`: any); none by default.
+    pub cors_origins: Vec<String>,
     /// Jobs waiting in the queue before submissions get 429.
     pub max_queued: usize,
     /// Largest request body, bytes.
@@ -112,6 +115,7 @@ impl Config {
             files: None,
             workers: 1,
             token: None,
+            cors_origins: Vec::new(),
             max_queued: DEFAULT_MAX_QUEUED,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             // half of what the machine has left: builds and the render share it

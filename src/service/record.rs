@@ -89,6 +89,9 @@ pub struct Outputs {
     pub exr: bool,
     pub png: bool,
     pub spectra: bool,
+    /// `stack.ome.zarr` (records of earlier versions: none).
+    #[serde(default)]
+    pub ome_zarr: bool,
 }
 
 /// Everything the service knows about a job, persisted as `status.json`.

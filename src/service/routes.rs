@@ -37,6 +37,7 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("GET", "/v1/jobs/{id}/spectra"),
     ("GET", "/v1/jobs/{id}/stack"),
     ("GET", "/v1/jobs/{id}/events"),
+    ("GET", "/v1/jobs/{id}/zarr/{path}"),
     ("GET", "/v1/dyes"),
     ("GET", "/healthz"),
     ("GET", "/metrics"),
@@ -54,6 +55,7 @@ pub fn handler(method: &str, path: &str) -> Option<MethodRouter<AppState>> {
         ("GET", "/v1/jobs/{id}/spectra") => get(get_spectra),
         ("GET", "/v1/jobs/{id}/stack") => get(get_stack),
         ("GET", "/v1/jobs/{id}/events") => get(get_events),
+        ("GET", "/v1/jobs/{id}/zarr/{path}") => get(super::zarr_http::get_zarr),
         ("GET", "/v1/dyes") => get(get_dyes),
         ("GET", "/healthz") => get(healthz),
         ("GET", "/metrics") => get(metrics),
@@ -70,6 +72,8 @@ pub fn router(shared: AppState) -> Router {
             tracing::error!(method, path, "route without a handler");
             continue;
         };
+        // OpenAPI's {path} is the rest of the URL: axum's wildcard
+        let path = &path.replace("{path}", "{*path}");
         if path.starts_with("/v1/") {
             v1 = v1.route(path, h);
         } else {
@@ -89,6 +93,11 @@ pub fn router(shared: AppState) -> Router {
 
 fn not_found(id: &str) -> ApiError {
     ApiError::NotFound(format!("no job {id}"))
+}
+
+/// [`find`] for the other route modules.
+pub(super) fn find_job(s: &Shared, id: &str) -> Result<(JobRecord, f64), ApiError> {
+    find(s, id)
 }
 
 /// Looks a job up by the id in the path (ids that are not ids are simply not found).

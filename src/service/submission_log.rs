@@ -263,6 +263,7 @@ mod tests {
                 exr: true,
                 png: false,
                 spectra: true,
+                ome_zarr: false,
             },
             attempts: 0,
             resumed_sections: 0,

@@ -118,6 +118,7 @@ fn store_checked(
             exr: o.exr,
             png: o.png,
             spectra: o.spectra,
+            ome_zarr: o.ome_zarr,
         },
         attempts: 0,
         resumed_sections: 0,
