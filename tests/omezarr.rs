@@ -4,7 +4,7 @@
 //! to the EXR sections value for value, a pyramid that keeps the mean, the label image,
 //! and the sections there as soon as each is written.
 
-use crate::common::{exr_channel, read_json, scratch};
+use crate::common::{exr_channel, read_json, read_le, run_python, scratch};
 use lsfm::files::DataDir;
 use lsfm::output::JobWriter;
 use lsfm::render::{render_section, Control};
@@ -38,31 +38,13 @@ fn job() -> Value {
 }
 
 /// Runs the reader on `dir`'s store: its JSON, level 0's image (c, z, y, x) and labels.
-fn read_with_zarr_python(dir: &Path) -> (Value, Vec<f32>, Vec<u32>) {
-    let python = option_env!("LSFM_PYTHON").unwrap_or("python3");
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_ome_zarr.py");
-    let out = std::process::Command::new(python)
-        .arg(&script)
-        .arg(dir.join("stack.ome.zarr"))
-        .arg(dir)
-        .output()
-        .unwrap_or_else(|e| panic!("{python}: {e}"));
-    assert!(
-        out.status.success(),
-        "zarr-python failed: {}",
-        String::from_utf8_lossy(&out.stderr)
+fn read_with_zarr_python(dir: &Path, store: &str) -> (Value, Vec<f32>, Vec<u32>) {
+    let meta = run_python(
+        "read_ome_zarr.py",
+        &[dir.join(store).as_os_str(), dir.as_os_str()],
     );
-    let meta: Value = serde_json::from_slice(&out.stdout).expect("the reader's JSON");
-    let bytes = std::fs::read(dir.join("image.f32")).expect("image.f32");
-    let image = bytes
-        .chunks_exact(4)
-        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        .collect();
-    let bytes = std::fs::read(dir.join("labels.u32")).expect("labels.u32");
-    let labels = bytes
-        .chunks_exact(4)
-        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        .collect();
+    let image = read_le(&dir.join("image.f32"), f32::from_le_bytes);
+    let labels = read_le(&dir.join("labels.u32"), u32::from_le_bytes);
     (meta, image, labels)
 }
 
@@ -84,7 +66,7 @@ fn the_stack_reads_back_in_zarr_python_as_sections_finish_and_equals_the_exr() {
     // one section written: it is there, the others read as the fill value
     let first = render_section(&p.scene, 0, &Control::default()).expect("renders");
     w.write_section(&first).expect("writes");
-    let (_, image, labels) = read_with_zarr_python(&dir);
+    let (_, image, labels) = read_with_zarr_python(&dir, "stack.ome.zarr");
     for (c, ch) in first.channels.iter().enumerate() {
         let at = |z: usize| &image[(c * Z + z) * plane..(c * Z + z + 1) * plane];
         assert_eq!(at(0), ch.expected_e.as_slice(), "channel {c}, section 0");
@@ -96,7 +78,7 @@ fn the_stack_reads_back_in_zarr_python_as_sections_finish_and_equals_the_exr() {
         let r = render_section(&p.scene, k, &Control::default()).expect("renders");
         w.write_section(&r).expect("writes");
     }
-    let (meta, image, labels) = read_with_zarr_python(&dir);
+    let (meta, image, labels) = read_with_zarr_python(&dir, "stack.ome.zarr");
     assert_eq!(meta["zarr_format"], json!(3));
     let ome = &meta["ome"];
     assert_eq!(ome["version"], json!("0.5"));
@@ -163,4 +145,47 @@ fn the_stack_reads_back_in_zarr_python_as_sections_finish_and_equals_the_exr() {
         .map(|c| c["label-value"].as_u64().unwrap())
         .collect();
     assert_eq!(values, [3, 9]);
+}
+
+#[test]
+#[cfg_attr(
+    not(lsfm_python),
+    ignore = "needs LSFM_PYTHON: a Python with zarr>=3 and numpy (.ci/run makes the venv)"
+)]
+fn the_specimen_store_holds_only_its_occupied_chunks_and_equals_the_tiffs() {
+    let dir = scratch("omezarr-specimen");
+    // a 200 × 120 × 40-voxel block, 8 chunks of 64³, with dye in one corner only
+    let job = json!({
+        "version": 1, "name": "sparse",
+        "specimen": { "voxel_size_um": 0.5, "size_um": [100, 60, 20],
+            "objects": [{ "type": "sphere", "center_um": [-40, -20, -4], "radius_um": 4,
+                          "dye": "EGFP", "concentration_uM": 2.5, "label": 6 }] },
+        "sheet": { "thickness_um": 3.0 },
+        "objective": { "na": 0.5, "magnification": 10, "pixel_pitch_um": 6.5, "pixels": [8, 8] },
+        "channels": [{ "name": "GFP", "excitation_nm": 488, "photons": 1e12 }],
+        "stack": { "z_um": [0.0] },
+        "sampling": { "samples_per_pixel": 1 }
+    });
+    let spec = lsfm::spec::load(&job.to_string(), &Limits::default()).expect("valid job");
+    let summary =
+        lsfm::commands::specimen::export(&spec, &DataDir::confined(&dir), &dir).expect("export");
+    // one chunk of concentration and one of labels: the sphere lies inside one 64³ chunk
+    assert_eq!(summary["zarr_chunks_written"], json!(2));
+    let (meta, zarr, labels) = read_with_zarr_python(&dir, "specimen.ome.zarr");
+    assert_eq!(meta["shapes"], json!([[1, 40, 120, 200]]));
+    let scale =
+        &meta["ome"]["multiscales"][0]["datasets"][0]["coordinateTransformations"][0]["scale"];
+    assert_eq!(scale, &json!([1.0, 0.5, 0.5, 0.5]));
+    // value for value the OME-TIFF's planes (z-major, rows along −y)
+    let tiff = crate::specimen_ometiff::read(&dir.join("specimen-concentration.ome.tif"));
+    let mut flat = Vec::new();
+    for p in &tiff.planes {
+        let tiff::decoder::DecodingResult::F32(v) = p else {
+            panic!("float32 planes")
+        };
+        flat.extend_from_slice(v);
+    }
+    assert_eq!(zarr, flat);
+    assert!(zarr.contains(&2.5));
+    assert!(labels.contains(&6));
 }

@@ -107,25 +107,12 @@ async fn zarr_python_opens_a_job_by_url_and_reads_the_sections() {
 }
 
 async fn run_zarr_python(srv: &TestServer, c: &reqwest::Client, id: &str, store_url: &str) {
-    let python = option_env!("LSFM_PYTHON").unwrap_or("python3");
-    let script =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_ome_zarr_http.py");
-    let url = store_url.trim_end_matches('/').to_string();
-    let out = tokio::task::spawn_blocking(move || {
-        std::process::Command::new(python)
-            .arg(&script)
-            .arg(&url)
-            .output()
+    let url = std::ffi::OsString::from(store_url.trim_end_matches('/'));
+    let v = tokio::task::spawn_blocking(move || {
+        crate::common::run_python("read_ome_zarr_http.py", &[url.as_os_str()])
     })
     .await
-    .unwrap()
-    .unwrap_or_else(|e| panic!("{python}: {e}"));
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    .unwrap();
     assert_eq!(v["shape"], serde_json::json!([1, 4, 32, 32]));
     for k in 0..4 {
         let exr = c

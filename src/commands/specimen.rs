@@ -68,11 +68,13 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, Expor
     let t0 = Instant::now();
     let dyes = scene_dyes(spec, data)?;
     let dims = crate::specimen::grid_dims(spec.specimen.size_um, spec.specimen.voxel_size_um);
-    check_room(
-        out,
-        ometiff::specimen_bytes(dims, dyes.len()),
-        crate::machine::free_disk_bytes(out),
-    )?;
+    if spec.outputs.ome_tiff {
+        check_room(
+            out,
+            ometiff::specimen_bytes(dims, dyes.len()),
+            crate::machine::free_disk_bytes(out),
+        )?;
+    }
     let dye_index = |name: &str| crate::scene::dye_index(&dyes, name);
     let (g, report): (Grid, SpecimenReport) =
         build_specimen(&spec.specimen, spec.seed, &dye_index, data).map_err(BuildError::from)?;
@@ -86,7 +88,19 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, Expor
         .iter()
         .map(|d| (d.name.clone(), d.emission.peak_nm()))
         .collect();
-    ometiff::write_specimen(out, &spec.name, &g, &names)?;
+    let mut files = Vec::new();
+    if spec.outputs.ome_tiff {
+        ometiff::write_specimen(out, &spec.name, &g, &names)?;
+        files.extend([ometiff::SPECIMEN_CONCENTRATION, ometiff::SPECIMEN_LABEL]);
+    }
+    let zarr_chunks = if spec.outputs.ome_zarr {
+        files.push(crate::output::omezarr::SPECIMEN_ZARR);
+        Some(crate::output::omezarr::write_specimen(
+            out, &spec.name, &g, &names,
+        )?)
+    } else {
+        None
+    };
     let write_s = t1.elapsed().as_secs_f64();
     let summary = json!({
         "name": spec.name,
@@ -98,7 +112,8 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, Expor
         "memory_bytes": g.memory_bytes(),
         "voxelize_seconds": voxelize_s,
         "write_seconds": write_s,
-        "files": [ometiff::SPECIMEN_CONCENTRATION, ometiff::SPECIMEN_LABEL],
+        "files": files,
+        "zarr_chunks_written": zarr_chunks,
         "image_axes": "columns along +x, rows along -y (row 0 at the largest y), planes along +z from origin_um[2]",
         "labels": label_table(&g),
         "neurons": report.neurons,

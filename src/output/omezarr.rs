@@ -1,4 +1,5 @@
-//! `stack.ome.zarr`: the rendered z-stack as OME-Zarr 0.5 (Zarr v3, docs/formats.md §4.2),
+//! `stack.ome.zarr`: the rendered z-stack as OME-Zarr 0.5 (Zarr v3, docs/formats.md §4.2;
+//! the specimen's `specimen.ome.zarr` of §4.3 is here too),
 //! written with the zarrs crate section by section as they finish, so a reader sees the
 //! finished sections while the job runs: the image `0`, `1`, … (channels × z × y × x,
 //! float32 expected photoelectrons, each level half the last in x and y), and the label
@@ -90,6 +91,57 @@ fn label_colour(i: usize) -> [u8; 4] {
     [r, g, b, 255]
 }
 
+/// An array of this module: `shape` in (c, z, y, x), `chunk` its chunk shape, float32 (0.0
+/// fill) or uint32 (0 fill), zstd-compressed, its metadata stored.
+fn new_array(
+    store: &Store,
+    path: &str,
+    shape: Vec<u64>,
+    chunk: Vec<u64>,
+    float: bool,
+) -> Result<Array<dyn zarrs::storage::ReadableWritableListableStorageTraits>, OutputError> {
+    let mut b = if float {
+        ArrayBuilder::new(shape, chunk, data_type::float32(), 0.0f32)
+    } else {
+        ArrayBuilder::new(shape, chunk, data_type::uint32(), 0u32)
+    };
+    let a = b
+        .bytes_to_bytes_codecs(vec![Arc::new(ZstdCodec::new(ZSTD_LEVEL, false))])
+        .dimension_names(["c", "z", "y", "x"].into())
+        .build(store.clone(), path)
+        .map_err(|e| err(path, e))?;
+    a.store_metadata().map_err(|e| err(path, e))?;
+    Ok(a)
+}
+
+/// A group at `path` whose attributes hold `ome`, its metadata stored.
+fn put_group(store: &Store, path: &str, ome: Value) -> Result<(), OutputError> {
+    let mut g = GroupBuilder::new()
+        .build(store.clone(), path)
+        .map_err(|e| err(path, e))?;
+    g.attributes_mut().insert("ome".into(), ome);
+    g.store_metadata().map_err(|e| err(path, e))
+}
+
+/// Opens the store at `path`, emptied first (`fresh`) of what an earlier run left.
+fn open_store(path: &Path, fresh: bool) -> Result<Store, OutputError> {
+    if fresh && path.exists() {
+        std::fs::remove_dir_all(path).map_err(|source| OutputError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    }
+    Ok(Arc::new(
+        FilesystemStore::new(path).map_err(|e| err("opening the store", e))?,
+    ))
+}
+
+/// The axes (c, z, y, x) of every image here, space in micrometres.
+fn axes() -> Value {
+    let space = |n: &str| json!({ "name": n, "type": "space", "unit": "micrometer" });
+    json!([{ "name": "c", "type": "channel" }, space("z"), space("y"), space("x")])
+}
+
 impl ZarrStack {
     /// Creates (or, `fresh` false, reopens for a resumed job: the chunks of the sections
     /// already written stay) the store in `dir` for a stack described by `meta`, with
@@ -100,91 +152,55 @@ impl ZarrStack {
         labels: &[u32],
         fresh: bool,
     ) -> Result<Self, OutputError> {
-        let path = dir.join(STACK_ZARR);
-        if fresh && path.exists() {
-            std::fs::remove_dir_all(&path).map_err(|source| OutputError::Io {
-                path: path.clone(),
-                source,
-            })?;
-        }
-        let store: Store =
-            Arc::new(FilesystemStore::new(&path).map_err(|e| err("opening the store", e))?);
+        let store = open_store(&dir.join(STACK_ZARR), fresh)?;
         let [w, h, nz] = meta.size;
         let (w, h, nz) = (w as u64, h as u64, nz as u64);
         let channels = meta.channels.len() as u64;
         let sizes = level_sizes(w, h);
         let [px, py, pz] = meta.physical_um;
-        let space = |n: &str| json!({ "name": n, "type": "space", "unit": "micrometer" });
-        let axes = json!([
-            { "name": "c", "type": "channel" },
-            space("z"),
-            space("y"),
-            space("x")
-        ]);
         let scale0 = [1.0, pz, py, px];
-        let mut root = GroupBuilder::new()
-            .build(store.clone(), "/")
-            .map_err(|e| err("the root group", e))?;
         let omero: Vec<Value> = meta
             .channels
             .iter()
             .map(|c| json!({ "label": c.name, "active": true }))
             .collect();
-        root.attributes_mut().insert(
-            "ome".into(),
+        put_group(
+            &store,
+            "/",
             json!({
                 "version": "0.5",
-                "multiscales": multiscales(&meta.name, axes.clone(), sizes.len(), scale0),
+                "multiscales": multiscales(&meta.name, axes(), sizes.len(), scale0),
                 "omero": { "channels": omero },
             }),
-        );
-        root.store_metadata()
-            .map_err(|e| err("the root group", e))?;
-        let group = |path: &str, ome: Value| -> Result<(), OutputError> {
-            let mut g = GroupBuilder::new()
-                .build(store.clone(), path)
-                .map_err(|e| err(path, e))?;
-            g.attributes_mut().insert("ome".into(), ome);
-            g.store_metadata().map_err(|e| err(path, e))
-        };
-        group("/labels", json!({ "version": "0.5", "labels": ["label"] }))?;
+        )?;
+        put_group(
+            &store,
+            "/labels",
+            json!({ "version": "0.5", "labels": ["label"] }),
+        )?;
         let colours: Vec<Value> = labels
             .iter()
             .enumerate()
             .map(|(i, &l)| json!({ "label-value": l, "rgba": label_colour(i) }))
             .collect();
-        group(
+        put_group(
+            &store,
             "/labels/label",
             json!({
                 "version": "0.5",
-                "multiscales": multiscales("label", axes, sizes.len(), scale0),
+                "multiscales": multiscales("label", axes(), sizes.len(), scale0),
                 "image-label": { "version": "0.5", "colors": colours, "source": { "image": "../../" } },
             }),
         )?;
         let array = |path: String, c: u64, float: bool| {
             let (w, h) = sizes[path_level(&path)];
-            let mut b = if float {
-                ArrayBuilder::new(
-                    vec![c, nz, h, w],
-                    vec![1, 1, CHUNK, CHUNK],
-                    data_type::float32(),
-                    0.0f32,
-                )
-            } else {
-                ArrayBuilder::new(
-                    vec![c, nz, h, w],
-                    vec![1, 1, CHUNK, CHUNK],
-                    data_type::uint32(),
-                    0u32,
-                )
-            };
-            let a = b
-                .bytes_to_bytes_codecs(vec![Arc::new(ZstdCodec::new(ZSTD_LEVEL, false))])
-                .dimension_names(["c", "z", "y", "x"].into())
-                .build(store.clone(), &path)
-                .map_err(|e| err(&path, e))?;
-            a.store_metadata().map_err(|e| err(&path, e))?;
-            Ok::<_, OutputError>(a)
+            new_array(
+                &store,
+                &path,
+                vec![c, nz, h, w],
+                vec![1, 1, CHUNK, CHUNK],
+                float,
+            )
         };
         let image = (0..sizes.len())
             .map(|l| array(format!("/{l}"), channels, true))
@@ -233,6 +249,130 @@ impl ZarrStack {
         }
         Ok(())
     }
+}
+
+/// The specimen's store name in `lsfm specimen`'s output.
+pub const SPECIMEN_ZARR: &str = "specimen.ome.zarr";
+
+/// Chunk edge of the specimen's arrays, voxels (in z, y and x).
+const SPECIMEN_CHUNK: u64 = 64;
+
+/// Writes the voxelized specimen as `specimen.ome.zarr` in `dir` (docs/formats.md §4.3):
+/// concentration (µM, float32, one channel per dye, named `<dye> µM`) and labels (uint32)
+/// at the voxel size, rows along −y like the OME-TIFFs. Chunks of 64³ voxels that hold no
+/// dye are not written at all (they read as 0), so the store grows with the occupied
+/// bricks, not with the block. Returns the chunks written.
+pub fn write_specimen(
+    dir: &Path,
+    name: &str,
+    g: &crate::specimen::Grid,
+    dyes: &[(String, f64)],
+) -> Result<u64, OutputError> {
+    use crate::specimen::grid::BRICK;
+    use rayon::prelude::*;
+    let store = open_store(&dir.join(SPECIMEN_ZARR), true)?;
+    let [nx, ny, nz] = g.dims;
+    let (nxu, nyu, nzu) = (nx as u64, ny as u64, nz as u64);
+    let channels = dyes.len().max(1) as u64;
+    let v = g.voxel_um;
+    let ms = |n: &str| multiscales(n, axes(), 1, [1.0, v, v, v]);
+    let names: Vec<Value> = if dyes.is_empty() {
+        vec![json!({ "label": "concentration", "active": true })]
+    } else {
+        dyes.iter()
+            .map(|(d, _)| json!({ "label": format!("{d} µM"), "active": true }))
+            .collect()
+    };
+    put_group(
+        &store,
+        "/",
+        json!({ "version": "0.5", "multiscales": ms(name), "omero": { "channels": names } }),
+    )?;
+    put_group(
+        &store,
+        "/labels",
+        json!({ "version": "0.5", "labels": ["label"] }),
+    )?;
+    put_group(
+        &store,
+        "/labels/label",
+        json!({ "version": "0.5", "multiscales": ms("label"),
+                "image-label": { "version": "0.5", "source": { "image": "../../" } } }),
+    )?;
+    let chunk = vec![1, SPECIMEN_CHUNK, SPECIMEN_CHUNK, SPECIMEN_CHUNK];
+    let build = |p: &str, c: u64, float: bool| {
+        new_array(&store, p, vec![c, nzu, nyu, nxu], chunk.clone(), float)
+    };
+    let conc = build("/0", channels, true)?;
+    let labels = build("/labels/label/0", 1, false)?;
+    let n = SPECIMEN_CHUNK as usize;
+    let grid_of = |len: usize| len.div_ceil(n);
+    let blocks: Vec<(usize, usize, usize)> = (0..grid_of(nz))
+        .flat_map(|cz| {
+            (0..grid_of(ny)).flat_map(move |cy| (0..grid_of(nx)).map(move |cx| (cz, cy, cx)))
+        })
+        .collect();
+    let written = blocks
+        .par_iter()
+        .map(|&(cz, cy, cx)| -> Result<u64, OutputError> {
+            let (z0, z1) = (cz * n, ((cz + 1) * n).min(nz));
+            let (r0, r1) = (cy * n, ((cy + 1) * n).min(ny));
+            let (x0, x1) = (cx * n, ((cx + 1) * n).min(nx));
+            // rows r0..r1 are voxel rows iy = ny − 1 − r
+            let (iy0, iy1) = (ny - r1, ny - r0);
+            let any = (z0 / BRICK..z1.div_ceil(BRICK)).any(|bz| {
+                (iy0 / BRICK..iy1.div_ceil(BRICK)).any(|by| {
+                    (x0 / BRICK..x1.div_ceil(BRICK)).any(|bx| g.brick_present(bx, by, bz))
+                })
+            });
+            if !any {
+                return Ok(0);
+            }
+            let (w, h, d) = (x1 - x0, r1 - r0, z1 - z0);
+            let mut c_data = vec![vec![0.0f32; w * h * d]; channels as usize];
+            let mut l_data = vec![0u32; w * h * d];
+            let mut used = vec![false; channels as usize];
+            for z in 0..d {
+                for r in 0..h {
+                    let iy = ny - 1 - (r0 + r);
+                    for x in 0..w {
+                        let (tag, c) = g.raw(x0 + x, iy, z0 + z);
+                        let dye = (tag >> 24) as usize;
+                        if dye > 0 {
+                            let k = (z * h + r) * w + x;
+                            c_data[dye - 1][k] = c;
+                            used[dye - 1] = true;
+                            l_data[k] = tag & 0x00ff_ffff;
+                        }
+                    }
+                }
+            }
+            let mut count = 0;
+            let sub = |c: u64| {
+                [
+                    c..c + 1,
+                    z0 as u64..z1 as u64,
+                    r0 as u64..r1 as u64,
+                    x0 as u64..x1 as u64,
+                ]
+            };
+            for (c, data) in c_data.iter().enumerate() {
+                if used[c] {
+                    conc.store_array_subset(&sub(c as u64), data)
+                        .map_err(|e| err("the specimen's concentration", e))?;
+                    count += 1;
+                }
+            }
+            if used.iter().any(|&u| u) {
+                labels
+                    .store_array_subset(&sub(0), &l_data)
+                    .map_err(|e| err("the specimen's labels", e))?;
+                count += 1;
+            }
+            Ok(count)
+        })
+        .try_reduce(|| 0, |a, b| Ok(a + b))?;
+    Ok(written)
 }
 
 /// The level of an array path (its last component).

@@ -180,3 +180,33 @@ pub fn exr_channel(dir: &Path, k: usize, name: &str) -> Vec<f32> {
         })
         .unwrap_or_else(|| panic!("no f32 channel {name} in {}", path.display()))
 }
+
+/// Runs tests/python/`script` with `args` under `LSFM_PYTHON` (the interpreter the build saw:
+/// the tests that call this are ignored without it), asserting it succeeds; its stdout as
+/// JSON.
+pub fn run_python(script: &str, args: &[&std::ffi::OsStr]) -> Value {
+    let python = option_env!("LSFM_PYTHON").unwrap_or("python3");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/python")
+        .join(script);
+    let out = Command::new(python)
+        .arg(&path)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("{python}: {e}"));
+    assert!(
+        out.status.success(),
+        "{script} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{script}'s JSON: {e}"))
+}
+
+/// A little-endian file of 4-byte values, as `f` reads each.
+pub fn read_le<T>(path: &Path, f: fn([u8; 4]) -> T) -> Vec<T> {
+    std::fs::read(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .chunks_exact(4)
+        .map(|b| f([b[0], b[1], b[2], b[3]]))
+        .collect()
+}
