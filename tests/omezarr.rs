@@ -170,12 +170,32 @@ fn the_specimen_store_holds_only_its_occupied_chunks_and_equals_the_tiffs() {
     let summary =
         lsfm::commands::specimen::export(&spec, &DataDir::confined(&dir), &dir).expect("export");
     // one chunk of concentration and one of labels: the sphere lies inside one 64³ chunk
-    assert_eq!(summary["zarr_chunks_written"], json!(2));
+    // three levels (200 × 120 × 40, 100 × 60 × 20, 50 × 30 × 10 voxels), and at each one
+    // chunk of concentration and one of labels: the sphere lies inside one 64³ chunk
+    assert_eq!(summary["zarr_chunks_written"], json!(6));
     let (meta, zarr, labels) = read_with_zarr_python(&dir, "specimen.ome.zarr");
-    assert_eq!(meta["shapes"], json!([[1, 40, 120, 200]]));
-    let scale =
-        &meta["ome"]["multiscales"][0]["datasets"][0]["coordinateTransformations"][0]["scale"];
-    assert_eq!(scale, &json!([1.0, 0.5, 0.5, 0.5]));
+    assert_eq!(
+        meta["shapes"],
+        json!([[1, 40, 120, 200], [1, 20, 60, 100], [1, 10, 30, 50]])
+    );
+    let ds = &meta["ome"]["multiscales"][0]["datasets"];
+    let scale = |l: usize| ds[l]["coordinateTransformations"][0]["scale"].clone();
+    assert_eq!(scale(0), json!([1.0, 0.5, 0.5, 0.5]));
+    assert_eq!(scale(2), json!([1.0, 2.0, 2.0, 2.0]));
+    // each level is the mean of the one below over cubes of 2³ (even sizes: no cube past
+    // the faces), so the mean over the whole block stays
+    let mean = |l: usize| -> f64 {
+        let m = meta["level_means"][l][0].as_array().unwrap();
+        m.iter().map(|v| v.as_f64().unwrap()).sum::<f64>() / m.len() as f64
+    };
+    for l in 1..3 {
+        assert!(
+            (mean(l) / mean(0) - 1.0).abs() < 1e-5,
+            "level {l}: {} {}",
+            mean(l),
+            mean(0)
+        );
+    }
     // value for value the OME-TIFF's planes (z-major, rows along −y)
     let tiff = crate::specimen_ometiff::read(&dir.join("specimen-concentration.ome.tif"));
     let mut flat = Vec::new();

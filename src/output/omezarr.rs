@@ -259,23 +259,30 @@ const SPECIMEN_CHUNK: u64 = 64;
 
 /// Writes the voxelized specimen as `specimen.ome.zarr` in `dir` (docs/formats.md §4.3):
 /// concentration (µM, float32, one channel per dye, named `<dye> µM`) and labels (uint32)
-/// at the voxel size, rows along −y like the OME-TIFFs. Chunks of 64³ voxels that hold no
-/// dye are not written at all (they read as 0), so the store grows with the occupied
-/// bricks, not with the block. Returns the chunks written.
+/// at the voxel size, rows along −y like the OME-TIFFs, and a pyramid of levels each half
+/// the last in x, y and z until one fits a chunk. Chunks of 64³ voxels that hold no dye are
+/// not written at all (they read as 0), so the store grows with the occupied bricks, not
+/// with the block. Returns the chunks written.
 pub fn write_specimen(
     dir: &Path,
     name: &str,
     g: &crate::specimen::Grid,
     dyes: &[(String, f64)],
 ) -> Result<u64, OutputError> {
-    use crate::specimen::grid::BRICK;
-    use rayon::prelude::*;
     let store = open_store(&dir.join(SPECIMEN_ZARR), true)?;
     let [nx, ny, nz] = g.dims;
-    let (nxu, nyu, nzu) = (nx as u64, ny as u64, nz as u64);
     let channels = dyes.len().max(1) as u64;
     let v = g.voxel_um;
-    let ms = |n: &str| multiscales(n, axes(), 1, [1.0, v, v, v]);
+    // levels: each halves the last in x, y and z (voxels are cubes) until one fits a chunk
+    let mut dims = vec![[nx, ny, nz]];
+    while let Some(&d) = dims.last() {
+        if d.iter().all(|&k| k as u64 <= SPECIMEN_CHUNK) {
+            break;
+        }
+        dims.push(d.map(|k| k.div_ceil(2)));
+    }
+    let levels = dims.len();
+    let ms = |n: &str| multiscales_cubic(n, levels, v);
     let names: Vec<Value> = if dyes.is_empty() {
         vec![json!({ "label": "concentration", "active": true })]
     } else {
@@ -300,49 +307,114 @@ pub fn write_specimen(
                 "image-label": { "version": "0.5", "source": { "image": "../../" } } }),
     )?;
     let chunk = vec![1, SPECIMEN_CHUNK, SPECIMEN_CHUNK, SPECIMEN_CHUNK];
-    let build = |p: &str, c: u64, float: bool| {
-        new_array(&store, p, vec![c, nzu, nyu, nxu], chunk.clone(), float)
-    };
-    let conc = build("/0", channels, true)?;
-    let labels = build("/labels/label/0", 1, false)?;
-    let n = SPECIMEN_CHUNK as usize;
-    let grid_of = |len: usize| len.div_ceil(n);
-    let blocks: Vec<(usize, usize, usize)> = (0..grid_of(nz))
-        .flat_map(|cz| {
-            (0..grid_of(ny)).flat_map(move |cy| (0..grid_of(nx)).map(move |cx| (cz, cy, cx)))
+    let mut written = 0;
+    for (l, &[lx, ly, lz]) in dims.iter().enumerate() {
+        let shape = |c: u64| vec![c, lz as u64, ly as u64, lx as u64];
+        let conc = new_array(
+            &store,
+            &format!("/{l}"),
+            shape(channels),
+            chunk.clone(),
+            true,
+        )?;
+        let labels = new_array(
+            &store,
+            &format!("/labels/label/{l}"),
+            shape(1),
+            chunk.clone(),
+            false,
+        )?;
+        written += specimen_level(g, l, [lx, ly, lz], channels as usize, &conc, &labels)?;
+    }
+    Ok(written)
+}
+
+/// The `multiscales` of the specimen: `levels` levels of cubic voxels of v · 2^l µm.
+fn multiscales_cubic(name: &str, levels: usize, v: f64) -> Value {
+    let datasets: Vec<Value> = (0..levels)
+        .map(|l| {
+            let s = v * (1u64 << l) as f64;
+            json!({ "path": l.to_string(),
+                    "coordinateTransformations": [{ "type": "scale", "scale": [1.0, s, s, s] }] })
         })
         .collect();
-    let written = blocks
+    json!([{ "name": name, "axes": axes(), "datasets": datasets }])
+}
+
+type ZArray = Array<dyn zarrs::storage::ReadableWritableListableStorageTraits>;
+
+/// Writes level `l` of the specimen (`dims` its voxels, each a cube of 2^l grid voxels):
+/// per chunk of 64³ that any present brick reaches, the mean concentration of each dye
+/// over each cube (absent voxels count as 0; at level 0 the voxel's own value) and the
+/// first label met in it (bricks in order, then voxels); chunks without dye are not
+/// written. Returns the chunks written.
+fn specimen_level(
+    g: &crate::specimen::Grid,
+    l: usize,
+    dims: [usize; 3],
+    channels: usize,
+    conc: &ZArray,
+    labels: &ZArray,
+) -> Result<u64, OutputError> {
+    use crate::specimen::grid::BRICK;
+    use rayon::prelude::*;
+    let [nx, ny, nz] = g.dims;
+    let [lx, ly, lz] = dims;
+    let f = 1usize << l;
+    let weight = 1.0 / (f * f * f) as f32;
+    let n = SPECIMEN_CHUNK as usize;
+    let blocks: Vec<(usize, usize, usize)> = (0..lz.div_ceil(n))
+        .flat_map(|cz| {
+            (0..ly.div_ceil(n)).flat_map(move |cy| (0..lx.div_ceil(n)).map(move |cx| (cz, cy, cx)))
+        })
+        .collect();
+    let counts = blocks
         .par_iter()
         .map(|&(cz, cy, cx)| -> Result<u64, OutputError> {
-            let (z0, z1) = (cz * n, ((cz + 1) * n).min(nz));
-            let (r0, r1) = (cy * n, ((cy + 1) * n).min(ny));
-            let (x0, x1) = (cx * n, ((cx + 1) * n).min(nx));
-            // rows r0..r1 are voxel rows iy = ny − 1 − r
-            let (iy0, iy1) = (ny - r1, ny - r0);
-            let any = (z0 / BRICK..z1.div_ceil(BRICK)).any(|bz| {
-                (iy0 / BRICK..iy1.div_ceil(BRICK)).any(|by| {
-                    (x0 / BRICK..x1.div_ceil(BRICK)).any(|bx| g.brick_present(bx, by, bz))
-                })
-            });
-            if !any {
-                return Ok(0);
-            }
+            // the chunk's cells, in level voxels (rows along −y), and the grid's voxels
+            let (z0, z1) = (cz * n, ((cz + 1) * n).min(lz));
+            let (r0, r1) = (cy * n, ((cy + 1) * n).min(ly));
+            let (x0, x1) = (cx * n, ((cx + 1) * n).min(lx));
+            let (gx0, gx1) = (x0 * f, (x1 * f).min(nx));
+            let (gz0, gz1) = (z0 * f, (z1 * f).min(nz));
+            // grid rows r0·f .. r1·f are voxel rows iy = ny − 1 − row
+            let (gr0, gr1) = (r0 * f, (r1 * f).min(ny));
+            let (gy0, gy1) = (ny - gr1, ny - gr0);
             let (w, h, d) = (x1 - x0, r1 - r0, z1 - z0);
-            let mut c_data = vec![vec![0.0f32; w * h * d]; channels as usize];
-            let mut l_data = vec![0u32; w * h * d];
-            let mut used = vec![false; channels as usize];
-            for z in 0..d {
-                for r in 0..h {
-                    let iy = ny - 1 - (r0 + r);
-                    for x in 0..w {
-                        let (tag, c) = g.raw(x0 + x, iy, z0 + z);
-                        let dye = (tag >> 24) as usize;
-                        if dye > 0 {
-                            let k = (z * h + r) * w + x;
-                            c_data[dye - 1][k] = c;
-                            used[dye - 1] = true;
-                            l_data[k] = tag & 0x00ff_ffff;
+            let mut c_data: Vec<Vec<f32>> = Vec::new();
+            let mut l_data: Vec<u32> = Vec::new();
+            let mut used = vec![false; channels];
+            for bz in gz0 / BRICK..gz1.div_ceil(BRICK) {
+                for by in gy0 / BRICK..gy1.div_ceil(BRICK) {
+                    for bx in gx0 / BRICK..gx1.div_ceil(BRICK) {
+                        if !g.brick_present(bx, by, bz) {
+                            continue;
+                        }
+                        if l_data.is_empty() {
+                            c_data = vec![vec![0.0f32; w * h * d]; channels];
+                            l_data = vec![0u32; w * h * d];
+                        }
+                        let zs = (bz * BRICK).max(gz0)..((bz + 1) * BRICK).min(gz1);
+                        for iz in zs {
+                            let ys = (by * BRICK).max(gy0)..((by + 1) * BRICK).min(gy1);
+                            for iy in ys {
+                                let xs = (bx * BRICK).max(gx0)..((bx + 1) * BRICK).min(gx1);
+                                for ix in xs {
+                                    let (tag, c) = g.raw(ix, iy, iz);
+                                    let dye = (tag >> 24) as usize;
+                                    if dye == 0 {
+                                        continue;
+                                    }
+                                    let row = ny - 1 - iy;
+                                    let k =
+                                        ((iz / f - z0) * h + (row / f - r0)) * w + (ix / f - x0);
+                                    c_data[dye - 1][k] += c * weight;
+                                    used[dye - 1] = true;
+                                    if l_data[k] == 0 {
+                                        l_data[k] = tag & 0x00ff_ffff;
+                                    }
+                                }
+                            }
                         }
                     }
                 }
@@ -372,7 +444,7 @@ pub fn write_specimen(
             Ok(count)
         })
         .try_reduce(|| 0, |a, b| Ok(a + b))?;
-    Ok(written)
+    Ok(counts)
 }
 
 /// The level of an array path (its last component).
