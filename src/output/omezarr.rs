@@ -57,22 +57,55 @@ pub fn level_sizes(w: u64, h: u64) -> Vec<(u64, u64)> {
     out
 }
 
-/// The `multiscales` entry of an image with `axes`, its levels scaled from `scale0`
-/// (the per-axis size of a level-0 sample) by 2^l in x and y.
-fn multiscales(name: &str, axes: Value, levels: usize, scale0: [f64; 4]) -> Value {
+/// The `multiscales` entry of an image (axes c, z, y, x), its `levels` levels scaled from
+/// `scale0` (the per-axis size of a level-0 sample) by 2^l in x and y, and in z too where
+/// `in_z` (a pyramid of cubes).
+fn multiscales(name: &str, levels: usize, scale0: [f64; 4], in_z: bool) -> Value {
     let datasets: Vec<Value> = (0..levels)
         .map(|l| {
             let f = (1u64 << l) as f64;
+            let fz = if in_z { f } else { 1.0 };
             json!({
                 "path": l.to_string(),
                 "coordinateTransformations": [{
                     "type": "scale",
-                    "scale": [scale0[0], scale0[1], scale0[2] * f, scale0[3] * f],
+                    "scale": [scale0[0], scale0[1] * fz, scale0[2] * f, scale0[3] * f],
                 }],
             })
         })
         .collect();
-    json!([{ "name": name, "axes": axes, "datasets": datasets }])
+    json!([{ "name": name, "axes": axes(), "datasets": datasets }])
+}
+
+/// The groups of an image with its label image: the root, with `multiscales` for `name`
+/// and `omero.channels`, `labels/` naming its one label image, and `labels/label/` with
+/// the same multiscales and its `image-label` (`colours`, where known) pointing back.
+fn put_groups(
+    store: &Store,
+    name: &str,
+    ms: impl Fn(&str) -> Value,
+    omero: Vec<Value>,
+    colours: Option<Vec<Value>>,
+) -> Result<(), OutputError> {
+    put_group(
+        store,
+        "/",
+        json!({ "version": "0.5", "multiscales": ms(name), "omero": { "channels": omero } }),
+    )?;
+    put_group(
+        store,
+        "/labels",
+        json!({ "version": "0.5", "labels": ["label"] }),
+    )?;
+    let image_label = match colours {
+        Some(c) => json!({ "version": "0.5", "colors": c, "source": { "image": "../../" } }),
+        None => json!({ "version": "0.5", "source": { "image": "../../" } }),
+    };
+    put_group(
+        store,
+        "/labels/label",
+        json!({ "version": "0.5", "multiscales": ms("label"), "image-label": image_label }),
+    )
 }
 
 /// Distinct label colours for viewers (RGBA), cycling through a fixed palette.
@@ -164,49 +197,29 @@ impl ZarrStack {
             .iter()
             .map(|c| json!({ "label": c.name, "active": true }))
             .collect();
-        put_group(
-            &store,
-            "/",
-            json!({
-                "version": "0.5",
-                "multiscales": multiscales(&meta.name, axes(), sizes.len(), scale0),
-                "omero": { "channels": omero },
-            }),
-        )?;
-        put_group(
-            &store,
-            "/labels",
-            json!({ "version": "0.5", "labels": ["label"] }),
-        )?;
         let colours: Vec<Value> = labels
             .iter()
             .enumerate()
             .map(|(i, &l)| json!({ "label-value": l, "rgba": label_colour(i) }))
             .collect();
-        put_group(
-            &store,
-            "/labels/label",
-            json!({
-                "version": "0.5",
-                "multiscales": multiscales("label", axes(), sizes.len(), scale0),
-                "image-label": { "version": "0.5", "colors": colours, "source": { "image": "../../" } },
-            }),
-        )?;
-        let array = |path: String, c: u64, float: bool| {
-            let (w, h) = sizes[path_level(&path)];
+        let ms = |n: &str| multiscales(n, sizes.len(), scale0, false);
+        put_groups(&store, &meta.name, ms, omero, Some(colours))?;
+        let array = |prefix: &str, l: usize, c: u64, float: bool| {
+            let (w, h) = sizes[l];
+            let shape = vec![c, nz, h, w];
             new_array(
                 &store,
-                &path,
-                vec![c, nz, h, w],
+                &format!("{prefix}{l}"),
+                shape,
                 vec![1, 1, CHUNK, CHUNK],
                 float,
             )
         };
         let image = (0..sizes.len())
-            .map(|l| array(format!("/{l}"), channels, true))
+            .map(|l| array("/", l, channels, true))
             .collect::<Result<Vec<_>, _>>()?;
         let labels = (0..sizes.len())
-            .map(|l| array(format!("/labels/label/{l}"), 1, false))
+            .map(|l| array("/labels/label/", l, 1, false))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Self {
             image,
@@ -282,7 +295,6 @@ pub fn write_specimen(
         dims.push(d.map(|k| k.div_ceil(2)));
     }
     let levels = dims.len();
-    let ms = |n: &str| multiscales_cubic(n, levels, v);
     let names: Vec<Value> = if dyes.is_empty() {
         vec![json!({ "label": "concentration", "active": true })]
     } else {
@@ -290,22 +302,8 @@ pub fn write_specimen(
             .map(|(d, _)| json!({ "label": format!("{d} µM"), "active": true }))
             .collect()
     };
-    put_group(
-        &store,
-        "/",
-        json!({ "version": "0.5", "multiscales": ms(name), "omero": { "channels": names } }),
-    )?;
-    put_group(
-        &store,
-        "/labels",
-        json!({ "version": "0.5", "labels": ["label"] }),
-    )?;
-    put_group(
-        &store,
-        "/labels/label",
-        json!({ "version": "0.5", "multiscales": ms("label"),
-                "image-label": { "version": "0.5", "source": { "image": "../../" } } }),
-    )?;
+    let ms = |n: &str| multiscales(n, levels, [1.0, v, v, v], true);
+    put_groups(&store, name, ms, names, None)?;
     let chunk = vec![1, SPECIMEN_CHUNK, SPECIMEN_CHUNK, SPECIMEN_CHUNK];
     let mut written = 0;
     for (l, &[lx, ly, lz]) in dims.iter().enumerate() {
@@ -327,18 +325,6 @@ pub fn write_specimen(
         written += specimen_level(g, l, [lx, ly, lz], channels as usize, &conc, &labels)?;
     }
     Ok(written)
-}
-
-/// The `multiscales` of the specimen: `levels` levels of cubic voxels of v · 2^l µm.
-fn multiscales_cubic(name: &str, levels: usize, v: f64) -> Value {
-    let datasets: Vec<Value> = (0..levels)
-        .map(|l| {
-            let s = v * (1u64 << l) as f64;
-            json!({ "path": l.to_string(),
-                    "coordinateTransformations": [{ "type": "scale", "scale": [1.0, s, s, s] }] })
-        })
-        .collect();
-    json!([{ "name": name, "axes": axes(), "datasets": datasets }])
 }
 
 type ZArray = Array<dyn zarrs::storage::ReadableWritableListableStorageTraits>;
@@ -445,14 +431,6 @@ fn specimen_level(
         })
         .try_reduce(|| 0, |a, b| Ok(a + b))?;
     Ok(counts)
-}
-
-/// The level of an array path (its last component).
-fn path_level(path: &str) -> usize {
-    path.rsplit('/')
-        .next()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0)
 }
 
 /// The next level of a `(w, h)` image: each pixel the mean of the (up to) 2 × 2 pixels

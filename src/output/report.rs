@@ -255,7 +255,7 @@ impl JobReport {
             theta_max_deg: o.theta_max().to_degrees(),
             collection_fraction: o.collection_fraction(),
             sheet_thickness_um: scene.sheet.thickness_fwhm(),
-            sheet_extra: sheet_extra(scene),
+            sheet_extra: sheet_extra(spec, scene),
             channels: scene
                 .channels
                 .iter()
@@ -505,41 +505,28 @@ impl JobReport {
     }
 }
 
-/// The sheet's sides, fusion and pivot for summary.json (docs/formats.md): `from` always;
-/// `fusion` (and `fusion_sigma_px`) with two sides; `pivot_deg` and the directions K of
-/// eq. (84) with a pivot.
-fn sheet_extra(scene: &Scene) -> Value {
-    use crate::physics::sheet::{Fusion, Propagation, Sides};
-    let sh = &scene.sheet;
-    let mut v = serde_json::Map::new();
-    let from = match (sh.sides, sh.propagation) {
-        (Sides::Both(_), _) => "both",
-        (Sides::One, Propagation::PlusX) => "-x",
-        (Sides::One, Propagation::MinusX) => "+x",
-    };
-    v.insert("from".into(), json!(from));
-    if let Sides::Both(f) = sh.sides {
-        let (name, sigma) = match f {
-            Fusion::Simultaneous => ("simultaneous", None),
-            Fusion::Sum => ("sum", None),
-            Fusion::Mean => ("mean", None),
-            Fusion::Contrast { sigma_px } => ("contrast", Some(sigma_px)),
-        };
-        v.insert("fusion".into(), json!(name));
-        if let Some(s) = sigma {
-            v.insert("fusion_sigma_px".into(), json!(s));
-        }
+/// The sheet's sides, fusion and pivot for summary.json (docs/formats.md), as the filled
+/// spec says them: `from` always; `fusion` (and `fusion_sigma_px`) with two sides;
+/// `pivot_deg` and the directions K of eq. (84) with a pivot.
+fn sheet_extra(spec: &JobSpec, scene: &Scene) -> Value {
+    let sh = &spec.sheet;
+    let mut v = json!({ "from": sh.from });
+    if let Some(f) = sh.fusion {
+        v["fusion"] = json!(f);
     }
-    if sh.pivot_rad > 0.0 {
+    if let Some(s) = sh.fusion_sigma_px {
+        v["fusion_sigma_px"] = json!(s);
+    }
+    if let Some(p) = sh.pivot_deg {
         let g = &scene.grid;
         let k = crate::render::pivot::directions(
-            sh.pivot_rad,
+            scene.sheet.pivot_rad,
             g.dims[0] as f64 * g.voxel_um,
             g.voxel_um,
         )
         .len();
-        v.insert("pivot_deg".into(), json!(sh.pivot_rad.to_degrees()));
-        v.insert("pivot_directions".into(), json!(k));
+        v["pivot_deg"] = json!(p);
+        v["pivot_directions"] = json!(k);
     }
-    Value::Object(v)
+    v
 }

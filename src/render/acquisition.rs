@@ -312,14 +312,36 @@ struct Lit {
     visited: u64,
 }
 
-/// One exposure of a channel: the sum of its fields' passes, each field's image (its
-/// side's, for the per-side layers), and what the fields emitted and absorbed.
+/// One exposure of a channel: the sum of its fields' passes, each field's image with a
+/// two-sided sheet (its side's, for the per-side layers), and what the fields emitted and
+/// absorbed.
 struct Shot {
     lit: Lit,
     sides: Vec<(Propagation, Vec<f64>)>,
     emitted: f64,
     max_absorbed: f64,
     max_absorbed_linear: f64,
+}
+
+impl Shot {
+    /// Adds the pass over the other side's field, lit at once: the passes share their
+    /// sample keys, so their errors are bounded by full correlation, σ ≤ σ₁ + σ₂; a
+    /// molecule absorbs from both.
+    fn add(&mut self, o: Shot) {
+        for (i, m) in o.lit.means.iter().enumerate() {
+            self.lit.means[i] += m;
+            let e = self.lit.error2[i].sqrt() + o.lit.error2[i].sqrt();
+            self.lit.error2[i] = e * e;
+        }
+        self.lit.spectra.add(&o.lit.spectra);
+        self.lit.detected += o.lit.detected;
+        self.lit.samples += o.lit.samples;
+        self.lit.visited += o.lit.visited;
+        self.sides.extend(o.sides);
+        self.emitted += o.emitted;
+        self.max_absorbed += o.max_absorbed;
+        self.max_absorbed_linear += o.max_absorbed_linear;
+    }
 }
 
 /// Exposure `e` of channel c in section k: its fields, the camera pass over each (with
@@ -346,34 +368,19 @@ fn render_exposure(
             "excitation field built"
         );
         let lit = light(scene, k, c, exc, ctl)?;
-        let side = (exc.sheet.propagation, lit.means.clone());
+        // each side's own image, kept for its layer only where there are two
+        let side =
+            (scene.sheet.sides != Sides::One).then(|| (exc.sheet.propagation, lit.means.clone()));
+        let one = Shot {
+            lit,
+            sides: side.into_iter().collect(),
+            emitted: exc.emitted_total(),
+            max_absorbed: exc.max_absorbed_per_molecule,
+            max_absorbed_linear: exc.max_absorbed_linear,
+        };
         match &mut shot {
-            None => {
-                shot = Some(Shot {
-                    lit,
-                    sides: vec![side],
-                    emitted: exc.emitted_total(),
-                    max_absorbed: exc.max_absorbed_per_molecule,
-                    max_absorbed_linear: exc.max_absorbed_linear,
-                })
-            }
-            Some(s) => {
-                // lit at once: the passes share their sample keys, so their errors are
-                // bounded by full correlation, σ ≤ σ₁ + σ₂; a molecule absorbs from both
-                for (i, m) in lit.means.iter().enumerate() {
-                    s.lit.means[i] += m;
-                    let e = s.lit.error2[i].sqrt() + lit.error2[i].sqrt();
-                    s.lit.error2[i] = e * e;
-                }
-                s.lit.spectra.add(&lit.spectra);
-                s.lit.detected += lit.detected;
-                s.lit.samples += lit.samples;
-                s.lit.visited += lit.visited;
-                s.sides.push(side);
-                s.emitted += exc.emitted_total();
-                s.max_absorbed += exc.max_absorbed_per_molecule;
-                s.max_absorbed_linear += exc.max_absorbed_linear;
-            }
+            None => shot = Some(one),
+            Some(s) => s.add(one),
         }
     }
     let shot = shot.ok_or(RenderError::Cancelled)?;
@@ -448,16 +455,14 @@ fn channel_image(scene: &Scene, k: usize, c: usize, shots: Vec<Shot>, tc: Instan
         visited += s.lit.visited;
         max_abs = max_abs.max(s.max_absorbed);
         max_abs_linear = max_abs_linear.max(s.max_absorbed_linear);
-        if scene.sheet.sides != Sides::One {
-            for (p, m) in &s.sides {
-                sides.push(SideImage {
-                    from: match p {
-                        Propagation::PlusX => SheetSide::MinusX,
-                        Propagation::MinusX => SheetSide::PlusX,
-                    },
-                    expected_e: m.iter().map(|&v| v as f32).collect(),
-                });
-            }
+        for (p, m) in &s.sides {
+            sides.push(SideImage {
+                from: match p {
+                    Propagation::PlusX => SheetSide::MinusX,
+                    Propagation::MinusX => SheetSide::PlusX,
+                },
+                expected_e: m.iter().map(|&v| v as f32).collect(),
+            });
         }
     }
     // the second exposure's camera noise is its own: keyed apart from the first's

@@ -95,13 +95,8 @@ fn not_found(id: &str) -> ApiError {
     ApiError::NotFound(format!("no job {id}"))
 }
 
-/// [`find`] for the other route modules.
-pub(super) fn find_job(s: &Shared, id: &str) -> Result<(JobRecord, f64), ApiError> {
-    find(s, id)
-}
-
 /// Looks a job up by the id in the path (ids that are not ids are simply not found).
-fn find(s: &Shared, id: &str) -> Result<(JobRecord, f64), ApiError> {
+pub(super) fn find(s: &Shared, id: &str) -> Result<(JobRecord, f64), ApiError> {
     if !valid_id(id) {
         return Err(not_found(id));
     }
