@@ -282,7 +282,23 @@ pub fn write_specimen(
     g: &crate::specimen::Grid,
     dyes: &[(String, f64)],
 ) -> Result<u64, OutputError> {
-    let store = open_store(&dir.join(SPECIMEN_ZARR), true)?;
+    let path = dir.join(SPECIMEN_ZARR);
+    let written = write_specimen_store(&path, name, g, dyes);
+    // a failed write (a full disk, say) leaves no half store behind
+    if written.is_err() {
+        let _ = std::fs::remove_dir_all(&path);
+    }
+    written
+}
+
+/// [`write_specimen`] into the store at `path`.
+fn write_specimen_store(
+    path: &Path,
+    name: &str,
+    g: &crate::specimen::Grid,
+    dyes: &[(String, f64)],
+) -> Result<u64, OutputError> {
+    let store = open_store(path, true)?;
     let [nx, ny, nz] = g.dims;
     let channels = dyes.len().max(1) as u64;
     let v = g.voxel_um;
