@@ -17,6 +17,7 @@ mod pivot;
 mod reference_data;
 mod resume;
 mod sampling;
+mod scattering;
 mod section_cost;
 mod service_api;
 mod service_errors;

@@ -1,5 +1,6 @@
 //! `lsfm bench --noise`: how long a clean image takes. On the `lsfm bench` dense block and
-//! on scenes/cortex-block.json (its middle section), a reference is rendered at 16× the
+//! on scenes/cortex-block.json (its middle section, its scattering as extinction only: the
+//! camera pass alone), a reference is rendered at 16× the
 //! largest samples per pixel (sobol, the mean of two renders with other seeds, whose
 //! difference measures the reference's own noise); then for each sampler and samples per
 //! pixel, and for sobol with adaptive sampling at a list of targets (capped at the
@@ -297,6 +298,9 @@ pub fn run(quick: bool) -> Value {
     if quick {
         cortex["objective"]["pixels"] = json!([px_cortex, px_cortex]);
     }
+    // the camera samplers' error against samples per pixel: the scattered light's pass
+    // (docs/physics.md §19) has its own photon count and noise, so it is left out here
+    cortex["specimen"]["medium"]["multiple_scattering"] = json!(false);
     for (name, doc, section) in [
         ("bench-dense-block", block, 0usize),
         ("cortex-block", cortex, 2),

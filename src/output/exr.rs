@@ -80,6 +80,18 @@ pub fn section_exr_bytes(r: &SectionResult) -> std::result::Result<Vec<u8>, Outp
                 FlatSamples::F32(side.expected_e.clone()),
             ));
         }
+        if let Some(h) = &c.history {
+            for (suffix, layer) in [
+                ("ballistic", &h.ballistic),
+                ("scattered_excitation", &h.scattered_excitation),
+                ("scattered_emission", &h.scattered_emission),
+            ] {
+                list.push(AnyChannel::new(
+                    format!("{}.{suffix}", c.name).as_str(),
+                    FlatSamples::F32(layer.clone()),
+                ));
+            }
+        }
     }
     list.push(AnyChannel::new("label", FlatSamples::U32(r.label.clone())));
     encode(

@@ -95,6 +95,48 @@ pub struct ChannelRecord {
     pub emitted: Vec<f64>,
     pub film_unfiltered: Vec<f64>,
     pub film_filtered: Vec<f64>,
+    /// With multiple scattering: the sheet photons' budget and the detected light by
+    /// history.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scattering: Option<ScatteringRecord>,
+}
+
+/// One channel's multiple scattering in one section (docs/physics.md §19).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ScatteringRecord {
+    pub budget: crate::render::scatter::Budget,
+    /// Photoelectrons of each history: ballistic, scattered excitation, scattered emission.
+    pub detected: [f64; 3],
+}
+
+impl ScatteringRecord {
+    /// summary.json's `scattering` block of a section's channel (docs/formats.md §5).
+    fn json(&self) -> Value {
+        let b = &self.budget;
+        let n = b.photons;
+        let t = |t: &crate::render::scatter::Total| json!({ "photons": t.sum, "standard_error": t.standard_error(n) });
+        let faces: serde_json::Map<String, Value> = crate::render::scatter::walk::FACES
+            .iter()
+            .zip(&b.escaped)
+            .map(|(f, e)| (f.to_string(), t(e)))
+            .collect();
+        json!({
+            "sheet_photons_traced": n,
+            "detected_photoelectrons": {
+                "ballistic": self.detected[0],
+                "scattered_excitation": self.detected[1],
+                "scattered_emission": self.detected[2],
+            },
+            "sheet_photons": {
+                "injected": t(&b.injected),
+                "absorbed_by_dyes_unscattered": t(&b.dyes_ballistic),
+                "absorbed_by_dyes_scattered": t(&b.dyes_scattered),
+                "absorbed_by_medium": t(&b.medium),
+                "escaped": faces,
+                "unaccounted": t(&b.unaccounted),
+            },
+        })
+    }
 }
 
 /// One finished section.
@@ -312,6 +354,17 @@ impl JobReport {
                     emitted: c.spectra.emitted.clone(),
                     film_unfiltered: c.spectra.film_unfiltered.clone(),
                     film_filtered: c.spectra.film_filtered.clone(),
+                    scattering: c.history.as_ref().map(|h| {
+                        let sum = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>();
+                        ScatteringRecord {
+                            budget: h.budget,
+                            detected: [
+                                sum(&h.ballistic),
+                                sum(&h.scattered_excitation),
+                                sum(&h.scattered_emission),
+                            ],
+                        }
+                    }),
                 })
                 .collect(),
             active: r.active.clone(),
@@ -428,7 +481,7 @@ impl JobReport {
                     "z_um": s.z_um,
                     "focal_z_um": s.focal_z_um,
                     "seconds": s.seconds,
-                    "channels": s.channels.iter().map(|c| json!({
+                    "channels": s.channels.iter().map(|c| { let mut ch = json!({
                         "name": c.name,
                         "emitted_photons": c.emitted_photons,
                         "detected_photoelectrons": c.detected_photoelectrons,
@@ -440,7 +493,12 @@ impl JobReport {
                         "voxels_visited_per_sample": if c.samples > 0 { c.voxels_visited as f64 / c.samples as f64 } else { 0.0 },
                         "max_absorbed_per_molecule": c.max_absorbed_per_molecule,
                         "warnings": c.warnings,
-                    })).collect::<Vec<_>>(),
+                    });
+                    if let Some(sc) = &c.scattering {
+                        ch["scattering"] = sc.json();
+                    }
+                    ch
+                    }).collect::<Vec<_>>(),
                 });
                 if !s.active.is_empty() {
                     section["active_fraction"] = json!(s.active);

@@ -9,6 +9,7 @@ use super::exposure::{exposures, fields, Exposure};
 use super::film::{render_tile, tiles, TileResult};
 use super::fusion;
 use super::integrator::ChannelPass;
+use super::scatter::{self, Budget, Scattered};
 use crate::physics::noise;
 use crate::physics::sheet::{Propagation, Sides};
 use crate::physics::spectrum::N_BINS;
@@ -154,6 +155,10 @@ pub struct ChannelImage {
     /// With a two-sided sheet: each side's expected photoelectrons alone, −x side first
     /// (docs/formats.md: the `<channel>.from_minus_x` layers); empty with one side.
     pub sides: Vec<SideImage>,
+    /// With multiple scattering: the image split by the light's history (docs/formats.md:
+    /// the `<channel>.ballistic`, `.scattered_excitation` and `.scattered_emission` layers)
+    /// and where the sheet's photons went.
+    pub history: Option<HistoryImage>,
     pub spectra: SectionSpectra,
     pub emitted_photons: f64,
     pub detected_photoelectrons: f64,
@@ -187,6 +192,18 @@ impl SheetSide {
             SheetSide::PlusX => "from_plus_x",
         }
     }
+}
+
+/// A channel's image split by the light's history (docs/physics.md §19): neither the sheet
+/// nor the fluorescence scattered, the sheet scattered and the fluorescence not, the
+/// fluorescence scattered; they add up to the channel's image.
+#[derive(Clone, Debug)]
+pub struct HistoryImage {
+    pub ballistic: Vec<f32>,
+    pub scattered_excitation: Vec<f32>,
+    pub scattered_emission: Vec<f32>,
+    /// The sheet photons' budget (eq. (92)), every exposure and side together.
+    pub budget: Budget,
 }
 
 /// One side's image of a two-sided sheet: the expected photoelectrons it alone gives.
@@ -312,12 +329,64 @@ struct Lit {
     visited: u64,
 }
 
+impl Lit {
+    /// Adds the scattered light of the same field to the ballistic pass's, returning the
+    /// parts by history.
+    fn add_scattered(&mut self, sc: Scattered) -> History {
+        let ballistic = self.means.clone();
+        for (i, m) in self.means.iter_mut().enumerate() {
+            *m += sc.excitation[i] + sc.emission[i];
+            self.detected += sc.excitation[i] + sc.emission[i];
+            self.error2[i] += sc.error2[i];
+        }
+        for b in 0..N_BINS {
+            self.spectra.film_unfiltered[b] += sc.film_unfiltered[b];
+            self.spectra.film_filtered[b] += sc.film_filtered[b];
+        }
+        History {
+            ballistic,
+            excitation: sc.excitation,
+            emission: sc.emission,
+            budget: sc.budget,
+        }
+    }
+}
+
+/// A pass's image by history, before it becomes the channel's [`HistoryImage`].
+struct History {
+    ballistic: Vec<f64>,
+    excitation: Vec<f64>,
+    emission: Vec<f64>,
+    budget: Budget,
+}
+
+impl History {
+    fn add(&mut self, o: &History) {
+        for (a, b) in [
+            (&mut self.ballistic, &o.ballistic),
+            (&mut self.excitation, &o.excitation),
+            (&mut self.emission, &o.emission),
+        ] {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y;
+            }
+        }
+        self.budget.merge(&o.budget);
+    }
+
+    fn layers(&self) -> [Vec<f32>; 3] {
+        [&self.ballistic, &self.excitation, &self.emission]
+            .map(|v| v.iter().map(|&x| x as f32).collect())
+    }
+}
+
 /// One exposure of a channel: the sum of its fields' passes, each field's image with a
 /// two-sided sheet (its side's, for the per-side layers), and what the fields emitted and
 /// absorbed.
 struct Shot {
     lit: Lit,
     sides: Vec<(Propagation, Vec<f64>)>,
+    history: Option<History>,
     emitted: f64,
     max_absorbed: f64,
     max_absorbed_linear: f64,
@@ -338,6 +407,11 @@ impl Shot {
         self.lit.samples += o.lit.samples;
         self.lit.visited += o.lit.visited;
         self.sides.extend(o.sides);
+        match (&mut self.history, o.history) {
+            (Some(a), Some(b)) => a.add(&b),
+            (None, h) => self.history = h,
+            _ => {}
+        }
         self.emitted += o.emitted;
         self.max_absorbed += o.max_absorbed;
         self.max_absorbed_linear += o.max_absorbed_linear;
@@ -367,13 +441,18 @@ fn render_exposure(
             seconds = tc.elapsed().as_secs_f64(),
             "excitation field built"
         );
-        let lit = light(scene, k, c, exc, ctl)?;
+        let mut lit = light(scene, k, c, exc, ctl)?;
+        let history = match scene.scattering_photons {
+            Some(_) => Some(lit.add_scattered(scatter::scatter(scene, k, c, exc, ctl)?)),
+            None => None,
+        };
         // each side's own image, kept for its layer only where there are two
         let side =
             (scene.sheet.sides != Sides::One).then(|| (exc.sheet.propagation, lit.means.clone()));
         let one = Shot {
             lit,
             sides: side.into_iter().collect(),
+            history,
             emitted: exc.emitted_total(),
             max_absorbed: exc.max_absorbed_per_molecule,
             max_absorbed_linear: exc.max_absorbed_linear,
@@ -473,10 +552,24 @@ fn channel_image(scene: &Scene, k: usize, c: usize, shots: Vec<Shot>, tc: Instan
             .map(|m| noise::apply(m, image, k as u64, c as u64 | (shot as u64) << 32))
     };
     let expected = |s: &Shot| -> Vec<f32> { s.lit.means.iter().map(|&v| v as f32).collect() };
+    let mut history = None;
     let (image, counts, means, error2) = match (scene.sheet.sides, shots.as_slice()) {
         (Sides::Both(fusion), [a, b]) => {
             let (ia, ib) = (expected(a), expected(b));
             let wts = fusion::weights(fusion, &ia, &ib, width);
+            // the history layers fused with the image's weights, so they add up to it
+            if let (Some(ha), Some(hb)) = (&a.history, &b.history) {
+                let [la, lb] = [ha.layers(), hb.layers()];
+                let fuse = |i: usize| fusion::apply(&wts, &la[i], &lb[i]);
+                let mut budget = ha.budget;
+                budget.merge(&hb.budget);
+                history = Some(HistoryImage {
+                    ballistic: fuse(0),
+                    scattered_excitation: fuse(1),
+                    scattered_emission: fuse(2),
+                    budget,
+                });
+            }
             let image = fusion::apply(&wts, &ia, &ib);
             let counts = match (count(&ia, 0), count(&ib, 1)) {
                 (Some(ca), Some(cb)) => Some(fusion::apply(
@@ -499,6 +592,15 @@ fn channel_image(scene: &Scene, k: usize, c: usize, shots: Vec<Shot>, tc: Instan
         }
         _ => {
             let s = &shots[0];
+            if let Some(h) = &s.history {
+                let [ballistic, scattered_excitation, scattered_emission] = h.layers();
+                history = Some(HistoryImage {
+                    ballistic,
+                    scattered_excitation,
+                    scattered_emission,
+                    budget: h.budget,
+                });
+            }
             let image = expected(s);
             let counts = count(&image, 0);
             (image, counts, s.lit.means.clone(), s.lit.error2.clone())
@@ -530,6 +632,7 @@ fn channel_image(scene: &Scene, k: usize, c: usize, shots: Vec<Shot>, tc: Instan
         expected_e: image,
         counts,
         sides,
+        history,
         spectra,
         emitted_photons: emitted,
         detected_photoelectrons: detected,

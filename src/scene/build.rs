@@ -210,6 +210,9 @@ pub fn assemble(
             Some(Arc::new(PsfTable::build(model, sin_alpha, o.psf_reach)))
         }
     };
+    let scattering_photons = (spec.specimen.medium.multiple_scattering
+        && o.medium.mu_s.max() > 0.0)
+        .then_some(spec.sampling.scattering_photons);
     Ok(Scene {
         name: spec.name.clone(),
         seed: spec.seed,
@@ -231,6 +234,7 @@ pub fn assemble(
         order: spec.stack.acquisition_order(spec.stack.positions().len()),
         noise: o.noise,
         psf,
+        scattering_photons,
         warnings: report.warnings,
     })
 }

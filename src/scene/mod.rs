@@ -93,6 +93,9 @@ pub struct Scene {
     /// The diffraction PSF's table (docs/physics.md §16), shared by every section and
     /// channel; `None` for the geometric model.
     pub psf: Option<std::sync::Arc<PsfTable>>,
+    /// With multiple scattering (a scattering medium and `multiple_scattering` on): the
+    /// sheet photons traced per exposure, channel and side (docs/physics.md §19).
+    pub scattering_photons: Option<u64>,
     /// What the build found worth telling (objects cropped by the block, zero radii read as
     /// half a voxel), each naming its JSON path: `lsfm check` and `render` print them,
     /// summary.json and the service's job status hold them.

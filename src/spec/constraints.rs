@@ -133,6 +133,7 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     check_order(&mut c, &spec.stack, n_sections);
     check_acquisition(&mut c, &spec.acquisition, &dye_names, &used_dyes);
     check_sampling(&mut c, &spec.sampling);
+    check_scattering(&mut c, spec);
     check_work(&mut c, spec, n_sections, limits);
     c.issues
 }
@@ -190,13 +191,71 @@ fn check_specimen(c: &mut Checker, sp: &SpecimenSpec, limits: &Limits) {
         "specimen.medium.scattering_per_um",
         &sp.medium.scattering_per_um,
     );
-    c.within(
-        "specimen.medium.anisotropy",
-        sp.medium.anisotropy,
-        -1.0,
-        1.0,
-        "",
-    );
+    let g = sp.medium.anisotropy;
+    if !(g.is_finite() && g > -1.0 && g < 1.0) {
+        c.fail(
+            "specimen.medium.anisotropy",
+            format!("must be within (−1, 1), exclusive (a Henyey–Greenstein g), got {g}"),
+        );
+    }
+}
+
+/// Most scattering events a traced photon may expect before it leaves the block: past it
+/// the multiple-scattering pass would not end in useful time.
+pub const MAX_SCATTERINGS_PER_PHOTON: f64 = 1e4;
+
+/// The largest value a spectral coefficient takes.
+fn spectral_max(v: &SpectralValue) -> f64 {
+    match v {
+        SpectralValue::Constant(c) => *c,
+        SpectralValue::Table(t) => t.iter().map(|p| p[1]).fold(0.0, f64::max),
+    }
+}
+
+/// Multiple scattering: the photons traced in range, no pivot (not modelled with it yet),
+/// and a walk that ends: the expected scatterings before a photon leaves the block,
+/// μ_s L (1 + μ_s L (1 − g)) with L the block's shortest side, which sets how soon light
+/// leaves it (the ballistic crossing plus the diffusive steps, docs/physics.md §19), at
+/// most [`MAX_SCATTERINGS_PER_PHOTON`].
+fn check_scattering(c: &mut Checker, spec: &JobSpec) {
+    let n = spec.sampling.scattering_photons;
+    if !(1_000..=1_000_000_000).contains(&n) {
+        c.fail(
+            "sampling.scattering_photons",
+            format!("must be within 1000–1000000000, got {n}"),
+        );
+    }
+    let m = &spec.specimen.medium;
+    let mu_s = spectral_max(&m.scattering_per_um);
+    if !m.multiple_scattering || mu_s.is_nan() || mu_s <= 0.0 {
+        return;
+    }
+    if spec.sheet.pivot_deg.is_some() {
+        c.fail(
+            "sheet.pivot_deg",
+            "is not modelled with multiple scattering yet: set specimen.medium.multiple_scattering \
+             to false (scattering then only removes light) or drop the pivot",
+        );
+    }
+    let l = spec
+        .specimen
+        .size_um
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let g = m.anisotropy.clamp(-1.0, 1.0);
+    let expected = mu_s * l * (1.0 + mu_s * l * (1.0 - g));
+    if expected.is_finite() && expected > MAX_SCATTERINGS_PER_PHOTON {
+        c.fail(
+            "specimen.medium.scattering_per_um",
+            format!(
+                "makes multiple scattering intractable: a photon would scatter about {expected:.3e} \
+                 times before it leaves a block whose shortest side is {l:.0} µm (μ_s = {mu_s} /µm, g = {g}), over the \
+                 limit of {MAX_SCATTERINGS_PER_PHOTON:e}; reduce μ_s or the block, or set \
+                 specimen.medium.multiple_scattering to false"
+            ),
+        );
+    }
 }
 
 /// The custom dyes; returns their names (duplicates included), which objects may use.
@@ -602,13 +661,20 @@ fn check_channels(c: &mut Checker, spec: &JobSpec) {
             );
         } else if ch.name == "label"
             || ch.name.starts_with("counts.")
-            || ch.name.ends_with(".from_minus_x")
-            || ch.name.ends_with(".from_plus_x")
+            || [
+                ".from_minus_x",
+                ".from_plus_x",
+                ".ballistic",
+                ".scattered_excitation",
+                ".scattered_emission",
+            ]
+            .iter()
+            .any(|s| ch.name.ends_with(s))
         {
             c.fail(
                 format!("{p}.name"),
                 format!(
-                    "{:?} is reserved for the label, counts and side layers",
+                    "{:?} is reserved for the label, counts, side and scattering layers",
                     ch.name
                 ),
             );

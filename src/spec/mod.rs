@@ -131,12 +131,18 @@ pub struct MediumSpec {
     /// μ_a, µm⁻¹: a number, or `[[nm, value], ...]` linearly interpolated.
     #[serde(default)]
     pub absorption_per_um: SpectralValue,
-    /// μ_s, µm⁻¹: removes light from the sheet and from the detected rays (no in-scattering).
+    /// μ_s, µm⁻¹: removes light from the sheet and from the detected rays, and with
+    /// `multiple_scattering` sends it on (docs/physics.md §19).
     #[serde(default)]
     pub scattering_per_um: SpectralValue,
-    /// Henyey–Greenstein g (kept for the multiple-scattering model; unused by single scattering).
+    /// Henyey–Greenstein g of the scattering, within (−1, 1).
     #[serde(default = "default_anisotropy")]
     pub anisotropy: f64,
+    /// Whether scattered light goes on (multiple scattering of the sheet and of the
+    /// fluorescence, docs/physics.md §19; default true) or is only removed from the
+    /// ballistic paths (Beer–Lambert, the model of Abdellah et al. 2015).
+    #[serde(default = "yes")]
+    pub multiple_scattering: bool,
 }
 
 fn water_index() -> f64 {
@@ -153,6 +159,7 @@ impl Default for MediumSpec {
             absorption_per_um: SpectralValue::default(),
             scattering_per_um: SpectralValue::default(),
             anisotropy: default_anisotropy(),
+            multiple_scattering: true,
         }
     }
 }
@@ -931,6 +938,14 @@ pub struct SamplingSpec {
     /// this (0 < x < 1), within `samples_per_pixel`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub target_relative_noise: Option<f64>,
+    /// Sheet photons traced per exposure, channel and side for the multiple-scattering
+    /// pass (docs/physics.md §19), where the medium scatters.
+    #[serde(default = "default_scattering_photons")]
+    pub scattering_photons: u64,
+}
+
+fn default_scattering_photons() -> u64 {
+    200_000
 }
 
 /// The camera samples' random numbers: `"independent"` (a hash per dimension, the output of

@@ -66,7 +66,7 @@ impl From<SpecimenError> for BuildError {
 }
 
 /// The background medium (docs/physics.md §4, eq. (9)): refractive index, absorption μ_a(λ) and
-/// scattering μ_s(λ), µm⁻¹. Scattering only removes light here (no in-scattering yet).
+/// scattering μ_s(λ), µm⁻¹, with the Henyey–Greenstein g of its phase function (§19).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Medium {
     pub refractive_index: f64,

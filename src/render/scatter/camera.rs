@@ -1,0 +1,92 @@
+//! Next-event estimation toward the objective (docs/physics.md §19.2, eq. (91)): from a
+//! point that emits or scatters light, one direction uniform in the objective's cone, the
+//! transmittance along it out of the block, and the pixel the telecentric objective maps
+//! that ray to.
+
+use super::walk::{transmittance, LegOptics};
+use crate::physics::objective::{FilmGeometry, Objective};
+use crate::rng::SampleStream;
+use crate::specimen::Grid;
+use glam::DVec3;
+
+/// The objective as next-event estimation sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct Camera {
+    film: FilmGeometry,
+    width: u32,
+    height: u32,
+    /// cos θ_max, the cone's solid angle 2π(1 − cos θ_max), and the z-sign toward the
+    /// objective.
+    cos_max: f64,
+    solid_angle: f64,
+    side: f64,
+    z_f: f64,
+}
+
+/// One estimate: the pixel (row-major index) and the photons that reach it.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    pub pixel: u32,
+    pub photons: f64,
+}
+
+impl Camera {
+    pub fn new(o: &Objective, z_f: f64) -> Self {
+        let cos_max = o.theta_max().cos();
+        Self {
+            film: o.film(),
+            width: o.width,
+            height: o.height,
+            cos_max,
+            solid_angle: 2.0 * std::f64::consts::PI * (1.0 - cos_max),
+            side: o.side.sign(),
+            z_f,
+        }
+    }
+
+    /// Pixels on the sensor.
+    pub fn pixels(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+
+    /// The light a point at `pos` sends into the cone, `weight` photons spread over
+    /// directions with solid-angle density `density(ω)`: one ω uniform in the cone (pdf
+    /// 1/Ω), its transmittance out of the block, and the pixel of the focal-plane point
+    /// on the ray's line (eq. (91)); `None` off the sensor or where nothing passes.
+    pub fn estimate(
+        &self,
+        grid: &Grid,
+        op: &LegOptics,
+        pos: DVec3,
+        weight: f64,
+        density: impl Fn(DVec3) -> f64,
+        stream: &mut SampleStream,
+    ) -> Option<Hit> {
+        let (u, v) = stream.uniform_pair();
+        let c = 1.0 - u * (1.0 - self.cos_max);
+        let s = (1.0 - c * c).max(0.0).sqrt();
+        let (sin_phi, cos_phi) = (2.0 * std::f64::consts::PI * v).sin_cos();
+        let w = DVec3::new(s * cos_phi, s * sin_phi, self.side * c);
+        let pixel = self.pixel_of(pos, w)?;
+        let value = weight * density(w) * self.solid_angle;
+        if value.is_nan() || value <= 0.0 {
+            return None;
+        }
+        let photons = value * transmittance(grid, op, pos, w);
+        (photons > 0.0).then_some(Hit { pixel, photons })
+    }
+
+    /// The pixel (row-major index) the objective maps the ray from `pos` along `w` to,
+    /// where `w` lies in its cone and the ray's focal-plane point on the sensor (eq. (22)).
+    pub fn pixel_of(&self, pos: DVec3, w: DVec3) -> Option<u32> {
+        if w.z.is_nan() || w.z * self.side < self.cos_max {
+            return None;
+        }
+        let q = pos + w * ((self.z_f - pos.z) / w.z);
+        let a = self.film.pixel_um;
+        let col = ((q.x - self.film.corner[0]) / a).floor();
+        let row = ((self.film.corner[1] - q.y) / a).floor();
+        (col >= 0.0 && row >= 0.0 && col < self.width as f64 && row < self.height as f64)
+            .then(|| row as u32 * self.width + col as u32)
+    }
+}

@@ -1,0 +1,590 @@
+//! Multiple scattering of the sheet and of the fluorescence (docs/physics.md §19), added
+//! to the camera-side estimator's ballistic image. Sheet photons enter the block with the
+//! sheet's profile and random-walk through it ([`walk`]); along every leg the dyes'
+//! absorption makes one emission point. From an emission point of a scattered leg the
+//! fluorescence goes to the camera unscattered by next-event estimation ([`camera`]): the
+//! `scattered_excitation` image. From every emission point the fluorescence random-walks
+//! too, and each of its scatterings sends light to the camera: the `scattered_emission`
+//! image. The first leg's emission reaching the camera unscattered is the ballistic image
+//! the camera pass already computes exactly, so nothing is counted twice.
+//!
+//! Photon i's random numbers are keyed by (seed, section, channel, side, i); photons are
+//! cut into fixed chunks, each walked on one thread in photon order, and the chunks'
+//! pixel estimates are added in chunk order: the images do not depend on the threads.
+
+mod camera;
+pub mod spread;
+pub mod walk;
+
+use super::acquisition::{Control, RenderError};
+use super::excitation::Excitation;
+use crate::physics::sheet::{Propagation, SheetProfile};
+use crate::physics::spectrum::N_BINS;
+use crate::physics::transport::phase::hg_pdf_cos;
+use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
+use crate::rng::{hash_key, AliasTable, SampleStream};
+use crate::scene::Scene;
+use camera::Camera;
+use glam::DVec3;
+use rayon::prelude::*;
+use walk::{Emission, Fate, LegOptics, Vertex, Walker};
+
+/// Photons per chunk, and chunks walked in parallel before their estimates are merged
+/// (what bounds the memory the estimates take).
+const CHUNK: u64 = 256;
+const BATCH: u64 = 256;
+
+/// Key of the scattering pass's streams, apart from the camera samples'.
+const STREAM_TAG: u64 = 0x5ca7_7e12;
+
+/// A sum over photons and the sum of squares of each photon's part: a total with its
+/// standard error.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Total {
+    pub sum: f64,
+    pub sum2: f64,
+}
+
+impl Total {
+    pub(super) fn add(&mut self, x: f64) {
+        self.sum += x;
+        self.sum2 += x * x;
+    }
+
+    fn merge(&mut self, o: &Total) {
+        self.sum += o.sum;
+        self.sum2 += o.sum2;
+    }
+
+    /// The standard error of the sum over `n` photons, √(n/(n−1) · (Σx² − (Σx)²/n)).
+    pub fn standard_error(&self, n: u64) -> f64 {
+        if n < 2 {
+            return 0.0;
+        }
+        let n = n as f64;
+        ((self.sum2 - self.sum * self.sum / n).max(0.0) * n / (n - 1.0)).sqrt()
+    }
+}
+
+/// Where the sheet's photons went (docs/physics.md, eq. (92)): injected through the entry
+/// face, absorbed by the dyes unscattered and after a scattering, absorbed by the medium,
+/// and left through each face of the block, photons with their standard errors.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Budget {
+    /// Sheet photons traced.
+    pub photons: u64,
+    pub injected: Total,
+    pub dyes_ballistic: Total,
+    pub dyes_scattered: Total,
+    pub medium: Total,
+    pub escaped: [Total; 6],
+    /// Injected minus everything above, photon by photon: zero for the uniform sheet
+    /// (up to rounding), zero in expectation for the Gaussian, whose weight follows the
+    /// profile's ratio along the first leg (eq. (87)).
+    pub unaccounted: Total,
+}
+
+impl Budget {
+    fn add_photon(&mut self, injected: f64, f: &Fate) {
+        self.photons += 1;
+        self.injected.add(injected);
+        let out = f.dyes_ballistic + f.dyes_scattered + f.medium + f.escaped.iter().sum::<f64>();
+        self.unaccounted.add(injected - out);
+        self.dyes_ballistic.add(f.dyes_ballistic);
+        self.dyes_scattered.add(f.dyes_scattered);
+        self.medium.add(f.medium);
+        for (t, x) in self.escaped.iter_mut().zip(f.escaped) {
+            t.add(x);
+        }
+    }
+
+    /// Adds another pass's budget (the other side of a two-sided sheet).
+    pub fn merge(&mut self, o: &Budget) {
+        self.photons += o.photons;
+        self.injected.merge(&o.injected);
+        self.dyes_ballistic.merge(&o.dyes_ballistic);
+        self.dyes_scattered.merge(&o.dyes_scattered);
+        self.medium.merge(&o.medium);
+        for (t, x) in self.escaped.iter_mut().zip(&o.escaped) {
+            t.merge(x);
+        }
+        self.unaccounted.merge(&o.unaccounted);
+    }
+}
+
+/// The scattered light of one section, channel and side: the two images (expected
+/// photoelectrons per pixel), each pixel's squared error, the photons per bin reaching the
+/// film before and after the filter, and the sheet photons' budget.
+#[derive(Clone, Debug)]
+pub struct Scattered {
+    pub excitation: Vec<f64>,
+    pub emission: Vec<f64>,
+    pub error2: Vec<f64>,
+    pub film_unfiltered: Vec<f64>,
+    pub film_filtered: Vec<f64>,
+    pub budget: Budget,
+}
+
+/// One camera estimate of a chunk: pixel, wavelength bin, image (0: scattered excitation,
+/// 1: scattered emission) and photons.
+#[derive(Clone, Copy, Debug)]
+struct Splat {
+    pixel: u32,
+    bin: u16,
+    image: u8,
+    photons: f64,
+}
+
+/// Everything fixed for one section, channel and side.
+struct Pass<'a> {
+    scene: &'a Scene,
+    exc: &'a Excitation,
+    key: u64,
+    /// Each sheet photon's weight.
+    w0: f64,
+    /// The sheet's y band inside the block.
+    band: (f64, f64),
+    /// The Gaussian's widest radius over the block (the launch profile's), µm.
+    w_max: f64,
+    ex: LegOptics<'a>,
+    phi: &'a [f64],
+    /// Per bin: μ_a, μ_s, and σ_d · 602.214 for each dye at [b · dyes + d].
+    mu_a: Vec<f64>,
+    mu_s: Vec<f64>,
+    sigma_em: &'a [f64],
+    emission: Vec<Option<AliasTable>>,
+    camera: Camera,
+}
+
+/// The multiple-scattering pass of channel c in section k for the side whose field is
+/// `exc`, with the scene's [`Scene::scattering_photons`] photons (none without).
+pub fn scatter(
+    scene: &Scene,
+    k: usize,
+    c: usize,
+    exc: &Excitation,
+    ctl: &Control,
+) -> Result<Scattered, RenderError> {
+    let ch = &scene.channels[c];
+    let g = &scene.grid;
+    let m = &scene.medium;
+    let nd = scene.dyes.len();
+    let sigma_ex: Vec<f64> = scene
+        .dyes
+        .iter()
+        .map(|d| d.sigma(ch.lambda_ex_nm) * MOLECULES_PER_UM3_PER_UM)
+        .collect();
+    let phi: Vec<f64> = scene.dyes.iter().map(|d| d.phi).collect();
+    let mut sigma_em = vec![0.0; N_BINS * nd];
+    for (d, dye) in scene.dyes.iter().enumerate() {
+        let s = dye.sigma_spectrum();
+        for b in 0..N_BINS {
+            sigma_em[b * nd + d] = s.bin(b) * MOLECULES_PER_UM3_PER_UM;
+        }
+    }
+    let (lo, hi) = (g.origin_um, g.max_um());
+    let sheet_band = exc.sheet.y_band();
+    let band = (sheet_band.0.max(lo[1]), sheet_band.1.min(hi[1]));
+    let photons = scene.scattering_photons.unwrap_or(0);
+    let w_max = exc.sheet.w(lo[0]).max(exc.sheet.w(hi[0]));
+    let pass = Pass {
+        scene,
+        exc,
+        key: hash_key(&[
+            scene.seed,
+            k as u64,
+            c as u64,
+            (exc.sheet.propagation == Propagation::MinusX) as u64,
+            STREAM_TAG,
+        ]),
+        w0: if photons > 0 && band.1 > band.0 {
+            exc.photons * (band.1 - band.0) / exc.sheet.height_um / photons as f64
+        } else {
+            0.0
+        },
+        band,
+        w_max,
+        ex: LegOptics {
+            mu_a: m.mu_a.at(ch.lambda_ex_nm),
+            mu_s: m.mu_s.at(ch.lambda_ex_nm),
+            g: m.anisotropy,
+            sigma_per_um: &sigma_ex,
+        },
+        phi: &phi,
+        mu_a: m.mu_a.values().to_vec(),
+        mu_s: m.mu_s.values().to_vec(),
+        sigma_em: &sigma_em,
+        emission: scene
+            .dyes
+            .iter()
+            .map(|d| AliasTable::new(d.emission.values()))
+            .collect(),
+        camera: Camera::new(&scene.objective, scene.focal_z(k)),
+    };
+    let _span = tracing::debug_span!("scatter", k, channel = %ch.name, photons).entered();
+    let fq: Vec<f64> = (0..N_BINS)
+        .map(|b| ch.transmission.bin(b) * scene.qe.bin(b))
+        .collect();
+    let n_pix = pass.camera.pixels();
+    let mut out = Scattered {
+        excitation: vec![0.0; n_pix],
+        emission: vec![0.0; n_pix],
+        error2: vec![0.0; n_pix],
+        film_unfiltered: vec![0.0; N_BINS],
+        film_filtered: vec![0.0; N_BINS],
+        budget: Budget::default(),
+    };
+    if pass.w0 == 0.0 {
+        return Ok(out);
+    }
+    let chunks = photons.div_ceil(CHUNK);
+    let mut first = 0;
+    while first < chunks {
+        if ctl.is_cancelled() {
+            return Err(RenderError::Cancelled);
+        }
+        let last = (first + BATCH).min(chunks);
+        let parts: Vec<(Vec<Splat>, Budget)> = (first..last)
+            .into_par_iter()
+            .map(|i| pass.chunk(i * CHUNK, ((i + 1) * CHUNK).min(photons)))
+            .collect();
+        for (splats, budget) in parts {
+            out.budget.merge(&budget);
+            for s in splats {
+                let b = s.bin as usize;
+                let e = s.photons * fq[b];
+                let image = if s.image == 0 {
+                    &mut out.excitation
+                } else {
+                    &mut out.emission
+                };
+                image[s.pixel as usize] += e;
+                out.error2[s.pixel as usize] += e * e;
+                out.film_unfiltered[b] += s.photons;
+                out.film_filtered[b] += s.photons * ch.transmission.bin(b);
+            }
+        }
+        first = last;
+    }
+    Ok(out)
+}
+
+impl Pass<'_> {
+    /// Photons i0..i1, in order: their camera estimates and budget.
+    fn chunk(&self, i0: u64, i1: u64) -> (Vec<Splat>, Budget) {
+        let g = &self.scene.grid;
+        let mut sheet_walker = Walker::new(g, self.phi);
+        let mut light_walker = Walker::new(g, &[]);
+        let (mut emissions, mut vertices) = (Vec::new(), Vec::new());
+        let mut light_vertices = Vec::new();
+        let mut splats = Vec::new();
+        let mut budget = Budget::default();
+        for i in i0..i1 {
+            let mut st = SampleStream::new(self.key, i);
+            emissions.clear();
+            vertices.clear();
+            let Some((pos, dir, ratio)) = self.launch(&mut st) else {
+                budget.add_photon(0.0, &Fate::default());
+                continue;
+            };
+            let injected = self.w0 * ratio(pos.x);
+            let fate = sheet_walker.walk(
+                &self.ex,
+                pos,
+                dir,
+                self.w0,
+                &ratio,
+                &mut st,
+                &mut emissions,
+                &mut vertices,
+            );
+            budget.add_photon(injected, &fate);
+            for e in &emissions {
+                self.fluoresce(
+                    e,
+                    &mut light_walker,
+                    &mut st,
+                    &mut light_vertices,
+                    &mut splats,
+                );
+            }
+        }
+        (splats, budget)
+    }
+
+    /// A sheet photon's entry point on the block's face, its direction, and the ratio of
+    /// the sheet's profile at x to the launch profile at the photon's height (eq. (87)):
+    /// y uniform in the band, z from the profile (the Gaussian at its widest radius over
+    /// the block); `None` for a photon whose z misses the block.
+    #[allow(clippy::type_complexity)]
+    fn launch(&self, st: &mut SampleStream) -> Option<(DVec3, DVec3, Box<dyn Fn(f64) -> f64>)> {
+        let g = &self.scene.grid;
+        let (lo, hi) = (g.origin_um, g.max_um());
+        let sheet = self.exc.sheet;
+        let y = self.band.0 + st.uniform() * (self.band.1 - self.band.0);
+        let (zeta, ratio): (f64, Box<dyn Fn(f64) -> f64>) = match sheet.profile {
+            SheetProfile::Uniform { thickness_um } => {
+                ((st.uniform() - 0.5) * thickness_um, Box::new(|_| 1.0))
+            }
+            SheetProfile::Gaussian { .. } => {
+                // Box–Muller: a normal of standard deviation w_max / 2, the profile
+                // exp(−2ζ²/w²) at w = w_max
+                let (u1, u2) = (st.uniform(), st.uniform());
+                let n = (-2.0 * (1.0 - u1).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+                let zeta = 0.5 * self.w_max * n;
+                let w_max = self.w_max;
+                (
+                    zeta,
+                    Box::new(move |x| {
+                        let w = sheet.w(x);
+                        w_max / w
+                            * (-2.0 * zeta * zeta * (1.0 / (w * w) - 1.0 / (w_max * w_max))).exp()
+                    }),
+                )
+            }
+        };
+        let z = self.exc.z_s + zeta;
+        if !(z >= lo[2] && z < hi[2]) {
+            return None;
+        }
+        let (x, dx) = match sheet.propagation {
+            Propagation::PlusX => (lo[0], 1.0),
+            Propagation::MinusX => (hi[0], -1.0),
+        };
+        Some((DVec3::new(x, y, z), DVec3::new(dx, 0.0, 0.0), ratio))
+    }
+
+    /// The fluorescence of one emission point: its wavelength from the dye's emission, to
+    /// the camera unscattered if the excitation was scattered (the ballistic image holds
+    /// the rest), and its own walk, each scattering sending light to the camera.
+    fn fluoresce(
+        &self,
+        e: &Emission,
+        walker: &mut Walker<'_>,
+        st: &mut SampleStream,
+        vertices: &mut Vec<Vertex>,
+        splats: &mut Vec<Splat>,
+    ) {
+        let Some(em) = &self.emission[e.dye] else {
+            return;
+        };
+        let b = em.sample(st.uniform());
+        let nd = self.scene.dyes.len();
+        let op = LegOptics {
+            mu_a: self.mu_a[b],
+            mu_s: self.mu_s[b],
+            g: self.ex.g,
+            sigma_per_um: &self.sigma_em[b * nd..(b + 1) * nd],
+        };
+        let g = &self.scene.grid;
+        let isotropic = 1.0 / (4.0 * std::f64::consts::PI);
+        if e.leg > 0 {
+            if let Some(h) = self
+                .camera
+                .estimate(g, &op, e.pos, e.photons, |_| isotropic, st)
+            {
+                splats.push(Splat {
+                    pixel: h.pixel,
+                    bin: b as u16,
+                    image: 0,
+                    photons: h.photons,
+                });
+            }
+        }
+        if op.mu_s <= 0.0 {
+            return;
+        }
+        let (u, v) = (st.uniform(), st.uniform());
+        let cz = 1.0 - 2.0 * u;
+        let s = (1.0 - cz * cz).max(0.0).sqrt();
+        let (sp, cp) = (2.0 * std::f64::consts::PI * v).sin_cos();
+        let dir = DVec3::new(s * cp, s * sp, cz);
+        vertices.clear();
+        let mut no_emission = Vec::new();
+        walker.walk(
+            &op,
+            e.pos,
+            dir,
+            e.photons,
+            &|_| 1.0,
+            st,
+            &mut no_emission,
+            vertices,
+        );
+        let two_pi = 2.0 * std::f64::consts::PI;
+        for vx in vertices.iter() {
+            let density = |w: DVec3| hg_pdf_cos(op.g, vx.dir.dot(w)) / two_pi;
+            if let Some(h) = self.camera.estimate(g, &op, vx.pos, vx.weight, density, st) {
+                splats.push(Splat {
+                    pixel: h.pixel,
+                    bin: b as u16,
+                    image: 1,
+                    photons: h.photons,
+                });
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::walk::LegOptics;
+    use super::*;
+    use serde_json::json;
+
+    fn block(medium: serde_json::Value, profile: &str) -> Scene {
+        crate::scene::from_test_json(&json!({
+            "version": 1,
+            "specimen": { "voxel_size_um": 1.0, "size_um": [60, 60, 60], "medium": medium,
+                          "objects": [{ "type": "box", "center_um": [5, 0, 0], "size_um": [30, 30, 30],
+                                        "dye": "EGFP", "concentration_uM": 50 }] },
+            "sheet": { "profile": profile, "thickness_um": 6 },
+            "objective": { "na": 0.8, "magnification": 10, "pixel_pitch_um": 10.0, "pixels": [200, 200] },
+            "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
+            "stack": { "z_um": [0.0] },
+            "sampling": { "samples_per_pixel": 1, "scattering_photons": 20000 }
+        }))
+    }
+
+    /// |a − b| within 4 combined standard errors.
+    fn agree(a: &Total, b: &Total, n: u64) -> (f64, f64) {
+        let se = (a.standard_error(n).powi(2) + b.standard_error(n).powi(2)).sqrt();
+        ((a.sum - b.sum).abs(), 4.0 * se)
+    }
+
+    #[test]
+    fn next_event_estimates_equal_the_escapes_they_predict() {
+        // light from a point in a scattering, absorbing block: what next-event estimation
+        // sends to the sensor (unscattered, and from each scattering) has the expectation
+        // of the photons that leave the block inside the cone and land on the sensor
+        let scene = block(
+            json!({ "scattering_per_um": 0.04, "absorption_per_um": 0.002,
+                                  "anisotropy": 0.8 }),
+            "uniform",
+        );
+        let g = &scene.grid;
+        let op = LegOptics {
+            mu_a: 0.002,
+            mu_s: 0.04,
+            g: 0.8,
+            sigma_per_um: &[0.0],
+        };
+        let cam = Camera::new(&scene.objective, 3.0);
+        let mut walker = Walker::new(g, &[]);
+        let (mut em, mut vertices) = (Vec::new(), Vec::new());
+        let [mut nee_direct, mut nee_scattered, mut direct, mut scattered] = [Total::default(); 4];
+        let n = 200_000;
+        let two_pi = 2.0 * std::f64::consts::PI;
+        for i in 0..n {
+            let mut st = SampleStream::new(99, i);
+            let pos = DVec3::new(4.0, -3.0, 2.0);
+            let c = 1.0 - 2.0 * st.uniform();
+            let (sp, cp) = (two_pi * st.uniform()).sin_cos();
+            let s = (1.0 - c * c).sqrt();
+            let dir = DVec3::new(s * cp, s * sp, c);
+            let hit = |h: Option<camera::Hit>| h.map_or(0.0, |h| h.photons);
+            let iso = 1.0 / (2.0 * two_pi);
+            nee_direct.add(hit(cam.estimate(g, &op, pos, 1.0, |_| iso, &mut st)));
+            vertices.clear();
+            let fate = walker.walk(
+                &op,
+                pos,
+                dir,
+                1.0,
+                &|_| 1.0,
+                &mut st,
+                &mut em,
+                &mut vertices,
+            );
+            let mut sum = 0.0;
+            for v in &vertices {
+                let density = |w: DVec3| hg_pdf_cos(0.8, v.dir.dot(w)) / two_pi;
+                sum += hit(cam.estimate(g, &op, v.pos, v.weight, density, &mut st));
+            }
+            nee_scattered.add(sum);
+            let landed = fate
+                .exit
+                .filter(|(p, d)| cam.pixel_of(*p, *d).is_some())
+                .map_or(0.0, |_| fate.escaped.iter().sum::<f64>());
+            if vertices.is_empty() {
+                direct.add(landed);
+                scattered.add(0.0);
+            } else {
+                direct.add(0.0);
+                scattered.add(landed);
+            }
+        }
+        for (a, b, what) in [
+            (&nee_direct, &direct, "unscattered"),
+            (&nee_scattered, &scattered, "scattered"),
+        ] {
+            let (d, tol) = agree(a, b, n);
+            assert!(
+                b.sum > 0.01 * n as f64,
+                "{what}: too few escapes to compare: {b:?}"
+            );
+            assert!(
+                d <= tol,
+                "{what}: next-event {} vs escapes {} (4 SE = {tol})",
+                a.sum,
+                b.sum
+            );
+        }
+    }
+
+    #[test]
+    fn sheet_photons_are_all_accounted_for() {
+        let ctl = Control::default();
+        for profile in ["uniform", "gaussian"] {
+            let scene = block(
+                json!({ "scattering_per_um": 0.03, "absorption_per_um": 0.001 }),
+                profile,
+            );
+            let ch = &scene.channels[0];
+            let exc = Excitation::compute(&scene, ch, 0.0);
+            let b = scatter(&scene, 0, 0, &exc, &ctl).unwrap().budget;
+            let n = b.photons;
+            assert_eq!(n, 20_000);
+            let inj = b.injected.sum;
+            // the whole sheet enters the block: N_ph within the sheet's support
+            assert!((inj / 1e12 - 1.0).abs() < 1e-2, "{profile}: injected {inj}");
+            let u = b.unaccounted;
+            if profile == "uniform" {
+                assert!(u.sum.abs() < 1e-9 * inj, "{profile}: {u:?}");
+            } else {
+                assert!(
+                    u.sum.abs() <= 4.0 * u.standard_error(n),
+                    "{profile}: {u:?} of {inj}"
+                );
+            }
+            // the unscattered leg's dye absorption estimates the field's exactly computed
+            // one (eq. (18); no saturation without an exposure time)
+            let phi = scene.dyes[0].phi;
+            let mc = b.dyes_ballistic.sum * phi;
+            let se = b.dyes_ballistic.standard_error(n) * phi;
+            let exact = exc.emitted_total();
+            assert!(
+                (mc - exact).abs() <= 4.0 * se && se < 0.03 * exact,
+                "{profile}: sheet photons {mc} ± {se} vs the field's {exact}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_images_do_not_depend_on_the_threads() {
+        let scene = block(json!({ "scattering_per_um": 0.03 }), "gaussian");
+        let exc = Excitation::compute(&scene, &scene.channels[0], 0.0);
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| scatter(&scene, 0, 0, &exc, &Control::default()).unwrap())
+        };
+        let (a, b) = (run(1), run(3));
+        assert!(a.emission.iter().sum::<f64>() > 0.0 && a.excitation.iter().sum::<f64>() > 0.0);
+        assert_eq!(a.excitation, b.excitation);
+        assert_eq!(a.emission, b.emission);
+        assert_eq!(a.budget, b.budget);
+    }
+}

@@ -1,0 +1,296 @@
+//! One photon's random walk through the specimen's voxels (docs/physics.md §19.1): free
+//! paths between scatterings drawn from the medium's μ_s, absorption by the dyes and the
+//! medium carried as the photon's weight along each leg, exact voxel by voxel, a
+//! Henyey–Greenstein turn at each scattering, until the photon leaves the block.
+
+use crate::physics::transport::phase::scatter_hg;
+use crate::physics::transport::walk::optical_depth;
+use crate::render::walk::VoxelWalk;
+use crate::rng::SampleStream;
+use crate::specimen::Grid;
+use glam::DVec3;
+
+/// Below this fraction of its starting weight a photon plays Russian roulette (eq. (90)).
+const ROULETTE_BELOW: f64 = 1e-3;
+/// A photon that survives the roulette carries 1/this of the weight on.
+const ROULETTE_SURVIVAL: f64 = 0.1;
+/// Legs after which a walk is cut (its weight counted as lost in the medium): far beyond
+/// what the spec's bound on the expected scatterings lets through.
+const MAX_LEGS: usize = 1 << 20;
+
+/// The faces of the block, in the order of summary.json's `escaped` (−x, +x, −y, +y, −z, +z).
+pub const FACES: [&str; 6] = ["-x", "+x", "-y", "+y", "-z", "+z"];
+
+/// What absorbs and scatters one wavelength: the medium's μ_a and μ_s (µm⁻¹), its g, and
+/// σ_d(λ) · 602.214 per dye (µm⁻¹ per µM).
+#[derive(Clone, Copy, Debug)]
+pub struct LegOptics<'a> {
+    pub mu_a: f64,
+    pub mu_s: f64,
+    pub g: f64,
+    pub sigma_per_um: &'a [f64],
+}
+
+/// Where a photon's energy went, per photon: absorbed by the dyes on the first leg
+/// (ballistic) and on later legs, absorbed by the medium, left through each face.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Fate {
+    pub dyes_ballistic: f64,
+    pub dyes_scattered: f64,
+    pub medium: f64,
+    pub escaped: [f64; 6],
+    /// Where the photon left the block and in which direction (`None` if it did not).
+    pub exit: Option<(DVec3, DVec3)>,
+}
+
+/// A point on a leg where the dyes emit: chosen among the leg's dye voxels in proportion
+/// to what each emits, with the leg's whole emission as its weight (eq. (88)).
+#[derive(Clone, Copy, Debug)]
+pub struct Emission {
+    /// 0 for the first leg (the excitation unscattered), else the leg's number.
+    pub leg: usize,
+    pub pos: DVec3,
+    /// Scene dye index.
+    pub dye: usize,
+    /// Photons the dyes emit along the leg, into 4π.
+    pub photons: f64,
+}
+
+/// A scattering event: where, the direction the photon arrived in and its weight there.
+#[derive(Clone, Copy, Debug)]
+pub struct Vertex {
+    pub pos: DVec3,
+    pub dir: DVec3,
+    pub weight: f64,
+}
+
+/// A dye piece of a leg: where it starts (ray parameter), its length, its μ_abs, the
+/// weight entering it (with the first leg's profile ratio), its dye and emission.
+#[derive(Clone, Copy, Debug)]
+struct Piece {
+    s0: f64,
+    l: f64,
+    mu: f64,
+    dye: usize,
+    emitted: f64,
+}
+
+/// The distance from `p` (inside the box) along `d` to the box's surface, and the face
+/// it leaves through (index into [`FACES`]).
+#[inline]
+pub fn exit(p: DVec3, d: DVec3, lo: [f64; 3], hi: [f64; 3]) -> (f64, usize) {
+    let mut best = (f64::INFINITY, 0);
+    for k in 0..3 {
+        let (s, face) = if d[k] > 0.0 {
+            ((hi[k] - p[k]) / d[k], 2 * k + 1)
+        } else if d[k] < 0.0 {
+            ((lo[k] - p[k]) / d[k], 2 * k)
+        } else {
+            continue;
+        };
+        if s < best.0 {
+            best = (s.max(0.0), face);
+        }
+    }
+    best
+}
+
+/// 1/d per axis, infinite where d is 0 (what the voxel walks take).
+#[inline]
+pub fn inverse(d: DVec3) -> [f64; 3] {
+    [0, 1, 2].map(|k| {
+        if d[k] != 0.0 {
+            1.0 / d[k]
+        } else {
+            f64::INFINITY
+        }
+    })
+}
+
+/// The transmittance exp(−∫ μ_ext) from `p` along `d` to where the ray leaves the block:
+/// the medium's μ_a + μ_s over the whole length, the dyes voxel by voxel (eq. (24)).
+pub fn transmittance(g: &Grid, op: &LegOptics, p: DVec3, d: DVec3) -> f64 {
+    let (s_exit, _) = exit(p, d, g.origin_um, g.max_um());
+    let mut tau = (op.mu_a + op.mu_s) * s_exit;
+    for seg in VoxelWalk::new(g, p.to_array(), d.to_array(), inverse(d), 0.0, s_exit) {
+        let dye = (seg.tag >> 24) as usize;
+        if dye > 0 {
+            tau +=
+                op.sigma_per_um[dye - 1] * seg.concentration as f64 * (seg.s_leave - seg.s_enter);
+        }
+    }
+    (-tau).exp()
+}
+
+/// What a walk reports besides the photon's fate.
+pub struct Walker<'a> {
+    pub grid: &'a Grid,
+    /// Quantum yield per dye; empty for a walk whose absorption emits nothing (the
+    /// fluorescence's own walk: its absorption by the dyes is the inner-filter loss).
+    pub phi: &'a [f64],
+    pieces: Vec<Piece>,
+}
+
+impl<'a> Walker<'a> {
+    pub fn new(grid: &'a Grid, phi: &'a [f64]) -> Self {
+        Self {
+            grid,
+            phi,
+            pieces: Vec::new(),
+        }
+    }
+
+    /// Walks a photon of weight `w` from `pos` along `dir` until it leaves the block:
+    /// each leg runs to a free path drawn from μ_s (or to the block's surface), the
+    /// weight falls by the leg's absorption voxel by voxel, and a scattering turns the
+    /// direction by Henyey–Greenstein (eqs. (86)–(90)). On the first leg the weight is
+    /// multiplied by `first(x)` at each piece's midpoint and at the leg's end (a sheet
+    /// photon's profile ratio, eq. (87); 1 elsewhere). Emission points (with `phi`) go to
+    /// `emissions`, scattering vertices to `vertices`; the fate is returned.
+    #[allow(clippy::too_many_arguments)] // one photon's state
+    pub fn walk(
+        &mut self,
+        op: &LegOptics,
+        mut pos: DVec3,
+        mut dir: DVec3,
+        mut w: f64,
+        first: &dyn Fn(f64) -> f64,
+        stream: &mut SampleStream,
+        emissions: &mut Vec<Emission>,
+        vertices: &mut Vec<Vertex>,
+    ) -> Fate {
+        let g = self.grid;
+        let (lo, hi) = (g.origin_um, g.max_um());
+        let mut fate = Fate::default();
+        let w_min = w * ROULETTE_BELOW;
+        for leg in 0..MAX_LEGS {
+            let (s_exit, face) = exit(pos, dir, lo, hi);
+            let s_col = if op.mu_s > 0.0 {
+                optical_depth(stream.uniform()) / op.mu_s
+            } else {
+                f64::INFINITY
+            };
+            let s_end = s_col.min(s_exit);
+            let ratio = |s: f64| {
+                if leg == 0 {
+                    first(pos.x + dir.x * s)
+                } else {
+                    1.0
+                }
+            };
+            // the leg voxel by voxel: absorbed weight, and the dye pieces' emission
+            self.pieces.clear();
+            let mut emitted = 0.0;
+            let mut wl = w;
+            let mut medium_run = 0.0;
+            for seg in VoxelWalk::new(g, pos.to_array(), dir.to_array(), inverse(dir), 0.0, s_end) {
+                let l = seg.s_leave - seg.s_enter;
+                let dye = (seg.tag >> 24) as usize;
+                if dye == 0 {
+                    medium_run += l;
+                    continue;
+                }
+                // the medium's absorption up to here, at once
+                if medium_run > 0.0 {
+                    let a = -wl * (-op.mu_a * medium_run).exp_m1();
+                    fate.medium += a * ratio(seg.s_enter - 0.5 * medium_run);
+                    wl -= a;
+                    medium_run = 0.0;
+                }
+                let mu_d = op.sigma_per_um[dye - 1] * seg.concentration as f64;
+                let mu = mu_d + op.mu_a;
+                let a = -wl * (-mu * l).exp_m1();
+                let r = ratio(seg.s_enter + 0.5 * l);
+                let (a_dye, a_medium) = if mu > 0.0 {
+                    (a * mu_d / mu, a * op.mu_a / mu)
+                } else {
+                    (0.0, 0.0)
+                };
+                if leg == 0 {
+                    fate.dyes_ballistic += a_dye * r;
+                } else {
+                    fate.dyes_scattered += a_dye * r;
+                }
+                fate.medium += a_medium * r;
+                wl -= a;
+                if let Some(phi) = self.phi.get(dye - 1) {
+                    let e = a_dye * r * phi;
+                    if e > 0.0 {
+                        emitted += e;
+                        self.pieces.push(Piece {
+                            s0: seg.s_enter,
+                            l,
+                            mu,
+                            dye: dye - 1,
+                            emitted: e,
+                        });
+                    }
+                }
+            }
+            if medium_run > 0.0 {
+                let a = -wl * (-op.mu_a * medium_run).exp_m1();
+                fate.medium += a * ratio(s_end - 0.5 * medium_run);
+                wl -= a;
+            }
+            if emitted > 0.0 {
+                emissions.push(self.pick(leg, pos, dir, emitted, stream));
+            }
+            w = wl * ratio(s_end);
+            if s_col >= s_exit {
+                fate.escaped[face] += w;
+                fate.exit = Some((pos + dir * s_exit, dir));
+                return fate;
+            }
+            pos += dir * s_col;
+            vertices.push(Vertex {
+                pos,
+                dir,
+                weight: w,
+            });
+            dir = scatter_hg(dir, op.g, stream);
+            if w < w_min {
+                if stream.uniform() < ROULETTE_SURVIVAL {
+                    w /= ROULETTE_SURVIVAL;
+                } else {
+                    return fate;
+                }
+            }
+        }
+        fate.medium += w;
+        fate
+    }
+
+    /// One emission point of the leg from `pos` along `dir`: a piece in proportion to its
+    /// emission, then a distance into it with density ∝ e^{−μ u} (the weight's fall there).
+    fn pick(
+        &self,
+        leg: usize,
+        pos: DVec3,
+        dir: DVec3,
+        emitted: f64,
+        stream: &mut SampleStream,
+    ) -> Emission {
+        let target = stream.uniform() * emitted;
+        let mut acc = 0.0;
+        let mut chosen = self.pieces[self.pieces.len() - 1];
+        for p in &self.pieces {
+            acc += p.emitted;
+            if target < acc {
+                chosen = *p;
+                break;
+            }
+        }
+        let xi = stream.uniform();
+        let u = if chosen.mu * chosen.l > 1e-12 {
+            -(xi * (-chosen.mu * chosen.l).exp_m1()).ln_1p() / chosen.mu
+        } else {
+            xi * chosen.l
+        };
+        Emission {
+            leg,
+            pos: pos + dir * (chosen.s0 + u.clamp(0.0, chosen.l)),
+            dye: chosen.dye,
+            photons: emitted,
+        }
+    }
+}

@@ -1,0 +1,259 @@
+//! Multiple scattering in the renderer (docs/physics.md §19): the walk of the renderer's
+//! pass against the adding-doubling slab table, the ballistic layer against the
+//! Beer–Lambert render, the layers adding up to the channel, a weakly scattering medium
+//! against a clear one, and the refusals.
+//!
+//! Tolerances: a Monte Carlo total within 4 of its standard errors (estimated from the
+//! photons' own spread, docs/physics.md, eq. (92)); deterministic comparisons exact or
+//! within f32 rounding.
+
+use crate::common::{exr_channel, minimal_job, reference_dir, render_fresh, set, sole_issue};
+use lsfm::render::excitation::Excitation;
+use lsfm::render::scatter::{scatter, walk::FACES};
+use lsfm::render::Control;
+use lsfm::spec::Limits;
+use serde_json::{json, Value};
+
+/// A bead-and-sphere block like scenes/gfp-beads.json, one section, a scattering medium.
+fn beads(medium: Value) -> Value {
+    json!({
+        "version": 1,
+        "name": "scattering-beads",
+        "seed": 7,
+        "specimen": {
+            "voxel_size_um": 0.5,
+            "size_um": [60, 60, 40],
+            "medium": medium,
+            "objects": [
+                { "type": "beads", "count": 200, "radius_um": 0.1, "dye": "EGFP",
+                  "concentration_uM": 100.0, "seed": 3 },
+                { "type": "sphere", "center_um": [10, -5, 0], "radius_um": 5,
+                  "dye": "EGFP", "concentration_uM": 2.0 }
+            ]
+        },
+        "sheet": { "profile": "gaussian", "thickness_um": 3.0 },
+        "objective": { "na": 0.5, "immersion_index": 1.33, "magnification": 20,
+                       "pixel_pitch_um": 6.5, "pixels": [96, 96] },
+        "channels": [ { "name": "GFP", "excitation_nm": 488, "photons": 1e12,
+                        "filter": { "bandpass_nm": [525, 50] } } ],
+        "stack": { "z_um": [0.0] },
+        "sampling": { "samples_per_pixel": 4, "scattering_photons": 20000 }
+    })
+}
+
+fn sum(v: &[f32]) -> f64 {
+    v.iter().map(|&x| x as f64).sum()
+}
+
+#[test]
+fn the_ballistic_layer_is_the_beer_lambert_render_and_the_layers_add_up() {
+    let medium = json!({ "scattering_per_um": 0.02, "anisotropy": 0.9 });
+    let (with, dir) = render_fresh(&beads(medium.clone()), "scatter-on");
+    let mut off = medium;
+    off["multiple_scattering"] = json!(false);
+    let (without, dir_off) = render_fresh(&beads(off), "scatter-off");
+    // the camera pass is the same with and without: its image is the ballistic layer, bit
+    // for bit, and the extinction-only job writes no scattering layers or block
+    let ballistic = exr_channel(&dir, 0, "GFP.ballistic");
+    assert_eq!(ballistic, exr_channel(&dir_off, 0, "GFP"));
+    assert!(without["sections"][0]["channels"][0]
+        .get("scattering")
+        .is_none());
+    let img = exr_channel(&dir, 0, "GFP");
+    let ex = exr_channel(&dir, 0, "GFP.scattered_excitation");
+    let em = exr_channel(&dir, 0, "GFP.scattered_emission");
+    for i in 0..img.len() {
+        let parts = ballistic[i] as f64 + ex[i] as f64 + em[i] as f64;
+        assert!(
+            (img[i] as f64 - parts).abs() <= 1e-6 * img[i].abs() as f64 + 1e-6,
+            "pixel {i}: {} vs {parts}",
+            img[i]
+        );
+    }
+    // a medium of optical depth 1.2 across the block scatters most of the sheet: both
+    // scattered images carry light, and the report's split matches the layers
+    let sc = &with["sections"][0]["channels"][0]["scattering"];
+    let d = &sc["detected_photoelectrons"];
+    for (key, layer) in [
+        ("ballistic", &ballistic),
+        ("scattered_excitation", &ex),
+        ("scattered_emission", &em),
+    ] {
+        let v = d[key].as_f64().unwrap();
+        assert!(v > 0.0, "{key}: {v}");
+        assert!(
+            (v / sum(layer) - 1.0).abs() < 1e-5,
+            "{key}: {v} vs {}",
+            sum(layer)
+        );
+    }
+    // every sheet photon accounted for: injected = absorbed + escaped within 4 SE
+    let b = &sc["sheet_photons"];
+    let u = &b["unaccounted"];
+    assert!(
+        u["photons"].as_f64().unwrap().abs() <= 4.0 * u["standard_error"].as_f64().unwrap(),
+        "{b:#}"
+    );
+    assert_eq!(sc["sheet_photons_traced"], 20000);
+    assert_eq!(b["escaped"].as_object().unwrap().len(), FACES.len());
+}
+
+#[test]
+fn a_weakly_scattering_medium_renders_as_a_clear_one() {
+    // μ_s = 10⁻⁶/µm over a 60 µm block: the scattered light is about μ_s L ≈ 6 × 10⁻⁵ of
+    // the ballistic, and the ballistic image differs from the clear medium's by the same
+    let (weak, dir) = render_fresh(
+        &beads(json!({ "scattering_per_um": 1e-6, "anisotropy": 0.9 })),
+        "scatter-weak",
+    );
+    let (_, dir_clear) = render_fresh(&beads(json!({})), "scatter-clear");
+    let clear = exr_channel(&dir_clear, 0, "GFP");
+    let total = exr_channel(&dir, 0, "GFP");
+    let rel = (sum(&total) / sum(&clear) - 1.0).abs();
+    assert!(rel < 1e-3, "weak vs clear: {rel}");
+    let d = &weak["sections"][0]["channels"][0]["scattering"]["detected_photoelectrons"];
+    let scattered =
+        d["scattered_excitation"].as_f64().unwrap() + d["scattered_emission"].as_f64().unwrap();
+    assert!(
+        scattered < 1e-3 * sum(&clear),
+        "scattered {scattered} of {}",
+        sum(&clear)
+    );
+}
+
+/// The reference table's rows of index-matched slabs (n = 1: the renderer's block has no
+/// refractive boundary yet): albedo, optical thickness, g, R_total, T_total.
+fn matched_rows() -> Vec<[f64; 5]> {
+    let path = reference_dir().join("transport").join("slab-rt.csv");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let header: Vec<&str> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| *h == n)
+            .unwrap_or_else(|| panic!("no {n}"))
+    };
+    let c = [
+        "albedo",
+        "optical_thickness",
+        "g",
+        "n_slab",
+        "R_total",
+        "T_total",
+    ]
+    .map(col);
+    lines
+        .map(|l| {
+            let v: Vec<f64> = l
+                .split(',')
+                .map(|x| x.trim().parse().expect("number"))
+                .collect();
+            [v[c[0]], v[c[1]], v[c[2]], v[c[3]], v[c[4]], v[c[5]]]
+        })
+        .filter(|r| r[3] == 1.0)
+        .map(|r| [r[0], r[1], r[2], r[4], r[5]])
+        .collect()
+}
+
+#[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs LSFM_REFERENCE_DIR (the reference data set) at build time"
+)]
+fn the_renderers_walk_reflects_and_transmits_as_the_slab_table() {
+    // a block 10 µm thick along the sheet, 80 times wider across it: the sheet enters at
+    // normal incidence, and what leaves through −x and +x is the slab's total reflectance
+    // and transmittance (lateral escapes, bounded below, bias them by at most their share)
+    let rows = matched_rows();
+    assert!(rows.len() >= 4, "matched rows: {rows:?}");
+    for [albedo, b, g, r_ref, t_ref] in rows {
+        let mu_t = b / 10.0;
+        let mut job = minimal_job();
+        set(
+            &mut job,
+            "/specimen",
+            json!({
+                "voxel_size_um": 2.0, "size_um": [10, 800, 800],
+                "medium": { "refractive_index": 1.0, "scattering_per_um": albedo * mu_t,
+                            "absorption_per_um": (1.0 - albedo) * mu_t, "anisotropy": g },
+                "objects": [{ "type": "box", "center_um": [0, 390, 390], "size_um": [2, 2, 2],
+                              "dye": "EGFP", "concentration_uM": 1.0 }]
+            }),
+        );
+        set(
+            &mut job,
+            "/sheet",
+            json!({ "profile": "uniform", "thickness_um": 2.0, "height_um": 2.0 }),
+        );
+        set(&mut job, "/objective/immersion_index", json!(1.0));
+        set(&mut job, "/sampling/scattering_photons", json!(200_000));
+        let p = lsfm::job::prepare(
+            &job.to_string(),
+            &Limits::default(),
+            &lsfm::files::DataDir::confined("."),
+        )
+        .expect("valid job");
+        let scene = &p.scene;
+        let exc = Excitation::compute(scene, &scene.channels[0], scene.sections_z[0]);
+        let budget = scatter(scene, 0, 0, &exc, &Control::default())
+            .expect("renders")
+            .budget;
+        let n = budget.photons;
+        let inj = budget.injected.sum;
+        let frac = |t: &lsfm::render::scatter::Total| (t.sum / inj, t.standard_error(n) / inj);
+        let (r, r_se) = frac(&budget.escaped[0]);
+        let (t, t_se) = frac(&budget.escaped[1]);
+        let lateral: f64 = budget.escaped[2..].iter().map(|e| e.sum).sum::<f64>() / inj;
+        let row = format!("albedo {albedo}, b {b}, g {g}");
+        assert!(lateral < 2e-3, "{row}: {lateral} escaped sideways");
+        assert!(
+            (r - r_ref).abs() <= 4.0 * r_se + lateral,
+            "{row}: R {r} ± {r_se} vs {r_ref}"
+        );
+        assert!(
+            (t - t_ref).abs() <= 4.0 * t_se + lateral,
+            "{row}: T {t} ± {t_se} vs {t_ref}"
+        );
+    }
+}
+
+#[test]
+fn scattering_inputs_out_of_range_are_refused_with_path_range_and_value() {
+    let base = beads(json!({ "scattering_per_um": 0.02 }));
+    let mut j = base.clone();
+    set(&mut j, "/specimen/medium/anisotropy", json!(1.0));
+    sole_issue(&j, "specimen.medium.anisotropy", &["(−1, 1)", "got 1"]);
+    let mut j = base.clone();
+    set(&mut j, "/sampling/scattering_photons", json!(10));
+    sole_issue(
+        &j,
+        "sampling.scattering_photons",
+        &["1000–1000000000", "got 10"],
+    );
+    let mut j = base.clone();
+    set(&mut j, "/sheet/pivot_deg", json!(10.0));
+    sole_issue(
+        &j,
+        "sheet.pivot_deg",
+        &["multiple scattering", "multiple_scattering"],
+    );
+    // a pivot is fine where scattering only removes light
+    set(&mut j, "/specimen/medium/multiple_scattering", json!(false));
+    assert!(lsfm::spec::load(&j.to_string(), &Limits::default()).is_ok());
+    let mut j = base.clone();
+    set(&mut j, "/specimen/medium/scattering_per_um", json!(10.0));
+    sole_issue(
+        &j,
+        "specimen.medium.scattering_per_um",
+        &["intractable", "1.640e4", "1e4"],
+    );
+    let mut j = base;
+    set(&mut j, "/channels/0/name", json!("GFP.ballistic"));
+    sole_issue(&j, "channels[0].name", &["reserved", "scattering"]);
+}
