@@ -64,6 +64,10 @@ pub enum Command {
         /// seconds per sampler and samples per pixel, and the seconds to 1 % error.
         #[arg(long)]
         noise: bool,
+        /// The section benchmark in a brain-like scattering medium (μs′ 1 /mm, g 0.9), with
+        /// scattering only removing light and with multiple scattering, in one run.
+        #[arg(long, conflicts_with = "noise")]
+        scattering: bool,
         /// The sampler of the section benchmark (`sampling.sampler`: sobol, the default, or
         /// independent), to compare their CPU per sample in one binary.
         #[arg(long, value_parser = ["sobol", "independent"], default_value = "sobol")]
@@ -346,6 +350,24 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 println!("{}", serde_json::to_string_pretty(&v)?);
             } else {
                 print!("{}", crate::commands::bench_noise::text(&v));
+            }
+            Ok(if v.get("error").is_some() {
+                ExitCode::FAILURE
+            } else {
+                ExitCode::SUCCESS
+            })
+        }
+        Command::Bench {
+            json,
+            quick,
+            scattering: true,
+            ..
+        } => {
+            let v = crate::commands::bench_scattering::run(quick);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                print!("{}", crate::commands::bench_scattering::text(&v));
             }
             Ok(if v.get("error").is_some() {
                 ExitCode::FAILURE

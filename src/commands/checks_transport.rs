@@ -11,7 +11,7 @@ use crate::physics::transport::slab::{SlabFractions, SlabParams};
 /// 2, g 0.75, index-matched): total reflectance 0.09739 and total transmittance 0.66096
 /// (H. C. van de Hulst, Multiple Light Scattering, 1980, as quoted by Wang, Jacques and
 /// Zheng, Comput. Methods Programs Biomed. 47:131, 1995).
-const VAN_DE_HULST: (f64, f64) = (0.09739, 0.66096);
+pub(super) const VAN_DE_HULST: (f64, f64) = (0.09739, 0.66096);
 
 /// The tables' own precision: their last digit.
 const TABLE_PRECISION: f64 = 1e-5;

@@ -6,11 +6,13 @@
 
 pub mod bench;
 pub mod bench_noise;
+pub mod bench_scattering;
 pub mod bench_service;
 pub mod bench_specimen;
 pub mod bench_transport;
 pub mod checks;
 pub mod checks_diffraction;
+pub mod checks_scattering;
 pub mod checks_sheets;
 pub mod checks_transport;
 pub mod photon_chunks;
