@@ -257,3 +257,43 @@ fn scattering_inputs_out_of_range_are_refused_with_path_range_and_value() {
     set(&mut j, "/channels/0/name", json!("GFP.ballistic"));
     sole_issue(&j, "channels[0].name", &["reserved", "scattering"]);
 }
+
+#[test]
+fn the_tissue_power_law_gives_mu_s_from_the_reduced_coefficient() {
+    // μs′ = 0.002 (λ/500)^−1.2 /µm with g 0.9: μs = μs′/(1 − g) (docs/physics.md, eq. (9a))
+    let mut job = beads(
+        json!({ "scattering_per_um": { "a_per_um": 0.002, "b": 1.2 },
+                               "anisotropy": 0.9 }),
+    );
+    set(&mut job, "/sampling/scattering_photons", json!(1000));
+    let p = lsfm::job::prepare(
+        &job.to_string(),
+        &Limits::default(),
+        &lsfm::files::DataDir::confined("."),
+    )
+    .expect("valid job");
+    let mu_s = &p.scene.medium.mu_s;
+    for nm in [400.0, 500.0, 700.0] {
+        let want = 0.002 * (nm / 500.0f64).powf(-1.2) / 0.1;
+        assert!(
+            (mu_s.at(nm) / want - 1.0).abs() < 1e-9,
+            "{nm} nm: {} vs {want}",
+            mu_s.at(nm)
+        );
+    }
+    assert_eq!(p.scene.scattering_photons, Some(1000));
+    let mut j = job.clone();
+    set(&mut j, "/specimen/medium/scattering_per_um/b", json!(7.0));
+    sole_issue(&j, "specimen.medium.scattering_per_um.b", &["0–5", "got 7"]);
+    let mut j = job;
+    set(
+        &mut j,
+        "/specimen/medium/absorption_per_um",
+        json!({ "a_per_um": 0.1, "b": 1.0 }),
+    );
+    sole_issue(
+        &j,
+        "specimen.medium.absorption_per_um",
+        &["power law", "scattering_per_um"],
+    );
+}

@@ -20,9 +20,14 @@ use crate::spec::{
 use crate::specimen::{self, Medium};
 use std::sync::Arc;
 
-fn spectral(v: &SpectralValue, path: &str) -> Result<Spectrum, BuildError> {
+/// A medium coefficient on the wavelength grid; `g` turns the power law's μ_s′ into μ_s
+/// (docs/physics.md, eq. (9a)).
+fn spectral(v: &SpectralValue, path: &str, g: f64) -> Result<Spectrum, BuildError> {
     match v {
         SpectralValue::Constant(c) => Ok(Spectrum::constant(*c)),
+        SpectralValue::Reduced(r) => Ok(Spectrum::from_fn(|l| {
+            r.a_per_um * (l / r.ref_nm).powf(-r.b) / (1.0 - g)
+        })),
         SpectralValue::Table(t) if t.len() == 1 => Ok(Spectrum::constant(t[0][1])),
         SpectralValue::Table(t) => {
             // held constant beyond the table's ends (a medium does not vanish outside them)
@@ -355,8 +360,16 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
     let m = &spec.specimen.medium;
     let medium = Medium {
         refractive_index: m.refractive_index,
-        mu_a: spectral(&m.absorption_per_um, "specimen.medium.absorption_per_um")?,
-        mu_s: spectral(&m.scattering_per_um, "specimen.medium.scattering_per_um")?,
+        mu_a: spectral(
+            &m.absorption_per_um,
+            "specimen.medium.absorption_per_um",
+            m.anisotropy,
+        )?,
+        mu_s: spectral(
+            &m.scattering_per_um,
+            "specimen.medium.scattering_per_um",
+            m.anisotropy,
+        )?,
         anisotropy: m.anisotropy,
     };
 

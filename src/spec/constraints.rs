@@ -87,6 +87,24 @@ impl Checker {
     fn spectral(&mut self, path: &str, v: &SpectralValue) {
         match v {
             SpectralValue::Constant(c) => self.non_negative(path, *c),
+            SpectralValue::Reduced(r) => {
+                if !path.ends_with("scattering_per_um") {
+                    self.fail(
+                        path,
+                        "takes a number or [[nm, value], ...]: the power law {a_per_um, b, ref_nm} is for scattering_per_um",
+                    );
+                    return;
+                }
+                self.non_negative(&format!("{path}.a_per_um"), r.a_per_um);
+                self.within(&format!("{path}.b"), r.b, 0.0, 5.0, "");
+                self.within(
+                    &format!("{path}.ref_nm"),
+                    r.ref_nm,
+                    LAMBDA_MIN_NM,
+                    LAMBDA_MAX_NM,
+                    " nm",
+                );
+            }
             SpectralValue::Table(t) => {
                 for (i, p) in t.iter().enumerate() {
                     if !(p[1].is_finite() && p[1] >= 0.0) || (i > 0 && p[0] <= t[i - 1][0]) {
@@ -204,11 +222,15 @@ fn check_specimen(c: &mut Checker, sp: &SpecimenSpec, limits: &Limits) {
 /// the multiple-scattering pass would not end in useful time.
 pub const MAX_SCATTERINGS_PER_PHOTON: f64 = 1e4;
 
-/// The largest value a spectral coefficient takes.
-fn spectral_max(v: &SpectralValue) -> f64 {
+/// The largest value a scattering coefficient takes on the wavelength grid, µm⁻¹ (g the
+/// medium's, for the power law's μ_s = μ_s′/(1 − g), largest at the shortest wavelength).
+fn spectral_max(v: &SpectralValue, g: f64) -> f64 {
     match v {
         SpectralValue::Constant(c) => *c,
         SpectralValue::Table(t) => t.iter().map(|p| p[1]).fold(0.0, f64::max),
+        SpectralValue::Reduced(r) => {
+            r.a_per_um * (LAMBDA_MIN_NM / r.ref_nm).powf(-r.b) / (1.0 - g).max(f64::MIN_POSITIVE)
+        }
     }
 }
 
@@ -226,7 +248,7 @@ fn check_scattering(c: &mut Checker, spec: &JobSpec) {
         );
     }
     let m = &spec.specimen.medium;
-    let mu_s = spectral_max(&m.scattering_per_um);
+    let mu_s = spectral_max(&m.scattering_per_um, m.anisotropy.clamp(-1.0, 1.0));
     if !m.multiple_scattering || mu_s.is_nan() || mu_s <= 0.0 {
         return;
     }

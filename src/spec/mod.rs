@@ -164,12 +164,32 @@ impl Default for MediumSpec {
     }
 }
 
-/// A constant or a tabulated function of wavelength.
+/// A constant or a tabulated function of wavelength; for `scattering_per_um` also the
+/// tissue power law of the reduced scattering coefficient.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(untagged)]
 pub enum SpectralValue {
     Constant(f64),
     Table(Vec<[f64; 2]>),
+    Reduced(ReducedScattering),
+}
+
+/// μ_s′(λ) = a (λ / λ_ref)^−b, the power law tissue optics fits to the reduced scattering
+/// coefficient; μ_s = μ_s′ / (1 − g) with the medium's g (docs/physics.md §4, eq. (9a)).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReducedScattering {
+    /// μ_s′ at `ref_nm`, µm⁻¹.
+    pub a_per_um: f64,
+    /// The power, ≥ 0 (about 1–2 for tissues).
+    pub b: f64,
+    /// The reference wavelength, nm (default 500).
+    #[serde(default = "default_reference_nm")]
+    pub ref_nm: f64,
+}
+
+fn default_reference_nm() -> f64 {
+    500.0
 }
 
 impl Default for SpectralValue {
