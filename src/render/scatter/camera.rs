@@ -5,6 +5,7 @@
 
 use super::walk::{transmittance, LegOptics};
 use crate::physics::objective::{FilmGeometry, Objective};
+use crate::physics::transport::phase::{hg_pdf_cos, scatter_hg};
 use crate::rng::SampleStream;
 use crate::specimen::Grid;
 use glam::DVec3;
@@ -62,11 +63,7 @@ impl Camera {
         density: impl Fn(DVec3) -> f64,
         stream: &mut SampleStream,
     ) -> Option<Hit> {
-        let (u, v) = stream.uniform_pair();
-        let c = 1.0 - u * (1.0 - self.cos_max);
-        let s = (1.0 - c * c).max(0.0).sqrt();
-        let (sin_phi, cos_phi) = (2.0 * std::f64::consts::PI * v).sin_cos();
-        let w = DVec3::new(s * cos_phi, s * sin_phi, self.side * c);
+        let w = self.direction(stream);
         let pixel = self.pixel_of(pos, w)?;
         let value = weight * density(w) * self.solid_angle;
         if value.is_nan() || value <= 0.0 {
@@ -74,6 +71,49 @@ impl Camera {
         }
         let photons = value * transmittance(grid, op, pos, w);
         (photons > 0.0).then_some(Hit { pixel, photons })
+    }
+
+    /// The light a scattering at `pos` sends into the cone: `weight` photons arriving along
+    /// `dir_in`, turned by Henyey–Greenstein g. Two directions, one uniform in the cone and
+    /// one from the phase function (kept where it falls in the cone), combined by the
+    /// balance heuristic (eq. (90a)): each estimate is W ρ(ω) T / (1/Ω + ρ(ω)), at most W T,
+    /// so a strongly forward phase function makes no outliers.
+    pub fn estimate_scattering(
+        &self,
+        grid: &Grid,
+        op: &LegOptics,
+        pos: DVec3,
+        weight: f64,
+        dir_in: DVec3,
+        stream: &mut SampleStream,
+    ) -> [Option<Hit>; 2] {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let rho = |w: DVec3| hg_pdf_cos(op.g, dir_in.dot(w)) / two_pi;
+        let inv_omega = 1.0 / self.solid_angle;
+        let mis = |w: DVec3| {
+            let r = rho(w);
+            r / (inv_omega + r)
+        };
+        let uniform = self.direction(stream);
+        let by_phase = scatter_hg(dir_in, op.g, stream);
+        [uniform, by_phase].map(|w| {
+            let pixel = self.pixel_of(pos, w)?;
+            let value = weight * mis(w);
+            if value.is_nan() || value <= 0.0 {
+                return None;
+            }
+            let photons = value * transmittance(grid, op, pos, w);
+            (photons > 0.0).then_some(Hit { pixel, photons })
+        })
+    }
+
+    /// A direction uniform in the cone.
+    fn direction(&self, stream: &mut SampleStream) -> DVec3 {
+        let (u, v) = stream.uniform_pair();
+        let c = 1.0 - u * (1.0 - self.cos_max);
+        let s = (1.0 - c * c).max(0.0).sqrt();
+        let (sin_phi, cos_phi) = (2.0 * std::f64::consts::PI * v).sin_cos();
+        DVec3::new(s * cos_phi, s * sin_phi, self.side * c)
     }
 
     /// The pixel (row-major index) the objective maps the ray from `pos` along `w` to,

@@ -20,7 +20,6 @@ use super::acquisition::{Control, RenderError};
 use super::excitation::Excitation;
 use crate::physics::sheet::{Propagation, SheetProfile};
 use crate::physics::spectrum::N_BINS;
-use crate::physics::transport::phase::hg_pdf_cos;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::{hash_key, AliasTable, SampleStream};
 use crate::scene::Scene;
@@ -411,10 +410,13 @@ impl Pass<'_> {
             &mut no_emission,
             vertices,
         );
-        let two_pi = 2.0 * std::f64::consts::PI;
         for vx in vertices.iter() {
-            let density = |w: DVec3| hg_pdf_cos(op.g, vx.dir.dot(w)) / two_pi;
-            if let Some(h) = self.camera.estimate(g, &op, vx.pos, vx.weight, density, st) {
+            for h in self
+                .camera
+                .estimate_scattering(g, &op, vx.pos, vx.weight, vx.dir, st)
+                .into_iter()
+                .flatten()
+            {
                 splats.push(Splat {
                     pixel: h.pixel,
                     bin: b as u16,
@@ -498,8 +500,9 @@ mod tests {
             );
             let mut sum = 0.0;
             for v in &vertices {
-                let density = |w: DVec3| hg_pdf_cos(0.8, v.dir.dot(w)) / two_pi;
-                sum += hit(cam.estimate(g, &op, v.pos, v.weight, density, &mut st));
+                for h in cam.estimate_scattering(g, &op, v.pos, v.weight, v.dir, &mut st) {
+                    sum += hit(h);
+                }
             }
             nee_scattered.add(sum);
             let landed = fate
