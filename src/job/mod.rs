@@ -148,6 +148,71 @@ pub fn run_to_dir(
     Ok(writer)
 }
 
+/// What rendering one section took.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SectionDone {
+    pub seconds: f64,
+    pub samples: u64,
+}
+
+/// Renders section `k` alone into `dir`, a fresh directory of its own: `job.json` and the
+/// files that describe the job (the same bytes [`run_to_dir`] writes), and section `k`'s
+/// own files with its record last; nothing that covers the whole job. What one worker of
+/// the shared queue renders; [`finish_dir`] assembles the sections' files once all are in
+/// one directory. With bleaching, the sections acquired before `k` are exposed first, so
+/// the bytes are those of `k` in a whole run.
+pub fn render_section_to_dir(
+    job: &Prepared,
+    k: usize,
+    dir: &Path,
+    ctl: &Control,
+) -> Result<SectionDone, JobError> {
+    let mut scene = job.scene.clone();
+    let mut writer = JobWriter::create(dir, &job.spec, &scene)?;
+    let mut write_error = None;
+    let mut stats = None;
+    render::render_sections(&mut scene, &[k], ctl, |r| {
+        stats = Some(SectionDone {
+            seconds: r.seconds,
+            samples: r.channels.iter().map(|c| c.samples).sum(),
+        });
+        if let Err(e) = writer.write_section_files(&r) {
+            let message = e.to_string();
+            write_error = Some(e);
+            return Err(message);
+        }
+        Ok(())
+    })
+    .map_err(|e| match write_error.take() {
+        Some(w) => JobError::Output(w),
+        None => JobError::Render(e),
+    })?;
+    stats.ok_or(JobError::Render(RenderError::NoSuchSection(
+        k,
+        job.scene.sections_z.len(),
+    )))
+}
+
+/// Writes what covers the whole job (spectra.json, summary.json, stack.ome.tif, the
+/// OME-Zarr metadata) into `dir`, which holds every section's files (each written by
+/// [`render_section_to_dir`], or by an interrupted [`run_to_dir`]): the same bytes as a
+/// run of the whole job, but for the timings. Refused while a section is missing.
+pub fn finish_dir(job: &Prepared, dir: &Path) -> Result<(), JobError> {
+    let mut writer = JobWriter::resume(dir, &job.spec, &job.scene)?;
+    if let Some(&k) = writer.report.missing_sections().first() {
+        return Err(JobError::Output(OutputError::Io {
+            path: dir.join(crate::output::section_exr_name(k)),
+            source: std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "a section is missing: the job cannot be assembled yet",
+            ),
+        }));
+    }
+    writer.write_reports()?;
+    writer.finish()?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -238,6 +238,18 @@ impl JobWriter {
     /// summary.json, which cover every section, are written when the last one lands (and
     /// by [`write_reports`](Self::write_reports) when a run ends).
     pub fn write_section(&mut self, r: &SectionResult) -> Result<(), OutputError> {
+        self.write_section_files(r)?;
+        if self.report.missing_sections().is_empty() {
+            self.write_reports()?;
+            self.finish()?;
+        }
+        Ok(())
+    }
+
+    /// Writes one section's own files and, last, its record, and nothing that covers the
+    /// whole job (what a worker of the shared queue writes for the one section it renders;
+    /// the job's reports and stack are written once, from every section's files).
+    pub fn write_section_files(&mut self, r: &SectionResult) -> Result<(), OutputError> {
         let _span = tracing::debug_span!("write_section", k = r.index).entered();
         if self.outputs.exr {
             write_atomic(
@@ -268,10 +280,6 @@ impl JobWriter {
         self.report.add_section(r);
         if let Some(bytes) = self.report.section_record_json(r.index) {
             write_atomic(&self.dir.join(report::section_record_name(r.index)), &bytes)?;
-        }
-        if self.report.missing_sections().is_empty() {
-            self.write_reports()?;
-            self.finish()?;
         }
         Ok(())
     }
