@@ -1,7 +1,9 @@
 //! Tests that need the reference data set (measured spectra, filters, cameras, neurons: not
 //! the project's to ship) are compiled as ignored, with the reason in `cargo test`'s own
 //! summary, unless `LSFM_REFERENCE_DIR` names it at build time; then they run, and fail
-//! like any other test. Tests that need Python readers (`LSFM_PYTHON`) work the same way.
+//! like any other test. Tests that need Python readers (`LSFM_PYTHON`) work the same way,
+//! and so do the shared queue's, which start throwaway PostgreSQL clusters with the server
+//! binaries (`initdb`, `pg_ctl`) in the directory `LSFM_PG_BIN` names.
 
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
@@ -16,5 +18,10 @@ fn main() {
     println!("cargo::rustc-check-cfg=cfg(lsfm_python)");
     if std::env::var_os("LSFM_PYTHON").is_some_and(|d| !d.is_empty()) {
         println!("cargo::rustc-cfg=lsfm_python");
+    }
+    println!("cargo::rerun-if-env-changed=LSFM_PG_BIN");
+    println!("cargo::rustc-check-cfg=cfg(lsfm_postgres)");
+    if std::env::var_os("LSFM_PG_BIN").is_some_and(|d| !d.is_empty()) {
+        println!("cargo::rustc-cfg=lsfm_postgres");
     }
 }

@@ -1,5 +1,5 @@
 //! The command line: `lsfm render | check | specimen | psf | validate | bench | bench-specimen |
-//! bench-transport | slab | dyes | serve | health | bench-service`.
+//! bench-transport | slab | dyes | serve | worker | health | bench-service`.
 
 use crate::files::DataDir;
 use crate::job::{self, JobError};
@@ -154,6 +154,9 @@ pub enum Command {
     },
     /// Run the HTTP render service (queue, workers, durable job store under --data).
     Serve(ServeArgs),
+    /// Render sections from the shared queue (`lsfm serve --queue`) until stopped: each
+    /// claimed, rendered as `lsfm render` would, and its files written to the store.
+    Worker(WorkerArgs),
     /// Exit 0 when a server answers GET /healthz with 200 (a container health check).
     Health {
         #[arg(long, default_value = "127.0.0.1:8080")]
@@ -165,6 +168,48 @@ pub enum Command {
         #[arg(long)]
         quick: bool,
     },
+}
+
+/// Flags of `lsfm worker`.
+#[derive(clap::Args, Debug)]
+pub struct WorkerArgs {
+    /// The shared queue: a postgres:// URL (also from LSFM_QUEUE).
+    #[arg(long, env = "LSFM_QUEUE", hide_env_values = true)]
+    pub queue: String,
+    /// The store shared with the API: the `--data` directory of `lsfm serve --queue`.
+    #[arg(long)]
+    pub store: PathBuf,
+    /// Directory the files a job spec names are read from. Default: STORE/files.
+    #[arg(long)]
+    pub files: Option<PathBuf>,
+    /// Render threads (default: all cores). The output does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Seconds a claimed section is held without a renewal (renewed every third of it): a
+    /// worker that dies is replaced after at most this long.
+    #[arg(long, default_value_t = crate::queue::worker::DEFAULT_LEASE.as_secs_f64())]
+    pub lease_s: f64,
+}
+
+impl WorkerArgs {
+    /// The worker configuration, or what is wrong with the flags.
+    pub fn config(&self) -> Result<crate::queue::worker::WorkerConfig, String> {
+        crate::queue::check_url(&self.queue).map_err(|e| e.to_string())?;
+        let lease = Duration::try_from_secs_f64(self.lease_s)
+            .ok()
+            .filter(|d| *d >= Duration::from_millis(100))
+            .ok_or_else(|| format!("--lease-s: must be ≥ 0.1 seconds, got {}", self.lease_s))?;
+        if self.threads == Some(0) {
+            return Err("--threads: must be ≥ 1".into());
+        }
+        Ok(crate::queue::worker::WorkerConfig {
+            queue: self.queue.clone(),
+            store: self.store.clone(),
+            files: self.files.clone(),
+            threads: self.threads,
+            lease,
+        })
+    }
 }
 
 /// Flags of `lsfm serve`.
@@ -228,6 +273,14 @@ pub struct ServeArgs {
     /// never deleted. Default: no limit.
     #[arg(long, value_name = "SIZE", value_parser = crate::machine::parse_bytes)]
     pub retain_size: Option<u64>,
+    /// Put jobs' sections on this shared queue (a postgres:// URL)
+    /// for `lsfm worker --store DATA` processes to render, instead of rendering here.
+    /// --workers is then the number of jobs on the queue at once.
+    #[arg(long)]
+    pub queue: Option<String>,
+    /// With --queue: claims a section may have before it fails its job.
+    #[arg(long, default_value_t = crate::service::DEFAULT_MAX_ATTEMPTS)]
+    pub max_attempts: u32,
 }
 
 impl ServeArgs {
@@ -257,6 +310,8 @@ impl ServeArgs {
             max_age: self.retain_age,
             max_bytes: self.retain_size,
         };
+        c.queue = self.queue.clone();
+        c.max_attempts = self.max_attempts;
         c
     }
 }
@@ -265,7 +320,7 @@ impl ServeArgs {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     init_tracing(match cli.command {
-        Command::Serve(_) => "info",
+        Command::Serve(_) | Command::Worker(_) => "info",
         _ => "warn",
     });
     match run(cli) {
@@ -375,6 +430,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 return Ok(ExitCode::from(2));
             }
             crate::service::serve_blocking(config)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Worker(args) => {
+            let config = match args.config() {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return Ok(ExitCode::from(2));
+                }
+            };
+            crate::queue::worker::run_blocking(config)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Health { addr } => Ok(

@@ -17,6 +17,7 @@ pub mod job;
 pub mod machine;
 pub mod output;
 pub mod physics;
+pub mod queue;
 pub mod render;
 pub mod rng;
 pub mod scene;

@@ -17,6 +17,7 @@ const LAYERS: &[&[&str]] = &[
     &["render"],
     &["output"],
     &["job"],
+    &["queue"],
     &["service"],
     &["commands"],
     &["cli", "main"],

@@ -4,6 +4,7 @@
 //! `cargo test --test suite photophysics::`.
 
 mod common;
+mod pg_common;
 mod service_common;
 
 mod camera;
@@ -14,6 +15,7 @@ mod outputs;
 mod photophysics;
 mod physics;
 mod pivot;
+mod queue;
 mod reference_data;
 mod resume;
 mod sampling;

@@ -129,4 +129,7 @@ pub enum ServiceError {
     /// A setting that would make the server unsafe or unusable.
     #[error("{0}")]
     Config(String),
+    /// The shared queue (`--queue`) could not be reached or set up.
+    #[error("{0}")]
+    Queue(#[from] crate::queue::QueueError),
 }

@@ -1,7 +1,9 @@
 //! The network render service (`lsfm serve`): JSON jobs over HTTP, rendered on a bounded
 //! pool of workers, with EXR sections, previews, spectra, a streamed tar of the stack and
-//! Server-Sent Events back. Everything is embedded: the job store is a folder on local disk
-//! ([`store`]), the queue lives in memory ([`jobs`]) and is rebuilt from disk at start-up.
+//! Server-Sent Events back. By default everything is embedded: the job store is a folder on
+//! local disk ([`store`]), the queue lives in memory ([`jobs`]) and is rebuilt from disk at
+//! start-up. With `--queue postgres://…` a job's sections go on the shared queue instead
+//! (`crate::queue`), rendered by `lsfm worker` processes into the same folder ([`remote`]).
 //!
 //! The renderer knows nothing of this module: a job goes through `job::prepare` and
 //! `job::run_to_dir` exactly as with `lsfm render`, so the bytes are the same.
@@ -20,6 +22,7 @@ pub mod group_commit;
 pub mod jobs;
 pub mod metrics;
 pub mod record;
+pub mod remote;
 pub mod request_body;
 pub mod retention;
 pub mod routes;
@@ -70,6 +73,12 @@ pub struct Config {
     pub shutdown_grace: Duration,
     /// Which finished jobs are deleted, and when (default: none).
     pub retention: retention::Retention,
+    /// The shared queue's `postgres://` URL: jobs' sections are rendered by `lsfm worker`
+    /// processes given this data directory as their store, instead of in this process.
+    pub queue: Option<String>,
+    /// With a queue: claims a section may have (a worker failing or vanishing each time)
+    /// before it fails its job.
+    pub max_attempts: u32,
     #[doc(hidden)]
     pub test_hooks: TestHooks,
 }
@@ -86,6 +95,8 @@ pub struct TestHooks {
 pub const DEFAULT_MAX_QUEUED: usize = 64;
 /// Largest request body by default, bytes.
 pub const DEFAULT_MAX_BODY_BYTES: usize = 1 << 20;
+/// Claims a section may have on the shared queue, by default.
+pub const DEFAULT_MAX_ATTEMPTS: u32 = 3;
 
 impl Config {
     /// Refuses settings that would leave the server unsafe: an empty token would compare
@@ -104,6 +115,12 @@ impl Config {
         }
         if self.connections.max_connections == 0 {
             return Err(ServiceError::Config("--max-connections must be ≥ 1".into()));
+        }
+        if let Some(url) = &self.queue {
+            crate::queue::check_url(url).map_err(|e| ServiceError::Config(e.to_string()))?;
+            if self.max_attempts == 0 {
+                return Err(ServiceError::Config("--max-attempts must be ≥ 1".into()));
+            }
         }
         Ok(())
     }
@@ -126,6 +143,8 @@ impl Config {
             connections: connections::ConnectionLimits::default(),
             shutdown_grace: Duration::from_secs(10),
             retention: retention::Retention::default(),
+            queue: None,
+            max_attempts: DEFAULT_MAX_ATTEMPTS,
             test_hooks: TestHooks::default(),
         }
     }
@@ -148,6 +167,8 @@ pub struct Shared {
     pub shutdown: CancellationToken,
     /// Told when a job ends, so the retention policy is applied at once.
     pub retention_wake: tokio::sync::Notify,
+    /// The shared queue (`--queue`); without it, jobs render on `pool`.
+    pub queue: Option<crate::queue::PgQueue>,
 }
 
 /// A running service.
@@ -232,6 +253,12 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
     if unfinished > 0 {
         tracing::info!(unfinished, "re-queued unfinished jobs found on disk");
     }
+    let queue = match &config.queue {
+        Some(url) => {
+            Some(crate::queue::PgQueue::connect(url, crate::queue::worker::DEFAULT_LEASE).await?)
+        }
+        None => None,
+    };
     let listener = tokio::net::TcpListener::bind(config.addr)
         .await
         .map_err(|source| ServiceError::Bind {
@@ -253,6 +280,7 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         )),
         shutdown: CancellationToken::new(),
         retention_wake: tokio::sync::Notify::new(),
+        queue,
     });
     let workers = (0..workers_n)
         .map(|_| tokio::spawn(worker::run(shared.clone())))
@@ -266,7 +294,7 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
             .await
             .map_err(ServiceError::Serve)
     });
-    tracing::info!(%addr, workers = workers_n, "lsfm serve listening");
+    tracing::info!(%addr, workers = workers_n, queue = shared.queue.is_some(), "lsfm serve listening");
     Ok(Server {
         addr,
         shared,

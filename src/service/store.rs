@@ -325,6 +325,12 @@ impl Store {
         self.job_dir(id).join("out")
     }
 
+    /// [`out_dir`](Self::out_dir) relative to the data directory: where the workers of the
+    /// shared queue, given this directory as their store, write the job's files.
+    pub fn out_key(id: &str) -> String {
+        format!("jobs/{id}/out")
+    }
+
     /// Creates a fresh job folder and returns its id: 12 hex digits of Unix milliseconds
     /// and 4 of a sequence number, so ids sort by submission time. `create_dir` (not
     /// `create_dir_all`) makes the id unique even across processes.

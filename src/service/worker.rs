@@ -8,6 +8,7 @@ use super::record::{now_ms, Failure, FailureKind, JobRecord, JobStatus};
 use super::Shared;
 use crate::job::{self, JobError};
 use crate::output::{is_disk_full, OutputError};
+use crate::queue::QueueError;
 use crate::render::{Control, RenderError};
 use std::panic::AssertUnwindSafe;
 use std::sync::atomic::Ordering;
@@ -17,17 +18,28 @@ use thiserror::Error;
 use tracing::Instrument;
 
 /// How often a running job announces its progress.
-const PROGRESS_EVERY: Duration = Duration::from_millis(250);
+pub(super) const PROGRESS_EVERY: Duration = Duration::from_millis(250);
 
 #[derive(Debug, Error)]
-enum RunError {
+pub(super) enum RunError {
     #[error("{0}")]
     Store(#[from] ServiceError),
     #[error("{0}")]
     Job(#[from] JobError),
+    /// The shared queue could not be reached or answered an error.
+    #[error("{0}")]
+    Queue(#[from] QueueError),
+    /// A worker of the shared queue failed the job: its message.
+    #[error("{0}")]
+    Remote(String),
 }
 
 impl RunError {
+    /// A render stopped before it ended (a cancellation or a shutdown).
+    pub(super) fn cancelled() -> Self {
+        RunError::Job(JobError::Render(RenderError::Cancelled))
+    }
+
     fn is_cancelled(&self) -> bool {
         matches!(
             self,
@@ -46,8 +58,8 @@ impl RunError {
                 FailureKind::Io
             }
             RunError::Job(e) if e.is_input_error() => FailureKind::Input,
-            RunError::Job(JobError::Output(_)) => FailureKind::Internal,
-            RunError::Job(_) => FailureKind::Render,
+            RunError::Job(JobError::Output(_)) | RunError::Queue(_) => FailureKind::Internal,
+            RunError::Job(_) | RunError::Remote(_) => FailureKind::Render,
         };
         Failure {
             kind,
@@ -76,26 +88,10 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
         sections = record.sections_total,
         "rendering"
     );
-    // the blocking render's own handles on the shared state, the job and its control
-    let (renderer, job, job_control) = (shared.clone(), record.clone(), control.clone());
-    let span = tracing::Span::current();
-    let mut handle = tokio::task::spawn_blocking(move || {
-        let _e = span.enter();
-        if let Err(e) = renderer.store.save(&job) {
-            tracing::warn!(error = %e, "could not persist the running status");
-        }
-        std::panic::catch_unwind(AssertUnwindSafe(|| {
-            renderer
-                .pool
-                .install(|| render(&renderer, &job, &job_control))
-        }))
-    });
-    let mut tick = tokio::time::interval(PROGRESS_EVERY);
-    let result = loop {
-        tokio::select! {
-            r = &mut handle => break r,
-            _ = tick.tick() => shared.jobs.publish_progress(&id),
-        }
+    let result = match &shared.queue {
+        None => render_here(shared, &record, &control).await,
+        // no render in this process: nothing to panic or to join
+        Some(q) => Ok(Ok(super::remote::follow(shared, q, &record, &control).await)),
     };
     let (status, failure) = match result {
         Ok(Ok(Ok(()))) => (JobStatus::Done, None),
@@ -154,6 +150,35 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
     }
     // a finished job may be one too many for the retention policy
     shared.retention_wake.notify_one();
+}
+
+/// Renders the job on this process's pool, off the runtime, announcing its progress.
+async fn render_here(
+    shared: &Arc<Shared>,
+    record: &JobRecord,
+    control: &Control,
+) -> Result<std::thread::Result<Result<(), RunError>>, tokio::task::JoinError> {
+    // the blocking render's own handles on the shared state, the job and its control
+    let (renderer, job, job_control) = (shared.clone(), record.clone(), control.clone());
+    let span = tracing::Span::current();
+    let mut handle = tokio::task::spawn_blocking(move || {
+        let _e = span.enter();
+        if let Err(e) = renderer.store.save(&job) {
+            tracing::warn!(error = %e, "could not persist the running status");
+        }
+        std::panic::catch_unwind(AssertUnwindSafe(|| {
+            renderer
+                .pool
+                .install(|| render(&renderer, &job, &job_control))
+        }))
+    });
+    let mut tick = tokio::time::interval(PROGRESS_EVERY);
+    loop {
+        tokio::select! {
+            r = &mut handle => break r,
+            _ = tick.tick() => shared.jobs.publish_progress(&record.id),
+        }
+    }
 }
 
 /// Writes a run's outcome to status.json. The job's temporary files go first (a write that

@@ -1,0 +1,465 @@
+//! The section queue on PostgreSQL (schema: `migrations/`, run at connect): claims with
+//! `FOR UPDATE SKIP LOCKED`, leases on the database's clock (`now()`), commits that hold
+//! the task's row while the files are published and are accepted only for the task's
+//! latest attempt, a bounded number of attempts, and LISTEN/NOTIFY to wake idle workers
+//! ([`WORK_CHANNEL`]) and the API nodes following a job ([`JOBS_CHANNEL`]).
+
+use super::{Claim, Commit, DoneSection, JobProgress, JobState, QueueError, Renewal, Task};
+use crate::job::{JobError, SectionDone};
+use futures_util::future::BoxFuture;
+use sqlx::migrate::{Migration, MigrationSource, MigrationType, Migrator};
+use sqlx::postgres::{PgConnectOptions, PgListener, PgPool, PgPoolOptions};
+use sqlx::Row;
+use std::time::Duration;
+
+/// Told when a task may be claimed (a job queued, a section released or failed back into
+/// the queue, a job's sections all done). Expired leases are found by polling.
+pub const WORK_CHANNEL: &str = "lsfm_work";
+/// Told, with the job's id, when one of its tasks is committed or the job ends.
+pub const JOBS_CHANNEL: &str = "lsfm_jobs";
+
+/// How long a connection to the database may take before start-up gives up.
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// The schema's migrations, in the binary (the files are in the repository's
+/// `migrations/`, applied in order by sqlx, which records them in `_sqlx_migrations`).
+#[derive(Debug)]
+struct Migrations;
+
+impl MigrationSource<'static> for Migrations {
+    fn resolve(self) -> BoxFuture<'static, Result<Vec<Migration>, sqlx::error::BoxDynError>> {
+        Box::pin(async {
+            Ok(vec![Migration::new(
+                1,
+                "section queue".into(),
+                MigrationType::Simple,
+                include_str!("../../migrations/0001_section_queue.sql").into(),
+                false,
+            )])
+        })
+    }
+}
+
+/// The URL parsed into connection options; a parse error is a bad `--queue`.
+pub fn connect_options(url: &str) -> Result<PgConnectOptions, QueueError> {
+    url.parse::<PgConnectOptions>()
+        .map_err(|e| QueueError::Url(format!("{}: {e}", super::redact(url))))
+}
+
+/// A job to put on the queue.
+#[derive(Clone, Debug)]
+pub struct NewJob<'a> {
+    pub id: &'a str,
+    pub name: &'a str,
+    pub request: &'a str,
+    pub out_key: &'a str,
+    pub sections: usize,
+    /// Claims a task may have before it fails the job.
+    pub max_attempts: u32,
+}
+
+/// A connection pool to the queue's database, and the lease its claims take.
+pub struct PgQueue {
+    pool: PgPool,
+    lease: Duration,
+}
+
+/// Waits for notifications on one channel.
+pub struct Wakeups {
+    listener: PgListener,
+}
+
+impl Wakeups {
+    /// Returns at the next notification, or after `timeout`. A lost connection is
+    /// reconnected by the next call; until then this waits the timeout out, so a caller
+    /// polls the queue at least once per `timeout`.
+    pub async fn wait(&mut self, timeout: Duration) {
+        match tokio::time::timeout(timeout, self.listener.recv()).await {
+            Ok(Ok(_)) | Err(_) => {}
+            Ok(Err(e)) => {
+                tracing::warn!(error = %e, "lost the LISTEN connection: polling");
+                tokio::time::sleep(timeout).await;
+            }
+        }
+    }
+}
+
+fn secs(d: Duration) -> f64 {
+    d.as_secs_f64()
+}
+
+impl PgQueue {
+    /// Connects (giving up after [`CONNECT_TIMEOUT`]) and brings the schema up to date.
+    /// `lease` is how long each claim this handle makes is held without a renewal.
+    pub async fn connect(url: &str, lease: Duration) -> Result<Self, QueueError> {
+        let options = connect_options(url)?;
+        let pool = PgPoolOptions::new()
+            .max_connections(8)
+            .acquire_timeout(CONNECT_TIMEOUT)
+            .connect_with(options)
+            .await
+            .map_err(QueueError::Connect)?;
+        Migrator::new(Migrations).await?.run(&pool).await?;
+        Ok(Self { pool, lease })
+    }
+
+    /// The lease a claim takes.
+    pub fn lease(&self) -> Duration {
+        self.lease
+    }
+
+    /// A listener on `channel` ([`WORK_CHANNEL`] or [`JOBS_CHANNEL`]).
+    pub async fn wakeups(&self, channel: &str) -> Result<Wakeups, QueueError> {
+        let mut listener = PgListener::connect_with(&self.pool).await?;
+        listener.listen(channel).await?;
+        Ok(Wakeups { listener })
+    }
+
+    /// Puts a job's sections on the queue. Idempotent: a job already there keeps its
+    /// tasks (an API node that restarted follows it again); a failed or cancelled one runs
+    /// again, its failed tasks queued afresh (a retry).
+    pub async fn enqueue(&self, job: &NewJob<'_>) -> Result<(), QueueError> {
+        let sections = i32::try_from(job.sections)
+            .map_err(|_| QueueError::Internal(format!("{} sections", job.sections)))?;
+        let attempts = i32::try_from(job.max_attempts.max(1)).unwrap_or(i32::MAX);
+        let mut tx = self.pool.begin().await?;
+        sqlx::query(
+            "INSERT INTO lsfm_jobs (id, name, request, out_key, sections_total)
+             VALUES ($1, $2, $3, $4, $5)
+             ON CONFLICT (id) DO UPDATE SET state = 'running', error = NULL, finished_at = NULL
+             WHERE lsfm_jobs.state IN ('failed', 'cancelled')",
+        )
+        .bind(job.id)
+        .bind(job.name)
+        .bind(job.request)
+        .bind(job.out_key)
+        .bind(sections)
+        .execute(&mut *tx)
+        .await?;
+        sqlx::query(
+            "UPDATE lsfm_tasks SET state = 'queued', attempts = 0, error = NULL,
+                 lease_until = NULL, worker = NULL, max_attempts = $2
+             WHERE job_id = $1 AND state = 'failed'",
+        )
+        .bind(job.id)
+        .bind(attempts)
+        .execute(&mut *tx)
+        .await?;
+        sqlx::query(
+            "INSERT INTO lsfm_tasks (job_id, idx, max_attempts)
+             SELECT $1, g, $2 FROM generate_series(0, $3 - 1) AS g
+             ON CONFLICT DO NOTHING",
+        )
+        .bind(job.id)
+        .bind(attempts)
+        .bind(sections)
+        .execute(&mut *tx)
+        .await?;
+        notify(&mut tx, WORK_CHANNEL, "").await?;
+        tx.commit().await?;
+        Ok(())
+    }
+
+    /// Claims the oldest job's next task, if any: a queued one, or one whose lease has
+    /// lapsed (its attempt number goes up by one either way). Tasks whose lease lapsed
+    /// for the last allowed time fail their jobs first.
+    pub async fn claim(&self, worker: &str) -> Result<Option<Claim>, QueueError> {
+        self.fail_exhausted().await?;
+        let row = sqlx::query(
+            "WITH c AS (
+                 SELECT t.job_id, t.idx FROM lsfm_tasks t JOIN lsfm_jobs j ON j.id = t.job_id
+                 WHERE j.state = 'running' AND t.attempts < t.max_attempts
+                   AND (t.state = 'queued' OR (t.state = 'running' AND t.lease_until < now()))
+                 ORDER BY j.created_at, j.id, t.idx
+                 LIMIT 1
+                 FOR UPDATE OF t SKIP LOCKED)
+             UPDATE lsfm_tasks t
+             SET state = 'running', attempts = t.attempts + 1, worker = $2,
+                 lease_until = now() + make_interval(secs => $1)
+             FROM c, lsfm_jobs j
+             WHERE t.job_id = c.job_id AND t.idx = c.idx AND j.id = c.job_id
+             RETURNING t.job_id, t.idx, t.attempts, j.name, j.request, j.out_key",
+        )
+        .bind(secs(self.lease))
+        .bind(worker)
+        .fetch_optional(&self.pool)
+        .await?;
+        let Some(r) = row else {
+            return Ok(None);
+        };
+        Ok(Some(Claim {
+            job_id: r.try_get("job_id")?,
+            job_name: r.try_get("name")?,
+            task: Task::from_idx(r.try_get("idx")?),
+            attempt: r.try_get("attempts")?,
+            request: r.try_get("request")?,
+            out_key: r.try_get("out_key")?,
+        }))
+    }
+
+    /// Fails the tasks whose lease lapsed on their last allowed attempt, and their jobs.
+    async fn fail_exhausted(&self) -> Result<(), QueueError> {
+        let failed = sqlx::query(
+            "WITH x AS (
+                 SELECT job_id, idx FROM lsfm_tasks
+                 WHERE state = 'running' AND lease_until < now() AND attempts >= max_attempts
+                 FOR UPDATE SKIP LOCKED),
+             f AS (
+                 UPDATE lsfm_tasks t SET state = 'failed', lease_until = NULL,
+                     error = format('its worker stopped renewing the lease, %s times', t.attempts)
+                 FROM x WHERE t.job_id = x.job_id AND t.idx = x.idx
+                 RETURNING t.job_id, t.idx, t.error)
+             UPDATE lsfm_jobs j SET state = 'failed', finished_at = now(),
+                 error = format('%s: %s',
+                     CASE WHEN f.idx < 0 THEN 'assembly' ELSE 'section ' || f.idx END, f.error)
+             FROM f WHERE j.id = f.job_id AND j.state = 'running'
+             RETURNING j.id",
+        )
+        .fetch_all(&self.pool)
+        .await?;
+        for r in failed {
+            let id: String = r.try_get("id")?;
+            tracing::warn!(job = %id, "a task ran out of attempts: the job failed");
+            sqlx::query("SELECT pg_notify($1, $2)")
+                .bind(JOBS_CHANNEL)
+                .bind(&id)
+                .execute(&self.pool)
+                .await?;
+        }
+        Ok(())
+    }
+
+    /// Extends the claim's lease by one lease from now (the database's now).
+    pub async fn renew(&self, c: &Claim) -> Result<Renewal, QueueError> {
+        let row = sqlx::query(
+            "UPDATE lsfm_tasks t SET lease_until = now() + make_interval(secs => $4)
+             FROM lsfm_jobs j
+             WHERE t.job_id = $1 AND t.idx = $2 AND t.attempts = $3 AND t.state = 'running'
+               AND j.id = t.job_id
+             RETURNING j.state",
+        )
+        .bind(&c.job_id)
+        .bind(c.task.idx())
+        .bind(c.attempt)
+        .bind(secs(self.lease))
+        .fetch_optional(&self.pool)
+        .await?;
+        let Some(r) = row else {
+            return Ok(Renewal::Lost);
+        };
+        let state: String = r.try_get("state")?;
+        Ok(match JobState::parse(&state)? {
+            JobState::Running => Renewal::Held,
+            _ => Renewal::JobStopped,
+        })
+    }
+
+    /// Commits the claim's task if its attempt is still the latest and the job runs:
+    /// holding the task's row (no other claim can take it meanwhile), runs `publish` (on a
+    /// blocking thread: it moves the task's files into place), then marks the task done;
+    /// the last section queues the job's assembly, the assembly ends the job. A refused
+    /// commit runs nothing; a failed `publish` leaves the task as it was.
+    pub async fn commit<F>(
+        &self,
+        c: &Claim,
+        done: Option<SectionDone>,
+        publish: F,
+    ) -> Result<Commit, QueueError>
+    where
+        F: FnOnce() -> Result<(), JobError> + Send + 'static,
+    {
+        let mut tx = self.pool.begin().await?;
+        let held = sqlx::query(
+            "SELECT t.max_attempts FROM lsfm_tasks t JOIN lsfm_jobs j ON j.id = t.job_id
+             WHERE t.job_id = $1 AND t.idx = $2 AND t.attempts = $3 AND t.state = 'running'
+               AND j.state = 'running'
+             FOR UPDATE OF t",
+        )
+        .bind(&c.job_id)
+        .bind(c.task.idx())
+        .bind(c.attempt)
+        .fetch_optional(&mut *tx)
+        .await?;
+        let Some(held) = held else {
+            tx.rollback().await?;
+            return Ok(Commit::Refused);
+        };
+        let max_attempts: i32 = held.try_get("max_attempts")?;
+        tokio::task::spawn_blocking(publish)
+            .await
+            .map_err(|e| QueueError::Internal(format!("publishing: {e}")))?
+            .map_err(QueueError::Publish)?;
+        sqlx::query(
+            "UPDATE lsfm_tasks SET state = 'done', lease_until = NULL, error = NULL,
+                 seconds = $3, samples = $4
+             WHERE job_id = $1 AND idx = $2",
+        )
+        .bind(&c.job_id)
+        .bind(c.task.idx())
+        .bind(done.map(|d| d.seconds))
+        .bind(done.map(|d| i64::try_from(d.samples).unwrap_or(i64::MAX)))
+        .execute(&mut *tx)
+        .await?;
+        match c.task {
+            Task::Finish => {
+                sqlx::query(
+                    "UPDATE lsfm_jobs SET state = 'done', finished_at = now() WHERE id = $1",
+                )
+                .bind(&c.job_id)
+                .execute(&mut *tx)
+                .await?;
+            }
+            Task::Section(_) => {
+                let r = sqlx::query(
+                    "UPDATE lsfm_jobs SET sections_done = sections_done + 1 WHERE id = $1
+                     RETURNING sections_done, sections_total",
+                )
+                .bind(&c.job_id)
+                .fetch_one(&mut *tx)
+                .await?;
+                let (n, total): (i32, i32) =
+                    (r.try_get("sections_done")?, r.try_get("sections_total")?);
+                if n >= total {
+                    sqlx::query(
+                        "INSERT INTO lsfm_tasks (job_id, idx, max_attempts) VALUES ($1, -1, $2)
+                         ON CONFLICT DO NOTHING",
+                    )
+                    .bind(&c.job_id)
+                    .bind(max_attempts)
+                    .execute(&mut *tx)
+                    .await?;
+                    notify(&mut tx, WORK_CHANNEL, "").await?;
+                }
+            }
+        }
+        notify(&mut tx, JOBS_CHANNEL, &c.job_id).await?;
+        tx.commit().await?;
+        Ok(Commit::Accepted)
+    }
+
+    /// Gives the claim's task back without counting the attempt (a worker told to stop):
+    /// another worker may claim it at once.
+    pub async fn release(&self, c: &Claim) -> Result<bool, QueueError> {
+        let mut tx = self.pool.begin().await?;
+        let r = sqlx::query(
+            "UPDATE lsfm_tasks SET state = 'queued', attempts = attempts - 1,
+                 lease_until = NULL, worker = NULL
+             WHERE job_id = $1 AND idx = $2 AND attempts = $3 AND state = 'running'",
+        )
+        .bind(&c.job_id)
+        .bind(c.task.idx())
+        .bind(c.attempt)
+        .execute(&mut *tx)
+        .await?;
+        let released = r.rows_affected() == 1;
+        if released {
+            notify(&mut tx, WORK_CHANNEL, "").await?;
+        }
+        tx.commit().await?;
+        Ok(released)
+    }
+
+    /// Records that the claim's task failed: back in the queue while it has attempts left
+    /// and the error is not the job's own (`permanent`: a bad job fails at once), else the
+    /// task and its job fail with `message`.
+    pub async fn fail(&self, c: &Claim, message: &str, permanent: bool) -> Result<(), QueueError> {
+        let mut tx = self.pool.begin().await?;
+        let row = sqlx::query(
+            "UPDATE lsfm_tasks SET lease_until = NULL, worker = NULL, error = $4,
+                 state = CASE WHEN $5 OR attempts >= max_attempts THEN 'failed' ELSE 'queued' END
+             WHERE job_id = $1 AND idx = $2 AND attempts = $3 AND state = 'running'
+             RETURNING state",
+        )
+        .bind(&c.job_id)
+        .bind(c.task.idx())
+        .bind(c.attempt)
+        .bind(message)
+        .bind(permanent)
+        .fetch_optional(&mut *tx)
+        .await?;
+        let state: Option<String> = row.map(|r| r.try_get("state")).transpose()?;
+        match state.as_deref() {
+            Some("failed") => {
+                sqlx::query(
+                    "UPDATE lsfm_jobs SET state = 'failed', finished_at = now(), error = $2
+                     WHERE id = $1 AND state = 'running'",
+                )
+                .bind(&c.job_id)
+                .bind(format!("{}: {message}", c.task))
+                .execute(&mut *tx)
+                .await?;
+                notify(&mut tx, JOBS_CHANNEL, &c.job_id).await?;
+            }
+            Some(_) => notify(&mut tx, WORK_CHANNEL, "").await?,
+            None => {}
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+
+    /// Stops a running job: no task of it is claimed or committed from here on, and the
+    /// workers rendering one see it at their next renewal.
+    pub async fn cancel(&self, job: &str) -> Result<(), QueueError> {
+        let mut tx = self.pool.begin().await?;
+        sqlx::query(
+            "UPDATE lsfm_jobs SET state = 'cancelled', finished_at = now()
+             WHERE id = $1 AND state = 'running'",
+        )
+        .bind(job)
+        .execute(&mut *tx)
+        .await?;
+        notify(&mut tx, JOBS_CHANNEL, job).await?;
+        tx.commit().await?;
+        Ok(())
+    }
+
+    /// The job's state and committed sections; `None` for a job not on the queue.
+    pub async fn progress(&self, job: &str) -> Result<Option<JobProgress>, QueueError> {
+        let Some(j) = sqlx::query("SELECT state, error FROM lsfm_jobs WHERE id = $1")
+            .bind(job)
+            .fetch_optional(&self.pool)
+            .await?
+        else {
+            return Ok(None);
+        };
+        let rows = sqlx::query(
+            "SELECT idx, attempts, seconds, samples FROM lsfm_tasks
+             WHERE job_id = $1 AND idx >= 0 AND state = 'done' ORDER BY idx",
+        )
+        .bind(job)
+        .fetch_all(&self.pool)
+        .await?;
+        let mut done = Vec::with_capacity(rows.len());
+        for r in rows {
+            let idx: i32 = r.try_get("idx")?;
+            done.push(DoneSection {
+                index: usize::try_from(idx).unwrap_or(0),
+                seconds: r.try_get::<Option<f64>, _>("seconds")?.unwrap_or(0.0),
+                samples: r
+                    .try_get::<Option<i64>, _>("samples")?
+                    .and_then(|s| u64::try_from(s).ok())
+                    .unwrap_or(0),
+                attempt: r.try_get("attempts")?,
+            });
+        }
+        let state: String = j.try_get("state")?;
+        Ok(Some(JobProgress {
+            state: JobState::parse(&state)?,
+            error: j.try_get("error")?,
+            done,
+        }))
+    }
+}
+
+async fn notify(
+    tx: &mut sqlx::Transaction<'_, sqlx::Postgres>,
+    channel: &str,
+    payload: &str,
+) -> Result<(), QueueError> {
+    sqlx::query("SELECT pg_notify($1, $2)")
+        .bind(channel)
+        .bind(payload)
+        .execute(&mut **tx)
+        .await?;
+    Ok(())
+}

@@ -1,0 +1,321 @@
+//! `lsfm worker`: claims tasks from the shared queue until stopped. A section is rendered
+//! with `job::render_section_to_dir` (the bytes of `lsfm render`) into a staging folder
+//! of the store, on a blocking thread and a rayon pool of `--threads`, while the lease is
+//! renewed; the commit publishes the files. The assembly (`job::finish_dir`) runs inside
+//! its commit. SIGTERM or Ctrl-C stops the render and releases the claim, so another
+//! worker takes the section at once; a worker killed outright leaves its lease to lapse.
+
+use super::pg::{PgQueue, WORK_CHANNEL};
+use super::publish::publish;
+use super::{Claim, Commit, QueueError, Renewal, Task};
+use crate::files::DataDir;
+use crate::job::{self, JobError, Prepared, SectionDone};
+use crate::render::Control;
+use crate::spec::Limits;
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio_util::sync::CancellationToken;
+use tracing::Instrument;
+
+/// The lease a claim takes by default.
+pub const DEFAULT_LEASE: Duration = Duration::from_secs(30);
+
+/// How a worker runs (the `lsfm worker` flags).
+#[derive(Clone, Debug)]
+pub struct WorkerConfig {
+    /// The queue's `postgres://` URL.
+    pub queue: String,
+    /// The store shared with the API: job outputs at their `out_key`, staging in `staging/`.
+    pub store: PathBuf,
+    /// Where the files a job names are read from (default: STORE/files).
+    pub files: Option<PathBuf>,
+    /// Render threads (default: every core).
+    pub threads: Option<usize>,
+    /// How long a claim is held without renewal (renewed every third of it).
+    pub lease: Duration,
+}
+
+/// What a worker's tasks share.
+struct Ctx {
+    queue: PgQueue,
+    id: String,
+    store: PathBuf,
+    files: DataDir,
+    limits: Limits,
+    pool: Arc<rayon::ThreadPool>,
+    /// The last job prepared (its scene is reused for the job's next sections).
+    prepared: tokio::sync::Mutex<Option<(String, Arc<Prepared>)>>,
+}
+
+/// This worker's name in the queue: host and process.
+fn worker_id() -> String {
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|h| h.trim().to_string())
+        .unwrap_or_else(|_| "host".into());
+    format!("{host}-{}", std::process::id())
+}
+
+/// Runs until `stop` is cancelled: connects (an unreachable database is an error here,
+/// not a hang), then claims and runs tasks. Prints `lsfm worker <id> ready` once it
+/// listens, and `committed <job> <task> attempt <n>` for each task it commits.
+pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), QueueError> {
+    let queue = PgQueue::connect(&config.queue, config.lease).await?;
+    let mut wake = queue.wakeups(WORK_CHANNEL).await?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(config.threads.unwrap_or(0))
+        .thread_name(|i| format!("lsfm-worker-{i}"))
+        .build()
+        .map_err(|e| QueueError::Internal(format!("render pool: {e}")))?;
+    let files = config
+        .files
+        .clone()
+        .unwrap_or_else(|| config.store.join("files"));
+    let ctx = Ctx {
+        queue,
+        id: worker_id(),
+        store: config.store.clone(),
+        files: DataDir::confined(files),
+        limits: Limits {
+            max_memory_bytes: crate::machine::available_memory().map_or(u64::MAX, |b| b / 2),
+            ..Limits::local()
+        },
+        pool: Arc::new(pool),
+        prepared: tokio::sync::Mutex::new(None),
+    };
+    // lapsed leases are found by polling; notifications wake an idle worker sooner
+    let poll = (config.lease / 2).clamp(Duration::from_millis(100), Duration::from_secs(5));
+    println!(
+        "lsfm worker {} ready: {} threads, lease {:.1} s, store {}",
+        ctx.id,
+        ctx.pool.current_num_threads(),
+        config.lease.as_secs_f64(),
+        ctx.store.display()
+    );
+    let mut backoff = Duration::from_millis(200);
+    while !stop.is_cancelled() {
+        let claim = match ctx.queue.claim(&ctx.id).await {
+            Ok(c) => {
+                backoff = Duration::from_millis(200);
+                c
+            }
+            Err(e) => {
+                tracing::warn!(error = %e, "claiming failed: trying again");
+                tokio::select! {
+                    _ = stop.cancelled() => break,
+                    _ = tokio::time::sleep(backoff) => {}
+                }
+                backoff = (backoff * 2).min(Duration::from_secs(10));
+                continue;
+            }
+        };
+        let Some(claim) = claim else {
+            tokio::select! {
+                _ = stop.cancelled() => break,
+                _ = wake.wait(poll) => {}
+            }
+            continue;
+        };
+        let span = tracing::info_span!("task", job = %claim.job_id, task = %claim.task, attempt = claim.attempt);
+        run_claim(&ctx, claim, &stop).instrument(span).await;
+    }
+    tracing::info!("worker stopped");
+    Ok(())
+}
+
+/// Why a render was told to stop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum StopCause {
+    Shutdown,
+    LeaseLost,
+    JobEnded,
+}
+
+/// The job's prepared scene: the cached one, or built now (off the runtime).
+async fn prepared(ctx: &Ctx, c: &Claim) -> Result<Arc<Prepared>, JobError> {
+    let mut slot = ctx.prepared.lock().await;
+    if let Some((id, p)) = slot.as_ref() {
+        if *id == c.job_id {
+            return Ok(p.clone());
+        }
+    }
+    // the last job's scene goes before the next is built: one specimen in memory at a time
+    *slot = None;
+    let (text, limits, files) = (c.request.clone(), ctx.limits.clone(), ctx.files.clone());
+    let p = tokio::task::spawn_blocking(move || job::prepare(&text, &limits, &files))
+        .await
+        .map_err(|e| {
+            JobError::Output(crate::output::OutputError::Encode {
+                what: "the job's build".into(),
+                message: e.to_string(),
+            })
+        })??;
+    let p = Arc::new(p);
+    *slot = Some((c.job_id.clone(), p.clone()));
+    Ok(p)
+}
+
+async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
+    tracing::info!("claimed");
+    let q = &ctx.queue;
+    let report = |r: Result<(), QueueError>| {
+        if let Err(e) = r {
+            tracing::warn!(error = %e, "could not record the task's outcome");
+        }
+    };
+    let out = match super::out_dir(&ctx.store, &c.job_id, &c.out_key) {
+        Ok(o) => o,
+        Err(e) => return report(q.fail(&c, &e.to_string(), true).await),
+    };
+    let p = match prepared(ctx, &c).await {
+        Ok(p) => p,
+        Err(e) => return report(q.fail(&c, &e.to_string(), e.is_input_error()).await),
+    };
+    let staging = ctx.store.join("staging").join(format!(
+        "{}-{}-{}-{}",
+        c.job_id,
+        c.task.idx(),
+        c.attempt,
+        ctx.id
+    ));
+    let ctl = Control::default();
+    let (pool, job, dir, render_ctl, task) = (
+        ctx.pool.clone(),
+        p.clone(),
+        staging.clone(),
+        ctl.clone(),
+        c.task,
+    );
+    let mut work = tokio::task::spawn_blocking(move || {
+        let _ = std::fs::remove_dir_all(&dir);
+        match task {
+            Task::Section(k) => pool
+                .install(|| job::render_section_to_dir(&job, k, &dir, &render_ctl))
+                .map(Some),
+            Task::Finish => Ok(None),
+        }
+    });
+    let mut renew = tokio::time::interval(q.lease() / 3);
+    renew.tick().await;
+    let mut stopped = None;
+    let result = loop {
+        tokio::select! {
+            r = &mut work => break r,
+            _ = renew.tick() => match q.renew(&c).await {
+                Ok(Renewal::Held) => {}
+                Ok(Renewal::Lost) => {
+                    tracing::warn!("lease lost to another claim: stopping");
+                    ctl.cancel.store(true, Ordering::Relaxed);
+                    stopped = Some(StopCause::LeaseLost);
+                }
+                Ok(Renewal::JobStopped) => {
+                    tracing::info!("the job was stopped: stopping");
+                    ctl.cancel.store(true, Ordering::Relaxed);
+                    stopped = Some(StopCause::JobEnded);
+                }
+                // the render goes on; the commit decides whether the claim still holds
+                Err(e) => tracing::warn!(error = %e, "could not renew the lease"),
+            },
+            _ = stop.cancelled(), if stopped.is_none() => {
+                tracing::info!("stop requested: stopping the render");
+                ctl.cancel.store(true, Ordering::Relaxed);
+                stopped = Some(StopCause::Shutdown);
+            }
+        }
+    };
+    match result {
+        Ok(Ok(done)) => commit(ctx, &c, p, done, staging.clone(), out).await,
+        Ok(Err(JobError::Render(crate::render::RenderError::Cancelled))) if stopped.is_some() => {
+            if stopped == Some(StopCause::Shutdown) {
+                match q.release(&c).await {
+                    Ok(true) => tracing::info!("released the claim"),
+                    Ok(false) => {}
+                    Err(e) => tracing::warn!(error = %e, "could not release: its lease will lapse"),
+                }
+            }
+        }
+        Ok(Err(e)) => {
+            tracing::warn!(error = %e, "the task failed");
+            report(q.fail(&c, &e.to_string(), e.is_input_error()).await);
+        }
+        Err(e) => {
+            tracing::error!(error = %e, "the render panicked");
+            report(
+                q.fail(
+                    &c,
+                    &format!("internal error: the render panicked: {e}"),
+                    false,
+                )
+                .await,
+            );
+        }
+    }
+    let _ = tokio::task::spawn_blocking(move || std::fs::remove_dir_all(staging)).await;
+}
+
+/// Commits a rendered task: a section's files published from `staging`, or the job
+/// assembled in `out`, while the commit holds the task.
+async fn commit(
+    ctx: &Ctx,
+    c: &Claim,
+    p: Arc<Prepared>,
+    done: Option<SectionDone>,
+    staging: PathBuf,
+    out: PathBuf,
+) {
+    let task = c.task;
+    let publish_task = move || match task {
+        Task::Section(k) => publish(&staging, &out, k).map_err(JobError::Output),
+        Task::Finish => job::finish_dir(&p, &out),
+    };
+    match ctx.queue.commit(c, done, publish_task).await {
+        Ok(Commit::Accepted) => {
+            tracing::info!(seconds = done.map(|d| d.seconds), "committed");
+            println!("committed {} {} attempt {}", c.job_id, c.task, c.attempt);
+        }
+        Ok(Commit::Refused) => {
+            tracing::warn!("commit refused: the claim is no longer the task's latest");
+        }
+        Err(e) => {
+            tracing::warn!(error = %e, "the commit failed");
+            let permanent = matches!(&e, QueueError::Publish(j) if j.is_input_error());
+            if let Err(e) = ctx.queue.fail(c, &e.to_string(), permanent).await {
+                tracing::warn!(error = %e, "could not record the failure");
+            }
+        }
+    }
+}
+
+/// `lsfm worker`: runs until SIGTERM or Ctrl-C.
+pub fn run_blocking(config: WorkerConfig) -> Result<(), QueueError> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| QueueError::Internal(format!("runtime: {e}")))?;
+    rt.block_on(async move {
+        let stop = CancellationToken::new();
+        let token = stop.clone();
+        tokio::spawn(async move {
+            wait_for_signal().await;
+            tracing::info!("stop requested");
+            token.cancel();
+        });
+        run(config, stop).await
+    })
+}
+
+async fn wait_for_signal() {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{signal, SignalKind};
+        if let Ok(mut term) = signal(SignalKind::terminate()) {
+            tokio::select! {
+                _ = term.recv() => {}
+                _ = tokio::signal::ctrl_c() => {}
+            }
+            return;
+        }
+    }
+    let _ = tokio::signal::ctrl_c().await;
+}
