@@ -13,6 +13,8 @@ RUN mkdir -p src && echo 'fn main() {}' > src/main.rs && touch src/lib.rs \
  && rm -rf src target/release/deps/lsfm-* target/release/deps/liblsfm-* target/release/.fingerprint/lsfm-*
 COPY src ./src
 COPY data ./data
+# the shared queue's schema, compiled into the binary (src/queue/pg.rs)
+COPY migrations ./migrations
 RUN cargo build --release --locked --bin lsfm \
  && strip target/release/lsfm
 
