@@ -465,11 +465,13 @@ mod tests {
             "uniform",
         );
         let g = &scene.grid;
+        // the box's dye absorbs the light too (μ 0.015 /µm at its 50 µM), in the walk and
+        // in the estimates' transmittance alike
         let op = LegOptics {
             mu_a: 0.002,
             mu_s: 0.04,
             g: 0.8,
-            sigma_per_um: &[0.0],
+            sigma_per_um: &[3e-4],
         };
         let cam = Camera::new(&scene.objective, 3.0);
         let mut walker = Walker::new(g, &[]);
