@@ -15,6 +15,9 @@ COPY src ./src
 COPY data ./data
 # the shared queue's schema, compiled into the binary (src/queue/pg.rs)
 COPY migrations ./migrations
+# the viewer page and the scenes it offers, embedded too (src/service/viewer.rs)
+COPY viewer ./viewer
+COPY scenes ./scenes
 RUN cargo build --release --locked --bin lsfm \
  && strip target/release/lsfm
 

@@ -4,6 +4,8 @@
 //! like any other test. Tests that need Python readers (`LSFM_PYTHON`) work the same way,
 //! and so do the shared queue's, which start throwaway PostgreSQL clusters with the server
 //! binaries (`initdb`, `pg_ctl`) in the directory `LSFM_PG_BIN` names.
+//! The viewer page's browser test needs `LSFM_CHROMIUM` (the operating system's Chromium,
+//! which Playwright in `LSFM_PYTHON`'s venv drives) as well.
 
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
@@ -23,5 +25,12 @@ fn main() {
     println!("cargo::rustc-check-cfg=cfg(lsfm_postgres)");
     if std::env::var_os("LSFM_PG_BIN").is_some_and(|d| !d.is_empty()) {
         println!("cargo::rustc-cfg=lsfm_postgres");
+    }
+    // the viewer page's browser test: the operating system's Chromium, driven by Playwright
+    // from LSFM_PYTHON's venv
+    println!("cargo::rerun-if-env-changed=LSFM_CHROMIUM");
+    println!("cargo::rustc-check-cfg=cfg(lsfm_chromium)");
+    if std::env::var_os("LSFM_CHROMIUM").is_some_and(|d| !d.is_empty()) {
+        println!("cargo::rustc-cfg=lsfm_chromium");
     }
 }

@@ -225,6 +225,54 @@ paths:
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Error' }
+  /v1/jobs/{id}/sections/{k}/pixels/{layer}:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+      - name: k
+        in: path
+        required: true
+        description: Section index, 0-based.
+        schema: { type: integer, minimum: 0 }
+      - name: layer
+        in: path
+        required: true
+        description: A channel's 0-based index in the job's `channels` order, or `label`.
+        schema:
+          oneOf:
+            - { type: integer, minimum: 0 }
+            - { type: string, const: label }
+    get:
+      operationId: getSectionPixels
+      summary: One finished section's channel (or label image) as raw samples
+      description: |
+        Read from the job's stack.ome.zarr at full resolution (level 0), for clients without
+        a zstd decoder (the viewer page at `/`): row major, rows along −y as in the EXR,
+        little-endian float32 expected photoelectrons for a channel, uint32 label ids for
+        `label`. The headers `X-Lsfm-Width`, `X-Lsfm-Height` and `X-Lsfm-Sample-Type`
+        (`float32` or `uint32`) describe it. Needs `outputs.ome_zarr` (the default).
+      responses:
+        '200':
+          description: width × height samples of 4 bytes each.
+          headers:
+            X-Lsfm-Width: { description: Pixels per row., schema: { type: integer } }
+            X-Lsfm-Height: { description: Rows., schema: { type: integer } }
+            X-Lsfm-Sample-Type: { description: '`float32` or `uint32`.', schema: { type: string, enum: [float32, uint32] } }
+          content:
+            application/octet-stream:
+              schema: { type: string, contentMediaType: application/octet-stream }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404':
+          description: No such job, section or channel, the job writes no OME-Zarr, or it ended without rendering the section.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+        '409':
+          description: The section is not rendered yet.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
   /v1/jobs/{id}/spectra:
     parameters:
       - $ref: '#/components/parameters/JobId'
@@ -373,6 +421,51 @@ paths:
           content:
             text/plain:
               schema: { type: string }
+  /:
+    get:
+      operationId: viewerPage
+      summary: The viewer page (HTML; never needs the token)
+      security: []
+      description: |
+        A same-origin page that lists jobs, submits a bundled scene or a pasted job, follows
+        a job's events with a progress bar, draws a section (z, channel, contrast, the label
+        overlay) from `…/sections/{k}/pixels/{layer}` and plots the channel's spectra. The
+        page holds no data; with `--token` it asks for the token, keeps it in the tab's
+        sessionStorage and sends it as `Authorization: Bearer` on every /v1 request, the
+        event stream included (read with `fetch`, since `EventSource` cannot send headers,
+        so the token never goes into a URL).
+      responses:
+        '200':
+          description: The page.
+          content:
+            text/html:
+              schema: { type: string }
+  /viewer/{asset}:
+    parameters:
+      - name: asset
+        in: path
+        required: true
+        description: '`app.js`, `app.css`, or `scenes.json` (the bundled scenes/*.json as `{"scenes": [{"file", "text"}]}`).'
+        schema: { type: string }
+    get:
+      operationId: viewerAsset
+      summary: The viewer page's script, style and bundled scenes (never needs the token)
+      security: []
+      responses:
+        '200':
+          description: The asset.
+          content:
+            text/javascript:
+              schema: { type: string }
+            text/css:
+              schema: { type: string }
+            application/json:
+              schema: { type: object }
+        '404':
+          description: No such asset.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
 components:
   securitySchemes:
     bearer:

@@ -39,3 +39,4 @@ mod specimen_swc;
 mod specimen_tissue;
 mod specimen_volumes;
 mod specimen_warnings;
+mod viewer;

@@ -264,6 +264,68 @@ impl ZarrStack {
     }
 }
 
+/// One plane of a section as [`read_plane`] gives it: a channel's expected photoelectrons
+/// or the label ids, row major (rows along −y, as written).
+#[derive(Debug, PartialEq)]
+pub enum Plane {
+    Image(Vec<f32>),
+    Labels(Vec<u32>),
+}
+
+/// Which plane [`read_plane`] reads: channel `c` of the image, or the label image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlaneLayer {
+    Channel(u64),
+    Labels,
+}
+
+/// Reads section `z`'s `layer` at full resolution (level 0) from the `stack.ome.zarr` in
+/// `dir`: `(width, height, plane)`. A chunk not written yet reads as the fill value (0), so
+/// callers ask only for finished sections. `Ok(None)` where the store, the channel or the
+/// section does not exist.
+pub fn read_plane(
+    dir: &Path,
+    z: u64,
+    layer: PlaneLayer,
+) -> Result<Option<(u64, u64, Plane)>, OutputError> {
+    let root = dir.join(STACK_ZARR);
+    let path = match layer {
+        PlaneLayer::Channel(_) => "/0",
+        PlaneLayer::Labels => "/labels/label/0",
+    };
+    if !root
+        .join(path.trim_start_matches('/'))
+        .join("zarr.json")
+        .is_file()
+    {
+        return Ok(None);
+    }
+    let store = Arc::new(FilesystemStore::new(&root).map_err(|e| err("opening the store", e))?);
+    let a = Array::open(store, path).map_err(|e| err(path, e))?;
+    let &[nc, nz, h, w] = a.shape() else {
+        return Err(err(path, "not a c × z × y × x array"));
+    };
+    let c = match layer {
+        PlaneLayer::Channel(c) => c,
+        PlaneLayer::Labels => 0,
+    };
+    if c >= nc || z >= nz {
+        return Ok(None);
+    }
+    let subset = [c..c + 1, z..z + 1, 0..h, 0..w];
+    let plane = match layer {
+        PlaneLayer::Channel(_) => Plane::Image(
+            a.retrieve_array_subset::<Vec<f32>>(&subset)
+                .map_err(|e| err(path, e))?,
+        ),
+        PlaneLayer::Labels => Plane::Labels(
+            a.retrieve_array_subset::<Vec<u32>>(&subset)
+                .map_err(|e| err(path, e))?,
+        ),
+    };
+    Ok(Some((w, h, plane)))
+}
+
 /// The specimen's store name in `lsfm specimen`'s output.
 pub const SPECIMEN_ZARR: &str = "specimen.ome.zarr";
 
@@ -488,6 +550,50 @@ fn halve_pick(img: &[u32], (w, h): (u64, u64)) -> Vec<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_written_section_reads_back_plane_by_plane() {
+        use super::super::ometiff::OmeChannel;
+        let dir = std::env::temp_dir().join(format!("lsfm-zarr-plane-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        assert_eq!(read_plane(&dir, 0, PlaneLayer::Labels).unwrap(), None);
+        let channel = |n: &str| OmeChannel {
+            name: n.into(),
+            emission_nm: None,
+            excitation_nm: None,
+        };
+        let meta = OmeMeta {
+            name: "t".into(),
+            size: [3, 2, 2],
+            channels: vec![channel("a"), channel("b")],
+            physical_um: [1.0, 1.0, 2.0],
+        };
+        let z = ZarrStack::open(&dir, &meta, &[4], true).unwrap();
+        let (a, b) = ([1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0], [0.5f32; 6]);
+        z.write_section(1, &[&a, &b], &[0, 4, 4, 0, 0, 4]).unwrap();
+        let got = |z, l| read_plane(&dir, z, l).unwrap();
+        assert_eq!(
+            got(1, PlaneLayer::Channel(0)),
+            Some((3, 2, Plane::Image(a.to_vec())))
+        );
+        assert_eq!(
+            got(1, PlaneLayer::Channel(1)),
+            Some((3, 2, Plane::Image(b.to_vec())))
+        );
+        assert_eq!(
+            got(1, PlaneLayer::Labels),
+            Some((3, 2, Plane::Labels(vec![0, 4, 4, 0, 0, 4])))
+        );
+        // a section not written yet reads as the fill value; outside the array: none
+        assert_eq!(
+            got(0, PlaneLayer::Channel(0)),
+            Some((3, 2, Plane::Image(vec![0.0; 6])))
+        );
+        assert_eq!(got(2, PlaneLayer::Channel(0)), None);
+        assert_eq!(got(1, PlaneLayer::Channel(2)), None);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn the_pyramid_halves_until_a_level_fits_one_chunk() {

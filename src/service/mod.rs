@@ -12,7 +12,9 @@
 //! [`error`] (`ApiError` → status + JSON), [`jobs`] (table, queue, state changes, events),
 //! [`events`] (event payloads), [`sse`] (event streams), [`record`] (status record), [`store`] (durable folders),
 //! [`worker`] (render workers), [`stack`] (tar streaming), [`metrics`] (Prometheus text),
-//! [`retention`] (deleting finished jobs: on request and by the retention policy).
+//! [`retention`] (deleting finished jobs: on request and by the retention policy),
+//! [`zarr_http`] (a job's OME-Zarr as a static store), [`section_pixels`] (one section's
+//! plane as raw samples), [`viewer`] (the browser page at `/`, embedded).
 
 pub mod auth;
 pub mod connections;
@@ -26,11 +28,13 @@ pub mod remote;
 pub mod request_body;
 pub mod retention;
 pub mod routes;
+pub mod section_pixels;
 pub mod sse;
 pub mod stack_tar;
 pub mod store;
 pub mod submission_log;
 pub mod submit;
+pub mod viewer;
 pub mod worker;
 pub mod zarr_http;
 

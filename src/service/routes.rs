@@ -34,6 +34,7 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("DELETE", "/v1/jobs/{id}"),
     ("POST", "/v1/jobs/{id}/retry"),
     ("GET", "/v1/jobs/{id}/sections/{k}"),
+    ("GET", "/v1/jobs/{id}/sections/{k}/pixels/{layer}"),
     ("GET", "/v1/jobs/{id}/spectra"),
     ("GET", "/v1/jobs/{id}/stack"),
     ("GET", "/v1/jobs/{id}/events"),
@@ -41,6 +42,8 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("GET", "/v1/dyes"),
     ("GET", "/healthz"),
     ("GET", "/metrics"),
+    ("GET", "/"),
+    ("GET", "/viewer/{asset}"),
 ];
 
 /// The handler of a route of [`ROUTES`] (None for a route that has none: a test forbids it).
@@ -52,6 +55,9 @@ pub fn handler(method: &str, path: &str) -> Option<MethodRouter<AppState>> {
         ("DELETE", "/v1/jobs/{id}") => delete(cancel_or_delete_job),
         ("POST", "/v1/jobs/{id}/retry") => post(retry_job),
         ("GET", "/v1/jobs/{id}/sections/{k}") => get(get_section),
+        ("GET", "/v1/jobs/{id}/sections/{k}/pixels/{layer}") => {
+            get(super::section_pixels::get_pixels)
+        }
         ("GET", "/v1/jobs/{id}/spectra") => get(get_spectra),
         ("GET", "/v1/jobs/{id}/stack") => get(get_stack),
         ("GET", "/v1/jobs/{id}/events") => get(get_events),
@@ -59,11 +65,14 @@ pub fn handler(method: &str, path: &str) -> Option<MethodRouter<AppState>> {
         ("GET", "/v1/dyes") => get(get_dyes),
         ("GET", "/healthz") => get(healthz),
         ("GET", "/metrics") => get(metrics),
+        ("GET", "/") => get(super::viewer::index),
+        ("GET", "/viewer/{asset}") => get(super::viewer::asset),
         _ => return None,
     })
 }
 
-/// The application: /v1 behind the token check, /healthz and /metrics open.
+/// The application: /v1 behind the token check; /healthz, /metrics and the viewer page
+/// (`/`, `/viewer/…`: no data of its own) open.
 pub fn router(shared: AppState) -> Router {
     let mut v1: Router<AppState> = Router::new();
     let mut open: Router<AppState> = Router::new();
@@ -302,6 +311,35 @@ async fn retry_job(
     Ok((StatusCode::ACCEPTED, Json(view(&rec, p))))
 }
 
+/// The section index `k` of a path: 404 unless it is one of the job's sections.
+pub(super) fn section_index(rec: &JobRecord, k: &str) -> Result<usize, ApiError> {
+    let n = rec.sections_total;
+    k.parse().ok().filter(|&k| k < n).ok_or_else(|| {
+        ApiError::NotFound(format!(
+            "no section {k}: job {} has sections 0–{}",
+            rec.id,
+            n.saturating_sub(1)
+        ))
+    })
+}
+
+/// Section `k` is finished: else 409 while the job may still render it, 404 once it won't.
+pub(super) fn require_rendered(rec: &JobRecord, k: usize) -> Result<(), ApiError> {
+    if rec.sections_done.contains(&k) {
+        return Ok(());
+    }
+    let (id, status) = (&rec.id, rec.status.as_str());
+    Err(if rec.status.is_terminal() {
+        ApiError::NotFound(format!(
+            "section {k} was not rendered: job {id} is {status}"
+        ))
+    } else {
+        ApiError::Conflict(format!(
+            "section {k} is not rendered yet (job {id} is {status})"
+        ))
+    })
+}
+
 /// `GET /v1/jobs/{id}/sections/{k}?format=exr|png`.
 async fn get_section(
     State(s): State<AppState>,
@@ -326,13 +364,7 @@ async fn get_section(
             ))
         }
     };
-    let n = rec.sections_total;
-    let k: usize = k.parse().ok().filter(|&k| k < n).ok_or_else(|| {
-        ApiError::NotFound(format!(
-            "no section {k}: job {id} has sections 0–{}",
-            n.saturating_sub(1)
-        ))
-    })?;
+    let k = section_index(&rec, &k)?;
     if png && !rec.outputs.png {
         return Err(ApiError::NotFound(format!(
             "job {id} writes no PNG previews (outputs.png is false)"
@@ -343,19 +375,7 @@ async fn get_section(
             "job {id} writes no EXR (outputs.exr is false)"
         )));
     }
-    if !rec.sections_done.contains(&k) {
-        return Err(if rec.status.is_terminal() {
-            ApiError::NotFound(format!(
-                "section {k} was not rendered: job {id} is {}",
-                rec.status.as_str()
-            ))
-        } else {
-            ApiError::Conflict(format!(
-                "section {k} is not rendered yet (job {id} is {})",
-                rec.status.as_str()
-            ))
-        });
-    }
+    require_rendered(&rec, k)?;
     let (file, ctype) = if png {
         (section_png_name(k), "image/png")
     } else {
