@@ -375,9 +375,13 @@ const CURVES = [
 ];
 
 let spectraTimer = null;
+/** Redraws the spectra and the job list shortly after a burst of events. */
 function scheduleSpectra() {
   clearTimeout(spectraTimer);
-  spectraTimer = setTimeout(drawSpectra, 300);
+  spectraTimer = setTimeout(() => {
+    drawSpectra();
+    refreshJobs();
+  }, 300);
 }
 
 async function drawSpectra() {
