@@ -193,6 +193,15 @@ pub struct WorkerArgs {
     /// worker that dies is replaced after at most this long.
     #[arg(long, default_value_t = crate::queue::worker::DEFAULT_LEASE.as_secs_f64())]
     pub lease_s: f64,
+    /// Serve the worker's GET /healthz and GET /metrics (Prometheus text) on this
+    /// HOST:PORT (port 0: any free one, printed at start). Default: not served.
+    #[arg(long, value_name = "HOST:PORT")]
+    pub metrics_addr: Option<std::net::SocketAddr>,
+    /// Exit (0) once nothing could be claimed for this many seconds: for batch jobs
+    /// (Slurm, an Indexed Job) that should end when the queue is drained. Default: run
+    /// until SIGTERM.
+    #[arg(long, value_name = "SECONDS")]
+    pub exit_idle_s: Option<f64>,
 }
 
 impl WorkerArgs {
@@ -203,6 +212,15 @@ impl WorkerArgs {
             .ok()
             .filter(|d| *d >= Duration::from_millis(100))
             .ok_or_else(|| format!("--lease-s: must be ≥ 0.1 seconds, got {}", self.lease_s))?;
+        let exit_idle = match self.exit_idle_s {
+            None => None,
+            Some(s) => Some(
+                Duration::try_from_secs_f64(s)
+                    .ok()
+                    .filter(|d| !d.is_zero())
+                    .ok_or_else(|| format!("--exit-idle-s: must be > 0 seconds, got {s}"))?,
+            ),
+        };
         if self.threads == Some(0) {
             return Err("--threads: must be ≥ 1".into());
         }
@@ -212,6 +230,8 @@ impl WorkerArgs {
             files: self.files.clone(),
             threads: self.threads,
             lease,
+            metrics_addr: self.metrics_addr,
+            exit_idle,
         })
     }
 }
@@ -277,10 +297,10 @@ pub struct ServeArgs {
     /// never deleted. Default: no limit.
     #[arg(long, value_name = "SIZE", value_parser = crate::machine::parse_bytes)]
     pub retain_size: Option<u64>,
-    /// Put jobs' sections on this shared queue (a postgres:// URL)
+    /// Put jobs' sections on this shared queue (a postgres:// URL; also from LSFM_QUEUE)
     /// for `lsfm worker --store DATA` processes to render, instead of rendering here.
     /// --workers is then the number of jobs on the queue at once.
-    #[arg(long)]
+    #[arg(long, env = "LSFM_QUEUE", hide_env_values = true)]
     pub queue: Option<String>,
     /// With --queue: claims a section may have before it fails its job.
     #[arg(long, default_value_t = crate::service::DEFAULT_MAX_ATTEMPTS)]

@@ -2,9 +2,10 @@
 //! pg_common): `lsfm serve --queue` and `lsfm worker` processes give the bytes of `lsfm
 //! render` with every section committed exactly once, a worker killed mid-section is
 //! replaced once its lease lapses on the database's clock, one stopped by SIGTERM gives its
-//! section back at once, a stale claim cannot commit, and a task out of attempts fails its
-//! job. Without `LSFM_PG_BIN` these are listed as
-//! ignored, with the reason (build.rs); the flag checks at the end need no database.
+//! section back at once, a job cancelled through the API stops its worker within a second,
+//! a stack completes when the database restarts mid-stack, a stale claim cannot commit, and
+//! a task out of attempts fails its job. Without `LSFM_PG_BIN` these are listed as ignored,
+//! with the reason (build.rs); the flag checks at the end need no database.
 
 use crate::pg_common::{Postgres, Proc};
 use crate::service_common::{cli_render, client, job, submit, wait_job, TestServer, HEAVY};
@@ -278,6 +279,250 @@ async fn sigterm_gives_the_section_back_at_once() {
     srv.stop().await;
 }
 
+/// A task's (state, attempts).
+async fn task_row(pool: &sqlx::PgPool, id: &str, idx: i32) -> (String, i32) {
+    sqlx::query_as("SELECT state, attempts FROM lsfm_tasks WHERE job_id = $1 AND idx = $2")
+        .bind(id)
+        .bind(idx)
+        .fetch_one(pool)
+        .await
+        .unwrap()
+}
+
+/// Waits for the job's first claim: (idx, attempts) of the task being rendered.
+async fn first_claim(db: &sqlx::PgPool, id: &str) -> (i32, i32) {
+    let t0 = Instant::now();
+    loop {
+        if let Some(t) = running_task(db, id).await {
+            return t;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(60), "no claim");
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[cfg_attr(
+    not(lsfm_postgres),
+    ignore = "needs LSFM_PG_BIN: PostgreSQL's server binaries (initdb, pg_ctl; .ci/run finds or installs them)"
+)]
+async fn a_job_cancelled_through_the_api_stops_its_worker_within_a_second() {
+    let _heavy = HEAVY.lock().await;
+    let pg = Postgres::start();
+    let srv = TestServer::start("queue-cancel", |c| c.queue = Some(pg.url.clone())).await;
+    let db = sqlx::PgPool::connect(&pg.url).await.unwrap();
+    // a lease far longer than the test (renewed every 200 s): only the stop channel can
+    // tell the worker in time
+    let mut a = worker(&pg.url, &srv.data, 600.0);
+    ready(&mut a).await;
+    // sections of several seconds each on one thread
+    let text = job("cancelled", 64, 1024, 2);
+    let c = client();
+    let id = submit(&c, &srv.base, &text).await;
+    let (idx, attempt) = first_claim(&db, &id).await;
+    assert_eq!(attempt, 1);
+    let t0 = Instant::now();
+    let r = c
+        .delete(format!("{}/v1/jobs/{id}", srv.base))
+        .send()
+        .await
+        .unwrap();
+    assert!(r.status().is_success(), "{}", r.status());
+    // the render stopped (a finished one would have tried to commit, and said nothing)
+    // and the claim was given back, its attempt not counted
+    let line = format!("stopped {id} section {idx} attempt 1: the job ended");
+    let stopped_after = loop {
+        let (state, attempts) = task_row(&db, &id, idx).await;
+        if a.lines().contains(&line) && (state.as_str(), attempts) == ("queued", 0) {
+            break t0.elapsed();
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "the worker did not stop: {state} {attempts} {:?}",
+            a.lines()
+        );
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    };
+    eprintln!(
+        "cancel to the worker's stop: {:.3} s",
+        stopped_after.as_secs_f64()
+    );
+    assert!(
+        stopped_after < Duration::from_secs(1),
+        "stopped {stopped_after:?} after the cancel"
+    );
+    assert!(commits(&[&a], &id).is_empty(), "{:?}", a.lines());
+    let p = queue(&pg.url, Duration::from_secs(5))
+        .await
+        .progress(&id)
+        .await
+        .unwrap()
+        .unwrap();
+    assert_eq!(p.state, JobState::Cancelled);
+    assert!(p.done.is_empty());
+    // the worker goes on serving the queue
+    assert!(a.child.try_wait().unwrap().is_none(), "the worker exited");
+    let v = wait_job(&c, &srv.base, &id, Duration::from_secs(10), |v| {
+        v["status"] != "running"
+    })
+    .await;
+    assert_eq!(v["status"], "cancelled", "{v}");
+    srv.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[cfg_attr(
+    not(lsfm_postgres),
+    ignore = "needs LSFM_PG_BIN: PostgreSQL's server binaries (initdb, pg_ctl; .ci/run finds or installs them)"
+)]
+async fn a_stack_completes_when_the_database_restarts_mid_stack() {
+    let _heavy = HEAVY.lock().await;
+    let pg = Postgres::start();
+    let srv = TestServer::start("queue-restart", |c| c.queue = Some(pg.url.clone())).await;
+    let (mut a, mut b) = (
+        worker(&pg.url, &srv.data, 5.0),
+        worker(&pg.url, &srv.data, 5.0),
+    );
+    ready(&mut a).await;
+    ready(&mut b).await;
+    let sections = 6;
+    let text = job("restarted", 64, 128, sections);
+    let c = client();
+    let id = submit(&c, &srv.base, &text).await;
+    // mid-stack: once the first section is committed
+    let t0 = Instant::now();
+    while commits(&[&a, &b], &id).is_empty() {
+        assert!(t0.elapsed() < Duration::from_secs(120), "no commit");
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    pg.stop();
+    let before = commits(&[&a, &b], &id).len();
+    assert!(before < sections as usize, "the stack ended first");
+    // the database away for a while (every connection of the workers and the API lost)
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    pg.start_again();
+    let v = wait_job(&c, &srv.base, &id, Duration::from_secs(180), |v| {
+        v["status"] == "done" || v["status"] == "failed"
+    })
+    .await;
+    assert_eq!(v["status"], "done", "{v}");
+    // every section committed exactly once (whichever attempt), the assembly once
+    let lines = commits(&[&a, &b], &id);
+    for k in 0..sections {
+        let prefix = format!("committed {id} section {k} attempt ");
+        let n = lines.iter().filter(|l| l.starts_with(&prefix)).count();
+        assert_eq!(n, 1, "section {k}: {lines:?}");
+    }
+    let assembly = format!("committed {id} assembly attempt ");
+    assert_eq!(lines.iter().filter(|l| l.starts_with(&assembly)).count(), 1);
+    assert_eq!(lines.len(), sections as usize + 1, "{lines:?}");
+    let p = queue(&pg.url, Duration::from_secs(5))
+        .await
+        .progress(&id)
+        .await
+        .unwrap()
+        .unwrap();
+    assert_eq!((p.state, p.done.len()), (JobState::Done, sections as usize));
+    assert_eq!(v["progress"]["sections_done"], sections, "{v}");
+    let reference = cli_render(&text, "queue-restart-ref");
+    assert_same_outputs(&reference, &store_out(&srv, &id));
+    // the workers lived through it
+    assert!(a.child.try_wait().unwrap().is_none() && b.child.try_wait().unwrap().is_none());
+    srv.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[cfg_attr(
+    not(lsfm_postgres),
+    ignore = "needs LSFM_PG_BIN: PostgreSQL's server binaries (initdb, pg_ctl; .ci/run finds or installs them)"
+)]
+async fn a_worker_serves_its_health_and_metrics_on_its_own_port_and_exits_once_idle() {
+    let _heavy = HEAVY.lock().await;
+    let pg = Postgres::start();
+    let srv = TestServer::start("queue-metrics", |c| c.queue = Some(pg.url.clone())).await;
+    let mut c = Command::new(env!("CARGO_BIN_EXE_lsfm"));
+    c.arg("worker")
+        .args(["--queue", &pg.url, "--threads", "1", "--lease-s", "5"])
+        .arg("--store")
+        .arg(&srv.data)
+        .args(["--metrics-addr", "127.0.0.1:0", "--exit-idle-s", "5"]);
+    let mut w = Proc::spawn(c);
+    let line = w
+        .wait_line(Duration::from_secs(30), |l| l.starts_with("metrics on "))
+        .await;
+    let base = line.trim_start_matches("metrics on ").to_string();
+    ready(&mut w).await;
+    let http = client();
+    let get = |path: &str| {
+        let (http, url) = (http.clone(), format!("{base}{path}"));
+        async move {
+            let r = http.get(url).send().await.unwrap();
+            (r.status().as_u16(), r.text().await.unwrap())
+        }
+    };
+    let (status, _) = get("/healthz").await;
+    assert_eq!(status, 200);
+    let (_, before) = get("/metrics").await;
+    assert!(
+        before.contains("lsfm_worker_sections_done_total 0\n"),
+        "{before}"
+    );
+    let sections = 2;
+    let id = submit(&http, &srv.base, &job("scraped", 32, 16, sections)).await;
+    let done = format!("committed {id} assembly attempt 1");
+    w.wait_line(Duration::from_secs(120), |l| l == done).await;
+    let (status, text) = get("/metrics").await;
+    assert_eq!(status, 200);
+    for want in [
+        "lsfm_worker_sections_done_total 2\n",
+        "lsfm_worker_assemblies_done_total 1\n",
+        "lsfm_worker_tasks_failed_total 0\n",
+        "lsfm_worker_tasks_released_total 0\n",
+        "lsfm_worker_section_seconds_count 2\n",
+        "lsfm_worker_section_seconds_bucket{le=\"+Inf\"} 2\n",
+        "# TYPE lsfm_worker_section_seconds histogram\n",
+        "lsfm_worker_queue_up 1\n",
+    ] {
+        assert!(text.contains(want), "no {want:?} in\n{text}");
+    }
+    // the sum is the sections' render seconds, as the queue recorded them
+    let sum: f64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("lsfm_worker_section_seconds_sum "))
+        .and_then(|v| v.parse().ok())
+        .unwrap();
+    let p = queue(&pg.url, Duration::from_secs(5))
+        .await
+        .progress(&id)
+        .await
+        .unwrap()
+        .unwrap();
+    let recorded: f64 = p.done.iter().map(|s| s.seconds).sum();
+    assert!(
+        sum > 0.0 && (sum - recorded).abs() < 1e-6,
+        "{sum} vs {recorded}"
+    );
+    // the queue drained: the worker exits by itself, successfully
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(st) = w.child.try_wait().unwrap() {
+            break st;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "still running when idle"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    };
+    assert!(status.success(), "{status}");
+    assert!(
+        w.lines().iter().any(|l| l.starts_with("idle for ")),
+        "{:?}",
+        w.lines()
+    );
+    srv.stop().await;
+}
+
 /// Claims on `q` until one is granted, or panics after `limit` (the lease lapses on the
 /// database's clock).
 async fn claim_within(q: &PgQueue, worker: &str, limit: Duration) -> lsfm::queue::Claim {
@@ -422,27 +667,31 @@ fn lsfm(args: &[&str]) -> std::process::Output {
 #[test]
 fn a_queue_url_that_is_not_postgres_exits_2_naming_the_flag() {
     let store = crate::service_common::temp_dir("queue-flags");
-    let store = store.to_string_lossy();
-    for args in [
-        vec!["worker", "--queue", "mysql://db/q", "--store", &store],
-        vec![
-            "worker",
-            "--queue",
-            "postgres://db/q",
-            "--store",
-            &store,
-            "--lease-s",
-            "0",
-        ],
-        vec!["serve", "--queue", "s3://bucket", "--data", &store],
+    let store = store.to_string_lossy().into_owned();
+    let worker = |extra: &[&str], url: &str| {
+        let mut a = vec!["worker", "--queue", url, "--store", store.as_str()];
+        a.extend_from_slice(extra);
+        a.into_iter().map(str::to_string).collect::<Vec<_>>()
+    };
+    let serve = ["serve", "--queue", "s3://bucket", "--data", store.as_str()].map(str::to_string);
+    for (args, flag) in [
+        (worker(&[], "mysql://db/q"), "--queue"),
+        (worker(&["--lease-s", "0"], "postgres://db/q"), "--lease-s"),
+        (
+            worker(&["--metrics-addr", "localhost"], "postgres://db/q"),
+            "--metrics-addr",
+        ),
+        (
+            worker(&["--exit-idle-s", "0"], "postgres://db/q"),
+            "--exit-idle-s",
+        ),
+        (serve.to_vec(), "--queue"),
     ] {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let o = lsfm(&args);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains("--queue") || err.contains("--lease-s"),
-            "{err}"
-        );
+        assert!(err.contains(flag), "{args:?}: {err}");
     }
 }
 

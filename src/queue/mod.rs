@@ -10,6 +10,7 @@
 //! latest, and it publishes the files while it holds the row, so a worker whose lease was
 //! taken over can neither commit nor overwrite.
 
+pub mod metrics;
 pub mod pg;
 pub mod publish;
 pub mod worker;
@@ -37,8 +38,67 @@ pub enum QueueError {
     /// A job's row names a place outside the store.
     #[error("job {job}: its output key {key:?} is not a relative path inside the store")]
     OutKey { job: String, key: String },
+    /// `--metrics-addr` could not be listened on.
+    #[error("--metrics-addr {addr}: {source}")]
+    Metrics {
+        addr: std::net::SocketAddr,
+        #[source]
+        source: std::io::Error,
+    },
     #[error("internal error: {0}")]
     Internal(String),
+}
+
+impl QueueError {
+    /// Whether the database was unreachable or went away (restarting, a dropped
+    /// connection): worth trying again once it is back, unlike an error of the query.
+    pub fn is_transient(&self) -> bool {
+        match self {
+            QueueError::Connect(_) => true,
+            QueueError::Db(e) => match e {
+                sqlx::Error::Io(_)
+                | sqlx::Error::PoolTimedOut
+                | sqlx::Error::WorkerCrashed
+                | sqlx::Error::Protocol(_) => true,
+                // class 08: connection exception; 57P: operator intervention (shutdown,
+                // restart, the server not yet accepting connections)
+                sqlx::Error::Database(d) => d
+                    .code()
+                    .is_some_and(|c| c.starts_with("08") || c.starts_with("57P")),
+                _ => false,
+            },
+            _ => false,
+        }
+    }
+}
+
+/// Waits that double from 100 ms up to 5 s, for trying again while the database is away.
+#[derive(Clone, Debug)]
+pub struct Backoff {
+    next: std::time::Duration,
+}
+
+impl Default for Backoff {
+    fn default() -> Self {
+        Self { next: Self::FIRST }
+    }
+}
+
+impl Backoff {
+    const FIRST: std::time::Duration = std::time::Duration::from_millis(100);
+    const MOST: std::time::Duration = std::time::Duration::from_secs(5);
+
+    /// The wait before the next try (each one twice the last, at most 5 s).
+    pub fn next_wait(&mut self) -> std::time::Duration {
+        let d = self.next;
+        self.next = (self.next * 2).min(Self::MOST);
+        d
+    }
+
+    /// After a success: the next wait is the first again.
+    pub fn reset(&mut self) {
+        self.next = Self::FIRST;
+    }
 }
 
 /// What a queued task asks for: one section, or the job's assembly once every section is
@@ -229,6 +289,25 @@ mod tests {
         for bad in ["", "/etc", "../x", "jobs/../../x", "./jobs"] {
             assert!(out_dir(s, "j", bad).is_err(), "{bad:?} accepted");
         }
+    }
+
+    #[test]
+    fn the_backoff_doubles_up_to_five_seconds_and_resets() {
+        let mut b = Backoff::default();
+        let waits: Vec<u64> = (0..8).map(|_| b.next_wait().as_millis() as u64).collect();
+        assert_eq!(waits, [100, 200, 400, 800, 1600, 3200, 5000, 5000]);
+        b.reset();
+        assert_eq!(b.next_wait().as_millis(), 100);
+    }
+
+    #[test]
+    fn only_a_lost_database_is_worth_trying_again() {
+        assert!(QueueError::Db(sqlx::Error::PoolTimedOut).is_transient());
+        let io = std::io::Error::new(std::io::ErrorKind::ConnectionRefused, "refused");
+        assert!(QueueError::Connect(sqlx::Error::Io(io)).is_transient());
+        assert!(!QueueError::Db(sqlx::Error::RowNotFound).is_transient());
+        assert!(!QueueError::Internal("x".into()).is_transient());
+        assert!(!QueueError::Url("x".into()).is_transient());
     }
 
     #[test]

@@ -2,7 +2,8 @@
 //! `FOR UPDATE SKIP LOCKED`, leases on the database's clock (`now()`), commits that hold
 //! the task's row while the files are published and are accepted only for the task's
 //! latest attempt, a bounded number of attempts, and LISTEN/NOTIFY to wake idle workers
-//! ([`WORK_CHANNEL`]) and the API nodes following a job ([`JOBS_CHANNEL`]).
+//! ([`WORK_CHANNEL`]), the API nodes following a job ([`JOBS_CHANNEL`]) and the workers
+//! rendering a job that was cancelled or failed ([`STOP_CHANNEL`]).
 
 use super::{Claim, Commit, DoneSection, JobProgress, JobState, QueueError, Renewal, Task};
 use crate::job::{JobError, SectionDone};
@@ -17,6 +18,9 @@ use std::time::Duration;
 pub const WORK_CHANNEL: &str = "lsfm_work";
 /// Told, with the job's id, when one of its tasks is committed or the job ends.
 pub const JOBS_CHANNEL: &str = "lsfm_jobs";
+/// Told, with the job's id, when a running job is cancelled or fails: the workers
+/// rendering one of its sections stop at once instead of at their next renewal.
+pub const STOP_CHANNEL: &str = "lsfm_stop";
 
 /// How long a connection to the database may take before start-up gives up.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(10);
@@ -81,6 +85,12 @@ impl Wakeups {
                 tokio::time::sleep(timeout).await;
             }
         }
+    }
+
+    /// The next notification's payload. An error is a lost connection that could not be
+    /// made again (the next call tries again); notifications sent meanwhile are lost.
+    pub async fn next(&mut self) -> Result<String, QueueError> {
+        Ok(self.listener.recv().await?.payload().to_string())
     }
 }
 
@@ -220,8 +230,9 @@ impl PgQueue {
         for r in failed {
             let id: String = r.try_get("id")?;
             tracing::warn!(job = %id, "a task ran out of attempts: the job failed");
-            sqlx::query("SELECT pg_notify($1, $2)")
+            sqlx::query("SELECT pg_notify($1, $3), pg_notify($2, $3)")
                 .bind(JOBS_CHANNEL)
+                .bind(STOP_CHANNEL)
                 .bind(&id)
                 .execute(&self.pool)
                 .await?;
@@ -389,6 +400,7 @@ impl PgQueue {
                 .execute(&mut *tx)
                 .await?;
                 notify(&mut tx, JOBS_CHANNEL, &c.job_id).await?;
+                notify(&mut tx, STOP_CHANNEL, &c.job_id).await?;
             }
             Some(_) => notify(&mut tx, WORK_CHANNEL, "").await?,
             None => {}
@@ -398,7 +410,8 @@ impl PgQueue {
     }
 
     /// Stops a running job: no task of it is claimed or committed from here on, and the
-    /// workers rendering one see it at their next renewal.
+    /// workers rendering one are told on [`STOP_CHANNEL`] (or see it at their next
+    /// renewal, should the notification be lost).
     pub async fn cancel(&self, job: &str) -> Result<(), QueueError> {
         let mut tx = self.pool.begin().await?;
         sqlx::query(
@@ -409,6 +422,7 @@ impl PgQueue {
         .execute(&mut *tx)
         .await?;
         notify(&mut tx, JOBS_CHANNEL, job).await?;
+        notify(&mut tx, STOP_CHANNEL, job).await?;
         tx.commit().await?;
         Ok(())
     }

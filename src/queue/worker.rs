@@ -4,10 +4,13 @@
 //! renewed; the commit publishes the files. The assembly (`job::finish_dir`) runs inside
 //! its commit. SIGTERM or Ctrl-C stops the render and releases the claim, so another
 //! worker takes the section at once; a worker killed outright leaves its lease to lapse.
+//! A job cancelled or failed elsewhere is heard on the queue's stop channel: its render
+//! stops at once and the claim is released uncommitted.
 
-use super::pg::{PgQueue, WORK_CHANNEL};
+use super::metrics::WorkerMetrics;
+use super::pg::{PgQueue, Wakeups, STOP_CHANNEL, WORK_CHANNEL};
 use super::publish::publish;
-use super::{Claim, Commit, QueueError, Renewal, Task};
+use super::{Backoff, Claim, Commit, QueueError, Renewal, Task};
 use crate::files::DataDir;
 use crate::job::{self, JobError, Prepared, SectionDone};
 use crate::render::Control;
@@ -35,6 +38,11 @@ pub struct WorkerConfig {
     pub threads: Option<usize>,
     /// How long a claim is held without renewal (renewed every third of it).
     pub lease: Duration,
+    /// Where to serve `/healthz` and `/metrics` (port 0: any free one), if anywhere.
+    pub metrics_addr: Option<std::net::SocketAddr>,
+    /// Exit once nothing could be claimed for this long (a batch allocation ends with
+    /// the queue drained). Default: run until stopped.
+    pub exit_idle: Option<Duration>,
 }
 
 /// What a worker's tasks share.
@@ -47,6 +55,41 @@ struct Ctx {
     pool: Arc<rayon::ThreadPool>,
     /// The last job prepared (its scene is reused for the job's next sections).
     prepared: tokio::sync::Mutex<Option<(String, Arc<Prepared>)>>,
+    /// The ids of jobs stopped (cancelled, failed) as the stop channel tells them.
+    stops: tokio::sync::broadcast::Sender<String>,
+    metrics: Arc<WorkerMetrics>,
+}
+
+/// Passes each job id told on the stop channel to `tx` until `stop` is cancelled; a lost
+/// connection is made again with a backoff (a stop told meanwhile is found by the next
+/// renewal instead).
+async fn forward_stops(
+    mut rx: Wakeups,
+    tx: tokio::sync::broadcast::Sender<String>,
+    stop: CancellationToken,
+) {
+    let mut backoff = Duration::from_millis(100);
+    loop {
+        tokio::select! {
+            _ = stop.cancelled() => return,
+            r = rx.next() => match r {
+                Ok(job) => {
+                    backoff = Duration::from_millis(100);
+                    tracing::debug!(%job, "told the job stopped");
+                    // no receiver: nothing of that job is rendering here
+                    let _ = tx.send(job);
+                }
+                Err(e) => {
+                    tracing::warn!(error = %e, "lost the stop channel: reconnecting");
+                    tokio::select! {
+                        _ = stop.cancelled() => return,
+                        _ = tokio::time::sleep(backoff) => {}
+                    }
+                    backoff = (backoff * 2).min(Duration::from_secs(5));
+                }
+            },
+        }
+    }
 }
 
 /// This worker's name in the queue: host and process.
@@ -58,11 +101,32 @@ fn worker_id() -> String {
 }
 
 /// Runs until `stop` is cancelled: connects (an unreachable database is an error here,
-/// not a hang), then claims and runs tasks. Prints `lsfm worker <id> ready` once it
-/// listens, and `committed <job> <task> attempt <n>` for each task it commits.
+/// not a hang), then claims and runs tasks. Prints `metrics on http://ADDR` (with
+/// `metrics_addr`), `lsfm worker <id> ready` once it listens, `committed <job> <task>
+/// attempt <n>` for each task it commits and `stopped <job> <task> attempt <n>: <why>` for
+/// each it gives back.
 pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), QueueError> {
+    let metrics = Arc::new(WorkerMetrics::default());
+    if let Some(addr) = config.metrics_addr {
+        let bad = |e: std::io::Error| QueueError::Metrics { addr, source: e };
+        let listener = tokio::net::TcpListener::bind(addr).await.map_err(bad)?;
+        let bound = listener.local_addr().map_err(bad)?;
+        println!("metrics on http://{bound}");
+        let (m, token) = (metrics.clone(), stop.clone());
+        tokio::spawn(async move {
+            if let Err(e) = super::metrics::serve(listener, m, token).await {
+                tracing::error!(error = %e, "the metrics server stopped");
+            }
+        });
+    }
     let queue = PgQueue::connect(&config.queue, config.lease).await?;
     let mut wake = queue.wakeups(WORK_CHANNEL).await?;
+    let (stops, _) = tokio::sync::broadcast::channel(64);
+    tokio::spawn(forward_stops(
+        queue.wakeups(STOP_CHANNEL).await?,
+        stops.clone(),
+        stop.clone(),
+    ));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(config.threads.unwrap_or(0))
         .thread_name(|i| format!("lsfm-worker-{i}"))
@@ -83,6 +147,8 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
         },
         pool: Arc::new(pool),
         prepared: tokio::sync::Mutex::new(None),
+        stops,
+        metrics,
     };
     // lapsed leases are found by polling; notifications wake an idle worker sooner
     let poll = (config.lease / 2).clamp(Duration::from_millis(100), Duration::from_secs(5));
@@ -94,13 +160,18 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
         ctx.store.display()
     );
     let mut backoff = Duration::from_millis(200);
+    let mut idle_since = std::time::Instant::now();
     while !stop.is_cancelled() {
         let claim = match ctx.queue.claim(&ctx.id).await {
             Ok(c) => {
                 backoff = Duration::from_millis(200);
+                ctx.metrics.queue_up.store(true, Ordering::Relaxed);
                 c
             }
             Err(e) => {
+                ctx.metrics
+                    .queue_up
+                    .store(!e.is_transient(), Ordering::Relaxed);
                 tracing::warn!(error = %e, "claiming failed: trying again");
                 tokio::select! {
                     _ = stop.cancelled() => break,
@@ -111,14 +182,24 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
             }
         };
         let Some(claim) = claim else {
+            let mut wait = poll;
+            if let Some(limit) = config.exit_idle {
+                let idle = idle_since.elapsed();
+                if idle >= limit {
+                    println!("idle for {:.1} s: exiting", idle.as_secs_f64());
+                    break;
+                }
+                wait = wait.min(limit - idle);
+            }
             tokio::select! {
                 _ = stop.cancelled() => break,
-                _ = wake.wait(poll) => {}
+                _ = wake.wait(wait) => {}
             }
             continue;
         };
         let span = tracing::info_span!("task", job = %claim.job_id, task = %claim.task, attempt = claim.attempt);
         run_claim(&ctx, claim, &stop).instrument(span).await;
+        idle_since = std::time::Instant::now();
     }
     tracing::info!("worker stopped");
     Ok(())
@@ -160,6 +241,7 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
     tracing::info!("claimed");
     let q = &ctx.queue;
     let report = |r: Result<(), QueueError>| {
+        ctx.metrics.failed();
         if let Err(e) = r {
             tracing::warn!(error = %e, "could not record the task's outcome");
         }
@@ -179,6 +261,8 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
         c.attempt,
         ctx.id
     ));
+    // before the render starts, so a stop told from here on is heard
+    let mut stops = ctx.stops.subscribe();
     let ctl = Control::default();
     let (pool, job, dir, render_ctl, task) = (
         ctx.pool.clone(),
@@ -199,23 +283,35 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
     let mut renew = tokio::time::interval(q.lease() / 3);
     renew.tick().await;
     let mut stopped = None;
+    let mut told = true;
+    // what a renewal found: the render stops when the claim is no longer this worker's
+    let on_renewal = |r: Result<Renewal, QueueError>, stopped: &mut Option<StopCause>| match r {
+        Ok(Renewal::Held) => {}
+        Ok(Renewal::Lost) => {
+            tracing::warn!("lease lost to another claim: stopping");
+            ctl.cancel.store(true, Ordering::Relaxed);
+            *stopped = Some(StopCause::LeaseLost);
+        }
+        Ok(Renewal::JobStopped) => {
+            tracing::info!("the job was stopped: stopping");
+            ctl.cancel.store(true, Ordering::Relaxed);
+            *stopped = Some(StopCause::JobEnded);
+        }
+        // the render goes on; the commit decides whether the claim still holds
+        Err(e) => tracing::warn!(error = %e, "could not renew the lease"),
+    };
     let result = loop {
         tokio::select! {
             r = &mut work => break r,
-            _ = renew.tick() => match q.renew(&c).await {
-                Ok(Renewal::Held) => {}
-                Ok(Renewal::Lost) => {
-                    tracing::warn!("lease lost to another claim: stopping");
-                    ctl.cancel.store(true, Ordering::Relaxed);
-                    stopped = Some(StopCause::LeaseLost);
+            _ = renew.tick(), if stopped.is_none() => on_renewal(q.renew(&c).await, &mut stopped),
+            m = stops.recv(), if told && stopped.is_none() => match m {
+                // the database says whether it is this claim's job and whether it stopped
+                Ok(job) if job == c.job_id => on_renewal(q.renew(&c).await, &mut stopped),
+                Ok(_) => {}
+                Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => {
+                    on_renewal(q.renew(&c).await, &mut stopped)
                 }
-                Ok(Renewal::JobStopped) => {
-                    tracing::info!("the job was stopped: stopping");
-                    ctl.cancel.store(true, Ordering::Relaxed);
-                    stopped = Some(StopCause::JobEnded);
-                }
-                // the render goes on; the commit decides whether the claim still holds
-                Err(e) => tracing::warn!(error = %e, "could not renew the lease"),
+                Err(tokio::sync::broadcast::error::RecvError::Closed) => told = false,
             },
             _ = stop.cancelled(), if stopped.is_none() => {
                 tracing::info!("stop requested: stopping the render");
@@ -225,16 +321,13 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
         }
     };
     match result {
-        Ok(Ok(done)) => commit(ctx, &c, p, done, staging.clone(), out).await,
+        // a section of a job that ended would be refused; one finished as the worker was
+        // told to stop is still committed
+        Ok(Ok(_)) if stopped == Some(StopCause::JobEnded) => give_back(ctx, &c, stopped).await,
         Ok(Err(JobError::Render(crate::render::RenderError::Cancelled))) if stopped.is_some() => {
-            if stopped == Some(StopCause::Shutdown) {
-                match q.release(&c).await {
-                    Ok(true) => tracing::info!("released the claim"),
-                    Ok(false) => {}
-                    Err(e) => tracing::warn!(error = %e, "could not release: its lease will lapse"),
-                }
-            }
+            give_back(ctx, &c, stopped).await
         }
+        Ok(Ok(done)) => commit(ctx, &c, p, done, staging.clone(), out).await,
         Ok(Err(e)) => {
             tracing::warn!(error = %e, "the task failed");
             report(q.fail(&c, &e.to_string(), e.is_input_error()).await);
@@ -254,6 +347,29 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
     let _ = tokio::task::spawn_blocking(move || std::fs::remove_dir_all(staging)).await;
 }
 
+/// After a render stopped by this worker or by its job's end: the claim given back, the
+/// attempt not counted (a retry of the job claims it afresh); a lost lease is another's.
+/// Prints `stopped <job> <task> attempt <n>: <why>`.
+async fn give_back(ctx: &Ctx, c: &Claim, stopped: Option<StopCause>) {
+    ctx.metrics.released();
+    if stopped != Some(StopCause::LeaseLost) {
+        match ctx.queue.release(c).await {
+            Ok(true) => tracing::info!("released the claim"),
+            Ok(false) => {}
+            Err(e) => tracing::warn!(error = %e, "could not release: its lease will lapse"),
+        }
+    }
+    let why = match stopped {
+        Some(StopCause::JobEnded) => "the job ended",
+        Some(StopCause::LeaseLost) => "the lease was lost",
+        _ => "the worker is stopping",
+    };
+    println!(
+        "stopped {} {} attempt {}: {why}",
+        c.job_id, c.task, c.attempt
+    );
+}
+
 /// Commits a rendered task: a section's files published from `staging`, or the job
 /// assembled in `out`, while the commit holds the task.
 async fn commit(
@@ -265,19 +381,44 @@ async fn commit(
     out: PathBuf,
 ) {
     let task = c.task;
-    let publish_task = move || match task {
-        Task::Section(k) => publish(&staging, &out, k).map_err(JobError::Output),
-        Task::Finish => job::finish_dir(&p, &out),
+    // a commit that lost the database is tried again (it is attempt-checked: a claim that
+    // lapsed meanwhile is refused) for as long as the lease would have held it
+    let (t0, mut backoff, mut again) = (std::time::Instant::now(), Backoff::default(), false);
+    let outcome = loop {
+        let (staging, out, p) = (staging.clone(), out.clone(), p.clone());
+        let retry = again;
+        let publish_task = move || match task {
+            // a try before this one moved every file and removed its staging folder before
+            // it lost the database: the files are in place
+            Task::Section(_) if retry && !staging.exists() => Ok(()),
+            Task::Section(k) => publish(&staging, &out, k).map_err(JobError::Output),
+            Task::Finish => job::finish_dir(&p, &out),
+        };
+        match ctx.queue.commit(c, done, publish_task).await {
+            Err(e) if e.is_transient() && t0.elapsed() < ctx.queue.lease() => {
+                let wait = backoff.next_wait();
+                tracing::warn!(error = %e, wait_s = wait.as_secs_f64(), "the commit lost the database: trying again");
+                tokio::time::sleep(wait).await;
+                again = true;
+            }
+            r => break r,
+        }
     };
-    match ctx.queue.commit(c, done, publish_task).await {
+    match outcome {
         Ok(Commit::Accepted) => {
+            match done {
+                Some(d) => ctx.metrics.section_done(d.seconds),
+                None => ctx.metrics.assembly_done(),
+            }
             tracing::info!(seconds = done.map(|d| d.seconds), "committed");
             println!("committed {} {} attempt {}", c.job_id, c.task, c.attempt);
         }
         Ok(Commit::Refused) => {
+            ctx.metrics.refused();
             tracing::warn!("commit refused: the claim is no longer the task's latest");
         }
         Err(e) => {
+            ctx.metrics.failed();
             tracing::warn!(error = %e, "the commit failed");
             let permanent = matches!(&e, QueueError::Publish(j) if j.is_input_error());
             if let Err(e) = ctx.queue.fail(c, &e.to_string(), permanent).await {

@@ -3,14 +3,15 @@
 //! the job is followed here, each committed section recorded and announced as if rendered
 //! in this process, until the queue says it is done, failed or cancelled. A cancellation
 //! asked of this server is passed to the queue; a shutdown leaves the job running there
-//! (the next start follows it again).
+//! (the next start follows it again). While the queue's database is away (restarting, a
+//! dropped connection) the job is followed again, with a backoff, once it is back.
 
 use super::record::JobRecord;
 use super::store::Store;
 use super::worker::{RunError, PROGRESS_EVERY};
 use super::Shared;
 use crate::queue::pg::{NewJob, JOBS_CHANNEL};
-use crate::queue::{JobState, PgQueue};
+use crate::queue::{Backoff, JobState, PgQueue, QueueError};
 use crate::render::Control;
 use std::collections::BTreeSet;
 use std::sync::Arc;
@@ -32,21 +33,43 @@ pub(super) async fn follow(
     })
     .await
     .map_err(|e| RunError::Remote(format!("internal error: {e}")))??;
+    let mut backoff = Backoff::default();
     // the listener first, so no notification between the enqueue and the first look is lost
-    let mut wake = q.wakeups(JOBS_CHANNEL).await?;
-    q.enqueue(&NewJob {
+    let mut wake = loop {
+        match q.wakeups(JOBS_CHANNEL).await {
+            Ok(w) => break w,
+            Err(e) => retry_after(e, &mut backoff, ctl).await?,
+        }
+    };
+    let job = NewJob {
         id: &id,
         name: &rec.name,
         request: &request,
         out_key: &Store::out_key(&id),
         sections: rec.sections_total,
         max_attempts: shared.config.max_attempts,
-    })
-    .await?;
+    };
+    // idempotent: a retry after a lost reply changes nothing
+    while let Err(e) = q.enqueue(&job).await {
+        retry_after(e, &mut backoff, ctl).await?;
+    }
     tracing::info!(sections = rec.sections_total, "on the shared queue");
     let mut seen: BTreeSet<usize> = rec.sections_done.clone();
     loop {
-        let Some(p) = q.progress(&id).await? else {
+        let p = match q.progress(&id).await {
+            Ok(p) => {
+                backoff.reset();
+                p
+            }
+            Err(e) => {
+                if ctl.is_cancelled() && shared.jobs.user_cancelled(&id) {
+                    cancel(q, &id).await?;
+                }
+                retry_after(e, &mut backoff, ctl).await?;
+                continue;
+            }
+        };
+        let Some(p) = p else {
             return Err(RunError::Remote(
                 "the job is no longer on the shared queue".into(),
             ));
@@ -70,11 +93,43 @@ pub(super) async fn follow(
         }
         if ctl.is_cancelled() {
             if shared.jobs.user_cancelled(&id) {
-                q.cancel(&id).await?;
+                cancel(q, &id).await?;
             }
             return Err(RunError::cancelled());
         }
         shared.jobs.publish_progress(&id);
         wake.wait(PROGRESS_EVERY).await;
+    }
+}
+
+/// After `e`: waits the backoff's next wait when the database is away and the job is not
+/// being stopped, else gives up with the error (or the cancellation).
+async fn retry_after(e: QueueError, backoff: &mut Backoff, ctl: &Control) -> Result<(), RunError> {
+    if ctl.is_cancelled() {
+        return Err(RunError::cancelled());
+    }
+    if !e.is_transient() {
+        return Err(e.into());
+    }
+    let wait = backoff.next_wait();
+    tracing::warn!(error = %e, wait_s = wait.as_secs_f64(), "the shared queue is away: trying again");
+    tokio::time::sleep(wait).await;
+    Ok(())
+}
+
+/// Passes a user's cancellation to the queue, trying again for a while (about half a
+/// minute) while its database is away.
+async fn cancel(q: &PgQueue, id: &str) -> Result<(), RunError> {
+    let mut backoff = Backoff::default();
+    let mut tries = 0;
+    loop {
+        match q.cancel(id).await {
+            Ok(()) => return Ok(()),
+            Err(e) if e.is_transient() && tries < 10 => {
+                tries += 1;
+                tokio::time::sleep(backoff.next_wait()).await;
+            }
+            Err(e) => return Err(e.into()),
+        }
     }
 }

@@ -14,6 +14,8 @@ pub struct Postgres {
     dir: PathBuf,
     bin: PathBuf,
     user: Option<String>,
+    /// The server's options (`pg_ctl -o`).
+    opts: String,
     pub url: String,
 }
 
@@ -92,6 +94,7 @@ impl Postgres {
             dir,
             bin,
             user,
+            opts: String::new(),
             url: String::new(),
         };
         let data = pg.dir.join("data");
@@ -130,6 +133,7 @@ impl Postgres {
             String::from_utf8_lossy(&o.stderr)
         );
         pg.url = format!("postgres://lsfm@127.0.0.1:{port}/postgres");
+        pg.opts = opts;
         pg
     }
 
@@ -146,6 +150,35 @@ impl Postgres {
         };
         c.current_dir(&self.dir);
         c
+    }
+
+    /// Stops the server (`pg_ctl stop -m fast`: every session is closed).
+    pub fn stop(&self) {
+        self.pg_ctl(&["-m", "fast", "-w", "-t", "60", "stop"]);
+    }
+
+    /// Starts the stopped server again, on the same port and socket.
+    pub fn start_again(&self) {
+        let log = self.dir.join("server.log");
+        let log = log.to_string_lossy();
+        self.pg_ctl(&["-l", &log, "-w", "-t", "60", "-o", &self.opts, "start"]);
+    }
+
+    fn pg_ctl(&self, args: &[&str]) {
+        let o = self
+            .cmd("pg_ctl")
+            .arg("-D")
+            .arg(self.dir.join("data"))
+            .args(args)
+            .output()
+            .unwrap();
+        let log = std::fs::read_to_string(self.dir.join("server.log")).unwrap_or_default();
+        assert!(
+            o.status.success(),
+            "pg_ctl {args:?}: {}{}\n{log}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
     }
 
     pub fn dir(&self) -> &Path {
