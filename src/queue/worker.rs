@@ -106,13 +106,17 @@ fn worker_id() -> String {
 /// attempt <n>` for each task it commits and `stopped <job> <task> attempt <n>: <why>` for
 /// each it gives back.
 pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), QueueError> {
+    // the tasks spawned here (metrics server, stop listener) end with this function,
+    // however it returns (stopped, idle, an error)
+    let tasks = stop.child_token();
+    let _end_tasks = tasks.clone().drop_guard();
     let metrics = Arc::new(WorkerMetrics::default());
     if let Some(addr) = config.metrics_addr {
         let bad = |e: std::io::Error| QueueError::Metrics { addr, source: e };
         let listener = tokio::net::TcpListener::bind(addr).await.map_err(bad)?;
         let bound = listener.local_addr().map_err(bad)?;
         println!("metrics on http://{bound}");
-        let (m, token) = (metrics.clone(), stop.clone());
+        let (m, token) = (metrics.clone(), tasks.clone());
         tokio::spawn(async move {
             if let Err(e) = super::metrics::serve(listener, m, token).await {
                 tracing::error!(error = %e, "the metrics server stopped");
@@ -125,7 +129,7 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
     tokio::spawn(forward_stops(
         queue.wakeups(STOP_CHANNEL).await?,
         stops.clone(),
-        stop.clone(),
+        tasks.clone(),
     ));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(config.threads.unwrap_or(0))
