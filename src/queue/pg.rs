@@ -348,6 +348,21 @@ impl PgQueue {
         Ok(Commit::Accepted)
     }
 
+    /// Whether the claim's own attempt committed the task: after a commit whose reply was
+    /// lost with the connection, a retry is refused although the first try went through.
+    pub async fn committed(&self, c: &Claim) -> Result<bool, QueueError> {
+        let row = sqlx::query(
+            "SELECT 1 FROM lsfm_tasks
+             WHERE job_id = $1 AND idx = $2 AND attempts = $3 AND state = 'done'",
+        )
+        .bind(&c.job_id)
+        .bind(c.task.idx())
+        .bind(c.attempt)
+        .fetch_optional(&self.pool)
+        .await?;
+        Ok(row.is_some())
+    }
+
     /// Gives the claim's task back without counting the attempt (a worker told to stop):
     /// another worker may claim it at once.
     pub async fn release(&self, c: &Claim) -> Result<bool, QueueError> {

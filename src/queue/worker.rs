@@ -399,6 +399,15 @@ async fn commit(
             Task::Finish => job::finish_dir(&p, &out),
         };
         match ctx.queue.commit(c, done, publish_task).await {
+            // refused on a retry: the try before may have committed, its reply lost
+            Ok(Commit::Refused) if again => match ctx.queue.committed(c).await {
+                Ok(true) => break Ok(Commit::Accepted),
+                Ok(false) => break Ok(Commit::Refused),
+                Err(e) if e.is_transient() && t0.elapsed() < ctx.queue.lease() => {
+                    tokio::time::sleep(backoff.next_wait()).await;
+                }
+                Err(e) => break Err(e),
+            },
             Err(e) if e.is_transient() && t0.elapsed() < ctx.queue.lease() => {
                 let wait = backoff.next_wait();
                 tracing::warn!(error = %e, wait_s = wait.as_secs_f64(), "the commit lost the database: trying again");
