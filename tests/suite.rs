@@ -7,6 +7,7 @@ mod common;
 mod pg_common;
 mod service_common;
 
+mod bessel;
 mod camera;
 mod diffraction;
 mod layering;

@@ -624,7 +624,7 @@ pub fn check_energy(e: Effort) -> Vec<CheckResult> {
     let g = &s.grid;
     let sub = 8usize;
     let h = g.voxel_um / sub as f64;
-    let sheet = ch.sheet;
+    let sheet = &ch.sheet;
     let sigma = s.dyes[0].sigma(480.0);
     let phi = s.dyes[0].phi;
     let mu_m = s.medium.mu_ext_at(480.0);

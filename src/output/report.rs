@@ -296,7 +296,11 @@ impl JobReport {
             grid_memory_bytes: scene.grid.memory_bytes(),
             theta_max_deg: o.theta_max().to_degrees(),
             collection_fraction: o.collection_fraction(),
-            sheet_thickness_um: scene.sheet.thickness_fwhm(),
+            sheet_thickness_um: scene
+                .sheet
+                .thickness_fwhm()
+                .or_else(|| scene.channels.first().map(|c| c.sheet.thickness_fwhm()))
+                .unwrap_or(0.0),
             sheet_extra: sheet_extra(spec, scene),
             channels: scene
                 .channels
@@ -585,6 +589,29 @@ fn sheet_extra(spec: &JobSpec, scene: &Scene) -> Value {
         .len();
         v["pivot_deg"] = json!(p);
         v["pivot_directions"] = json!(k);
+    }
+    // a Bessel sheet's table, per channel (its shape depends on λ_ex; docs/physics.md §20)
+    let bessel: Vec<Value> = scene
+        .channels
+        .iter()
+        .filter_map(|c| {
+            c.sheet.bessel().map(|t| {
+                json!({
+                    "channel": c.name,
+                    "na_outer": t.pupil.na_outer,
+                    "na_inner": t.pupil.na_inner,
+                    "main_lobe_fwhm_um": t.main_lobe_fwhm_um,
+                    "propagation_fwhm_um": t.propagation_fwhm_um,
+                    "half_support_um": t.half_support,
+                    "support_loss": t.support_loss,
+                    "power_error": t.power_error,
+                })
+            })
+        })
+        .collect();
+    if !bessel.is_empty() {
+        v["profile"] = json!("bessel");
+        v["bessel"] = json!(bessel);
     }
     v
 }

@@ -2,6 +2,7 @@
 //! detection path's filters, the camera models, and photon transport in a scattering
 //! medium.
 
+pub mod bessel_sheet;
 pub mod dye;
 pub mod filter;
 pub mod noise;

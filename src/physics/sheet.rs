@@ -1,12 +1,16 @@
 //! The light sheet (docs/physics.md §5): N_ph photons at λ_ex over the exposure, spread
 //! over height H along y, propagating along ±x, thin along z.
 
+use std::sync::Arc;
+
+use super::bessel_sheet::{BesselPupil, BesselSheet};
+
 /// Fraction of a Gaussian sheet's energy outside |z − z_s| > GAUSSIAN_SUPPORT_W · w is
 /// erfc(3√2) ≈ 2e-9: the renderer integrates the sheet over ±3 w(x) and neglects the rest.
 pub const GAUSSIAN_SUPPORT_W: f64 = 3.0;
 
 /// The profile across the sheet (along z).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum SheetProfile {
     /// Slab of thickness T: E = N_ph / (H T) inside |z − z_s| ≤ T/2: the sheet of Abdellah
     /// et al. 2015 (docs/physics.md, eq. (11)).
@@ -17,6 +21,9 @@ pub enum SheetProfile {
         waist_x_um: f64,
         rayleigh_um: f64,
     },
+    /// Scanned Bessel–Gauss beam from an annular pupil: the profile tabulated over the
+    /// specimen's x-range (docs/physics.md §20).
+    Bessel(Arc<BesselSheet>),
 }
 
 /// Direction of travel along x.
@@ -71,7 +78,7 @@ impl Sides {
 
 /// A light sheet of one excitation line (N_ph is carried by the channel): what the renderer
 /// reads, resolved per channel by [`SheetGeometry::for_channel`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Sheet {
     pub profile: SheetProfile,
     pub height_um: f64,
@@ -91,6 +98,13 @@ pub enum SheetShape {
     Uniform { thickness_um: f64 },
     /// Gaussian beam of waist w₀ at x = x_f (docs/physics.md, eqs. (12)–(14)).
     Gaussian { w0_um: f64, waist_x_um: f64 },
+    /// Scanned Bessel–Gauss beam from the annulus na_inner..na_outer, focused at x = x_f
+    /// (docs/physics.md §20).
+    Bessel {
+        na_outer: f64,
+        na_inner: f64,
+        focus_x_um: f64,
+    },
 }
 
 /// The sheet a job describes, shared by its channels: [`SheetGeometry::for_channel`] gives
@@ -123,9 +137,10 @@ impl SheetShape {
         }
     }
 
-    /// The profile at excitation wavelength λ_ex in a medium of index n: the Gaussian's
-    /// Rayleigh range by [`rayleigh_range`]; the slab's does not depend on either.
-    pub fn at(&self, n: f64, lambda_ex_nm: f64) -> SheetProfile {
+    /// The profile at excitation wavelength λ_ex in a medium of index n, over the x-range
+    /// `xs` of the specimen: the Gaussian's Rayleigh range by [`rayleigh_range`], the Bessel
+    /// sheet's table by [`BesselSheet::build`]; the slab's depends on none of them.
+    pub fn at(&self, n: f64, lambda_ex_nm: f64, xs: (f64, f64)) -> SheetProfile {
         match *self {
             SheetShape::Uniform { thickness_um } => SheetProfile::Uniform { thickness_um },
             SheetShape::Gaussian { w0_um, waist_x_um } => SheetProfile::Gaussian {
@@ -133,14 +148,34 @@ impl SheetShape {
                 waist_x_um,
                 rayleigh_um: rayleigh_range(w0_um, n, lambda_ex_nm),
             },
+            SheetShape::Bessel {
+                na_outer,
+                na_inner,
+                focus_x_um,
+            } => SheetProfile::Bessel(Arc::new(BesselSheet::build(
+                BesselPupil {
+                    na_outer,
+                    na_inner,
+                    n,
+                    lambda_ex_nm,
+                    focus_x_um,
+                },
+                xs.0,
+                xs.1,
+            ))),
         }
     }
 
-    /// Thickness as reported: T (uniform) or the FWHM at the waist w₀ √(2 ln 2) (Gaussian).
-    pub fn thickness_fwhm(&self) -> f64 {
+    /// Thickness as reported: T (uniform) or the FWHM at the waist w₀ √(2 ln 2) (Gaussian);
+    /// `None` for the Bessel sheet, whose main lobe's width depends on λ_ex
+    /// ([`Sheet::thickness_fwhm`] has it).
+    pub fn thickness_fwhm(&self) -> Option<f64> {
         match *self {
-            SheetShape::Uniform { thickness_um } => thickness_um,
-            SheetShape::Gaussian { w0_um, .. } => w0_um * (2.0 * std::f64::consts::LN_2).sqrt(),
+            SheetShape::Uniform { thickness_um } => Some(thickness_um),
+            SheetShape::Gaussian { w0_um, .. } => {
+                Some(w0_um * (2.0 * std::f64::consts::LN_2).sqrt())
+            }
+            SheetShape::Bessel { .. } => None,
         }
     }
 }
@@ -148,20 +183,31 @@ impl SheetShape {
 impl SheetProfile {
     /// The wavelength-free part of the profile.
     pub fn shape(&self) -> SheetShape {
-        match *self {
-            SheetProfile::Uniform { thickness_um } => SheetShape::Uniform { thickness_um },
+        match self {
+            SheetProfile::Uniform { thickness_um } => SheetShape::Uniform {
+                thickness_um: *thickness_um,
+            },
             SheetProfile::Gaussian {
                 w0_um, waist_x_um, ..
-            } => SheetShape::Gaussian { w0_um, waist_x_um },
+            } => SheetShape::Gaussian {
+                w0_um: *w0_um,
+                waist_x_um: *waist_x_um,
+            },
+            SheetProfile::Bessel(t) => SheetShape::Bessel {
+                na_outer: t.pupil.na_outer,
+                na_inner: t.pupil.na_inner,
+                focus_x_um: t.pupil.focus_x_um,
+            },
         }
     }
 }
 
 impl SheetGeometry {
-    /// The sheet of a channel exciting at λ_ex, in a medium of refractive index n.
-    pub fn for_channel(&self, n: f64, lambda_ex_nm: f64) -> Sheet {
+    /// The sheet of a channel exciting at λ_ex, in a medium of refractive index n, over
+    /// the specimen's x-range `xs`.
+    pub fn for_channel(&self, n: f64, lambda_ex_nm: f64, xs: (f64, f64)) -> Sheet {
         Sheet {
-            profile: self.shape.at(n, lambda_ex_nm),
+            profile: self.shape.at(n, lambda_ex_nm, xs),
             height_um: self.height_um,
             center_y_um: self.center_y_um,
             propagation: self.propagation,
@@ -170,7 +216,7 @@ impl SheetGeometry {
     }
 
     /// Thickness as reported (see [`SheetShape::thickness_fwhm`]).
-    pub fn thickness_fwhm(&self) -> f64 {
+    pub fn thickness_fwhm(&self) -> Option<f64> {
         self.shape.thickness_fwhm()
     }
 }
@@ -184,14 +230,16 @@ impl Sheet {
                 Propagation::PlusX => Propagation::MinusX,
                 Propagation::MinusX => Propagation::PlusX,
             },
-            ..*self
+            ..self.clone()
         }
     }
 
-    /// Beam radius w(x) = w₀ √(1 + ((x − x_f)/x_R)²) (Gaussian), or half the slab (uniform).
+    /// Beam radius w(x) = w₀ √(1 + ((x − x_f)/x_R)²) (Gaussian), half the slab (uniform),
+    /// or a third of the Bessel sheet's support (which holds all but 10⁻³ of its photons).
     pub fn w(&self, x: f64) -> f64 {
-        match self.profile {
+        match &self.profile {
             SheetProfile::Uniform { thickness_um } => thickness_um / 2.0,
+            SheetProfile::Bessel(t) => t.half_support / GAUSSIAN_SUPPORT_W,
             SheetProfile::Gaussian {
                 w0_um,
                 waist_x_um,
@@ -203,9 +251,22 @@ impl Sheet {
         }
     }
 
-    /// Thickness as reported (see [`SheetShape::thickness_fwhm`]).
+    /// Thickness as reported: T (uniform), the FWHM at the waist (Gaussian), the FWHM of
+    /// the main lobe at the focus (Bessel).
     pub fn thickness_fwhm(&self) -> f64 {
-        self.profile.shape().thickness_fwhm()
+        match &self.profile {
+            SheetProfile::Bessel(t) => t.main_lobe_fwhm_um,
+            p => p.shape().thickness_fwhm().unwrap_or(0.0),
+        }
+    }
+
+    /// The Bessel sheet's table, if the profile is one.
+    #[inline]
+    pub fn bessel(&self) -> Option<&BesselSheet> {
+        match &self.profile {
+            SheetProfile::Bessel(t) => Some(t),
+            _ => None,
+        }
     }
 
     /// Whether the profile is the Gaussian beam.
@@ -232,7 +293,7 @@ impl Sheet {
             SheetProfile::Uniform { thickness_um } => {
                 Some(photons / (self.height_um * thickness_um))
             }
-            SheetProfile::Gaussian { .. } => None,
+            SheetProfile::Gaussian { .. } | SheetProfile::Bessel(_) => None,
         }
     }
 
@@ -263,11 +324,41 @@ impl Sheet {
         pre * (c * c - 2.0 * c * zeta0).exp() * std::f64::consts::PI.sqrt() / 2.0 * diff / beta
     }
 
+    /// ∫₀ˡ E₀(s_a + u) e^{slope·u} du for the Bessel sheet of N_ph = `photons` at z_s along
+    /// a ray piece as in [`Sheet::gaussian_piece`], the profile taken at the piece's
+    /// midpoint `x_mid`: exact in the profile, the attenuation taken at the piece's
+    /// centroid under it, e^{slope ū} (docs/physics.md, eq. (98); relative error at most
+    /// (slope·l)²/8).
+    #[allow(clippy::too_many_arguments)] // the piece's scalars, kept in registers
+    #[inline]
+    pub fn bessel_piece(
+        t: &BesselSheet,
+        height_um: f64,
+        photons: f64,
+        z_s: f64,
+        x_mid: f64,
+        z_a: f64,
+        w_z: f64,
+        l: f64,
+        slope: f64,
+    ) -> f64 {
+        let (za, zb) = (z_a - z_s, z_a - z_s + w_z * l);
+        let (lo, hi) = if za <= zb { (za, zb) } else { (zb, za) };
+        let (m0, m1) = t.integral_and_moment(x_mid, lo, hi);
+        if m0 <= 0.0 {
+            return 0.0;
+        }
+        // ∫ p dζ / |ω_z| over the piece, its centroid ū = (ζ̄ − ζ_a)/ω_z along it
+        let u_bar = ((m1 / m0 - za) / w_z).clamp(0.0, l);
+        photons / height_um * m0 / w_z.abs() * (slope * u_bar).exp()
+    }
+
     /// Half-extent in z around z_s where the renderer integrates the sheet at position x.
     pub fn half_support(&self, x: f64) -> f64 {
-        match self.profile {
+        match &self.profile {
             SheetProfile::Uniform { thickness_um } => thickness_um / 2.0,
             SheetProfile::Gaussian { .. } => GAUSSIAN_SUPPORT_W * self.w(x),
+            SheetProfile::Bessel(t) => t.half_support,
         }
     }
 
@@ -299,7 +390,8 @@ impl Sheet {
         if !self.covers_y(y) {
             return 0.0;
         }
-        match self.profile {
+        match &self.profile {
+            SheetProfile::Bessel(t) => t.density(x, z - z_s) / self.height_um,
             SheetProfile::Uniform { thickness_um } => {
                 if (z - z_s).abs() <= thickness_um / 2.0 {
                     1.0 / (self.height_um * thickness_um)
@@ -318,7 +410,8 @@ impl Sheet {
     /// ∫ of the per-photon irradiance over z in [z0, z1] at position x, µm⁻¹ (per unit height
     /// already divided by H): the exact integral of the profile (erf for the Gaussian).
     pub fn z_integral_per_photon(&self, x: f64, z0: f64, z1: f64, z_s: f64) -> f64 {
-        match self.profile {
+        match &self.profile {
+            SheetProfile::Bessel(t) => t.integral(x, z0 - z_s, z1 - z_s) / self.height_um,
             SheetProfile::Uniform { thickness_um } => {
                 let lo = z0.max(z_s - thickness_um / 2.0);
                 let hi = z1.min(z_s + thickness_um / 2.0);
@@ -350,7 +443,7 @@ mod tests {
 
     fn gaussian() -> Sheet {
         Sheet {
-            profile: SheetShape::gaussian_from_fwhm(5.0, 0.0).at(1.33, 488.0),
+            profile: SheetShape::gaussian_from_fwhm(5.0, 0.0).at(1.33, 488.0, (-50.0, 50.0)),
             height_um: 100.0,
             center_y_um: 0.0,
             propagation: Propagation::PlusX,

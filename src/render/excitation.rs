@@ -254,7 +254,7 @@ impl Excitation {
         z_s: f64,
         layout: Option<Layout>,
     ) -> Self {
-        Self::compute_side(scene, channel, channel.sheet, z_s, None, layout)
+        Self::compute_side(scene, channel, channel.sheet.clone(), z_s, None, layout)
     }
 
     /// [`Excitation::compute_with`] for `sheet`, the channel's or its other side

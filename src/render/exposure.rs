@@ -7,7 +7,7 @@ use crate::physics::sheet::{Fusion, Sheet, Sides};
 use crate::scene::{Channel, Scene};
 
 /// What one exposure of a channel lights.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Exposure {
     /// One sheet.
     One(Sheet),
@@ -19,9 +19,12 @@ pub enum Exposure {
 /// sides at once; or, fused afterwards, the side entering at −x and then the one at +x.
 pub fn exposures(scene: &Scene, ch: &Channel) -> Vec<Exposure> {
     match scene.sheet.sides {
-        Sides::One => vec![Exposure::One(ch.sheet)],
+        Sides::One => vec![Exposure::One(ch.sheet.clone())],
         Sides::Both(Fusion::Simultaneous) => vec![Exposure::Both],
-        Sides::Both(_) => vec![Exposure::One(ch.sheet), Exposure::One(ch.sheet.reversed())],
+        Sides::Both(_) => vec![
+            Exposure::One(ch.sheet.clone()),
+            Exposure::One(ch.sheet.reversed()),
+        ],
     }
 }
 
@@ -49,12 +52,12 @@ pub fn fields(
             (vec![f], survival)
         }
         Exposure::Both => {
-            let (a, b) = (ch.sheet, ch.sheet.reversed());
+            let (a, b) = (ch.sheet.clone(), ch.sheet.reversed());
             let linear = (0..scene.dyes.len()).all(|d| scene.photophysics(ch, d).is_linear());
             let (mut fa, mut fb) = if linear {
                 (side(a, None), side(b, None))
             } else {
-                let fb = side(b, Some(&side(a, None)));
+                let fb = side(b, Some(&side(a.clone(), None)));
                 (side(a, Some(&fb)), fb)
             };
             let survival = std::mem::take(&mut fa.survival);
@@ -115,7 +118,7 @@ mod tests {
         );
         let one = |s: &Scene| -> f64 {
             let ch = &s.channels[0];
-            fields(s, ch, exposures(s, ch)[0], 0.0)
+            fields(s, ch, exposures(s, ch)[0].clone(), 0.0)
                 .0
                 .iter()
                 .map(|f| f.emitted_total())

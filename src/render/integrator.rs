@@ -24,9 +24,10 @@ use super::field::{Field, SheetCell};
 use super::sampler::Dims;
 use super::series::{exp_small, exp_thin, phi1, phi1_thin, SERIES_MAX};
 use super::walk::{clip_slab, walk_layers, walk_sheet, SheetRay, VoxelWalk};
+use crate::physics::bessel_sheet::BesselSheet;
 use crate::physics::objective::{Cone, FilmGeometry};
 use crate::physics::psf::PsfTable;
-use crate::physics::sheet::Propagation;
+use crate::physics::sheet::{Propagation, Sheet};
 use crate::physics::spectrum::{bin_wavelength, N_BINS};
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::AliasTable;
@@ -353,6 +354,28 @@ impl<'a> ChannelPass<'a> {
         let gaussian = |sa: f64, l: f64, slope: f64| gaussian_segment(exc, o, d, sa, l, slope);
         let g = &self.scene.grid;
         let pieces = &self.pieces(&ray);
+        if let Some(t) = exc.sheet.bessel() {
+            let bessel = |sa: f64, l: f64, slope: f64| bessel_segment(exc, t, o, d, sa, l, slope);
+            let (sum, w) = match &exc.field {
+                Field::Slab(slab) => {
+                    walk_layers::<false, false>(g, &ray, pieces, slab, visited, bessel)
+                }
+                Field::Bricks(f) => walk_sheet::<false, false>(g, &ray, pieces, f, visited, bessel),
+            };
+            if sum == 0.0 {
+                return 0.0;
+            }
+            return self.transmitted::<false, S>(
+                sum / w,
+                o,
+                d,
+                inv,
+                (s1, cam.s_exit),
+                b,
+                rng,
+                visited,
+            );
+        }
         let (sum, w) = match (&exc.field, e0) {
             (Field::Slab(slab), Some(_)) if self.thin[b] => {
                 walk_layers::<true, true>(g, &ray, pieces, slab, visited, thin)
@@ -521,6 +544,22 @@ impl ChannelPass<'_> {
     fn depth(&self, q: [f64; 3], u: f64) -> Option<(f64, f64)> {
         let exc = self.exc;
         let h = exc.half_support;
+        if let Some(t) = exc.sheet.bessel() {
+            // half from the profile at the pixel's x, half uniform over the support
+            let uniform = 1.0 / (2.0 * h);
+            let z = if u < 0.5 {
+                exc.z_s + t.sample(q[0], 2.0 * u)?.0
+            } else {
+                exc.z_s - h + 2.0 * h * (2.0 * u - 1.0)
+            };
+            let inside = t.inside(q[0]);
+            let profile = if inside > 0.0 {
+                t.density(q[0], z - exc.z_s) / inside
+            } else {
+                0.0
+            };
+            return Some((z, 0.5 * profile + 0.5 * uniform));
+        }
         if !exc.sheet.is_gaussian() {
             return (h > 0.0).then(|| (exc.z_s - h + 2.0 * h * u, 1.0 / (2.0 * h)));
         }
@@ -627,6 +666,36 @@ impl SheetPieces<'_> {
         let x = mu_cam * l;
         *w *= if THIN { exp_thin(x) } else { exp_small(x) };
     }
+}
+
+/// ∫₀ˡ E_bessel(s_a + u) e^{slope·u} du for the Bessel sheet along the piece of o + s d
+/// from s_a, of length l: [`Sheet::bessel_piece`] at the piece's midpoint (docs/physics.md,
+/// eq. (98)).
+///
+/// [`Sheet::bessel_piece`]: crate::physics::sheet::Sheet::bessel_piece
+#[inline]
+fn bessel_segment(
+    exc: &Excitation,
+    t: &BesselSheet,
+    o: [f64; 3],
+    d: [f64; 3],
+    sa: f64,
+    l: f64,
+    slope: f64,
+) -> f64 {
+    let xm = o[0] + (sa + l / 2.0) * d[0];
+    let za = o[2] + sa * d[2];
+    Sheet::bessel_piece(
+        t,
+        exc.sheet.height_um,
+        exc.photons,
+        exc.z_s,
+        xm,
+        za,
+        d[2],
+        l,
+        slope,
+    )
 }
 
 /// ∫₀ˡ E_gauss(s_a + u) e^{slope·u} du for the Gaussian sheet along the piece of o + s d

@@ -378,12 +378,23 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
     let sh = &spec.sheet;
     let shape = match sh.profile {
         SheetProfileSpec::Uniform => SheetShape::Uniform {
-            thickness_um: sh.thickness_um,
+            thickness_um: filled(sh.thickness_um, "sheet.thickness_um")?,
         },
         SheetProfileSpec::Gaussian => SheetShape::gaussian_from_fwhm(
-            sh.thickness_um,
+            filled(sh.thickness_um, "sheet.thickness_um")?,
             filled(sh.waist_x_um, "sheet.waist_x_um")?,
         ),
+        SheetProfileSpec::Bessel => SheetShape::Bessel {
+            na_outer: filled(sh.na_outer, "sheet.na_outer")?,
+            na_inner: filled(sh.na_inner, "sheet.na_inner")?,
+            focus_x_um: filled(sh.waist_x_um, "sheet.waist_x_um")?,
+        },
+    };
+    // the x-range a sheet's table covers: the block and a voxel either side
+    let xs = {
+        let s = &spec.specimen;
+        let x0 = crate::specimen::block_origin(s)[0] - s.voxel_size_um;
+        (x0, x0 + s.size_um[0] + 2.0 * s.voxel_size_um)
     };
     let sheet = SheetGeometry {
         shape,
@@ -453,7 +464,7 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
             name: c.name.clone(),
             lambda_ex_nm: c.excitation_nm,
             photons,
-            sheet: sheet.for_channel(medium.refractive_index, c.excitation_nm),
+            sheet: sheet.for_channel(medium.refractive_index, c.excitation_nm, xs),
             transmission: filter.transmission(),
             filter,
         });

@@ -143,7 +143,7 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     check_specimen(&mut c, &spec.specimen, limits);
     let dye_names = check_dyes(&mut c, &spec.dyes);
     let used_dyes = check_objects(&mut c, &spec.specimen.objects, &dye_names);
-    check_sheet(&mut c, &spec.sheet);
+    check_sheet(&mut c, &spec.sheet, spec.specimen.medium.refractive_index);
     check_objective(&mut c, &spec.objective, limits);
     check_camera(&mut c, spec);
     check_channels(&mut c, spec);
@@ -257,6 +257,14 @@ fn check_scattering(c: &mut Checker, spec: &JobSpec) {
             "sheet.pivot_deg",
             "is not modelled with multiple scattering yet: set specimen.medium.multiple_scattering \
              to false (scattering then only removes light) or drop the pivot",
+        );
+    }
+    if spec.sheet.profile == SheetProfileSpec::Bessel {
+        c.fail(
+            "sheet.profile",
+            "\"bessel\" is not modelled with multiple scattering yet: set \
+             specimen.medium.multiple_scattering to false (scattering then only removes light) \
+             or use \"gaussian\"",
         );
     }
     let l = spec
@@ -467,8 +475,23 @@ fn check_shape(c: &mut Checker, p: &str, o: &ObjectSpec) {
 }
 
 /// The light sheet.
-fn check_sheet(c: &mut Checker, sh: &SheetSpec) {
-    c.positive("sheet.thickness_um", sh.thickness_um);
+fn check_sheet(c: &mut Checker, sh: &SheetSpec, n_medium: f64) {
+    let bessel = sh.profile == SheetProfileSpec::Bessel;
+    match (sh.thickness_um, bessel) {
+        (Some(t), false) => {
+            c.positive("sheet.thickness_um", t);
+        }
+        (None, false) => c.fail(
+            "sheet.thickness_um",
+            "is required for \"profile\": \"uniform\" and \"gaussian\"",
+        ),
+        (Some(_), true) => c.fail(
+            "sheet.thickness_um",
+            "does not apply to \"profile\": \"bessel\", whose thickness follows from na_outer and na_inner",
+        ),
+        (None, true) => {}
+    }
+    check_annulus(c, sh, n_medium);
     if let Some(h) = sh.height_um {
         c.positive("sheet.height_um", h);
     }
@@ -477,10 +500,10 @@ fn check_sheet(c: &mut Checker, sh: &SheetSpec) {
     }
     if let Some(x) = sh.waist_x_um {
         c.finite("sheet.waist_x_um", x);
-        if sh.profile != SheetProfileSpec::Gaussian {
+        if sh.profile == SheetProfileSpec::Uniform {
             c.fail(
                 "sheet.waist_x_um",
-                "applies only to \"profile\": \"gaussian\"",
+                "applies only to \"profile\": \"gaussian\" and \"bessel\"",
             );
         }
     }
@@ -503,6 +526,58 @@ fn check_sheet(c: &mut Checker, sh: &SheetSpec) {
                 format!("must be within (0, 90) degrees, exclusive, got {p}"),
             );
         }
+    }
+}
+
+/// A Bessel sheet's annulus: 0 ≤ na_inner < na_outer < n of the medium, both given, and
+/// neither for the other profiles.
+fn check_annulus(c: &mut Checker, sh: &SheetSpec, n_medium: f64) {
+    if sh.profile != SheetProfileSpec::Bessel {
+        for (path, v) in [
+            ("sheet.na_outer", sh.na_outer),
+            ("sheet.na_inner", sh.na_inner),
+        ] {
+            if v.is_some() {
+                c.fail(path, "applies only to \"profile\": \"bessel\"");
+            }
+        }
+        return;
+    }
+    let (Some(outer), Some(inner)) = (sh.na_outer, sh.na_inner) else {
+        for (path, v) in [
+            ("sheet.na_outer", sh.na_outer),
+            ("sheet.na_inner", sh.na_inner),
+        ] {
+            if v.is_none() {
+                c.fail(path, "is required for \"profile\": \"bessel\"");
+            }
+        }
+        return;
+    };
+    // the ring's Gaussian reaches half its width past na_outer (eq. (94a)): it must stay
+    // inside the medium's index
+    if !(outer.is_finite() && outer > 0.0 && outer < n_medium) {
+        c.fail(
+            "sheet.na_outer",
+            format!("must be within (0, {n_medium}) (the medium's refractive index), got {outer}"),
+        );
+        return;
+    }
+    if !(inner.is_finite() && inner >= 0.0 && inner < outer) {
+        c.fail(
+            "sheet.na_inner",
+            format!("must be within [0, {outer}) (below sheet.na_outer), got {inner}"),
+        );
+        return;
+    }
+    if outer - inner < 1e-3 * n_medium {
+        c.fail(
+            "sheet.na_inner",
+            format!(
+                "leaves a ring narrower than {:.4} (10⁻³ n): its beam would not end inside any specimen, got {inner} with na_outer {outer}",
+                1e-3 * n_medium
+            ),
+        );
     }
 }
 

@@ -573,15 +573,24 @@ pub enum SpectrumSource {
 pub struct SheetSpec {
     #[serde(default)]
     pub profile: SheetProfileSpec,
-    /// Uniform: slab thickness T; Gaussian: FWHM at the waist.
-    pub thickness_um: f64,
+    /// Uniform: slab thickness T; Gaussian: FWHM at the waist; required for both, refused
+    /// for `"bessel"`, whose thickness follows from its pupil.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness_um: Option<f64>,
+    /// Bessel only: n sin θ of the annular pupil's outer and inner edges (the 1/e² points
+    /// of the Bessel–Gauss ring; docs/physics.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub na_outer: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub na_inner: Option<f64>,
     /// Height H along y; default: the specimen's size along y.
     #[serde(default)]
     pub height_um: Option<f64>,
     /// Centre of the sheet along y; default: the specimen's centre.
     #[serde(default)]
     pub center_y_um: Option<f64>,
-    /// Gaussian only: where the waist lies along x; default: the specimen's centre.
+    /// Gaussian and Bessel: where the waist (the focus) lies along x; default: the
+    /// specimen's centre.
     #[serde(default)]
     pub waist_x_um: Option<f64>,
     #[serde(default)]
@@ -606,6 +615,8 @@ pub enum SheetProfileSpec {
     #[default]
     Uniform,
     Gaussian,
+    /// A scanned Bessel–Gauss beam from an annular pupil (docs/physics.md §20).
+    Bessel,
 }
 
 /// The side the sheet enters from; it then travels along the opposite direction.
@@ -1062,7 +1073,7 @@ impl JobSpec {
                 _ => {}
             }
         }
-        if self.sheet.profile == SheetProfileSpec::Gaussian {
+        if self.sheet.profile != SheetProfileSpec::Uniform {
             self.sheet.waist_x_um.get_or_insert(centre[0]);
         }
         if self.sheet.from == SheetFrom::Both {

@@ -319,9 +319,11 @@ impl Pass<'_> {
     fn launch(&self, st: &mut SampleStream) -> Option<(DVec3, DVec3, Box<dyn Fn(f64) -> f64>)> {
         let g = &self.scene.grid;
         let (lo, hi) = (g.origin_um, g.max_um());
-        let sheet = self.exc.sheet;
+        let sheet = &self.exc.sheet;
         let y = self.band.0 + st.uniform() * (self.band.1 - self.band.0);
-        let (zeta, ratio): (f64, Box<dyn Fn(f64) -> f64>) = match sheet.profile {
+        let (zeta, ratio): (f64, Box<dyn Fn(f64) -> f64>) = match &sheet.profile {
+            // refused by the spec's checks (sheet.profile): not launched
+            SheetProfile::Bessel(_) => return None,
             SheetProfile::Uniform { thickness_um } => {
                 ((st.uniform() - 0.5) * thickness_um, Box::new(|_| 1.0))
             }
@@ -332,6 +334,7 @@ impl Pass<'_> {
                 let n = (-2.0 * (1.0 - u1).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
                 let zeta = 0.5 * self.w_max * n;
                 let w_max = self.w_max;
+                let sheet = sheet.clone();
                 (
                     zeta,
                     Box::new(move |x| {
