@@ -4,6 +4,7 @@
 //! and bad annuli refused at their JSON path.
 
 use crate::common::{minimal_job, render_fresh, set, sole_issue};
+use lsfm::commands::{checks, checks_diffraction};
 use lsfm::physics::bessel_sheet::{BesselPupil, BesselSheet, BESSEL_SUPPORT_LOSS};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -270,6 +271,39 @@ fn a_thin_film_scanned_through_the_sheet_traces_its_profile() {
     // the side lobes: the film 2 µm off the plane still emits, unlike under a Gaussian
     // sheet of the main lobe's width
     assert!(emitted(&s, 2) / r0 > 0.01, "{}", emitted(&s, 2) / r0);
+}
+
+/// Under a Bessel sheet the diffraction estimator draws each emitter's depth half from the
+/// table's profile at the pixel's x (inverting F) and half uniformly over its support
+/// (docs/physics.md §20): the film total of the scalar model equals the geometric model's
+/// within 4.5 standard errors from 16 seeds each (15 degrees of freedom: a false alarm has
+/// p ≈ 4 × 10⁻⁴), as under the Gaussian sheet (tests/diffraction.rs).
+#[test]
+fn diffraction_under_a_bessel_sheet_keeps_the_geometric_totals() {
+    let totals = |psf: &str| -> Vec<f64> {
+        (0..16)
+            .map(|seed| {
+                let mut j = checks_diffraction::cube_job(psf, seed, 64);
+                set(
+                    &mut j,
+                    "/sheet",
+                    json!({ "profile": "bessel", "na_outer": 0.35, "na_inner": 0.30 }),
+                );
+                let p = checks::prepare(&j);
+                let r =
+                    lsfm::render::render_section(&p.scene, 0, &lsfm::render::Control::default())
+                        .expect("renders");
+                r.channels[0].detected_photoelectrons
+            })
+            .collect()
+    };
+    let (g, g_se) = checks::mean_sem(&totals("geometric"));
+    let (d, d_se) = checks::mean_sem(&totals("scalar"));
+    let se = (g_se * g_se + d_se * d_se).sqrt();
+    println!("scalar: {d} ± {d_se} vs geometric {g} ± {g_se}");
+    assert!((d - g).abs() < 4.5 * se, "{d} ± {d_se} vs {g} ± {g_se}");
+    // the comparison has power: the standard error is small against the total
+    assert!(se < 0.01 * g, "{se} {g}");
 }
 
 #[test]
