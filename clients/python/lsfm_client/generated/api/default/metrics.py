@@ -1,0 +1,150 @@
+from http import HTTPStatus
+from typing import Any
+
+import httpx
+
+from ... import errors
+from ...client import AuthenticatedClient, Client
+from ...types import Response
+
+
+def _get_kwargs() -> dict[str, Any]:
+
+    _kwargs: dict[str, Any] = {
+        "method": "get",
+        "url": "/metrics",
+    }
+
+    return _kwargs
+
+
+def _parse_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> str | None:
+    if response.status_code == 200:
+        response_200 = response.text
+        return response_200
+
+    if client.raise_on_unexpected_status:
+        raise errors.UnexpectedStatus(response.status_code, response.content)
+    else:
+        return None
+
+
+def _build_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> Response[str]:
+    return Response(
+        status_code=HTTPStatus(response.status_code),
+        content=response.content,
+        headers=response.headers,
+        parsed=_parse_response(client=client, response=response),
+    )
+
+
+def sync_detailed(
+    *,
+    client: AuthenticatedClient | Client,
+) -> Response[str]:
+    """Prometheus metrics (text format 0.0.4)
+
+     `lsfm_queue_depth`, `lsfm_jobs{status}`, `lsfm_store_bytes` (the job store's files),
+    `lsfm_jobs_deleted_total{reason="request"|"retention"}`, `lsfm_jobs_submitted_total`,
+    `lsfm_jobs_rejected_total{reason}`, `lsfm_sections_rendered_total`,
+    `lsfm_samples_rendered_total`, `lsfm_render_seconds_total`, `lsfm_samples_per_second`,
+    `lsfm_job_panics_total`.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        Response[str]
+    """
+
+    kwargs = _get_kwargs()
+
+    response = client.get_httpx_client().request(
+        **kwargs,
+    )
+
+    return _build_response(client=client, response=response)
+
+
+def sync(
+    *,
+    client: AuthenticatedClient | Client,
+) -> str | None:
+    """Prometheus metrics (text format 0.0.4)
+
+     `lsfm_queue_depth`, `lsfm_jobs{status}`, `lsfm_store_bytes` (the job store's files),
+    `lsfm_jobs_deleted_total{reason="request"|"retention"}`, `lsfm_jobs_submitted_total`,
+    `lsfm_jobs_rejected_total{reason}`, `lsfm_sections_rendered_total`,
+    `lsfm_samples_rendered_total`, `lsfm_render_seconds_total`, `lsfm_samples_per_second`,
+    `lsfm_job_panics_total`.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        str
+    """
+
+    return sync_detailed(
+        client=client,
+    ).parsed
+
+
+async def asyncio_detailed(
+    *,
+    client: AuthenticatedClient | Client,
+) -> Response[str]:
+    """Prometheus metrics (text format 0.0.4)
+
+     `lsfm_queue_depth`, `lsfm_jobs{status}`, `lsfm_store_bytes` (the job store's files),
+    `lsfm_jobs_deleted_total{reason="request"|"retention"}`, `lsfm_jobs_submitted_total`,
+    `lsfm_jobs_rejected_total{reason}`, `lsfm_sections_rendered_total`,
+    `lsfm_samples_rendered_total`, `lsfm_render_seconds_total`, `lsfm_samples_per_second`,
+    `lsfm_job_panics_total`.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        Response[str]
+    """
+
+    kwargs = _get_kwargs()
+
+    response = await client.get_async_httpx_client().request(**kwargs)
+
+    return _build_response(client=client, response=response)
+
+
+async def asyncio(
+    *,
+    client: AuthenticatedClient | Client,
+) -> str | None:
+    """Prometheus metrics (text format 0.0.4)
+
+     `lsfm_queue_depth`, `lsfm_jobs{status}`, `lsfm_store_bytes` (the job store's files),
+    `lsfm_jobs_deleted_total{reason="request"|"retention"}`, `lsfm_jobs_submitted_total`,
+    `lsfm_jobs_rejected_total{reason}`, `lsfm_sections_rendered_total`,
+    `lsfm_samples_rendered_total`, `lsfm_render_seconds_total`, `lsfm_samples_per_second`,
+    `lsfm_job_panics_total`.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        str
+    """
+
+    return (
+        await asyncio_detailed(
+            client=client,
+        )
+    ).parsed
