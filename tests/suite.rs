@@ -15,6 +15,7 @@ mod outputs;
 mod photophysics;
 mod physics;
 mod pivot;
+mod python_client;
 mod queue;
 mod reference_data;
 mod resume;

@@ -79,7 +79,8 @@ class EventStream:
     failed attempts in a row, `retry_s` apart (doubling, at most 10 s). HTTP errors that
     retrying cannot mend (401, 403, 404) raise `ApiError` at once; 5xx answers are retried.
 
-    `reconnects` counts the connections opened after the first.
+    `reconnects` counts the connections opened after the first, `repeats` the section
+    events a reconnection's snapshot sent again and the follower left out.
     """
 
     def __init__(
@@ -100,6 +101,7 @@ class EventStream:
         # longer than the server's keep-alive comments (every 15 s)
         self._timeout = httpx.Timeout(10.0, read=read_timeout_s)
         self.reconnects = 0
+        self.repeats = 0
         self.last_event_id: str | None = None
         self._sections: set[int] = set()
 
@@ -131,6 +133,7 @@ class EventStream:
                             if ev.name == "section":
                                 k = int(ev.data["index"])
                                 if k in self._sections:
+                                    self.repeats += 1
                                     continue
                                 self._sections.add(k)
                             yield ev
