@@ -1,8 +1,8 @@
-//! stack.ome.zarr read back with zarr-python 3 (tests/python/read_ome_zarr.py, an
-//! independent Zarr v3 reader in the venv .ci/run makes, named by `LSFM_PYTHON`): Zarr v3
-//! with OME-Zarr 0.5 metadata whose scales are the pixel size and z step, level 0 equal
-//! to the EXR sections value for value, a pyramid that keeps the mean, the label image,
-//! and the sections there as soon as each is written.
+//! stack.ome.zarr read back with zarr-python 3 and with ome-zarr-py's reader
+//! (tests/python/read_ome_zarr.py, independent readers in the venv .ci/run makes, named by
+//! `LSFM_PYTHON`): Zarr v3 with OME-Zarr 0.5 metadata whose scales are the pixel size and z
+//! step, level 0 equal to the EXR sections value for value, a pyramid that keeps the mean,
+//! the label image, and the sections there as soon as each is written.
 
 use crate::common::{exr_channel, read_json, read_le, run_python, scratch};
 use lsfm::files::DataDir;
@@ -37,7 +37,8 @@ fn job() -> Value {
     })
 }
 
-/// Runs the reader on `dir`'s store: its JSON, level 0's image (c, z, y, x) and labels.
+/// Runs the readers on `dir`'s store: zarr-python's JSON, level 0's image (c, z, y, x) and
+/// labels, after checking that ome-zarr-py reads the same.
 fn read_with_zarr_python(dir: &Path, store: &str) -> (Value, Vec<f32>, Vec<u32>) {
     let meta = run_python(
         "read_ome_zarr.py",
@@ -45,13 +46,66 @@ fn read_with_zarr_python(dir: &Path, store: &str) -> (Value, Vec<f32>, Vec<u32>)
     );
     let image = read_le(&dir.join("image.f32"), f32::from_le_bytes);
     let labels = read_le(&dir.join("labels.u32"), u32::from_le_bytes);
+    ome_zarr_py_reads_the_same(dir, &meta, &image, &labels);
     (meta, image, labels)
+}
+
+/// ome-zarr-py's reader (what napari-ome-zarr is built on) takes the store for OME-Zarr
+/// 0.5 and finds the image and its label image, with zarr-python's shapes, scales, channel
+/// names and label values, and the same level-0 values.
+fn ome_zarr_py_reads_the_same(dir: &Path, meta: &Value, image: &[f32], labels: &[u32]) {
+    let ozp = &meta["ome_zarr_py"];
+    let nodes = ozp["nodes"].as_array().expect("ome-zarr-py's nodes");
+    let has = |n: &Value, spec: &str| n["specs"].as_array().unwrap().iter().any(|s| s == spec);
+    let images: Vec<&Value> = nodes
+        .iter()
+        .filter(|n| has(n, "Multiscales") && !has(n, "Label"))
+        .collect();
+    let label_nodes: Vec<&Value> = nodes.iter().filter(|n| has(n, "Label")).collect();
+    assert_eq!((images.len(), label_nodes.len()), (1, 1), "{ozp}");
+    let (img, lab) = (images[0], label_nodes[0]);
+    assert_eq!(img["format"], json!("0.5"), "{ozp}");
+    assert_eq!(lab["format"], json!("0.5"), "{ozp}");
+    assert_eq!(img["shapes"], meta["shapes"], "{ozp}");
+    assert_eq!(lab["shapes"], meta["label_shapes"], "{ozp}");
+    let ms = &meta["ome"]["multiscales"][0];
+    let scales: Vec<Value> = ms["datasets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d["coordinateTransformations"][0]["scale"].clone())
+        .collect();
+    assert_eq!(img["scales"], json!(scales), "{ozp}");
+    assert_eq!(lab["scales"], json!(scales), "{ozp}");
+    let names: Vec<Value> = meta["ome"]["omero"]["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["label"].clone())
+        .collect();
+    assert_eq!(img["channel_names"], json!(names), "{ozp}");
+    // (the specimen's store names no colours: none there either)
+    let colours: Vec<Value> = meta["labels_ome"]["image-label"]["colors"]
+        .as_array()
+        .map(|a| a.iter().map(|c| c["label-value"].clone()).collect())
+        .unwrap_or_default();
+    assert_eq!(lab["label_values"], json!(colours), "{ozp}");
+    assert_eq!(
+        read_le(&dir.join("ome_image.f32"), f32::from_le_bytes),
+        image,
+        "ome-zarr-py's level 0"
+    );
+    assert_eq!(
+        read_le(&dir.join("ome_labels.u32"), u32::from_le_bytes),
+        labels,
+        "ome-zarr-py's labels"
+    );
 }
 
 #[test]
 #[cfg_attr(
     not(lsfm_python),
-    ignore = "needs LSFM_PYTHON: a Python with zarr>=3 and numpy (.ci/run makes the venv)"
+    ignore = "needs LSFM_PYTHON: a Python with tests/python/requirements.txt (zarr>=3, ome-zarr; .ci/run makes the venv)"
 )]
 fn the_stack_reads_back_in_zarr_python_as_sections_finish_and_equals_the_exr() {
     let dir = scratch("omezarr");
@@ -150,7 +204,7 @@ fn the_stack_reads_back_in_zarr_python_as_sections_finish_and_equals_the_exr() {
 #[test]
 #[cfg_attr(
     not(lsfm_python),
-    ignore = "needs LSFM_PYTHON: a Python with zarr>=3 and numpy (.ci/run makes the venv)"
+    ignore = "needs LSFM_PYTHON: a Python with tests/python/requirements.txt (zarr>=3, ome-zarr; .ci/run makes the venv)"
 )]
 fn the_specimen_store_holds_only_its_occupied_chunks_and_equals_the_tiffs() {
     let dir = scratch("omezarr-specimen");
