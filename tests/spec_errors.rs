@@ -175,7 +175,6 @@ fn missing_required_field_is_rejected_with_its_name() {
         ("/stack", "", "stack"),
         ("/version", "", "version"),
         ("/specimen/voxel_size_um", "specimen", "voxel_size_um"),
-        ("/sheet/thickness_um", "sheet", "thickness_um"),
         ("/objective/na", "objective", "na"),
         ("/channels/0/excitation_nm", "channels[0]", "excitation_nm"),
     ] {
@@ -183,6 +182,11 @@ fn missing_required_field_is_rejected_with_its_name() {
         remove(&mut j, pointer);
         sole_issue(&j, parent, &["missing field", field]);
     }
+    // sheet.thickness_um is required by the profile (not by a Bessel sheet): the range
+    // checks name it at its own path
+    let mut j = minimal_job();
+    remove(&mut j, "/sheet/thickness_um");
+    sole_issue(&j, "sheet.thickness_um", &["is required", "uniform"]);
 }
 
 #[test]

@@ -1,10 +1,74 @@
 //! Check C12 of docs/physics.md §12: two-sided and pivoted sheets (§17, §18). Each side
 //! of a two-sided sheet is the one-sided render from its face, both at once are their sum,
 //! and a pivoted sheet's emission in an absorbing block is the sweep integral of eq. (83)
-//! evaluated independently of the renderer's transmittance map.
+//! evaluated independently of the renderer's transmittance map. A Bessel sheet (§20)
+//! carries the power eq. (96) gives through every plane, its on-axis intensity halves at
+//! the propagation length it reports by an independent quadrature of eq. (97), and it
+//! delivers a Gaussian sheet's photons to a block that holds both.
 
 use super::checks::{prepare, render, row, CheckResult, Effort};
+use crate::physics::bessel_sheet::{BesselPupil, BESSEL_SUPPORT_LOSS};
+use crate::physics::sheet::SheetProfile;
 use serde_json::{json, Value};
+
+/// The annulus of the Bessel rows: NA 0.30–0.35 in water at 488 nm.
+const BESSEL_NA: (f64, f64) = (0.35, 0.30);
+
+/// A block of dilute EGFP 40 × 8 × 48 µm under a Bessel sheet focused at its centre, or a
+/// 2 µm Gaussian sheet of the same photons: thick enough in z for either's support.
+fn bessel_block(bessel: bool) -> Value {
+    let sheet = if bessel {
+        json!({ "profile": "bessel", "na_outer": BESSEL_NA.0, "na_inner": BESSEL_NA.1 })
+    } else {
+        json!({ "profile": "gaussian", "thickness_um": 2.0 })
+    };
+    json!({
+        "version": 1,
+        "specimen": {
+            "voxel_size_um": 0.5, "size_um": [40, 8, 48],
+            "objects": [{ "type": "box", "center_um": [0, 0, 0], "size_um": [40, 8, 48],
+                          "dye": "EGFP", "concentration_uM": 0.01 }]
+        },
+        "sheet": sheet,
+        "objective": { "na": 0.3, "magnification": 10, "pixel_pitch_um": 10.0, "pixels": [4, 4] },
+        "channels": [{ "name": "GFP", "excitation_nm": 488, "photons": 1e12 }],
+        "stack": { "z_um": [0.0] },
+        "sampling": { "samples_per_pixel": 1 }
+    })
+}
+
+/// |∫ a(s) √c e^{ikξc} dc / c|² over c = cos θ (eq. (94) at ρ = 0 with sin θ dθ = −dc):
+/// Simpson's rule on 4000 panels in c, a different variable and rule from the renderer's
+/// Gauss–Legendre in θ.
+fn on_axis_in_cos(p: &BesselPupil, xi: f64) -> f64 {
+    let (s1, s2) = (p.na_inner / p.n, p.na_outer / p.n);
+    let (centre, half) = ((s1 + s2) / 2.0, (s2 - s1) / 2.0);
+    let s_lo = (centre - 2.0 * half).max(0.0);
+    let s_hi = (centre + 2.0 * half).min(0.999);
+    let (c_hi, c_lo) = ((1.0 - s_lo * s_lo).sqrt(), (1.0 - s_hi * s_hi).sqrt());
+    let k = p.k();
+    let n = 4000;
+    let h = (c_hi - c_lo) / n as f64;
+    let (mut re, mut im) = (0.0, 0.0);
+    for i in 0..=n {
+        let c = c_lo + i as f64 * h;
+        let s = (1.0 - c * c).max(0.0).sqrt();
+        let a = (-((s - centre) / half).powi(2)).exp();
+        let m = if i == 0 || i == n {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        // √cos θ sin θ dθ = √c dc (the sin θ of eq. (94) and dθ's 1/sin θ cancel)
+        let f = m * h / 3.0 * a * c.sqrt();
+        let (ps, pc) = (k * xi * c).sin_cos();
+        re += f * pc;
+        im += f * ps;
+    }
+    re * re + im * im
+}
 
 /// An absorbing block 40 × 20 × 4 µm with EGFP beads, lit from `from`.
 fn sides_job(from: &str, spp: u32) -> Value {
@@ -159,6 +223,56 @@ pub fn check_sheets(e: Effort) -> Vec<CheckResult> {
             "uniform block μ {mu:.4} /µm, {BLOCK_L} × {} µm, voxel {VOXEL} µm; the sweep changes the emission by {:+.2} %",
             2.0 * BLOCK_Y,
             (want - 1.0) * 100.0
+        ),
+    ));
+    rows.extend(bessel_rows());
+    rows
+}
+
+/// The Bessel sheet's rows (docs/physics.md §20).
+fn bessel_rows() -> Vec<CheckResult> {
+    let mut rows = Vec::new();
+    let bp = prepare(&bessel_block(true));
+    let Some(SheetProfile::Bessel(t)) = bp.scene.channels.first().map(|c| &c.sheet.profile) else {
+        // a failing row, not a silent skip
+        rows.push(row(
+            "12 Bessel: the job's sheet is tabulated",
+            1.0,
+            0.0,
+            0.0,
+            "the scene's sheet is not a Bessel table".into(),
+        ));
+        return rows;
+    };
+    rows.push(row(
+        "12 Bessel: each plane's power / eq. (96)",
+        1.0,
+        1.0 + t.power_error,
+        2e-3,
+        "the table's largest quadrature error over its planes (ρ grid λ/(24 n s₂))".into(),
+    ));
+    let (p, l) = (t.pupil, t.propagation_fwhm_um);
+    let ratio = on_axis_in_cos(&p, l / 2.0) / on_axis_in_cos(&p, 0.0);
+    rows.push(row(
+        "12 Bessel: on-axis intensity at L/2 / at focus",
+        0.5,
+        ratio,
+        1e-3,
+        format!(
+            "L = {l:.2} µm from the table; eq. (97) by Simpson in cos θ, independently; \
+             NA {}–{}",
+            BESSEL_NA.1, BESSEL_NA.0
+        ),
+    ));
+    let (b, g) = (render(&bp, 0), render(&prepare(&bessel_block(false)), 0));
+    rows.push(row(
+        "12 Bessel: block emission / Gaussian sheet's",
+        1.0,
+        b.channels[0].emitted_photons / g.channels[0].emitted_photons,
+        BESSEL_SUPPORT_LOSS,
+        format!(
+            "every plane carries N_ph (eq. (96)); the support ±{:.1} µm leaves out at most {:.1e}",
+            t.half_support, t.support_loss
         ),
     ));
     rows

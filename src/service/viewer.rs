@@ -41,6 +41,10 @@ pub const SCENES: &[(&str, &str)] = &[
         include_str!("../../scenes/cortex-block.json"),
     ),
     (
+        "bessel-beads.json",
+        include_str!("../../scenes/bessel-beads.json"),
+    ),
+    (
         "scattering-halo.json",
         include_str!("../../scenes/scattering-halo.json"),
     ),
