@@ -32,6 +32,7 @@ mod service_zarr;
 mod sides;
 mod slab;
 mod spec_errors;
+mod spec_schema;
 mod specimen_meshes;
 mod specimen_ometiff;
 mod specimen_parse_errors;

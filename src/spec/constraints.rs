@@ -106,14 +106,20 @@ impl Checker {
                 );
             }
             SpectralValue::Table(t) => {
+                // the element at fault: the wavelength ([i][0]) or the value ([i][1])
                 for (i, p) in t.iter().enumerate() {
-                    if !(p[1].is_finite() && p[1] >= 0.0) || (i > 0 && p[0] <= t[i - 1][0]) {
-                        self.fail(
-                            format!("{path}[{i}]"),
-                            format!("needs increasing wavelengths and values ≥ 0, got {p:?}"),
-                        );
-                        return;
-                    }
+                    let at = if !p[0].is_finite() || (i > 0 && p[0] <= t[i - 1][0]) {
+                        0
+                    } else if !(p[1].is_finite() && p[1] >= 0.0) {
+                        1
+                    } else {
+                        continue;
+                    };
+                    self.fail(
+                        format!("{path}[{i}][{at}]"),
+                        format!("needs increasing wavelengths and values ≥ 0, got {p:?}"),
+                    );
+                    return;
                 }
                 if t.is_empty() {
                     self.fail(path, "needs at least one [wavelength_nm, value] point");
@@ -871,7 +877,7 @@ fn check_order(c: &mut Checker, st: &StackSpec, n: usize) {
 }
 
 /// Longest excited-state lifetime accepted, ns: fluorescence, not phosphorescence.
-const MAX_LIFETIME_NS: f64 = 1000.0;
+pub(crate) const MAX_LIFETIME_NS: f64 = 1000.0;
 
 /// `acquisition`: each dye's constants in range and for a dye the job knows, and with
 /// bleaching on, a bleaching yield for every dye the objects use (docs/jobspec.md §12.1).

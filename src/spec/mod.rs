@@ -8,10 +8,12 @@
 mod constraints;
 mod error;
 mod limits;
+mod schema;
 
 pub use constraints::{validate, MAX_LABEL};
 pub use error::{SpecError, SpecIssue};
 pub use limits::Limits;
+pub use schema::{job_spec_schemas, SCHEMAS_PATH};
 
 /// What a dye name in a job refers to: one of the job's custom dyes (matched ignoring
 /// case; they shadow the built-ins) or a built-in dye by its table name (matched by name
@@ -33,13 +35,24 @@ pub fn dye_key<S: AsRef<str>>(name: &str, custom: &[S]) -> Option<DyeKey> {
     crate::physics::dye::find_builtin(name).map(|d| DyeKey::Builtin(d.name.clone()))
 }
 
+use crate::physics::spectrum::{LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+use constraints::{
+    MAX_CHANNEL_NAME, MAX_CONCENTRATION_UM, MAX_EXPOSURE_S, MAX_LIFETIME_NS, MAX_PHOTONS,
+    MAX_POWER_W,
+};
+use schema::{bounded, pair, points, Bound::*};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// The whole acquisition.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+/// The whole acquisition (docs/jobspec.md). Beyond what this schema states, a job is
+/// refused (422, naming the field) when it breaks a rule between fields, given with each
+/// field here, or is over the server's limits: the specimen's voxels, pixels × samples per
+/// pixel × sections × channels, and the memory its build and render would take.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct JobSpec {
+    #[schemars(extend("const" = 1))]
     pub version: u32,
     #[serde(default = "default_name")]
     pub name: String,
@@ -52,8 +65,12 @@ pub struct JobSpec {
     pub objective: ObjectiveSpec,
     #[serde(default)]
     pub camera: CameraSpec,
+    #[schemars(length(min = 1))]
     pub channels: Vec<ChannelSpec>,
+    /// Exposure per section, s: required with a channel's `power_w`, with dark current,
+    /// and with an sCMOS camera's hot pixels or dark-current map.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Gt(0.0), Le(MAX_EXPOSURE_S)]))]
     pub exposure_s: Option<f64>,
     pub stack: StackSpec,
     /// What the exposures do to the dyes: saturation and photobleaching (docs/jobspec.md
@@ -66,7 +83,7 @@ pub struct JobSpec {
 }
 
 /// Ground-state saturation and photobleaching, and the per-dye constants they need.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct AcquisitionSpec {
     /// Whether each exposure bleaches the dye it excites, so that later exposures see
@@ -93,14 +110,16 @@ impl Default for AcquisitionSpec {
 }
 
 /// One dye's photophysical constants, given in the job.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct DyePhotophysicsSpec {
     /// Excited-state lifetime, ns.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Gt(0.0), Le(MAX_LIFETIME_NS)]))]
     pub lifetime_ns: Option<f64>,
     /// Molecules destroyed per excitation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Ge(0.0), Le(1.0)]))]
     pub bleaching_quantum_yield: Option<f64>,
 }
 
@@ -109,10 +128,12 @@ fn default_name() -> String {
 }
 
 /// The annotated fluorescent volume and what fills it.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SpecimenSpec {
+    #[schemars(transform = bounded([Gt(0.0)]))]
     pub voxel_size_um: f64,
+    #[schemars(transform = bounded([Gt(0.0)]))]
     pub size_um: [f64; 3],
     /// Corner of the block with the smallest coordinates; default: the block centred on 0.
     #[serde(default)]
@@ -123,13 +144,15 @@ pub struct SpecimenSpec {
 }
 
 /// The background medium (docs/physics.md §4, docs/jobspec.md §5).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MediumSpec {
     #[serde(default = "water_index")]
+    #[schemars(transform = bounded([Ge(1.0), Le(3.0)]))]
     pub refractive_index: f64,
     /// μ_a, µm⁻¹: a number, or `[[nm, value], ...]` linearly interpolated.
     #[serde(default)]
+    #[schemars(with = "AbsorptionSchema")]
     pub absorption_per_um: SpectralValue,
     /// μ_s, µm⁻¹: removes light from the sheet and from the detected rays, and with
     /// `multiple_scattering` sends it on (docs/physics.md §19).
@@ -137,6 +160,7 @@ pub struct MediumSpec {
     pub scattering_per_um: SpectralValue,
     /// Henyey–Greenstein g of the scattering, within (−1, 1).
     #[serde(default = "default_anisotropy")]
+    #[schemars(transform = bounded([Gt(-1.0), Lt(1.0)]))]
     pub anisotropy: f64,
     /// Whether scattered light goes on (multiple scattering of the sheet and of the
     /// fluorescence, docs/physics.md §19; default true) or is only removed from the
@@ -166,25 +190,40 @@ impl Default for MediumSpec {
 
 /// A constant or a tabulated function of wavelength; for `scattering_per_um` also the
 /// tissue power law of the reduced scattering coefficient.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(untagged)]
 pub enum SpectralValue {
-    Constant(f64),
-    Table(Vec<[f64; 2]>),
+    Constant(#[schemars(transform = bounded([Ge(0.0)]))] f64),
+    /// `[[nm, value], ...]`, wavelengths increasing.
+    Table(#[schemars(transform = points(1, [Ge(0.0)]))] Vec<[f64; 2]>),
     Reduced(ReducedScattering),
+}
+
+/// The schema of `absorption_per_um`: a [`SpectralValue`] without the power law, which is
+/// for scattering only.
+#[derive(JsonSchema)]
+#[schemars(untagged)]
+#[allow(dead_code)]
+enum AbsorptionSchema {
+    Constant(#[schemars(transform = bounded([Ge(0.0)]))] f64),
+    /// `[[nm, value], ...]`, wavelengths increasing.
+    Table(#[schemars(transform = points(1, [Ge(0.0)]))] Vec<[f64; 2]>),
 }
 
 /// μ_s′(λ) = a (λ / λ_ref)^−b, the power law tissue optics fits to the reduced scattering
 /// coefficient; μ_s = μ_s′ / (1 − g) with the medium's g (docs/physics.md §4, eq. (9a)).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ReducedScattering {
     /// μ_s′ at `ref_nm`, µm⁻¹.
+    #[schemars(transform = bounded([Ge(0.0)]))]
     pub a_per_um: f64,
     /// The power, ≥ 0 (about 1–2 for tissues).
+    #[schemars(transform = bounded([Ge(0.0), Le(5.0)]))]
     pub b: f64,
     /// The reference wavelength, nm (default 500).
     #[serde(default = "default_reference_nm")]
+    #[schemars(transform = bounded([Ge(LAMBDA_MIN_NM), Le(LAMBDA_MAX_NM)]))]
     pub ref_nm: f64,
 }
 
@@ -199,32 +238,47 @@ impl Default for SpectralValue {
 }
 
 /// A procedural object of the specimen.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObjectSpec {
     Box {
         center_um: [f64; 3],
+        #[schemars(transform = bounded([Gt(0.0)]))]
         size_um: [f64; 3],
+        /// A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the
+        /// job's `dyes`, matched ignoring case.
         dye: String,
+        #[schemars(transform = bounded([Ge(0.0), Le(MAX_CONCENTRATION_UM)]))]
         #[serde(rename = "concentration_uM")]
         concentration_um: f64,
+        #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
     },
     Sphere {
         center_um: [f64; 3],
+        #[schemars(transform = bounded([Gt(0.0)]))]
         radius_um: f64,
+        /// A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the
+        /// job's `dyes`, matched ignoring case.
         dye: String,
+        #[schemars(transform = bounded([Ge(0.0), Le(MAX_CONCENTRATION_UM)]))]
         #[serde(rename = "concentration_uM")]
         concentration_um: f64,
+        #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
     },
     /// Sub-resolution beads at uniform random positions in the block (or in `region_um`).
     Beads {
+        #[schemars(transform = bounded([Le(10_000_000.0)]))]
         count: u32,
+        #[schemars(transform = bounded([Gt(0.0)]))]
         radius_um: f64,
+        /// A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the
+        /// job's `dyes`, matched ignoring case.
         dye: String,
+        #[schemars(transform = bounded([Ge(0.0), Le(MAX_CONCENTRATION_UM)]))]
         #[serde(rename = "concentration_uM")]
         concentration_um: f64,
         #[serde(default)]
@@ -235,6 +289,7 @@ pub enum ObjectSpec {
         /// Explicit positions instead of random ones (then `count` must match their number).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         positions_um: Option<Vec<[f64; 3]>>,
+        #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
     },
@@ -242,10 +297,15 @@ pub enum ObjectSpec {
     #[serde(alias = "plane")]
     Layer {
         z_um: f64,
+        #[schemars(transform = bounded([Gt(0.0)]))]
         thickness_um: f64,
+        /// A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the
+        /// job's `dyes`, matched ignoring case.
         dye: String,
+        #[schemars(transform = bounded([Ge(0.0), Le(MAX_CONCENTRATION_UM)]))]
         #[serde(rename = "concentration_uM")]
         concentration_um: f64,
+        #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
     },
@@ -259,13 +319,19 @@ pub enum ObjectSpec {
         /// Rotations about x, then y, then z (fixed axes), degrees.
         #[serde(default)]
         rotation_deg: [f64; 3],
+        #[schemars(transform = bounded([Gt(0.0)]))]
         #[serde(default = "unit_scale")]
         scale: f64,
+        /// A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the
+        /// job's `dyes`, matched ignoring case.
         dye: String,
+        #[schemars(transform = bounded([Ge(0.0), Le(MAX_CONCENTRATION_UM)]))]
         #[serde(rename = "concentration_uM")]
         concentration_um: f64,
+        #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
+        #[schemars(length(min = 1))]
         #[serde(default = "all_compartments")]
         compartments: Vec<Compartment>,
         #[serde(default)]
@@ -287,6 +353,7 @@ pub enum ObjectSpec {
         placement_csv: Option<String>,
         /// Neurons placed at random (files used in turn); default: one per file.
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schemars(transform = bounded([Ge(1.0), Le(1_000_000.0)]))]
         count: Option<u32>,
         /// Where somata are placed, `[[min], [max]]`; default: the block.
         #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -294,18 +361,25 @@ pub enum ObjectSpec {
         #[serde(default)]
         orientation: Orientation,
         /// Fraction of the neurons that carry a dye (sparse labelling).
+        #[schemars(transform = bounded([Ge(0.0), Le(1.0)]))]
         #[serde(default = "unit_scale")]
         labelled_fraction: f64,
         /// Each labelled neuron draws one of these from the seed.
+        /// Built-in dyes or the job's `dyes`, as for `dye`.
+        #[schemars(length(min = 1))]
         dyes: Vec<String>,
+        #[schemars(transform = bounded([Ge(0.0), Le(MAX_CONCENTRATION_UM)]))]
         #[serde(rename = "concentration_uM")]
         concentration_um: f64,
+        #[schemars(transform = bounded([Gt(0.0)]))]
         #[serde(default = "unit_scale")]
         scale: f64,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         seed: Option<u64>,
+        #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
+        #[schemars(length(min = 1))]
         #[serde(default = "all_compartments")]
         compartments: Vec<Compartment>,
         #[serde(default)]
@@ -315,26 +389,36 @@ pub enum ObjectSpec {
     },
     /// Synthetic neurons (soma, dendritic trees, an axon) generated from the seed.
     ProceduralNeurons {
+        #[schemars(transform = bounded([Ge(1.0), Le(1_000_000.0)]))]
         count: u32,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         region_um: Option<[[f64; 3]; 2]>,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         seed: Option<u64>,
+        #[schemars(transform = bounded([Ge(0.0), Le(1.0)]))]
         #[serde(default = "unit_scale")]
         labelled_fraction: f64,
+        /// Built-in dyes or the job's `dyes`, as for `dye`.
+        #[schemars(length(min = 1))]
         dyes: Vec<String>,
+        #[schemars(transform = bounded([Ge(0.0), Le(MAX_CONCENTRATION_UM)]))]
         #[serde(rename = "concentration_uM")]
         concentration_um: f64,
+        #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
+        #[schemars(length(min = 1))]
         #[serde(default = "all_compartments")]
         compartments: Vec<Compartment>,
         #[serde(default = "default_soma_radius")]
+        #[schemars(transform = bounded([Ge(0.5), Le(50.0)]))]
         soma_radius_um: f64,
         /// Reach of the basal dendrites from the soma.
         #[serde(default = "default_arbor_radius")]
+        #[schemars(transform = bounded([Ge(5.0), Le(2000.0)]))]
         arbor_radius_um: f64,
         #[serde(default = "default_axon_length")]
+        #[schemars(transform = bounded([Ge(0.0), Le(5000.0)]))]
         axon_length_um: f64,
         #[serde(default)]
         orientation: Orientation,
@@ -346,11 +430,16 @@ pub enum ObjectSpec {
         position_um: [f64; 3],
         #[serde(default)]
         rotation_deg: [f64; 3],
+        #[schemars(transform = bounded([Gt(0.0)]))]
         #[serde(default = "unit_scale")]
         scale: f64,
+        /// A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the
+        /// job's `dyes`, matched ignoring case.
         dye: String,
+        #[schemars(transform = bounded([Ge(0.0), Le(MAX_CONCENTRATION_UM)]))]
         #[serde(rename = "concentration_uM")]
         concentration_um: f64,
+        #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
     },
@@ -362,19 +451,25 @@ pub enum ObjectSpec {
         /// For raw files: the JSON header; default: `file` + ".json".
         #[serde(default, skip_serializing_if = "Option::is_none")]
         header: Option<String>,
+        #[schemars(transform = bounded([Gt(0.0)]))]
         voxel_size_um: [f64; 3],
         /// Corner of the volume's first voxel; default: the volume centred on 0.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         position_um: Option<[f64; 3]>,
         /// Relative intensity per unit of sample value (e.g. 1/255 for 8-bit data).
+        #[schemars(transform = bounded([Gt(0.0)]))]
         #[serde(default = "unit_scale")]
         scale: f64,
         #[serde(default)]
         threshold: f64,
+        /// A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the
+        /// job's `dyes`, matched ignoring case.
         dye: String,
         /// Concentration at relative intensity 1, µM.
+        #[schemars(transform = bounded([Ge(0.0), Le(MAX_CONCENTRATION_UM)]))]
         #[serde(rename = "concentration_uM")]
         concentration_um: f64,
+        #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
         /// A volume of the same shape whose integer values are the labels (0 = `label`).
@@ -384,7 +479,7 @@ pub enum ObjectSpec {
 }
 
 /// SWC structure types a neuron object includes.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Compartment {
     Soma,
@@ -402,7 +497,7 @@ fn all_compartments() -> Vec<Compartment> {
 
 /// What a negative SWC radius means: an error (the default), or its absolute value (some
 /// archived NeuroMorpho.Org reconstructions carry a stray sign). Zero radii: [`ZeroRadii`].
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum NegativeRadii {
     #[default]
@@ -414,7 +509,7 @@ pub enum NegativeRadii {
 /// default; `"refuse"` is accepted for it), or half the specimen's voxel edge, in µm after
 /// `scale` (`"min_voxel"`), with a warning naming the file and the number of points. A soma
 /// given by several points (an outline, or a stack) needs no radii: MorphIO writes 0 there.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ZeroRadii {
     #[default]
@@ -425,7 +520,7 @@ pub enum ZeroRadii {
 
 /// How placed neurons are turned: `random` (uniform over all rotations) or `upright`
 /// (about the y axis only, keeping the file's +y, the pia side in NeuroMorpho.Org files).
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Orientation {
     #[default]
@@ -545,22 +640,25 @@ impl ObjectSpec {
 }
 
 /// A custom dye defined in the job.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct DyeSpec {
     pub name: String,
     /// ε at the excitation peak, M⁻¹ cm⁻¹.
+    #[schemars(transform = bounded([Gt(0.0)]))]
     pub extinction_coefficient: f64,
+    #[schemars(transform = bounded([Gt(0.0), Le(1.0)]))]
     pub quantum_yield: f64,
     pub excitation: SpectrumSource,
     pub emission: SpectrumSource,
 }
 
 /// Spectrum points inline, or a two-column CSV file (`wavelength_nm,value`).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(untagged)]
 pub enum SpectrumSource {
-    Points(Vec<[f64; 2]>),
+    /// `[[nm, value], ...]`, wavelengths increasing, not zero everywhere on 350–800 nm.
+    Points(#[schemars(transform = points(2, [Ge(0.0)]))] Vec<[f64; 2]>),
     Csv {
         /// Path relative to the job's data directory.
         csv: String,
@@ -568,15 +666,17 @@ pub enum SpectrumSource {
 }
 
 /// The light sheet (docs/physics.md §5, docs/jobspec.md §8).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SheetSpec {
     #[serde(default)]
     pub profile: SheetProfileSpec,
     /// Uniform: slab thickness T; Gaussian: FWHM at the waist.
+    #[schemars(transform = bounded([Gt(0.0)]))]
     pub thickness_um: f64,
     /// Height H along y; default: the specimen's size along y.
     #[serde(default)]
+    #[schemars(transform = bounded([Gt(0.0)]))]
     pub height_um: Option<f64>,
     /// Centre of the sheet along y; default: the specimen's centre.
     #[serde(default)]
@@ -593,14 +693,16 @@ pub struct SheetSpec {
     /// `"fusion": "contrast"` only: the scale σ₁ of the local-contrast weight, pixels
     /// (default 2; eq. (82)).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Ge(0.5), Le(64.0)]))]
     pub fusion_sigma_px: Option<f64>,
     /// Pivot scanning: the half-angle, degrees, over which the sheet's direction is swept
     /// in the xy plane during the exposure (docs/physics.md §18); none: no sweep.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Gt(0.0), Lt(90.0)]))]
     pub pivot_deg: Option<f64>,
 }
 
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum SheetProfileSpec {
     #[default]
@@ -609,7 +711,7 @@ pub enum SheetProfileSpec {
 }
 
 /// The side the sheet enters from; it then travels along the opposite direction.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 pub enum SheetFrom {
     #[default]
     #[serde(rename = "-x")]
@@ -622,7 +724,7 @@ pub enum SheetFrom {
 }
 
 /// How a two-sided sheet's two sides make one image (docs/physics.md §17).
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum FusionSpec {
     /// Both sides lit at once: one exposure.
@@ -636,15 +738,21 @@ pub enum FusionSpec {
 }
 
 /// The detection objective and camera geometry (docs/physics.md §7, docs/jobspec.md §9).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectiveSpec {
+    /// Numerical aperture: below `immersion_index`.
+    #[schemars(transform = bounded([Gt(0.0)]))]
     pub na: f64,
     #[serde(default = "water_index")]
+    #[schemars(transform = bounded([Ge(1.0), Le(3.0)]))]
     pub immersion_index: f64,
+    #[schemars(transform = bounded([Gt(0.0)]))]
     pub magnification: f64,
+    #[schemars(transform = bounded([Gt(0.0)]))]
     pub pixel_pitch_um: f64,
     /// Sensor width × height in pixels.
+    #[schemars(transform = bounded([Ge(1.0), Le(Limits::service().max_pixels_per_axis as f64)]))]
     pub pixels: [u32; 2],
     #[serde(default)]
     pub side: ObjectiveSide,
@@ -660,7 +768,7 @@ pub struct ObjectiveSpec {
 }
 
 /// `objective.psf`.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum PsfSpec {
     #[default]
@@ -669,7 +777,7 @@ pub enum PsfSpec {
     Vectorial,
 }
 
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 pub enum ObjectiveSide {
     #[default]
     #[serde(rename = "+z")]
@@ -680,7 +788,7 @@ pub enum ObjectiveSide {
 
 /// Camera properties beyond the geometry: quantum efficiency, the sensor model and its
 /// noise parameters.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
     #[serde(default)]
@@ -707,7 +815,7 @@ impl CameraSpec {
 }
 
 /// The camera's sensor (docs/physics.md §8).
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum CameraModelSpec {
     /// Expected photoelectrons, no counts.
@@ -722,24 +830,29 @@ pub enum CameraModelSpec {
 
 /// An sCMOS camera's fixed pattern, drawn once per camera from `seed` (not the job's seed:
 /// the same camera gives the same maps in every job).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PixelMapsSpec {
     #[serde(default)]
     pub seed: u64,
     /// Standard deviation of the pixels' offsets around `offset_adu`.
     #[serde(default = "default_offset_spread")]
+    #[schemars(transform = bounded([Ge(0.0)]))]
     pub offset_spread_adu: f64,
     /// Relative standard deviation of the pixels' gains around `gain_adu_per_e`.
     #[serde(default = "default_gain_spread")]
+    #[schemars(transform = bounded([Ge(0.0), Le(1.0)]))]
     pub gain_spread: f64,
     /// Standard deviation of the pixels' read noise around `read_noise_e` (log-normal).
     #[serde(default = "default_read_spread")]
+    #[schemars(transform = bounded([Ge(0.0)]))]
     pub read_noise_spread_e: f64,
     /// Fraction of hot pixels, and the extra dark current each has.
     #[serde(default)]
+    #[schemars(transform = bounded([Ge(0.0), Le(1.0)]))]
     pub hot_pixel_fraction: f64,
     #[serde(default)]
+    #[schemars(transform = bounded([Ge(0.0)]))]
     pub hot_pixel_dark_e_per_s: f64,
     /// A measured camera's maps, each a sensor-sized image (TIFF, or raw with a JSON
     /// header as for volumes): offsets in ADU, gains in ADU/e⁻, read noise in e⁻ rms,
@@ -782,40 +895,49 @@ fn default_read_spread() -> f64 {
 }
 
 /// A curve over wavelength in 0..1: ideal (1 everywhere), inline points, or a CSV file.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(rename_all = "snake_case")]
 pub enum CurveSpec {
     #[default]
     Ideal,
-    Tabulated(Vec<[f64; 2]>),
+    /// `[[nm, value], ...]`, wavelengths increasing, values within 0–1.
+    Tabulated(#[schemars(transform = points(2, [Ge(0.0), Le(1.0)]))] Vec<[f64; 2]>),
     Csv(String),
 }
 
 /// sCMOS/CCD noise: shot noise always; read, dark, gain, offset and bit depth as given.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct NoiseSpec {
     #[serde(default = "default_read_noise")]
+    #[schemars(transform = bounded([Ge(0.0)]))]
     pub read_noise_e: f64,
     #[serde(default)]
+    #[schemars(transform = bounded([Ge(0.0)]))]
     pub dark_current_e_per_s: f64,
     #[serde(default = "one")]
+    #[schemars(transform = bounded([Gt(0.0), Le(1e6)]))]
     pub gain_adu_per_e: f64,
     #[serde(default = "default_offset")]
+    #[schemars(transform = bounded([Ge(0.0)]))]
     pub offset_adu: f64,
     #[serde(default = "default_bits")]
+    #[schemars(transform = bounded([Ge(8.0), Le(32.0)]))]
     pub bit_depth: u32,
     /// Seed of the noise; default: the job's seed.
     #[serde(default)]
     pub seed: Option<u64>,
     /// Electrons a pixel holds before it saturates; default: no limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Gt(0.0), Le(1e9)]))]
     pub full_well_e: Option<f64>,
     /// EMCCD only: the mean gain of the electron-multiplying register (default 300).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Ge(1.0), Le(10_000.0)]))]
     pub em_gain: Option<f64>,
     /// EMCCD only: clock-induced charge, electrons per pixel and frame (default 0.005).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Ge(0.0), Le(10.0)]))]
     pub clock_induced_charge_e: Option<f64>,
     /// sCMOS only: the per-pixel maps (default: drawn with the default spreads).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -860,39 +982,52 @@ fn default_bits() -> u32 {
 }
 
 /// One detection channel: an excitation line, its power and an emission filter.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ChannelSpec {
+    /// Unique among the channels: printable ASCII without slashes or surrounding spaces,
+    /// and not `label`, `counts.…` or a name ending in `.from_minus_x`, `.from_plus_x`,
+    /// `.ballistic`, `.scattered_excitation` or `.scattered_emission` (the EXR's other
+    /// layers).
+    #[schemars(length(min = 1, max = MAX_CHANNEL_NAME))]
     pub name: String,
+    #[schemars(transform = bounded([Ge(LAMBDA_MIN_NM), Le(LAMBDA_MAX_NM)]))]
     pub excitation_nm: f64,
+    /// Laser power, W, with `exposure_s`; give either this or `photons`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Gt(0.0), Le(MAX_POWER_W)]))]
     pub power_w: Option<f64>,
     /// Total photons of the sheet over the exposure (instead of `power_w`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Gt(0.0), Le(MAX_PHOTONS)]))]
     pub photons: Option<f64>,
     #[serde(default)]
     pub filter: FilterSpec,
 }
 
 /// Emission filter transmission.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(rename_all = "snake_case")]
 pub enum FilterSpec {
     #[default]
     None,
     /// `[centre, width]`, ideal edges.
-    BandpassNm([f64; 2]),
+    BandpassNm(
+        #[schemars(transform = pair([Ge(LAMBDA_MIN_NM), Le(LAMBDA_MAX_NM)], [Gt(0.0)]))] [f64; 2],
+    ),
     /// Transmits λ ≥ edge.
-    LongpassNm(f64),
+    LongpassNm(#[schemars(transform = bounded([Ge(LAMBDA_MIN_NM), Le(LAMBDA_MAX_NM)]))] f64),
     /// Transmits λ ≤ edge.
-    ShortpassNm(f64),
-    Tabulated(Vec<[f64; 2]>),
+    ShortpassNm(#[schemars(transform = bounded([Ge(LAMBDA_MIN_NM), Le(LAMBDA_MAX_NM)]))] f64),
+    /// `[[nm, transmission], ...]`, wavelengths increasing, values within 0–1.
+    Tabulated(#[schemars(transform = points(2, [Ge(0.0), Le(1.0)]))] Vec<[f64; 2]>),
     /// A two-column CSV, path relative to the job's data directory.
     Csv(String),
 }
 
-/// The z of the sheet (and focal plane) of each section.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+/// The z of the sheet (and focal plane) of each section: either `z_um`, or `start_um` and
+/// `count` (with `step_um` when `count` > 1).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct StackSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -900,23 +1035,26 @@ pub struct StackSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step_um: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Ge(1.0), Le(Limits::service().max_sections as f64)]))]
     pub count: Option<u32>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(length(min = 1, max = Limits::service().max_sections))]
     pub z_um: Option<Vec<f64>>,
     /// The order the sections are acquired in (default ascending index).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub order: Option<StackOrderSpec>,
 }
 
-/// `stack.order`: `"ascending"`, `"descending"`, or every section index once, in order.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+/// `stack.order`: `"ascending"`, `"descending"`, or every section index once, in order
+/// (each index below the number of sections).
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(untagged)]
 pub enum StackOrderSpec {
     Named(StackOrderName),
     List(Vec<u32>),
 }
 
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum StackOrderName {
     Ascending,
@@ -946,10 +1084,11 @@ impl StackSpec {
     }
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SamplingSpec {
     /// The most samples a pixel takes (all of them without a target noise).
+    #[schemars(transform = bounded([Ge(1.0), Le((1u32 << 20) as f64)]))]
     pub samples_per_pixel: u32,
     /// Where the camera samples' random numbers come from (docs/jobspec.md §13).
     #[serde(default)]
@@ -957,10 +1096,12 @@ pub struct SamplingSpec {
     /// Adaptive sampling: each tile stops once its estimated relative noise is at most
     /// this (0 < x < 1), within `samples_per_pixel`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Gt(0.0), Lt(1.0)]))]
     pub target_relative_noise: Option<f64>,
     /// Sheet photons traced per exposure, channel and side for the multiple-scattering
     /// pass (docs/physics.md §19), where the medium scatters.
     #[serde(default = "default_scattering_photons")]
+    #[schemars(transform = bounded([Ge(1000.0), Le(1e9)]))]
     pub scattering_photons: u64,
 }
 
@@ -971,7 +1112,7 @@ fn default_scattering_photons() -> u64 {
 /// The camera samples' random numbers: `"independent"` (a hash per dimension, the output of
 /// jobs before samplers existed) or `"sobol"` (Owen-scrambled Sobol points per dimension
 /// group, docs/physics.md §10.1).
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum SamplerSpec {
     Independent,
@@ -979,7 +1120,7 @@ pub enum SamplerSpec {
     Sobol,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OutputsSpec {
     #[serde(default = "yes")]
