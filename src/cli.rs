@@ -156,6 +156,9 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print the service's OpenAPI document (api/openapi.yaml) with the job spec's schemas
+    /// generated from the code: `lsfm openapi > api/openapi.yaml` regenerates the file.
+    Openapi,
     /// Run the HTTP render service (queue, workers, durable job store under --data).
     Serve(ServeArgs),
     /// Render sections from the shared queue (`lsfm serve --queue`) until stopped: each
@@ -557,6 +560,13 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             } else {
                 print!("{}", crate::commands::bench_transport::text(&v));
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Openapi => {
+            print!(
+                "{}",
+                crate::service::openapi::document(crate::service::openapi::COMMITTED)?
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Dyes { json } => {

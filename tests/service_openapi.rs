@@ -1,4 +1,6 @@
-//! api/openapi.yaml and the router's route table must list the same routes.
+//! api/openapi.yaml and the router's route table must list the same routes, and the
+//! committed document must be what `lsfm openapi` generates (its job-spec schemas from the
+//! Rust types).
 
 use lsfm::service::routes::ROUTES;
 use std::collections::BTreeSet;
@@ -69,4 +71,26 @@ fn the_route_parser_sees_a_drifted_file() {
         .map(|(m, p)| (m.to_string(), p.to_string()))
         .collect();
     assert_eq!(got, want);
+}
+
+#[test]
+fn the_committed_document_is_what_the_code_generates() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/api/openapi.yaml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let generated = lsfm::service::openapi::document(&text).expect("the markers are there");
+    if generated != text {
+        let line = text
+            .lines()
+            .zip(generated.lines())
+            .position(|(a, b)| a != b)
+            .map_or(text.lines().count().min(generated.lines().count()), |i| i)
+            + 1;
+        panic!(
+            "api/openapi.yaml is not what the spec types generate (first difference at line \
+             {line}); regenerate it with `cargo run -- openapi > api/openapi.yaml`"
+        );
+    }
+    // the generated block holds the job spec, referred to by the request body
+    assert!(text.contains("\n    JobSpec:\n"), "JobSpec is generated");
+    assert!(text.contains("$ref: '#/components/schemas/JobSpec'"));
 }

@@ -12,6 +12,7 @@
 //! [`error`] (`ApiError` → status + JSON), [`jobs`] (table, queue, state changes, events),
 //! [`events`] (event payloads), [`sse`] (event streams), [`record`] (status record), [`store`] (durable folders),
 //! [`worker`] (render workers), [`stack`] (tar streaming), [`metrics`] (Prometheus text),
+//! [`openapi`] (api/openapi.yaml with the job spec's schemas generated: `lsfm openapi`),
 //! [`retention`] (deleting finished jobs: on request and by the retention policy),
 //! [`zarr_http`] (a job's OME-Zarr as a static store), [`section_pixels`] (one section's
 //! plane as raw samples), [`viewer`] (the browser page at `/`, embedded).
@@ -23,6 +24,7 @@ pub mod events;
 pub mod group_commit;
 pub mod jobs;
 pub mod metrics;
+pub mod openapi;
 pub mod record;
 pub mod remote;
 pub mod request_body;

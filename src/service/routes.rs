@@ -180,9 +180,14 @@ async fn list_jobs(
                 })?)
             }
             "limit" => {
-                limit = v.parse().ok().filter(|&n: &usize| n > 0).ok_or_else(|| {
-                    ApiError::bad_field("limit", format!("must be a positive integer, got {v:?}"))
-                })?
+                // 1 to 2⁶⁴ − 1, as api/openapi.yaml says, on any platform
+                let n = v.parse().ok().filter(|&n: &u64| n > 0).ok_or_else(|| {
+                    ApiError::bad_field(
+                        "limit",
+                        format!("must be an integer within 1–{}, got {v:?}", u64::MAX),
+                    )
+                })?;
+                limit = usize::try_from(n).unwrap_or(usize::MAX)
             }
             other => {
                 return Err(ApiError::bad_field(
