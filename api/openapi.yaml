@@ -39,6 +39,24 @@ paths:
           application/json:
             schema:
               $ref: '#/components/schemas/JobSpec'
+            examples:
+              beads:
+                summary: A tiny job (16 × 16 pixels, two sections), rendered in well under a second
+                value:
+                  version: 1
+                  name: beads
+                  seed: 1
+                  specimen:
+                    voxel_size_um: 1.0
+                    size_um: [20, 20, 10]
+                    objects:
+                      - { type: sphere, center_um: [0, 0, 0], radius_um: 4, dye: EGFP, concentration_uM: 2.0 }
+                  sheet: { thickness_um: 3.0 }
+                  objective: { na: 0.5, magnification: 20, pixel_pitch_um: 6.5, pixels: [16, 16] }
+                  channels:
+                    - { name: GFP, excitation_nm: 488, photons: 1.0e+12, filter: { bandpass_nm: [525, 50] } }
+                  stack: { start_um: -1.0, step_um: 2.0, count: 2 }
+                  sampling: { samples_per_pixel: 2 }
       responses:
         '202':
           description: Queued.
@@ -80,10 +98,6 @@ paths:
             getEvents:
               operationId: getEvents
               parameters: { id: '$response.body#/id' }
-            getZarrKey:
-              operationId: getZarrKey
-              parameters: { id: '$response.body#/id', path: zarr.json }
-              description: The root of its OME-Zarr store.
         '400': { $ref: '#/components/responses/BadRequest' }
         '401': { $ref: '#/components/responses/Unauthorized' }
         '403': { $ref: '#/components/responses/Forbidden' }
@@ -362,7 +376,8 @@ paths:
       summary: One object of the job's OME-Zarr store, as a static Zarr v3 store
       description: |
         Open `…/v1/jobs/{id}/zarr` with zarr-python, napari-ome-zarr, vizarr or Neuroglancer
-        while the job runs: a chunk of a section not rendered yet is 404, which Zarr readers
+        while the job runs. The store exists once the job has started rendering (before,
+        even `zarr.json` is 404); a chunk of a section not rendered yet is 404, which Zarr readers
         read as the fill value. Supports one byte range (`Range: bytes=a-b`, `a-`, `-n`),
         a strong ETag (`If-None-Match` gives 304), and CORS headers for the origins given
         by `lsfm serve --cors-origin` (none by default).
@@ -400,10 +415,16 @@ paths:
         the stream ends.
       responses:
         '200':
-          description: The event stream.
+          description: The event stream (keep-alive comments between events).
           content:
             text/event-stream:
-              schema: { type: string }
+              schema:
+                description: One event (OpenAPI 3.1 describes an event stream by its events); `data` is the event's JSON object.
+                type: object
+                required: [event, data]
+                properties:
+                  event: { type: string, enum: [progress, section, done, failed, cancelled] }
+                  data: { type: string, contentMediaType: application/json }
         '401': { $ref: '#/components/responses/Unauthorized' }
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }

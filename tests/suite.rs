@@ -25,6 +25,7 @@ mod service_api;
 mod service_errors;
 mod service_openapi;
 mod service_restart;
+mod service_schemathesis;
 mod service_security;
 mod service_store;
 mod service_warnings;
