@@ -658,8 +658,6 @@ components:
         version:
           type: "integer"
           const: 1
-          minimum: 0
-          maximum: 4294967295
         name:
           type: "string"
           default: "job"
@@ -691,13 +689,13 @@ components:
         exposure_s:
           type: ["number", "null"]
           maximum: 86400.0
-          description: "Exposure per section, s: required with a channel's `power_w`, with dark current,\nand with an sCMOS camera's hot pixels or dark-current map."
+          description: "Exposure per section, s: required with a channel's `power_w`, with dark current, and with an sCMOS camera's hot pixels or dark-current map."
           exclusiveMinimum: 0.0
         stack:
           $ref: "#/components/schemas/StackSpec"
         acquisition:
           $ref: "#/components/schemas/AcquisitionSpec"
-          description: "What the exposures do to the dyes: saturation and photobleaching (docs/jobspec.md\n§12.1, docs/physics.md §15)."
+          description: "What the exposures do to the dyes: saturation and photobleaching (docs/jobspec.md §12.1, docs/physics.md §15)."
           default:
             bleaching: false
             saturation: true
@@ -712,7 +710,7 @@ components:
             ome_tiff: true
             ome_zarr: true
       required: ["version", "specimen", "sheet", "objective", "channels", "stack", "sampling"]
-      description: "The whole acquisition (docs/jobspec.md). Beyond what this schema states, a job is\nrefused (422, naming the field) when it breaks a rule between fields, given with each\nfield here, or is over the server's limits: the specimen's voxels, pixels × samples per\npixel × sections × channels, and the memory its build and render would take."
+      description: "The whole acquisition (docs/jobspec.md). Beyond what this schema states, a job is refused (422, naming the field) when it breaks a rule between fields, given with each field here, or is over the server's limits: the specimen's voxels, pixels × samples per pixel × sections × channels, and the memory its build and render would take."
     SpecimenSpec:
       type: "object"
       additionalProperties: false
@@ -759,12 +757,12 @@ components:
           default: 1.33
           minimum: 1.0
         absorption_per_um:
-          $ref: "#/components/schemas/AbsorptionSchema"
+          $ref: "#/components/schemas/AbsorptionValue"
           description: "μ_a, µm⁻¹: a number, or `[[nm, value], ...]` linearly interpolated."
           default: 0.0
         scattering_per_um:
           $ref: "#/components/schemas/SpectralValue"
-          description: "μ_s, µm⁻¹: removes light from the sheet and from the detected rays, and with\n`multiple_scattering` sends it on (docs/physics.md §19)."
+          description: "μ_s, µm⁻¹: removes light from the sheet and from the detected rays, and with `multiple_scattering` sends it on (docs/physics.md §19)."
           default: 0.0
         anisotropy:
           type: "number"
@@ -774,10 +772,10 @@ components:
           exclusiveMinimum: -1.0
         multiple_scattering:
           type: "boolean"
-          description: "Whether scattered light goes on (multiple scattering of the sheet and of the\nfluorescence, docs/physics.md §19; default true) or is only removed from the\nballistic paths (Beer–Lambert, the model of Abdellah et al. 2015)."
+          description: "Whether scattered light goes on (multiple scattering of the sheet and of the fluorescence, docs/physics.md §19; default true) or is only removed from the ballistic paths (Beer–Lambert, the model of Abdellah et al. 2015)."
           default: true
       description: "The background medium (docs/physics.md §4, docs/jobspec.md §5)."
-    AbsorptionSchema:
+    AbsorptionValue:
       anyOf:
         - type: "number"
           minimum: 0.0
@@ -793,7 +791,7 @@ components:
             items: false
           description: "`[[nm, value], ...]`, wavelengths increasing."
           minItems: 1
-      description: "The schema of `absorption_per_um`: a [`SpectralValue`] without the power law, which is\nfor scattering only."
+      description: "The schema of `absorption_per_um`: a [`SpectralValue`] without the power law, which is for scattering only."
     SpectralValue:
       anyOf:
         - type: "number"
@@ -811,7 +809,7 @@ components:
           description: "`[[nm, value], ...]`, wavelengths increasing."
           minItems: 1
         - $ref: "#/components/schemas/ReducedScattering"
-      description: "A constant or a tabulated function of wavelength; for `scattering_per_um` also the\ntissue power law of the reduced scattering coefficient."
+      description: "A constant or a tabulated function of wavelength; for `scattering_per_um` also the tissue power law of the reduced scattering coefficient."
     ReducedScattering:
       type: "object"
       additionalProperties: false
@@ -832,7 +830,7 @@ components:
           default: 500.0
           minimum: 350.0
       required: ["a_per_um", "b"]
-      description: "μ_s′(λ) = a (λ / λ_ref)^−b, the power law tissue optics fits to the reduced scattering\ncoefficient; μ_s = μ_s′ / (1 − g) with the medium's g (docs/physics.md §4, eq. (9a))."
+      description: "μ_s′(λ) = a (λ / λ_ref)^−b, the power law tissue optics fits to the reduced scattering coefficient; μ_s = μ_s′ / (1 − g) with the medium's g (docs/physics.md §4, eq. (9a))."
     ObjectSpec:
       oneOf:
         - type: "object"
@@ -856,7 +854,7 @@ components:
               maxItems: 3
             dye:
               type: "string"
-              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the\njob's `dyes`, matched ignoring case."
+              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the job's `dyes`, matched ignoring case."
             concentration_uM:
               type: "number"
               maximum: 1000000.0
@@ -884,7 +882,7 @@ components:
               exclusiveMinimum: 0.0
             dye:
               type: "string"
-              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the\njob's `dyes`, matched ignoring case."
+              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the job's `dyes`, matched ignoring case."
             concentration_uM:
               type: "number"
               maximum: 1000000.0
@@ -910,7 +908,7 @@ components:
               exclusiveMinimum: 0.0
             dye:
               type: "string"
-              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the\njob's `dyes`, matched ignoring case."
+              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the job's `dyes`, matched ignoring case."
             concentration_uM:
               type: "number"
               maximum: 1000000.0
@@ -961,7 +959,7 @@ components:
               exclusiveMinimum: 0.0
             dye:
               type: "string"
-              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the\njob's `dyes`, matched ignoring case."
+              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the job's `dyes`, matched ignoring case."
             concentration_uM:
               type: "number"
               maximum: 1000000.0
@@ -1003,7 +1001,7 @@ components:
               default: 1.0
             dye:
               type: "string"
-              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the\njob's `dyes`, matched ignoring case."
+              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the job's `dyes`, matched ignoring case."
             concentration_uM:
               type: "number"
               maximum: 1000000.0
@@ -1073,7 +1071,7 @@ components:
               type: "array"
               items:
                 type: "string"
-              description: "Each labelled neuron draws one of these from the seed.\nBuilt-in dyes or the job's `dyes`, as for `dye`."
+              description: "Each labelled neuron draws one of these from the seed. Built-in dyes or the job's `dyes`, as for `dye`."
               minItems: 1
             concentration_uM:
               type: "number"
@@ -1105,7 +1103,7 @@ components:
               $ref: "#/components/schemas/ZeroRadii"
               default: "error"
           required: ["type", "dyes", "concentration_uM"]
-          description: "A block of many neurons from SWC files, each with its own label (`label`, `label`+1, …\nin placement order), cropped at the block's faces."
+          description: "A block of many neurons from SWC files, each with its own label (`label`, `label`+1, … in placement order), cropped at the block's faces."
         - type: "object"
           additionalProperties: false
           properties:
@@ -1205,7 +1203,7 @@ components:
               default: 1.0
             dye:
               type: "string"
-              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the\njob's `dyes`, matched ignoring case."
+              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the job's `dyes`, matched ignoring case."
             concentration_uM:
               type: "number"
               maximum: 1000000.0
@@ -1252,7 +1250,7 @@ components:
               default: 0.0
             dye:
               type: "string"
-              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the\njob's `dyes`, matched ignoring case."
+              description: "A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the job's `dyes`, matched ignoring case."
             concentration_uM:
               type: "number"
               maximum: 1000000.0
@@ -1267,7 +1265,7 @@ components:
               type: ["string", "null"]
               description: "A volume of the same shape whose integer values are the labels (0 = `label`)."
           required: ["type", "file", "voxel_size_um", "dye", "concentration_uM"]
-          description: "An imported volume: a multi-page TIFF (8/16/32-bit) or raw samples with a JSON header.\nA voxel's concentration is `concentration_uM` × `scale` × value where\nvalue ≥ `threshold`, else the voxel is left empty."
+          description: "An imported volume: a multi-page TIFF (8/16/32-bit) or raw samples with a JSON header. A voxel's concentration is `concentration_uM` × `scale` × value where value ≥ `threshold`, else the voxel is left empty."
       description: "A procedural object of the specimen."
     Compartment:
       oneOf:
@@ -1280,15 +1278,15 @@ components:
     NegativeRadii:
       type: "string"
       enum: ["error", "absolute"]
-      description: "What a negative SWC radius means: an error (the default), or its absolute value (some\narchived NeuroMorpho.Org reconstructions carry a stray sign). Zero radii: [`ZeroRadii`]."
+      description: "What a negative SWC radius means: an error (the default), or its absolute value (some archived NeuroMorpho.Org reconstructions carry a stray sign). Zero radii: [`ZeroRadii`]."
     ZeroRadii:
       type: "string"
       enum: ["error", "min_voxel"]
-      description: "What a zero SWC radius on a neurite point or a one-point soma means: an error (the\ndefault; `\"refuse\"` is accepted for it), or half the specimen's voxel edge, in µm after\n`scale` (`\"min_voxel\"`), with a warning naming the file and the number of points. A soma\ngiven by several points (an outline, or a stack) needs no radii: MorphIO writes 0 there."
+      description: "What a zero SWC radius on a neurite point or a one-point soma means: an error (the default; `\"refuse\"` is accepted for it), or half the specimen's voxel edge, in µm after `scale` (`\"min_voxel\"`), with a warning naming the file and the number of points. A soma given by several points (an outline, or a stack) needs no radii: MorphIO writes 0 there."
     Orientation:
       type: "string"
       enum: ["random", "upright"]
-      description: "How placed neurons are turned: `random` (uniform over all rotations) or `upright`\n(about the y axis only, keeping the file's +y, the pia side in NeuroMorpho.Org files)."
+      description: "How placed neurons are turned: `random` (uniform over all rotations) or `upright` (about the y axis only, keeping the file's +y, the pia side in NeuroMorpho.Org files)."
     DyeSpec:
       type: "object"
       additionalProperties: false
@@ -1361,16 +1359,16 @@ components:
           anyOf:
             - $ref: "#/components/schemas/FusionSpec"
             - type: "null"
-          description: "With `\"from\": \"both\"`: both sides at once (`simultaneous`, the default) or as two\nexposures fused per pixel (`sum`, `mean`, `contrast`; docs/physics.md §17)."
+          description: "With `\"from\": \"both\"`: both sides at once (`simultaneous`, the default) or as two exposures fused per pixel (`sum`, `mean`, `contrast`; docs/physics.md §17)."
         fusion_sigma_px:
           type: ["number", "null"]
           maximum: 64.0
-          description: "`\"fusion\": \"contrast\"` only: the scale σ₁ of the local-contrast weight, pixels\n(default 2; eq. (82))."
+          description: "`\"fusion\": \"contrast\"` only: the scale σ₁ of the local-contrast weight, pixels (default 2; eq. (82))."
           minimum: 0.5
         pivot_deg:
           type: ["number", "null"]
           exclusiveMaximum: 90.0
-          description: "Pivot scanning: the half-angle, degrees, over which the sheet's direction is swept\nin the xy plane during the exposure (docs/physics.md §18); none: no sweep."
+          description: "Pivot scanning: the half-angle, degrees, over which the sheet's direction is swept in the xy plane during the exposure (docs/physics.md §18); none: no sweep."
           exclusiveMinimum: 0.0
       required: ["thickness_um"]
       description: "The light sheet (docs/physics.md §5, docs/jobspec.md §8)."
@@ -1444,7 +1442,7 @@ components:
           default: [0.0, 0.0]
         psf:
           $ref: "#/components/schemas/PsfSpec"
-          description: "The detection PSF (docs/physics.md §16): `geometric` (§7, the founding paper's\nmodel), `scalar` or `vectorial` diffraction of the circular pupil."
+          description: "The detection PSF (docs/physics.md §16): `geometric` (§7, the founding paper's model), `scalar` or `vectorial` diffraction of the circular pupil."
           default: "geometric"
       required: ["na", "magnification", "pixel_pitch_um", "pixels"]
       description: "The detection objective and camera geometry (docs/physics.md §7, docs/jobspec.md §9)."
@@ -1466,13 +1464,13 @@ components:
           anyOf:
             - $ref: "#/components/schemas/CameraModelSpec"
             - type: "null"
-          description: "The sensor (docs/jobspec.md §10): `ideal` (expected photoelectrons only), `ccd`,\n`scmos` or `emccd`. Default: `ccd` when `noise` is given, else `ideal`."
+          description: "The sensor (docs/jobspec.md §10): `ideal` (expected photoelectrons only), `ccd`, `scmos` or `emccd`. Default: `ccd` when `noise` is given, else `ideal`."
         noise:
           anyOf:
             - $ref: "#/components/schemas/NoiseSpec"
             - type: "null"
-          description: "The sensor's noise parameters; with any model but `ideal`, sections also get a\n`counts.<channel>` layer of simulated camera counts."
-      description: "Camera properties beyond the geometry: quantum efficiency, the sensor model and its\nnoise parameters."
+          description: "The sensor's noise parameters; with any model but `ideal`, sections also get a `counts.<channel>` layer of simulated camera counts."
+      description: "Camera properties beyond the geometry: quantum efficiency, the sensor model and its noise parameters."
     CurveSpec:
       oneOf:
         - type: "string"
@@ -1607,21 +1605,21 @@ components:
           default: 0.0
         offset_file:
           type: ["string", "null"]
-          description: "A measured camera's maps, each a sensor-sized image (TIFF, or raw with a JSON\nheader as for volumes): offsets in ADU, gains in ADU/e⁻, read noise in e⁻ rms,\ndark current in e⁻/s. A map given replaces the drawn one."
+          description: "A measured camera's maps, each a sensor-sized image (TIFF, or raw with a JSON header as for volumes): offsets in ADU, gains in ADU/e⁻, read noise in e⁻ rms, dark current in e⁻/s. A map given replaces the drawn one."
         gain_file:
           type: ["string", "null"]
         read_noise_file:
           type: ["string", "null"]
         dark_current_file:
           type: ["string", "null"]
-      description: "An sCMOS camera's fixed pattern, drawn once per camera from `seed` (not the job's seed:\nthe same camera gives the same maps in every job)."
+      description: "An sCMOS camera's fixed pattern, drawn once per camera from `seed` (not the job's seed: the same camera gives the same maps in every job)."
     ChannelSpec:
       type: "object"
       additionalProperties: false
       properties:
         name:
           type: "string"
-          description: "Unique among the channels: printable ASCII without slashes or surrounding spaces,\nand not `label`, `counts.…` or a name ending in `.from_minus_x`, `.from_plus_x`,\n`.ballistic`, `.scattered_excitation` or `.scattered_emission` (the EXR's other\nlayers)."
+          description: "Unique among the channels: printable ASCII without slashes or surrounding spaces, and not `label`, `counts.…` or a name ending in `.from_minus_x`, `.from_plus_x`, `.ballistic`, `.scattered_excitation` or `.scattered_emission` (the EXR's other layers)."
           minLength: 1
           maxLength: 64
         excitation_nm:
@@ -1730,7 +1728,7 @@ components:
             - $ref: "#/components/schemas/StackOrderSpec"
             - type: "null"
           description: "The order the sections are acquired in (default ascending index)."
-      description: "The z of the sheet (and focal plane) of each section: either `z_um`, or `start_um` and\n`count` (with `step_um` when `count` > 1)."
+      description: "The z of the sheet (and focal plane) of each section: either `z_um`, or `start_um` and `count` (with `step_um` when `count` > 1)."
     StackOrderSpec:
       anyOf:
         - $ref: "#/components/schemas/StackOrderName"
@@ -1739,7 +1737,7 @@ components:
             type: "integer"
             minimum: 0
             maximum: 4294967295
-      description: "`stack.order`: `\"ascending\"`, `\"descending\"`, or every section index once, in order\n(each index below the number of sections)."
+      description: "`stack.order`: `\"ascending\"`, `\"descending\"`, or every section index once, in order (each index below the number of sections)."
     StackOrderName:
       type: "string"
       enum: ["ascending", "descending"]
@@ -1749,11 +1747,11 @@ components:
       properties:
         bleaching:
           type: "boolean"
-          description: "Whether each exposure bleaches the dye it excites, so that later exposures see\nfewer molecules (default false)."
+          description: "Whether each exposure bleaches the dye it excites, so that later exposures see fewer molecules (default false)."
           default: false
         saturation:
           type: "boolean"
-          description: "Whether the emission saturates as the ground state empties (default true; needs\n`exposure_s` and the dye's lifetime)."
+          description: "Whether the emission saturates as the ground state empties (default true; needs `exposure_s` and the dye's lifetime)."
           default: true
         dyes:
           type: "object"
@@ -1792,19 +1790,19 @@ components:
         target_relative_noise:
           type: ["number", "null"]
           exclusiveMaximum: 1.0
-          description: "Adaptive sampling: each tile stops once its estimated relative noise is at most\nthis (0 < x < 1), within `samples_per_pixel`."
+          description: "Adaptive sampling: each tile stops once its estimated relative noise is at most this (0 < x < 1), within `samples_per_pixel`."
           exclusiveMinimum: 0.0
         scattering_photons:
           type: "integer"
           maximum: 1000000000
           minimum: 1000
-          description: "Sheet photons traced per exposure, channel and side for the multiple-scattering\npass (docs/physics.md §19), where the medium scatters."
+          description: "Sheet photons traced per exposure, channel and side for the multiple-scattering pass (docs/physics.md §19), where the medium scatters."
           default: 200000
       required: ["samples_per_pixel"]
     SamplerSpec:
       type: "string"
       enum: ["independent", "sobol"]
-      description: "The camera samples' random numbers: `\"independent\"` (a hash per dimension, the output of\njobs before samplers existed) or `\"sobol\"` (Owen-scrambled Sobol points per dimension\ngroup, docs/physics.md §10.1)."
+      description: "The camera samples' random numbers: `\"independent\"` (a hash per dimension, the output of jobs before samplers existed) or `\"sobol\"` (Owen-scrambled Sobol points per dimension group, docs/physics.md §10.1)."
     OutputsSpec:
       type: "object"
       additionalProperties: false
@@ -1824,6 +1822,6 @@ components:
           default: true
         ome_zarr:
           type: "boolean"
-          description: "The z-stack as OME-Zarr 0.5, `stack.ome.zarr`, written as sections finish (with a\npyramid and the label image; docs/formats.md §4.2)."
+          description: "The z-stack as OME-Zarr 0.5, `stack.ome.zarr`, written as sections finish (with a pyramid and the label image; docs/formats.md §4.2)."
           default: true
     # END GENERATED

@@ -152,7 +152,7 @@ pub struct MediumSpec {
     pub refractive_index: f64,
     /// μ_a, µm⁻¹: a number, or `[[nm, value], ...]` linearly interpolated.
     #[serde(default)]
-    #[schemars(with = "AbsorptionSchema")]
+    #[schemars(with = "AbsorptionValue")]
     pub absorption_per_um: SpectralValue,
     /// μ_s, µm⁻¹: removes light from the sheet and from the detected rays, and with
     /// `multiple_scattering` sends it on (docs/physics.md §19).
@@ -204,7 +204,7 @@ pub enum SpectralValue {
 #[derive(JsonSchema)]
 #[schemars(untagged)]
 #[allow(dead_code)]
-enum AbsorptionSchema {
+enum AbsorptionValue {
     Constant(#[schemars(transform = bounded([Ge(0.0)]))] f64),
     /// `[[nm, value], ...]`, wavelengths increasing.
     Table(#[schemars(transform = points(1, [Ge(0.0)]))] Vec<[f64; 2]>),

@@ -87,10 +87,19 @@ pub fn job_spec_schemas() -> Map<String, Value> {
 
 /// Drops schemars' `format` annotations of Rust's number types (`double`, `uint32`: not
 /// OpenAPI formats) after turning an unsigned integer's width into its `maximum`, which
-/// serde enforces (a `u32` field refuses 2³²).
+/// serde enforces (a `u32` field refuses 2³²); drops the bounds of a field with a `const`
+/// (they say nothing more); joins a doc comment's wrapped lines in a description
+/// (paragraphs stay apart).
 fn tidy(v: &mut Value) {
     match v {
         Value::Object(o) => {
+            if let Some(Value::String(d)) = o.get_mut("description") {
+                *d = d
+                    .split("\n\n")
+                    .map(|p| p.split('\n').map(str::trim).collect::<Vec<_>>().join(" "))
+                    .collect::<Vec<_>>()
+                    .join("\n\n");
+            }
             if let Some(Value::String(f)) = o.get("format") {
                 let max = match f.as_str() {
                     "uint32" => Some(json!(u32::MAX)),
@@ -102,6 +111,11 @@ fn tidy(v: &mut Value) {
                 }
                 if let Some(m) = max {
                     o.entry("maximum").or_insert(m);
+                }
+            }
+            if o.contains_key("const") {
+                for k in ["minimum", "maximum"] {
+                    o.remove(k);
                 }
             }
             for x in o.values_mut() {
