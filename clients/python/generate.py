@@ -9,20 +9,26 @@ client is a function of the document alone.
 
 Run it with the interpreter of a venv that has tests/python/requirements.txt (which pins
 both tools). The generator's warnings stop it (`--fail-on-warning`): a part of the
-document it cannot digest would otherwise be left out of the client silently. Nothing is
-edited in the document; the generator's configuration (openapi-python-client.yaml beside
-this file) maps the binary media types it does not know to application/octet-stream.
+document it cannot digest would otherwise be left out of the client silently. The
+committed document is not edited. The generator reads a copy with one JSON Schema 2020-12
+form it does not parse taken out: `items: false` after `prefixItems` (a fixed-length
+tuple such as `[nm, value]`, whose `maxItems` stays); and its configuration
+(openapi-python-client.yaml beside this file) maps the binary media types it does not know
+to application/octet-stream.
 """
 
 import argparse
 import difflib
 import importlib.metadata
+import json
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+import yaml
 
 # the output depends on both: the check compares bytes, so both are pinned exactly
 GENERATOR_VERSION = "0.29.1"
@@ -49,8 +55,25 @@ def check_versions() -> Path:
     return ruff.parent
 
 
+def without_closed_tuples(node):
+    """The document with every `items: false` beside `prefixItems` removed."""
+    if isinstance(node, dict):
+        return {
+            k: without_closed_tuples(v)
+            for k, v in node.items()
+            if not (k == "items" and v is False and "prefixItems" in node)
+        }
+    if isinstance(node, list):
+        return [without_closed_tuples(v) for v in node]
+    return node
+
+
 def generate(into: Path) -> None:
     """Generates the client package into `into` (which must not exist)."""
+    document = into.parent / "openapi.json"
+    with open(DOCUMENT, encoding="utf-8") as f:
+        doc = without_closed_tuples(yaml.safe_load(f))
+    document.write_text(json.dumps(doc), encoding="utf-8")
     env = dict(os.environ)
     env["PATH"] = f"{check_versions()}{os.pathsep}{env.get('PATH', '')}"
     cmd = [
@@ -59,7 +82,7 @@ def generate(into: Path) -> None:
         "openapi_python_client",
         "generate",
         "--path",
-        str(DOCUMENT),
+        str(document),
         "--config",
         str(CONFIG),
         "--meta",

@@ -11,21 +11,20 @@ from typing import (
 )
 
 from attrs import define as _attrs_define
-from attrs import field as _attrs_field
 
 from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
-    from ..models.job_spec_acquisition import JobSpecAcquisition
-    from ..models.job_spec_camera import JobSpecCamera
-    from ..models.job_spec_channels_item import JobSpecChannelsItem
-    from ..models.job_spec_dyes_item import JobSpecDyesItem
-    from ..models.job_spec_objective import JobSpecObjective
-    from ..models.job_spec_outputs import JobSpecOutputs
-    from ..models.job_spec_sampling import JobSpecSampling
-    from ..models.job_spec_sheet import JobSpecSheet
-    from ..models.job_spec_specimen import JobSpecSpecimen
-    from ..models.job_spec_stack import JobSpecStack
+    from ..models.acquisition_spec import AcquisitionSpec
+    from ..models.camera_spec import CameraSpec
+    from ..models.channel_spec import ChannelSpec
+    from ..models.dye_spec import DyeSpec
+    from ..models.objective_spec import ObjectiveSpec
+    from ..models.outputs_spec import OutputsSpec
+    from ..models.sampling_spec import SamplingSpec
+    from ..models.sheet_spec import SheetSpec
+    from ..models.specimen_spec import SpecimenSpec
+    from ..models.stack_spec import StackSpec
 
 
 T = TypeVar("T", bound="JobSpec")
@@ -33,40 +32,45 @@ T = TypeVar("T", bound="JobSpec")
 
 @_attrs_define
 class JobSpec:
-    """The job spec, version 1 (docs/jobspec.md has every field, default and range). Unknown fields are refused.
+    """The whole acquisition (docs/jobspec.md). Beyond what this schema states, a job is refused (422, naming the field)
+    when it breaks a rule between fields, given with each field here, or is over the server's limits: the specimen's
+    voxels, pixels × samples per pixel × sections × channels, and the memory its build and render would take.
 
-    Attributes:
-        version (Literal[1]):
-        specimen (JobSpecSpecimen):
-        sheet (JobSpecSheet):
-        objective (JobSpecObjective):
-        channels (list[JobSpecChannelsItem]):
-        stack (JobSpecStack):
-        sampling (JobSpecSampling):
-        name (str | Unset):  Default: 'job'.
-        seed (int | Unset):  Default: 0.
-        dyes (list[JobSpecDyesItem] | Unset):
-        camera (JobSpecCamera | Unset):
-        exposure_s (float | Unset):
-        acquisition (JobSpecAcquisition | Unset): Ground-state saturation and photobleaching (docs/jobspec.md §12.1).
-        outputs (JobSpecOutputs | Unset):
+        Attributes:
+            version (Literal[1]):
+            specimen (SpecimenSpec): The annotated fluorescent volume and what fills it.
+            sheet (SheetSpec): The light sheet (docs/physics.md §5, docs/jobspec.md §8).
+            objective (ObjectiveSpec): The detection objective and camera geometry (docs/physics.md §7, docs/jobspec.md §9).
+            channels (list[ChannelSpec]):
+            stack (StackSpec): The z of the sheet (and focal plane) of each section: either `z_um`, or `start_um` and
+                `count` (with `step_um` when `count` > 1).
+            sampling (SamplingSpec):
+            name (str | Unset):  Default: 'job'.
+            seed (int | Unset):  Default: 0.
+            dyes (list[DyeSpec] | Unset):
+            camera (CameraSpec | Unset): Camera properties beyond the geometry: quantum efficiency, the sensor model and its
+                noise parameters.
+            exposure_s (float | None | Unset): Exposure per section, s: required with a channel's `power_w`, with dark
+                current, and with an sCMOS camera's hot pixels or dark-current map.
+            acquisition (AcquisitionSpec | Unset): Ground-state saturation and photobleaching, and the per-dye constants
+                they need.
+            outputs (OutputsSpec | Unset):
     """
 
     version: Literal[1]
-    specimen: JobSpecSpecimen
-    sheet: JobSpecSheet
-    objective: JobSpecObjective
-    channels: list[JobSpecChannelsItem]
-    stack: JobSpecStack
-    sampling: JobSpecSampling
+    specimen: SpecimenSpec
+    sheet: SheetSpec
+    objective: ObjectiveSpec
+    channels: list[ChannelSpec]
+    stack: StackSpec
+    sampling: SamplingSpec
     name: str | Unset = "job"
     seed: int | Unset = 0
-    dyes: list[JobSpecDyesItem] | Unset = UNSET
-    camera: JobSpecCamera | Unset = UNSET
-    exposure_s: float | Unset = UNSET
-    acquisition: JobSpecAcquisition | Unset = UNSET
-    outputs: JobSpecOutputs | Unset = UNSET
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+    dyes: list[DyeSpec] | Unset = UNSET
+    camera: CameraSpec | Unset = UNSET
+    exposure_s: float | None | Unset = UNSET
+    acquisition: AcquisitionSpec | Unset = UNSET
+    outputs: OutputsSpec | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
         version = self.version
@@ -101,7 +105,11 @@ class JobSpec:
         if not isinstance(self.camera, Unset):
             camera = self.camera.to_dict()
 
-        exposure_s = self.exposure_s
+        exposure_s: float | None | Unset
+        if isinstance(self.exposure_s, Unset):
+            exposure_s = UNSET
+        else:
+            exposure_s = self.exposure_s
 
         acquisition: dict[str, Any] | Unset = UNSET
         if not isinstance(self.acquisition, Unset):
@@ -112,7 +120,7 @@ class JobSpec:
             outputs = self.outputs.to_dict()
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update(
             {
                 "version": version,
@@ -143,74 +151,81 @@ class JobSpec:
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
-        from ..models.job_spec_acquisition import JobSpecAcquisition
-        from ..models.job_spec_camera import JobSpecCamera
-        from ..models.job_spec_channels_item import JobSpecChannelsItem
-        from ..models.job_spec_dyes_item import JobSpecDyesItem
-        from ..models.job_spec_objective import JobSpecObjective
-        from ..models.job_spec_outputs import JobSpecOutputs
-        from ..models.job_spec_sampling import JobSpecSampling
-        from ..models.job_spec_sheet import JobSpecSheet
-        from ..models.job_spec_specimen import JobSpecSpecimen
-        from ..models.job_spec_stack import JobSpecStack
+        from ..models.acquisition_spec import AcquisitionSpec
+        from ..models.camera_spec import CameraSpec
+        from ..models.channel_spec import ChannelSpec
+        from ..models.dye_spec import DyeSpec
+        from ..models.objective_spec import ObjectiveSpec
+        from ..models.outputs_spec import OutputsSpec
+        from ..models.sampling_spec import SamplingSpec
+        from ..models.sheet_spec import SheetSpec
+        from ..models.specimen_spec import SpecimenSpec
+        from ..models.stack_spec import StackSpec
 
         d = dict(src_dict)
         version = cast(Literal[1], d.pop("version"))
         if version != 1:
             raise ValueError(f"version must match const 1, got '{version}'")
 
-        specimen = JobSpecSpecimen.from_dict(d.pop("specimen"))
+        specimen = SpecimenSpec.from_dict(d.pop("specimen"))
 
-        sheet = JobSpecSheet.from_dict(d.pop("sheet"))
+        sheet = SheetSpec.from_dict(d.pop("sheet"))
 
-        objective = JobSpecObjective.from_dict(d.pop("objective"))
+        objective = ObjectiveSpec.from_dict(d.pop("objective"))
 
         channels = []
         _channels = d.pop("channels")
         for channels_item_data in _channels:
-            channels_item = JobSpecChannelsItem.from_dict(channels_item_data)
+            channels_item = ChannelSpec.from_dict(channels_item_data)
 
             channels.append(channels_item)
 
-        stack = JobSpecStack.from_dict(d.pop("stack"))
+        stack = StackSpec.from_dict(d.pop("stack"))
 
-        sampling = JobSpecSampling.from_dict(d.pop("sampling"))
+        sampling = SamplingSpec.from_dict(d.pop("sampling"))
 
         name = d.pop("name", UNSET)
 
         seed = d.pop("seed", UNSET)
 
         _dyes = d.pop("dyes", UNSET)
-        dyes: list[JobSpecDyesItem] | Unset = UNSET
+        dyes: list[DyeSpec] | Unset = UNSET
         if _dyes is not UNSET:
             dyes = []
             for dyes_item_data in _dyes:
-                dyes_item = JobSpecDyesItem.from_dict(dyes_item_data)
+                dyes_item = DyeSpec.from_dict(dyes_item_data)
 
                 dyes.append(dyes_item)
 
         _camera = d.pop("camera", UNSET)
-        camera: JobSpecCamera | Unset
+        camera: CameraSpec | Unset
         if isinstance(_camera, Unset):
             camera = UNSET
         else:
-            camera = JobSpecCamera.from_dict(_camera)
+            camera = CameraSpec.from_dict(_camera)
 
-        exposure_s = d.pop("exposure_s", UNSET)
+        def _parse_exposure_s(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        exposure_s = _parse_exposure_s(d.pop("exposure_s", UNSET))
 
         _acquisition = d.pop("acquisition", UNSET)
-        acquisition: JobSpecAcquisition | Unset
+        acquisition: AcquisitionSpec | Unset
         if isinstance(_acquisition, Unset):
             acquisition = UNSET
         else:
-            acquisition = JobSpecAcquisition.from_dict(_acquisition)
+            acquisition = AcquisitionSpec.from_dict(_acquisition)
 
         _outputs = d.pop("outputs", UNSET)
-        outputs: JobSpecOutputs | Unset
+        outputs: OutputsSpec | Unset
         if isinstance(_outputs, Unset):
             outputs = UNSET
         else:
-            outputs = JobSpecOutputs.from_dict(_outputs)
+            outputs = OutputsSpec.from_dict(_outputs)
 
         job_spec = cls(
             version=version,
@@ -229,21 +244,4 @@ class JobSpec:
             outputs=outputs,
         )
 
-        job_spec.additional_properties = d
         return job_spec
-
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties

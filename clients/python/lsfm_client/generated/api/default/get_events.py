@@ -7,6 +7,7 @@ import httpx
 from ... import errors
 from ...client import AuthenticatedClient, Client
 from ...models.error import Error
+from ...models.get_events_response_200 import GetEventsResponse200
 from ...types import Response
 
 
@@ -26,9 +27,10 @@ def _get_kwargs(
 
 def _parse_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Error | str | None:
+) -> Error | GetEventsResponse200 | None:
     if response.status_code == 200:
-        response_200 = response.text
+        response_200 = GetEventsResponse200.from_dict(response.text)
+
         return response_200
 
     if response.status_code == 401:
@@ -54,7 +56,7 @@ def _parse_response(
 
 def _build_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[Error | str]:
+) -> Response[Error | GetEventsResponse200]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -67,7 +69,7 @@ def sync_detailed(
     id: str,
     *,
     client: AuthenticatedClient | Client,
-) -> Response[Error | str]:
+) -> Response[Error | GetEventsResponse200]:
     """Server-Sent Events of a job
 
      Starts with a snapshot (a `progress` event, a `section` event per finished section,
@@ -86,7 +88,7 @@ def sync_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Error | str]
+        Response[Error | GetEventsResponse200]
     """
 
     kwargs = _get_kwargs(
@@ -104,7 +106,7 @@ def sync(
     id: str,
     *,
     client: AuthenticatedClient | Client,
-) -> Error | str | None:
+) -> Error | GetEventsResponse200 | None:
     """Server-Sent Events of a job
 
      Starts with a snapshot (a `progress` event, a `section` event per finished section,
@@ -123,7 +125,7 @@ def sync(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Error | str
+        Error | GetEventsResponse200
     """
 
     return sync_detailed(
@@ -136,7 +138,7 @@ async def asyncio_detailed(
     id: str,
     *,
     client: AuthenticatedClient | Client,
-) -> Response[Error | str]:
+) -> Response[Error | GetEventsResponse200]:
     """Server-Sent Events of a job
 
      Starts with a snapshot (a `progress` event, a `section` event per finished section,
@@ -155,7 +157,7 @@ async def asyncio_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Error | str]
+        Response[Error | GetEventsResponse200]
     """
 
     kwargs = _get_kwargs(
@@ -171,7 +173,7 @@ async def asyncio(
     id: str,
     *,
     client: AuthenticatedClient | Client,
-) -> Error | str | None:
+) -> Error | GetEventsResponse200 | None:
     """Server-Sent Events of a job
 
      Starts with a snapshot (a `progress` event, a `section` event per finished section,
@@ -190,7 +192,7 @@ async def asyncio(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Error | str
+        Error | GetEventsResponse200
     """
 
     return (

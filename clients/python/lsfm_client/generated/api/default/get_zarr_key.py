@@ -88,7 +88,8 @@ def sync_detailed(
     """One object of the job's OME-Zarr store, as a static Zarr v3 store
 
      Open `…/v1/jobs/{id}/zarr` with zarr-python, napari-ome-zarr, vizarr or Neuroglancer
-    while the job runs: a chunk of a section not rendered yet is 404, which Zarr readers
+    while the job runs. The store exists once the job has started rendering (before,
+    even `zarr.json` is 404); a chunk of a section not rendered yet is 404, which Zarr readers
     read as the fill value. Supports one byte range (`Range: bytes=a-b`, `a-`, `-n`),
     a strong ETag (`If-None-Match` gives 304), and CORS headers for the origins given
     by `lsfm serve --cors-origin` (none by default).
@@ -126,7 +127,8 @@ def sync(
     """One object of the job's OME-Zarr store, as a static Zarr v3 store
 
      Open `…/v1/jobs/{id}/zarr` with zarr-python, napari-ome-zarr, vizarr or Neuroglancer
-    while the job runs: a chunk of a section not rendered yet is 404, which Zarr readers
+    while the job runs. The store exists once the job has started rendering (before,
+    even `zarr.json` is 404); a chunk of a section not rendered yet is 404, which Zarr readers
     read as the fill value. Supports one byte range (`Range: bytes=a-b`, `a-`, `-n`),
     a strong ETag (`If-None-Match` gives 304), and CORS headers for the origins given
     by `lsfm serve --cors-origin` (none by default).
@@ -159,7 +161,8 @@ async def asyncio_detailed(
     """One object of the job's OME-Zarr store, as a static Zarr v3 store
 
      Open `…/v1/jobs/{id}/zarr` with zarr-python, napari-ome-zarr, vizarr or Neuroglancer
-    while the job runs: a chunk of a section not rendered yet is 404, which Zarr readers
+    while the job runs. The store exists once the job has started rendering (before,
+    even `zarr.json` is 404); a chunk of a section not rendered yet is 404, which Zarr readers
     read as the fill value. Supports one byte range (`Range: bytes=a-b`, `a-`, `-n`),
     a strong ETag (`If-None-Match` gives 304), and CORS headers for the origins given
     by `lsfm serve --cors-origin` (none by default).
@@ -195,7 +198,8 @@ async def asyncio(
     """One object of the job's OME-Zarr store, as a static Zarr v3 store
 
      Open `…/v1/jobs/{id}/zarr` with zarr-python, napari-ome-zarr, vizarr or Neuroglancer
-    while the job runs: a chunk of a section not rendered yet is 404, which Zarr readers
+    while the job runs. The store exists once the job has started rendering (before,
+    even `zarr.json` is 404); a chunk of a section not rendered yet is 404, which Zarr readers
     read as the fill value. Supports one byte range (`Range: bytes=a-b`, `a-`, `-n`),
     a strong ETag (`If-None-Match` gives 304), and CORS headers for the origins given
     by `lsfm serve --cors-origin` (none by default).

@@ -113,8 +113,10 @@ def sync_detailed(
     (`--files`, default `DATA/files`): absolute paths and `..` are refused with a 422.
 
     Args:
-        body (JobSpec): The job spec, version 1 (docs/jobspec.md has every field, default and
-            range). Unknown fields are refused.
+        body (JobSpec): The whole acquisition (docs/jobspec.md). Beyond what this schema states, a
+            job is refused (422, naming the field) when it breaks a rule between fields, given with
+            each field here, or is over the server's limits: the specimen's voxels, pixels × samples
+            per pixel × sections × channels, and the memory its build and render would take.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -148,8 +150,10 @@ def sync(
     (`--files`, default `DATA/files`): absolute paths and `..` are refused with a 422.
 
     Args:
-        body (JobSpec): The job spec, version 1 (docs/jobspec.md has every field, default and
-            range). Unknown fields are refused.
+        body (JobSpec): The whole acquisition (docs/jobspec.md). Beyond what this schema states, a
+            job is refused (422, naming the field) when it breaks a rule between fields, given with
+            each field here, or is over the server's limits: the specimen's voxels, pixels × samples
+            per pixel × sections × channels, and the memory its build and render would take.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -178,8 +182,10 @@ async def asyncio_detailed(
     (`--files`, default `DATA/files`): absolute paths and `..` are refused with a 422.
 
     Args:
-        body (JobSpec): The job spec, version 1 (docs/jobspec.md has every field, default and
-            range). Unknown fields are refused.
+        body (JobSpec): The whole acquisition (docs/jobspec.md). Beyond what this schema states, a
+            job is refused (422, naming the field) when it breaks a rule between fields, given with
+            each field here, or is over the server's limits: the specimen's voxels, pixels × samples
+            per pixel × sections × channels, and the memory its build and render would take.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -211,8 +217,10 @@ async def asyncio(
     (`--files`, default `DATA/files`): absolute paths and `..` are refused with a 422.
 
     Args:
-        body (JobSpec): The job spec, version 1 (docs/jobspec.md has every field, default and
-            range). Unknown fields are refused.
+        body (JobSpec): The whole acquisition (docs/jobspec.md). Beyond what this schema states, a
+            job is refused (422, naming the field) when it breaks a rule between fields, given with
+            each field here, or is over the server's limits: the specimen's voxels, pixels × samples
+            per pixel × sections × channels, and the memory its build and render would take.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

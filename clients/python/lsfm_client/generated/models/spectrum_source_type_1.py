@@ -6,27 +6,43 @@ from typing import Any, Self, TypeVar
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-T = TypeVar("T", bound="JobSpecSheet")
+T = TypeVar("T", bound="SpectrumSourceType1")
 
 
 @_attrs_define
-class JobSpecSheet:
+class SpectrumSourceType1:
+    """
+    Attributes:
+        csv (str): Path relative to the job's data directory.
+    """
+
+    csv: str
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
+        csv = self.csv
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "csv": csv,
+            }
+        )
 
         return field_dict
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
         d = dict(src_dict)
-        job_spec_sheet = cls()
+        csv = d.pop("csv")
 
-        job_spec_sheet.additional_properties = d
-        return job_spec_sheet
+        spectrum_source_type_1 = cls(
+            csv=csv,
+        )
+
+        spectrum_source_type_1.additional_properties = d
+        return spectrum_source_type_1
 
     @property
     def additional_keys(self) -> list[str]:

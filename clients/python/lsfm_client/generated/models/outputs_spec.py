@@ -4,26 +4,29 @@ from collections.abc import Mapping
 from typing import Any, Self, TypeVar
 
 from attrs import define as _attrs_define
-from attrs import field as _attrs_field
 
 from ..types import UNSET, Unset
 
-T = TypeVar("T", bound="JobSpecOutputs")
+T = TypeVar("T", bound="OutputsSpec")
 
 
 @_attrs_define
-class JobSpecOutputs:
+class OutputsSpec:
     """
     Attributes:
         exr (bool | Unset):  Default: True.
         png (bool | Unset):  Default: True.
         spectra (bool | Unset):  Default: True.
+        ome_tiff (bool | Unset): The whole z-stack as one `stack.ome.tif` (channels × z, float32). Default: True.
+        ome_zarr (bool | Unset): The z-stack as OME-Zarr 0.5, `stack.ome.zarr`, written as sections finish (with a
+            pyramid and the label image; docs/formats.md §4.2). Default: True.
     """
 
     exr: bool | Unset = True
     png: bool | Unset = True
     spectra: bool | Unset = True
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+    ome_tiff: bool | Unset = True
+    ome_zarr: bool | Unset = True
 
     def to_dict(self) -> dict[str, Any]:
         exr = self.exr
@@ -32,8 +35,12 @@ class JobSpecOutputs:
 
         spectra = self.spectra
 
+        ome_tiff = self.ome_tiff
+
+        ome_zarr = self.ome_zarr
+
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({})
         if exr is not UNSET:
             field_dict["exr"] = exr
@@ -41,6 +48,10 @@ class JobSpecOutputs:
             field_dict["png"] = png
         if spectra is not UNSET:
             field_dict["spectra"] = spectra
+        if ome_tiff is not UNSET:
+            field_dict["ome_tiff"] = ome_tiff
+        if ome_zarr is not UNSET:
+            field_dict["ome_zarr"] = ome_zarr
 
         return field_dict
 
@@ -53,27 +64,16 @@ class JobSpecOutputs:
 
         spectra = d.pop("spectra", UNSET)
 
-        job_spec_outputs = cls(
+        ome_tiff = d.pop("ome_tiff", UNSET)
+
+        ome_zarr = d.pop("ome_zarr", UNSET)
+
+        outputs_spec = cls(
             exr=exr,
             png=png,
             spectra=spectra,
+            ome_tiff=ome_tiff,
+            ome_zarr=ome_zarr,
         )
 
-        job_spec_outputs.additional_properties = d
-        return job_spec_outputs
-
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties
+        return outputs_spec

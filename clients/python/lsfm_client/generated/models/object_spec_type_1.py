@@ -1,0 +1,105 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import (
+    Any,
+    Literal,
+    Self,
+    TypeVar,
+    cast,
+)
+
+from attrs import define as _attrs_define
+
+from ..types import UNSET, Unset
+
+T = TypeVar("T", bound="ObjectSpecType1")
+
+
+@_attrs_define
+class ObjectSpecType1:
+    """
+    Attributes:
+        type_ (Literal['sphere']):
+        center_um (list[float]):
+        radius_um (float):
+        dye (str): A built-in dye (`GET /v1/dyes`, `lsfm dyes`; by name or alias) or one of the job's `dyes`, matched
+            ignoring case.
+        concentration_u_m (float):
+        label (int | None | Unset):
+    """
+
+    type_: Literal["sphere"]
+    center_um: list[float]
+    radius_um: float
+    dye: str
+    concentration_u_m: float
+    label: int | None | Unset = UNSET
+
+    def to_dict(self) -> dict[str, Any]:
+        type_ = self.type_
+
+        center_um = self.center_um
+
+        radius_um = self.radius_um
+
+        dye = self.dye
+
+        concentration_u_m = self.concentration_u_m
+
+        label: int | None | Unset
+        if isinstance(self.label, Unset):
+            label = UNSET
+        else:
+            label = self.label
+
+        field_dict: dict[str, Any] = {}
+
+        field_dict.update(
+            {
+                "type": type_,
+                "center_um": center_um,
+                "radius_um": radius_um,
+                "dye": dye,
+                "concentration_uM": concentration_u_m,
+            }
+        )
+        if label is not UNSET:
+            field_dict["label"] = label
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        d = dict(src_dict)
+        type_ = cast(Literal["sphere"], d.pop("type"))
+        if type_ != "sphere":
+            raise ValueError(f"type must match const 'sphere', got '{type_}'")
+
+        center_um = cast(list[float], d.pop("center_um"))
+
+        radius_um = d.pop("radius_um")
+
+        dye = d.pop("dye")
+
+        concentration_u_m = d.pop("concentration_uM")
+
+        def _parse_label(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        label = _parse_label(d.pop("label", UNSET))
+
+        object_spec_type_1 = cls(
+            type_=type_,
+            center_um=center_um,
+            radius_um=radius_um,
+            dye=dye,
+            concentration_u_m=concentration_u_m,
+            label=label,
+        )
+
+        return object_spec_type_1
