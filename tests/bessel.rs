@@ -4,7 +4,7 @@
 //! and bad annuli refused at their JSON path.
 
 use crate::common::{minimal_job, render_fresh, set, sole_issue};
-use lsfm::commands::{checks, checks_diffraction};
+use lsfm::commands::{checks, checks_diffraction, checks_sheets};
 use lsfm::physics::bessel_sheet::{BesselPupil, BesselSheet, BESSEL_SUPPORT_LOSS};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -174,30 +174,12 @@ fn the_table_matches_a_brute_force_evaluation_of_the_pupil_integrals() {
     );
 }
 
-/// A block of uniform, dilute EGFP lit by a Bessel sheet (focus at the centre) or by a
-/// Gaussian one of the same photons: 40 µm along x, thick enough in z for either support.
+/// The block of check C12's Bessel rows: dilute EGFP 40 × 8 × 48 µm under the Bessel
+/// sheet of [`pupil`] or a 2 µm Gaussian sheet of the same photons.
 fn block(profile: &str) -> Value {
-    let mut sheet = json!({ "profile": profile });
-    if profile == "bessel" {
-        sheet["na_outer"] = json!(0.35);
-        sheet["na_inner"] = json!(0.30);
-    } else {
-        sheet["thickness_um"] = json!(2.0);
-    }
-    json!({
-        "version": 1,
-        "seed": 5,
-        "specimen": {
-            "voxel_size_um": 0.5, "size_um": [40, 8, 48],
-            "objects": [{ "type": "box", "center_um": [0, 0, 0], "size_um": [40, 8, 48],
-                          "dye": "EGFP", "concentration_uM": 0.01 }]
-        },
-        "sheet": sheet,
-        "objective": { "na": 0.3, "magnification": 10, "pixel_pitch_um": 10.0, "pixels": [40, 8] },
-        "channels": [{ "name": "GFP", "excitation_nm": 488, "photons": 1e12 }],
-        "stack": { "z_um": [0.0] },
-        "sampling": { "samples_per_pixel": 2 }
-    })
+    let mut j = checks_sheets::bessel_block(profile == "bessel");
+    set(&mut j, "/objective/pixels", json!([40, 8]));
+    j
 }
 
 fn emitted(summary: &Value, k: usize) -> f64 {

@@ -12,11 +12,12 @@ use crate::physics::sheet::SheetProfile;
 use serde_json::{json, Value};
 
 /// The annulus of the Bessel rows: NA 0.30–0.35 in water at 488 nm.
-const BESSEL_NA: (f64, f64) = (0.35, 0.30);
+pub const BESSEL_NA: (f64, f64) = (0.35, 0.30);
 
 /// A block of dilute EGFP 40 × 8 × 48 µm under a Bessel sheet focused at its centre, or a
-/// 2 µm Gaussian sheet of the same photons: thick enough in z for either's support.
-fn bessel_block(bessel: bool) -> Value {
+/// 2 µm Gaussian sheet of the same photons: thick enough in z for either's support (also
+/// tests/bessel.rs's scene).
+pub fn bessel_block(bessel: bool) -> Value {
     let sheet = if bessel {
         json!({ "profile": "bessel", "na_outer": BESSEL_NA.0, "na_inner": BESSEL_NA.1 })
     } else {
