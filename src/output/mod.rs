@@ -108,11 +108,7 @@ fn stack_meta(scene: &Scene) -> ometiff::OmeMeta {
     let step = if z.len() > 1 {
         ((z[z.len() - 1] - z[0]) / (z.len() - 1) as f64).abs()
     } else {
-        scene
-            .sheet
-            .thickness_fwhm()
-            .or_else(|| scene.channels.first().map(|c| c.sheet.thickness_fwhm()))
-            .unwrap_or(1.0)
+        scene.sheet_thickness_fwhm()
     };
     let a = scene.objective.pixel_um();
     ometiff::OmeMeta {

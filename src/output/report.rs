@@ -296,11 +296,7 @@ impl JobReport {
             grid_memory_bytes: scene.grid.memory_bytes(),
             theta_max_deg: o.theta_max().to_degrees(),
             collection_fraction: o.collection_fraction(),
-            sheet_thickness_um: scene
-                .sheet
-                .thickness_fwhm()
-                .or_else(|| scene.channels.first().map(|c| c.sheet.thickness_fwhm()))
-                .unwrap_or(0.0),
+            sheet_thickness_um: scene.sheet_thickness_fwhm(),
             sheet_extra: sheet_extra(spec, scene),
             channels: scene
                 .channels

@@ -171,11 +171,6 @@ pub struct BesselSheet {
     pub propagation_fwhm_um: f64,
 }
 
-/// One plane's computed profile q(ζ) (eq. (95)) on the ζ grid, before normalisation.
-struct Plane {
-    q: Vec<f64>,
-}
-
 impl BesselSheet {
     /// Builds the table for `pupil` over x in [x_lo, x_hi] (the specimen's extent).
     pub fn build(pupil: BesselPupil, x_lo: f64, x_hi: f64) -> Self {
@@ -207,11 +202,11 @@ impl BesselSheet {
 
         let quad = ThetaQuadrature::new(&pupil, nodes, dz, far);
         let xs: Vec<f64> = (0..planes).map(|i| x_lo + i as f64 * dx).collect();
-        let computed: Vec<Plane> = xs
+        let computed: Vec<Vec<f64>> = xs
             .par_iter()
-            .map(|&x| quad.plane(x - pupil.focus_x_um, k, dz, nodes))
+            .map(|&x| quad.plane(x - pupil.focus_x_um))
             .collect();
-        let focus = quad.plane(0.0, k, dz, nodes);
+        let focus = quad.plane(0.0);
 
         // each plane carries the sheet's photons: normalised by its own computed power,
         // which eq. (96) gives exactly (the difference is the quadrature's error, reported)
@@ -219,9 +214,9 @@ impl BesselSheet {
         let mut p = Vec::with_capacity(planes * nodes);
         let mut power_error = 0.0f64;
         for pl in &computed {
-            let total = 2.0 * trapezoid(&pl.q, dz);
+            let total = 2.0 * trapezoid(pl, dz);
             power_error = power_error.max((total / power - 1.0).abs());
-            p.extend(pl.q.iter().map(|q| q / total));
+            p.extend(pl.iter().map(|q| q / total));
         }
         let (cum, mom) = integrals(&p, planes, nodes, dz);
         // the support: the smallest ζ holding 1 − loss of every plane's energy
@@ -244,7 +239,7 @@ impl BesselSheet {
                 .flat_map(|i| v[i * nodes..i * nodes + keep].iter().copied())
                 .collect()
         };
-        let main_lobe_fwhm_um = 2.0 * half_max_width(&focus.q, dz);
+        let main_lobe_fwhm_um = 2.0 * half_max_width(&focus, dz);
         BesselSheet {
             pupil,
             x0: x_lo,
@@ -292,13 +287,8 @@ impl BesselSheet {
         };
         let (pa, pb) = (self.p[base + j], self.p[base + j + 1]);
         let s = (pb - pa) / self.dz;
-        let zj = j as f64 * self.dz;
-        let c = self.cum[base + j] + pa * tau + s * tau * tau / 2.0;
-        let m = self.mom[base + j]
-            + zj * pa * tau
-            + (zj * s + pa) * tau * tau / 2.0
-            + s * tau * tau * tau / 3.0;
-        (pa + s * tau, c, m)
+        let (c, m) = cell_integrals(pa, s, j as f64 * self.dz, tau);
+        (pa + s * tau, self.cum[base + j] + c, self.mom[base + j] + m)
     }
 
     /// (p, F, G) at x and signed ζ: the density per µm, F(ζ) = ∫₀^ζ p (odd in ζ) and
@@ -395,13 +385,15 @@ impl BesselSheet {
 /// The θ quadrature of eq. (94) and the Bessel factors J₀(k ρ_j sin θ) on the ρ grid,
 /// computed once and shared by every plane.
 struct ThetaQuadrature {
-    /// Per node: weight · √cos θ · sin θ, and cos θ.
+    /// Per node: weight · a(sin θ) · √cos θ · sin θ, and cos θ.
     amp: Vec<f64>,
     cos: Vec<f64>,
     /// J₀(k ρ_j sin θ_m), rows ρ_j = j Δρ, columns the nodes.
     j0: Vec<f64>,
     nodes: usize,
-    rows: usize,
+    /// The wavenumber k and the ρ (and ζ) grid's step Δρ.
+    k: f64,
+    dz: f64,
 }
 
 impl ThetaQuadrature {
@@ -426,13 +418,16 @@ impl ThetaQuadrature {
             cos: q.iter().map(|n| n.2).collect(),
             j0,
             nodes,
-            rows,
+            k,
+            dz,
         }
     }
 
     /// The plane at distance ξ from the focus: |U(ρ)|² on the ρ grid (eq. (94)), then its
-    /// integral along the scan direction y at each ζ (eq. (95)).
-    fn plane(&self, xi: f64, k: f64, dz: f64, nodes: usize) -> Plane {
+    /// integral along the scan direction y at each ζ (eq. (95)): q(ξ, ζ) on the ζ grid,
+    /// before normalisation.
+    fn plane(&self, xi: f64) -> Vec<f64> {
+        let k = self.k;
         let phase: Vec<(f64, f64)> = self
             .amp
             .iter()
@@ -442,9 +437,10 @@ impl ThetaQuadrature {
                 (a * co, a * s)
             })
             .collect();
-        let intensity: Vec<f64> = (0..self.rows.min(nodes))
-            .map(|j| {
-                let row = &self.j0[j * self.nodes..(j + 1) * self.nodes];
+        let intensity: Vec<f64> = self
+            .j0
+            .chunks_exact(self.nodes)
+            .map(|row| {
                 let (mut re, mut im) = (0.0, 0.0);
                 for (&b, &(a, s)) in row.iter().zip(&phase) {
                     re += b * a;
@@ -453,9 +449,7 @@ impl ThetaQuadrature {
                 re * re + im * im
             })
             .collect();
-        Plane {
-            q: project(&intensity, dz),
-        }
+        project(&intensity, self.dz)
     }
 }
 
@@ -503,14 +497,23 @@ fn integrals(p: &[f64], planes: usize, nodes: usize, d: f64) -> (Vec<f64>, Vec<f
         let b = i * nodes;
         for j in 0..nodes - 1 {
             let (pa, pb) = (p[b + j], p[b + j + 1]);
-            let s = (pb - pa) / d;
-            let zj = j as f64 * d;
-            cum[b + j + 1] = cum[b + j] + 0.5 * (pa + pb) * d;
-            mom[b + j + 1] =
-                mom[b + j] + zj * pa * d + (zj * s + pa) * d * d / 2.0 + s * d * d * d / 3.0;
+            let (c, m) = cell_integrals(pa, (pb - pa) / d, j as f64 * d, d);
+            cum[b + j + 1] = cum[b + j] + c;
+            mom[b + j + 1] = mom[b + j] + m;
         }
     }
     (cum, mom)
+}
+
+/// Over the first τ of a node cell that starts at ζ_j, where p = p_j + s (ζ − ζ_j):
+/// (∫ p, ∫ ζ p).
+#[inline]
+fn cell_integrals(pj: f64, s: f64, zj: f64, tau: f64) -> (f64, f64) {
+    let t2 = tau * tau;
+    (
+        pj * tau + s * t2 / 2.0,
+        zj * pj * tau + (zj * s + pj) * t2 / 2.0 + s * t2 * tau / 3.0,
+    )
 }
 
 /// The ζ where a profile peaked at ζ = 0 first falls to half its peak (linear between nodes).

@@ -165,41 +165,6 @@ impl SheetShape {
             ))),
         }
     }
-
-    /// Thickness as reported: T (uniform) or the FWHM at the waist w₀ √(2 ln 2) (Gaussian);
-    /// `None` for the Bessel sheet, whose main lobe's width depends on λ_ex
-    /// ([`Sheet::thickness_fwhm`] has it).
-    pub fn thickness_fwhm(&self) -> Option<f64> {
-        match *self {
-            SheetShape::Uniform { thickness_um } => Some(thickness_um),
-            SheetShape::Gaussian { w0_um, .. } => {
-                Some(w0_um * (2.0 * std::f64::consts::LN_2).sqrt())
-            }
-            SheetShape::Bessel { .. } => None,
-        }
-    }
-}
-
-impl SheetProfile {
-    /// The wavelength-free part of the profile.
-    pub fn shape(&self) -> SheetShape {
-        match self {
-            SheetProfile::Uniform { thickness_um } => SheetShape::Uniform {
-                thickness_um: *thickness_um,
-            },
-            SheetProfile::Gaussian {
-                w0_um, waist_x_um, ..
-            } => SheetShape::Gaussian {
-                w0_um: *w0_um,
-                waist_x_um: *waist_x_um,
-            },
-            SheetProfile::Bessel(t) => SheetShape::Bessel {
-                na_outer: t.pupil.na_outer,
-                na_inner: t.pupil.na_inner,
-                focus_x_um: t.pupil.focus_x_um,
-            },
-        }
-    }
 }
 
 impl SheetGeometry {
@@ -213,11 +178,6 @@ impl SheetGeometry {
             propagation: self.propagation,
             pivot_rad: self.pivot_rad,
         }
-    }
-
-    /// Thickness as reported (see [`SheetShape::thickness_fwhm`]).
-    pub fn thickness_fwhm(&self) -> Option<f64> {
-        self.shape.thickness_fwhm()
     }
 }
 
@@ -255,8 +215,9 @@ impl Sheet {
     /// the main lobe at the focus (Bessel).
     pub fn thickness_fwhm(&self) -> f64 {
         match &self.profile {
+            SheetProfile::Uniform { thickness_um } => *thickness_um,
+            SheetProfile::Gaussian { w0_um, .. } => w0_um * (2.0 * std::f64::consts::LN_2).sqrt(),
             SheetProfile::Bessel(t) => t.main_lobe_fwhm_um,
-            p => p.shape().thickness_fwhm().unwrap_or(0.0),
         }
     }
 

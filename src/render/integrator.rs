@@ -346,7 +346,8 @@ impl<'a> ChannelPass<'a> {
             mu_m,
         };
         // the uniform slab's irradiance E₀ is constant in it, so its walks integrate 1 and
-        // the sum takes E₀ once at the end; the Gaussian's integral carries its own
+        // the sum takes E₀ once at the end; the Gaussian's and Bessel's integrals carry their
+        // own
         let e0 = exc.uniform_irradiance();
         // the sheet's integral over one piece (s_a, l, slope), per profile and bin
         let thin = |_: f64, l: f64, slope: f64| l * phi1_thin(slope * l);
@@ -354,45 +355,34 @@ impl<'a> ChannelPass<'a> {
         let gaussian = |sa: f64, l: f64, slope: f64| gaussian_segment(exc, o, d, sa, l, slope);
         let g = &self.scene.grid;
         let pieces = &self.pieces(&ray);
-        if let Some(t) = exc.sheet.bessel() {
-            let bessel = |sa: f64, l: f64, slope: f64| bessel_segment(exc, t, o, d, sa, l, slope);
-            let (sum, w) = match &exc.field {
-                Field::Slab(slab) => {
-                    walk_layers::<false, false>(g, &ray, pieces, slab, visited, bessel)
-                }
-                Field::Bricks(f) => walk_sheet::<false, false>(g, &ray, pieces, f, visited, bessel),
-            };
-            if sum == 0.0 {
-                return 0.0;
+        let bessel = |t, sa: f64, l: f64, slope: f64| bessel_segment(exc, t, o, d, sa, l, slope);
+        let (sum, w) = match (&exc.field, e0, exc.sheet.bessel()) {
+            (Field::Slab(slab), _, Some(t)) => {
+                walk_layers::<false, false>(g, &ray, pieces, slab, visited, |sa, l, slope| {
+                    bessel(t, sa, l, slope)
+                })
             }
-            return self.transmitted::<false, S>(
-                sum / w,
-                o,
-                d,
-                inv,
-                (s1, cam.s_exit),
-                b,
-                rng,
-                visited,
-            );
-        }
-        let (sum, w) = match (&exc.field, e0) {
-            (Field::Slab(slab), Some(_)) if self.thin[b] => {
+            (Field::Bricks(f), _, Some(t)) => {
+                walk_sheet::<false, false>(g, &ray, pieces, f, visited, |sa, l, slope| {
+                    bessel(t, sa, l, slope)
+                })
+            }
+            (Field::Slab(slab), Some(_), _) if self.thin[b] => {
                 walk_layers::<true, true>(g, &ray, pieces, slab, visited, thin)
             }
-            (Field::Slab(slab), Some(_)) => {
+            (Field::Slab(slab), Some(_), _) => {
                 walk_layers::<true, false>(g, &ray, pieces, slab, visited, thick)
             }
-            (Field::Slab(slab), None) => {
+            (Field::Slab(slab), None, _) => {
                 walk_layers::<false, false>(g, &ray, pieces, slab, visited, gaussian)
             }
-            (Field::Bricks(f), Some(_)) if self.thin[b] => {
+            (Field::Bricks(f), Some(_), _) if self.thin[b] => {
                 walk_sheet::<true, true>(g, &ray, pieces, f, visited, thin)
             }
-            (Field::Bricks(f), Some(_)) => {
+            (Field::Bricks(f), Some(_), _) => {
                 walk_sheet::<true, false>(g, &ray, pieces, f, visited, thick)
             }
-            (Field::Bricks(f), None) => {
+            (Field::Bricks(f), None, _) => {
                 walk_sheet::<false, false>(g, &ray, pieces, f, visited, gaussian)
             }
         };
@@ -539,7 +529,8 @@ impl ChannelPass<'_> {
     /// The emitter's depth z and its pdf p(z) (docs/physics.md §16): uniform over a uniform
     /// sheet's thickness; for the Gaussian sheet, half a logistic density about z_s of
     /// the profile's standard deviation w/2 at the pixel's x, half uniform over the
-    /// support ±3 w_max. `None` where u falls on an end.
+    /// support ±3 w_max; for the Bessel sheet, half from its tabulated profile at the
+    /// pixel's x, half uniform over its support (§20). `None` where u falls on an end.
     #[inline(always)]
     fn depth(&self, q: [f64; 3], u: f64) -> Option<(f64, f64)> {
         let exc = self.exc;
@@ -547,18 +538,20 @@ impl ChannelPass<'_> {
         if let Some(t) = exc.sheet.bessel() {
             // half from the profile at the pixel's x, half uniform over the support
             let uniform = 1.0 / (2.0 * h);
-            let z = if u < 0.5 {
-                exc.z_s + t.sample(q[0], 2.0 * u)?.0
+            // the draw from the profile comes with its pdf; a uniform draw needs it computed
+            let (zeta, profile) = if u < 0.5 {
+                t.sample(q[0], 2.0 * u)?
             } else {
-                exc.z_s - h + 2.0 * h * (2.0 * u - 1.0)
+                let zeta = -h + 2.0 * h * (2.0 * u - 1.0);
+                let inside = t.inside(q[0]);
+                let p = if inside > 0.0 {
+                    t.density(q[0], zeta) / inside
+                } else {
+                    0.0
+                };
+                (zeta, p)
             };
-            let inside = t.inside(q[0]);
-            let profile = if inside > 0.0 {
-                t.density(q[0], z - exc.z_s) / inside
-            } else {
-                0.0
-            };
-            return Some((z, 0.5 * profile + 0.5 * uniform));
+            return Some((exc.z_s + zeta, 0.5 * profile + 0.5 * uniform));
         }
         if !exc.sheet.is_gaussian() {
             return (h > 0.0).then(|| (exc.z_s - h + 2.0 * h * u, 1.0 / (2.0 * h)));

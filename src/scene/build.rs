@@ -390,12 +390,8 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
             focus_x_um: filled(sh.waist_x_um, "sheet.waist_x_um")?,
         },
     };
-    // the x-range a sheet's table covers: the block and a voxel either side
-    let xs = {
-        let s = &spec.specimen;
-        let x0 = crate::specimen::block_origin(s)[0] - s.voxel_size_um;
-        (x0, x0 + s.size_um[0] + 2.0 * s.voxel_size_um)
-    };
+    // the x-range a Bessel sheet's table covers
+    let xs = block_x_range(spec);
     let sheet = SheetGeometry {
         shape,
         height_um: filled(sh.height_um, "sheet.height_um")?,
@@ -510,12 +506,17 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
     })
 }
 
+/// The block's x-range and a voxel either side, µm: where a sheet is read.
+fn block_x_range(spec: &JobSpec) -> (f64, f64) {
+    let s = &spec.specimen;
+    let x0 = crate::specimen::block_origin(s)[0] - s.voxel_size_um;
+    (x0, x0 + s.size_um[0] + 2.0 * s.voxel_size_um)
+}
+
 /// The largest |z − z_f| an emitter can have: the sheet's half-support over the block's x
 /// (the widest of the channels' sheets) plus the focus offset, µm.
 fn defocus_reach(spec: &JobSpec, objective: &Objective, channels: &[Channel]) -> f64 {
-    let s = &spec.specimen;
-    let x0 = crate::specimen::block_origin(s)[0] - s.voxel_size_um;
-    let x1 = x0 + s.size_um[0] + 2.0 * s.voxel_size_um;
+    let (x0, x1) = block_x_range(spec);
     let h = channels
         .iter()
         .map(|c| c.sheet.max_half_support(x0, x1))

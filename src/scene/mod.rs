@@ -103,6 +103,16 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The sheet's thickness as reported (its first channel's [`Sheet::thickness_fwhm`]:
+    /// a Bessel sheet's main lobe depends on λ_ex; the other profiles' do not).
+    ///
+    /// [`Sheet::thickness_fwhm`]: crate::physics::sheet::Sheet::thickness_fwhm
+    pub fn sheet_thickness_fwhm(&self) -> f64 {
+        self.channels
+            .first()
+            .map_or(0.0, |c| c.sheet.thickness_fwhm())
+    }
+
     /// Dye d's photophysics under `channel`'s excitation (docs/physics.md, eqs. (68)–(70)).
     pub fn photophysics(&self, channel: &Channel, d: usize) -> DyePhotophysics {
         let dye = &self.dyes[d];
