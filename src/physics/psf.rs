@@ -379,6 +379,16 @@ pub fn density_direct(model: PsfModel, sin_alpha: f64, a: f64, b: f64) -> f64 {
     Pupil::new(model, sin_alpha, nodes).density(a, b)
 }
 
+/// k = 2πn/λ, per µm, at every wavelength bin's centre: the scale of the table's a = kρ
+/// and b = k|Δz| (eq. (77)) in a medium of index n.
+pub fn wavenumbers(n: f64) -> Vec<f64> {
+    (0..crate::physics::spectrum::N_BINS)
+        .map(|b| {
+            2.0 * std::f64::consts::PI * n / (crate::physics::spectrum::bin_wavelength(b) * 1e-3)
+        })
+        .collect()
+}
+
 /// Lateral (in focus) and axial (on axis) FWHM, µm, of the PSF averaged over the detected
 /// spectrum: h_eff(ρ, Δz) = Σ_λ w(λ) k² H(kρ, kΔz) with k = 2πn/λ, the weights w summing
 /// to 1 (eq. (79)).

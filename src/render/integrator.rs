@@ -28,7 +28,7 @@ use crate::physics::bessel_sheet::BesselSheet;
 use crate::physics::objective::{Cone, FilmGeometry};
 use crate::physics::psf::PsfTable;
 use crate::physics::sheet::{Propagation, Sheet};
-use crate::physics::spectrum::{bin_wavelength, N_BINS};
+use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::AliasTable;
 #[cfg(test)]
@@ -190,11 +190,7 @@ impl<'a> ChannelPass<'a> {
             y_band: exc.sheet.y_band(),
             psf: scene.psf.as_deref().map(|table| PsfPass {
                 table,
-                k: (0..N_BINS)
-                    .map(|b| {
-                        2.0 * std::f64::consts::PI * o.immersion_index / (bin_wavelength(b) * 1e-3)
-                    })
-                    .collect(),
+                k: crate::physics::psf::wavenumbers(o.immersion_index),
             }),
         }
     }

@@ -152,7 +152,7 @@ struct Pass<'a> {
     mu_s: Vec<f64>,
     sigma_em: &'a [f64],
     emission: Vec<Option<AliasTable>>,
-    camera: Camera,
+    camera: Camera<'a>,
 }
 
 /// The multiple-scattering pass of channel c in section k for the side whose field is
@@ -218,7 +218,7 @@ pub fn scatter(
             .iter()
             .map(|d| AliasTable::new(d.emission.values()))
             .collect(),
-        camera: Camera::new(&scene.objective, scene.focal_z(k)),
+        camera: Camera::new(&scene.objective, scene.focal_z(k), scene.psf.as_deref()),
     };
     let _span = tracing::debug_span!("scatter", k, channel = %ch.name, photons).entered();
     let fq: Vec<f64> = (0..N_BINS)
@@ -383,7 +383,7 @@ impl Pass<'_> {
         if e.leg > 0 {
             if let Some(h) = self
                 .camera
-                .estimate(g, &op, e.pos, e.photons, |_| isotropic, st)
+                .estimate(g, &op, e.pos, e.photons, b, |_| isotropic, st)
             {
                 splats.push(Splat {
                     pixel: h.pixel,
@@ -416,7 +416,7 @@ impl Pass<'_> {
         for vx in vertices.iter() {
             for h in self
                 .camera
-                .estimate_scattering(g, &op, vx.pos, vx.weight, vx.dir, st)
+                .estimate_scattering(g, &op, vx.pos, vx.weight, b, vx.dir, st)
                 .into_iter()
                 .flatten()
             {
@@ -476,7 +476,7 @@ mod tests {
             g: 0.8,
             sigma_per_um: &[3e-4],
         };
-        let cam = Camera::new(&scene.objective, 3.0);
+        let cam = Camera::new(&scene.objective, 3.0, None);
         let mut walker = Walker::new(g, &[]);
         let (mut em, mut vertices) = (Vec::new(), Vec::new());
         let [mut nee_direct, mut nee_scattered, mut direct, mut scattered] = [Total::default(); 4];
@@ -491,7 +491,7 @@ mod tests {
             let dir = DVec3::new(s * cp, s * sp, c);
             let hit = |h: Option<camera::Hit>| h.map_or(0.0, |h| h.photons);
             let iso = 1.0 / (2.0 * two_pi);
-            nee_direct.add(hit(cam.estimate(g, &op, pos, 1.0, |_| iso, &mut st)));
+            nee_direct.add(hit(cam.estimate(g, &op, pos, 1.0, 0, |_| iso, &mut st)));
             vertices.clear();
             let fate = walker.walk(
                 &op,
@@ -505,7 +505,7 @@ mod tests {
             );
             let mut sum = 0.0;
             for v in &vertices {
-                for h in cam.estimate_scattering(g, &op, v.pos, v.weight, v.dir, &mut st) {
+                for h in cam.estimate_scattering(g, &op, v.pos, v.weight, 0, v.dir, &mut st) {
                     sum += hit(h);
                 }
             }
@@ -536,6 +536,70 @@ mod tests {
                 "{what}: next-event {} vs escapes {} (4 SE = {tol})",
                 a.sum,
                 b.sum
+            );
+        }
+    }
+
+    #[test]
+    fn with_a_diffraction_psf_light_lands_as_the_psf_spreads_it() {
+        // eq. (90b): a point's light reaches the pixels in the shares of the PSF integrated
+        // over each pixel, in focus and 1.5 µm from it (within the table's reach)
+        let scene = crate::scene::from_test_json(&json!({
+            "version": 1,
+            "specimen": { "voxel_size_um": 1.0, "size_um": [20, 20, 20],
+                          "objects": [{ "type": "box", "center_um": [0, 0, 0], "size_um": [4, 4, 4],
+                                        "dye": "EGFP", "concentration_uM": 1 }] },
+            "sheet": { "profile": "uniform", "thickness_um": 6 },
+            "objective": { "na": 0.5, "magnification": 10, "pixel_pitch_um": 2.0,
+                           "pixels": [41, 41], "psf": "scalar" },
+            "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
+            "stack": { "z_um": [0.0] },
+            "sampling": { "samples_per_pixel": 1 }
+        }));
+        let table = scene.psf.as_deref().expect("a scalar job has a PSF table");
+        let o = &scene.objective;
+        let cam = Camera::new(o, 0.0, Some(table));
+        let op = LegOptics {
+            mu_a: 0.0,
+            mu_s: 0.0,
+            g: 0.0,
+            sigma_per_um: &[0.0],
+        };
+        let bin = 160; // 510 nm
+        let k = crate::physics::psf::wavenumbers(o.immersion_index)[bin];
+        let eta = (1.0 - o.theta_max().cos()) / 2.0;
+        let centre = o.pixel_center(20, 20);
+        let a = o.pixel_um();
+        for dz in [0.0, -1.5] {
+            let pos = DVec3::new(centre[0], centre[1], dz);
+            // the 3×3 pixels about the point: the table's density integrated over them
+            let sub = 24;
+            let mut expected = 0.0;
+            for i in 0..3 * sub {
+                for j in 0..3 * sub {
+                    let x = (i as f64 + 0.5) / sub as f64 * a - 1.5 * a;
+                    let y = (j as f64 + 0.5) / sub as f64 * a - 1.5 * a;
+                    let rho = (x * x + y * y).sqrt();
+                    expected += table.density(k * rho, k * dz.abs()) * (k * a / sub as f64).powi(2);
+                }
+            }
+            expected /= eta;
+            let n = 100_000;
+            let mut near = 0u32;
+            for i in 0..n {
+                let mut st = SampleStream::new(7, i);
+                if let Some(h) = cam.estimate(&scene.grid, &op, pos, 1.0, bin, |_| 0.25, &mut st) {
+                    let (row, col) = (h.pixel / o.width, h.pixel % o.width);
+                    if row.abs_diff(20) <= 1 && col.abs_diff(20) <= 1 {
+                        near += 1;
+                    }
+                }
+            }
+            let p = near as f64 / n as f64;
+            let se = (expected * (1.0 - expected) / n as f64).sqrt();
+            assert!(
+                (p - expected).abs() <= 4.0 * se,
+                "Δz {dz}: {p} of the light in the 3×3 pixels against the table's {expected} (SE {se})"
             );
         }
     }
