@@ -121,6 +121,42 @@ fn a_weakly_scattering_medium_renders_as_a_clear_one() {
     );
 }
 
+#[test]
+fn a_diffraction_psf_moves_the_scattered_light_without_adding_or_removing_any() {
+    // eq. (90b): the PSF's offsets are hashed apart from the photons' streams, so with a
+    // sensor wide enough to catch every estimate either way (208 µm against a 60 µm block,
+    // its defocus discs and the table's 20 λ/NA rim) the scattered layers' totals are the
+    // geometric job's up to the rounding of each pixel to f32 (at most 2⁻²⁴ of the total),
+    // while the images differ
+    let job = |psf: &str| {
+        let mut j = beads(json!({ "scattering_per_um": 0.02, "anisotropy": 0.9 }));
+        j["objective"]["magnification"] = json!(5);
+        j["objective"]["pixels"] = json!([160, 160]);
+        j["objective"]["psf"] = json!(psf);
+        j["sampling"]["samples_per_pixel"] = json!(1);
+        j
+    };
+    let (geo, dir_geo) = render_fresh(&job("geometric"), "scatter-psf-geometric");
+    let (psf, dir_psf) = render_fresh(&job("scalar"), "scatter-psf-scalar");
+    let detected = |s: &Value, key: &str| {
+        s["sections"][0]["channels"][0]["scattering"]["detected_photoelectrons"][key]
+            .as_f64()
+            .unwrap()
+    };
+    for (key, layer) in [
+        ("scattered_excitation", "GFP.scattered_excitation"),
+        ("scattered_emission", "GFP.scattered_emission"),
+    ] {
+        let (a, b) = (detected(&geo, key), detected(&psf, key));
+        assert!(a > 0.0 && (b / a - 1.0).abs() < 1e-7, "{key}: {b} vs {a}");
+        assert_ne!(
+            exr_channel(&dir_geo, 0, layer),
+            exr_channel(&dir_psf, 0, layer),
+            "{layer}: the PSF moved nothing"
+        );
+    }
+}
+
 /// The reference table's rows of index-matched slabs (n = 1: the renderer's block has no
 /// refractive boundary yet): albedo, optical thickness, g, R_total, T_total.
 fn matched_rows() -> Vec<[f64; 5]> {

@@ -8,7 +8,7 @@ use super::walk::{transmittance, LegOptics};
 use crate::physics::objective::{FilmGeometry, Objective};
 use crate::physics::psf::PsfTable;
 use crate::physics::transport::phase::{hg_pdf_cos, scatter_hg};
-use crate::rng::SampleStream;
+use crate::rng::{hash_uniforms, SampleStream};
 use crate::specimen::Grid;
 use glam::DVec3;
 
@@ -27,6 +27,10 @@ pub struct Camera<'a> {
     /// The job's diffraction PSF (`objective.psf` scalar or vectorial) and k = 2πn/λ per
     /// wavelength bin; `None` for the geometric model.
     psf: Option<(&'a PsfTable, Vec<f64>)>,
+    /// The key of the PSF's offsets, which are hashed from it and the light's point,
+    /// direction and bin rather than drawn from the photon's stream, so the photon's walk
+    /// and weights are those of the geometric model, draw for draw.
+    psf_key: u64,
 }
 
 /// One estimate: the pixel (row-major index) and the photons that reach it.
@@ -37,8 +41,9 @@ pub struct Hit {
 }
 
 impl<'a> Camera<'a> {
-    /// The camera of focal plane `z_f`, imaging with `psf` (the scene's table) where given.
-    pub fn new(o: &Objective, z_f: f64, psf: Option<&'a PsfTable>) -> Self {
+    /// The camera of focal plane `z_f`, imaging with `psf` (the scene's table) where given,
+    /// its offsets keyed by `psf_key`.
+    pub fn new(o: &Objective, z_f: f64, psf: Option<&'a PsfTable>, psf_key: u64) -> Self {
         let cos_max = o.theta_max().cos();
         Self {
             film: o.film(),
@@ -49,6 +54,7 @@ impl<'a> Camera<'a> {
             side: o.side.sign(),
             z_f,
             psf: psf.map(|t| (t, crate::physics::psf::wavenumbers(o.immersion_index))),
+            psf_key,
         }
     }
 
@@ -73,7 +79,7 @@ impl<'a> Camera<'a> {
         stream: &mut SampleStream,
     ) -> Option<Hit> {
         let w = self.direction(stream);
-        let pixel = self.image_pixel(pos, w, bin, stream)?;
+        let pixel = self.image_pixel(pos, w, bin)?;
         let value = weight * density(w) * self.solid_angle;
         if value.is_nan() || value <= 0.0 {
             return None;
@@ -108,7 +114,7 @@ impl<'a> Camera<'a> {
         let uniform = self.direction(stream);
         let by_phase = scatter_hg(dir_in, op.g, stream);
         [uniform, by_phase].map(|w| {
-            let pixel = self.image_pixel(pos, w, bin, stream)?;
+            let pixel = self.image_pixel(pos, w, bin)?;
             let value = weight * mis(w);
             if value.is_nan() || value <= 0.0 {
                 return None;
@@ -131,21 +137,24 @@ impl<'a> Camera<'a> {
     /// where `w` lies in the cone and the point on the sensor: with a diffraction PSF and
     /// the point's defocus b = k|z_f − z| within the table's reach, the pixel of the
     /// point's image offset by a radius drawn from the table at b and a uniform azimuth
-    /// (eq. (90b), the draw of eq. (78)); otherwise the ray's focal-plane point (eq. (22)).
-    pub fn image_pixel(
-        &self,
-        pos: DVec3,
-        w: DVec3,
-        bin: usize,
-        stream: &mut SampleStream,
-    ) -> Option<u32> {
+    /// (eq. (90b), the draw of eq. (78), its numbers hashed from the camera's key and the
+    /// light's point, direction and bin); otherwise the ray's focal-plane point (eq. (22)).
+    pub fn image_pixel(&self, pos: DVec3, w: DVec3, bin: usize) -> Option<u32> {
         if let Some((table, k)) = &self.psf {
             let k = k[bin];
             let b = k * (self.z_f - pos.z).abs();
             if w.z * self.side >= self.cos_max && b <= table.b_max() {
-                let (u_plane, u_r) = stream.uniform_pair();
+                let [u_plane, u_r, u_phi] = hash_uniforms::<3>(&[
+                    self.psf_key,
+                    pos.x.to_bits(),
+                    pos.y.to_bits(),
+                    pos.z.to_bits(),
+                    w.x.to_bits(),
+                    w.y.to_bits(),
+                    bin as u64,
+                ]);
                 let rho = table.sample_radius(b, u_plane, u_r) / k;
-                let (sin_phi, cos_phi) = (std::f64::consts::TAU * stream.uniform()).sin_cos();
+                let (sin_phi, cos_phi) = (std::f64::consts::TAU * u_phi).sin_cos();
                 return self.pixel_at(pos.x + rho * cos_phi, pos.y + rho * sin_phi);
             }
         }

@@ -35,6 +35,8 @@ const BATCH: u64 = 256;
 
 /// Key of the scattering pass's streams, apart from the camera samples'.
 const STREAM_TAG: u64 = 0x5ca7_7e12;
+/// Key of the PSF offsets of the scattered light's images (eq. (90b)).
+const PSF_TAG: u64 = 0x9_5f0f_f5e7;
 
 /// A sum over photons and the sum of squares of each photon's part: a total with its
 /// standard error.
@@ -218,7 +220,12 @@ pub fn scatter(
             .iter()
             .map(|d| AliasTable::new(d.emission.values()))
             .collect(),
-        camera: Camera::new(&scene.objective, scene.focal_z(k), scene.psf.as_deref()),
+        camera: Camera::new(
+            &scene.objective,
+            scene.focal_z(k),
+            scene.psf.as_deref(),
+            hash_key(&[scene.seed, k as u64, c as u64, PSF_TAG]),
+        ),
     };
     let _span = tracing::debug_span!("scatter", k, channel = %ch.name, photons).entered();
     let fq: Vec<f64> = (0..N_BINS)
@@ -476,7 +483,7 @@ mod tests {
             g: 0.8,
             sigma_per_um: &[3e-4],
         };
-        let cam = Camera::new(&scene.objective, 3.0, None);
+        let cam = Camera::new(&scene.objective, 3.0, None, 0);
         let mut walker = Walker::new(g, &[]);
         let (mut em, mut vertices) = (Vec::new(), Vec::new());
         let [mut nee_direct, mut nee_scattered, mut direct, mut scattered] = [Total::default(); 4];
@@ -558,7 +565,7 @@ mod tests {
         }));
         let table = scene.psf.as_deref().expect("a scalar job has a PSF table");
         let o = &scene.objective;
-        let cam = Camera::new(o, 0.0, Some(table));
+        let cam = Camera::new(o, 0.0, Some(table), 5);
         let op = LegOptics {
             mu_a: 0.0,
             mu_s: 0.0,
