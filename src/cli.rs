@@ -1,5 +1,5 @@
 //! The command line: `lsfm render | check | specimen | psf | validate | bench | bench-specimen |
-//! bench-transport | slab | dyes | serve | worker | health | bench-service`.
+//! bench-transport | slab | dyes | serve | worker | health | bench-service | bench-cluster`.
 
 use crate::files::DataDir;
 use crate::job::{self, JobError};
@@ -175,6 +175,42 @@ pub enum Command {
         #[arg(long)]
         quick: bool,
     },
+    /// Measure the shared queue: claim + commit throughput of trivial sections by
+    /// concurrent claimers, and a real stack rendered by 1 and 2 `lsfm worker --threads 1`
+    /// (speed-up, the queue's overhead per section); every commit and output verified.
+    BenchCluster(BenchClusterArgs),
+}
+
+/// Flags of `lsfm bench-cluster`.
+#[derive(clap::Args, Debug)]
+pub struct BenchClusterArgs {
+    /// The queue: a postgres:// URL of a database with no other running jobs and no
+    /// workers (the benchmark's jobs stay in it, done).
+    #[arg(long, required_unless_present = "pg_bin", conflicts_with = "pg_bin")]
+    pub queue: Option<String>,
+    /// Instead of --queue: PostgreSQL's server binaries (initdb, pg_ctl), for a throwaway
+    /// cluster on loopback, removed at the end.
+    #[arg(long, value_name = "DIR")]
+    pub pg_bin: Option<PathBuf>,
+    /// Trivial sections of the throughput job.
+    #[arg(long, default_value_t = 10_000)]
+    pub sections: usize,
+    /// Concurrent claimers of the throughput job, each on its own connection.
+    #[arg(long, default_value_t = 16)]
+    pub claimers: usize,
+    /// The job of the scaling part (files it names resolve against its directory).
+    /// Default: an embedded scene of --stack-sections sections.
+    #[arg(long, value_name = "JOB.json")]
+    pub stack: Option<PathBuf>,
+    /// Sections of the embedded scene's stack.
+    #[arg(long, default_value_t = 40, conflicts_with = "stack")]
+    pub stack_sections: usize,
+    /// Worker counts of the scaling runs, in order; the speed-up is the last's over the first's.
+    #[arg(long, default_value = "1,2", value_parser = crate::commands::bench_cluster::parse_workers)]
+    pub workers: std::vec::Vec<usize>,
+    /// Print machine-readable JSON (progress goes to stderr).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Flags of `lsfm worker`.
@@ -496,6 +532,27 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 ExitCode::from(1)
             },
         ),
+        Command::BenchCluster(a) => {
+            use crate::commands::bench_cluster::{run, text, Options};
+            let o = Options {
+                queue: a.queue,
+                pg_bin: a.pg_bin,
+                sections: a.sections,
+                claimers: a.claimers,
+                stack: a.stack,
+                stack_sections: a.stack_sections,
+                workers: a.workers,
+            };
+            match run(&o) {
+                Ok(v) if a.json => println!("{}", serde_json::to_string_pretty(&v)?),
+                Ok(v) => print!("{}", text(&v)),
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return Ok(ExitCode::from(e.exit_code()));
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::BenchService { quick } => {
             let r = crate::commands::bench_service::run(quick)?;
             println!("{}", serde_json::to_string_pretty(&r)?);

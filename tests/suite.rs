@@ -7,6 +7,7 @@ mod common;
 mod pg_common;
 mod service_common;
 
+mod bench_cluster;
 mod bessel;
 mod camera;
 mod diffraction;

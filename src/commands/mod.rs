@@ -1,10 +1,12 @@
 //! The command harnesses on top of everything: the physics checks of `lsfm validate`
 //! ([`checks`]), the benchmarks ([`bench`], [`bench_noise`], [`bench_specimen`],
-//! [`bench_service`], [`bench_transport`]), `lsfm specimen` ([`specimen`]) and `lsfm slab`
+//! [`bench_service`], [`bench_transport`], [`bench_cluster`] with its throwaway database
+//! [`pg_cluster`]), `lsfm specimen` ([`specimen`]) and `lsfm slab`
 //! ([`slab`], with [`photon_chunks`], the thread-independent photon loop it shares with
 //! `bench_transport`).
 
 pub mod bench;
+pub mod bench_cluster;
 pub mod bench_noise;
 pub mod bench_scattering;
 pub mod bench_service;
@@ -15,6 +17,7 @@ pub mod checks_diffraction;
 pub mod checks_scattering;
 pub mod checks_sheets;
 pub mod checks_transport;
+pub mod pg_cluster;
 pub mod photon_chunks;
 pub mod psf_export;
 pub mod slab;
