@@ -1,7 +1,7 @@
 //! `lsfm bench-cluster` keeps its contract on a real PostgreSQL: its JSON report has every
 //! figure, every trivial section was committed exactly once (read back from the database by
 //! this test, independently of the command's own check) and the stacks rendered by one and
-//! by two workers are identical; with `--pg-bin` its throwaway cluster is gone afterwards.
+//! by two workers are identical (to `lsfm render`'s); with `--pg-bin` its throwaway cluster is gone afterwards.
 //! The timings themselves are not asserted (they are the benchmark's output, not its
 //! contract). Without `LSFM_PG_BIN` the database tests are listed as ignored (build.rs);
 //! the flag checks need no database.
@@ -46,6 +46,7 @@ fn assert_report(v: &Value) {
         "/throughput/commit_latency/p99_ms",
         "/scaling/speedup",
         "/scaling/max_overhead_ms_per_section",
+        "/scaling/render_baseline/wall_seconds",
     ] {
         assert!(num(v, p) > 0.0, "{p}: {v:#}");
     }
@@ -73,7 +74,9 @@ fn assert_report(v: &Value) {
         // each section's own render seconds, as its worker recorded them
         assert!(r["render_seconds"].as_f64().unwrap() > 0.0);
         assert!(r["overhead_ms_per_section"].is_f64());
+        assert!(r["overhead_vs_render_ms_per_section"].is_f64());
     }
+    // each run's files are those of `lsfm render` of the same job
     assert_eq!(v["scaling"]["identical_outputs"], true);
     // four sections' EXR + PNG + record, the job's files and stacks
     assert!(

@@ -606,6 +606,37 @@ fn same_outputs(a: &Path, b: &Path) -> Result<usize, BenchClusterError> {
     Ok(fa.len())
 }
 
+/// Wall seconds of `lsfm render JOB --out DIR --threads 1` (this binary), the baseline
+/// the workers' runs are compared with: the same preparation, encoding and assembly, no
+/// queue.
+async fn render_seconds(job: &Path, out: &Path) -> Result<f64, BenchClusterError> {
+    let exe = std::env::current_exe().map_err(io("finding lsfm's own executable"))?;
+    let mut c = Command::new(exe);
+    c.arg("render")
+        .arg(job)
+        .arg("--out")
+        .arg(out)
+        .args(["--threads", "1"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    let t0 = Instant::now();
+    let o = tokio::task::spawn_blocking(move || c.output())
+        .await
+        .map_err(|e| BenchClusterError::Worker(format!("lsfm render: {e}")))?
+        .map_err(io("running lsfm render"))?;
+    let wall = t0.elapsed().as_secs_f64();
+    if !o.status.success() {
+        return Err(BenchClusterError::Worker(format!(
+            "lsfm render {} failed ({}): {}",
+            job.display(),
+            o.status,
+            String::from_utf8_lossy(&o.stderr)
+        )));
+    }
+    Ok(wall)
+}
+
 /// The stack job of the scaling part and where its workers read the files it names.
 struct Stack {
     request: String,
@@ -694,7 +725,7 @@ async fn scaling(
     tag: &str,
     root: &Path,
 ) -> Result<Value, BenchClusterError> {
-    let (request, files, scene) = match &o.stack {
+    let (request, files, scene, job_file) = match &o.stack {
         Some(p) => {
             let text =
                 std::fs::read_to_string(p).map_err(io(format!("--stack {}", p.display())))?;
@@ -704,13 +735,19 @@ async fn scaling(
                 .filter(|d| !d.as_os_str().is_empty())
                 .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
             let dir = std::fs::canonicalize(&dir).map_err(io(format!("{}", dir.display())))?;
-            (text, dir, p.display().to_string())
+            (text, dir, p.display().to_string(), p.clone())
         }
-        None => (
-            embedded_stack(o.stack_sections),
-            root.join("files"),
-            "embedded (64 × 64 px, 64 samples per pixel, one channel)".to_string(),
-        ),
+        None => {
+            let text = embedded_stack(o.stack_sections);
+            let path = root.join("stack.json");
+            std::fs::write(&path, &text).map_err(io(format!("writing {}", path.display())))?;
+            (
+                text,
+                root.join("files"),
+                "embedded (64 × 64 px, 64 samples per pixel, one channel)".to_string(),
+                path,
+            )
+        }
     };
     let spec = crate::spec::load(&request, &crate::spec::Limits::local()).map_err(|e| {
         BenchClusterError::Stack {
@@ -733,6 +770,13 @@ async fn scaling(
         store,
         logs: root.to_path_buf(),
     };
+    eprintln!(
+        "bench-cluster: the {}-section stack with lsfm render --threads 1…",
+        stack.sections
+    );
+    let baseline_dir = root.join("render");
+    let baseline = render_seconds(&job_file, &baseline_dir).await?;
+    eprintln!("bench-cluster:   {baseline:.2} s wall");
     let admin = PgQueue::connect(url, LEASE).await?;
     let mut runs = Vec::with_capacity(o.workers.len());
     let mut outs = Vec::with_capacity(o.workers.len());
@@ -755,8 +799,14 @@ async fn scaling(
         outs.push(stack.store.join(&out_key));
     }
     let mut compared = 0;
-    for other in outs.iter().skip(1) {
-        compared = same_outputs(&outs[0], other)?;
+    for run in &outs {
+        compared = same_outputs(&baseline_dir, run)?;
+    }
+    let n = stack.sections as f64;
+    for r in &mut runs {
+        let w = r["workers"].as_f64().unwrap_or(f64::NAN);
+        let wall = r["wall_seconds"].as_f64().unwrap_or(f64::NAN);
+        r["overhead_vs_render_ms_per_section"] = json!(1e3 * (w * wall - baseline) / n);
     }
     let wall = |r: &Value| r["wall_seconds"].as_f64().unwrap_or(f64::NAN);
     let first = runs.first().map_or(f64::NAN, wall);
@@ -764,10 +814,13 @@ async fn scaling(
         r["speedup"] = json!(first / wall(r));
     }
     let speedup = runs.last().map_or(f64::NAN, |r| first / wall(r));
-    let overhead = runs
-        .iter()
-        .filter_map(|r| r["overhead_ms_per_section"].as_f64())
-        .fold(f64::NEG_INFINITY, f64::max);
+    let most = |key: &str| {
+        runs.iter()
+            .filter_map(|r| r[key].as_f64())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let overhead = most("overhead_ms_per_section");
+    let over_render = most("overhead_vs_render_ms_per_section");
     Ok(json!({
         "scene": scene,
         "runs": runs,
@@ -779,10 +832,12 @@ async fn scaling(
         ),
         "identical_outputs": true,
         "files_compared": compared,
+        "render_baseline": { "command": "lsfm render --threads 1", "wall_seconds": baseline },
         "max_overhead_ms_per_section": overhead,
+        "max_overhead_vs_render_ms_per_section": over_render,
         "target_speedup": TARGET_SPEEDUP,
         "target_overhead_ms_per_section": TARGET_OVERHEAD_MS_PER_SECTION,
-        "meets_targets": speedup >= TARGET_SPEEDUP && overhead < TARGET_OVERHEAD_MS_PER_SECTION,
+        "meets_targets": speedup >= TARGET_SPEEDUP && over_render < TARGET_OVERHEAD_MS_PER_SECTION,
     }))
 }
 
@@ -889,24 +944,30 @@ pub fn text(v: &Value) -> String {
         f(&t["commit_latency"]["p50_ms"]),
         f(&t["commit_latency"]["p99_ms"]),
     );
-    out += &format!("scaling: {}\n", s["scene"].as_str().unwrap_or(""));
+    out += &format!(
+        "scaling: {}; lsfm render --threads 1: {:.2} s\n",
+        s["scene"].as_str().unwrap_or(""),
+        f(&s["render_baseline"]["wall_seconds"])
+    );
     for r in s["runs"].as_array().into_iter().flatten() {
         out += &format!(
-            "  {} worker(s) × 1 thread: {} sections in {:.2} s wall, Σ render {:.2} s ({:.3} s/section), overhead {:.1} ms/section, speed-up {:.2}×\n",
+            "  {} worker(s) × 1 thread: {} sections in {:.2} s wall, Σ render {:.2} s ({:.3} s/section), overhead {:.1} ms/section ({:.1} over lsfm render), speed-up {:.2}×\n",
             r["workers"],
             r["sections"],
             f(&r["wall_seconds"]),
             f(&r["render_seconds"]),
             f(&r["render_seconds_per_section"]),
             f(&r["overhead_ms_per_section"]),
+            f(&r["overhead_vs_render_ms_per_section"]),
             f(&r["speedup"]),
         );
     }
     out += &format!(
-        "  speed-up {:.2}× (target ≥ {:.1}), overhead at most {:.1} ms/section (target < {:.0}); outputs identical ({} files)\n",
+        "  speed-up {:.2}× (target ≥ {:.1}), overhead at most {:.1} ms/section, {:.1} over lsfm render (target < {:.0}); outputs identical to lsfm render's ({} files)\n",
         f(&s["speedup"]),
         f(&s["target_speedup"]),
         f(&s["max_overhead_ms_per_section"]),
+        f(&s["max_overhead_vs_render_ms_per_section"]),
         f(&s["target_overhead_ms_per_section"]),
         s["files_compared"],
     );
