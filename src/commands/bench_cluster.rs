@@ -23,7 +23,7 @@ use sqlx::Connection;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use thiserror::Error;
@@ -232,17 +232,37 @@ struct ClaimerLog {
 }
 
 /// Claims and commits the job's tasks until all `sections` and the assembly are
-/// committed (`done` counts them over every claimer).
+/// committed (`done` counts them over every claimer) or another claimer failed (`stop`).
 async fn claimer(
     q: PgQueue,
     name: String,
     job: String,
     sections: usize,
     done: Arc<AtomicUsize>,
+    stop: Arc<AtomicBool>,
+) -> Result<ClaimerLog, BenchClusterError> {
+    let r = claim_until_drained(&q, &name, &job, sections, &done, &stop).await;
+    if r.is_err() {
+        stop.store(true, Ordering::Release);
+    }
+    r
+}
+
+async fn claim_until_drained(
+    q: &PgQueue,
+    name: &str,
+    job: &str,
+    sections: usize,
+    done: &AtomicUsize,
+    stop: &AtomicBool,
 ) -> Result<ClaimerLog, BenchClusterError> {
     let mut log = ClaimerLog::default();
     let t0 = Instant::now();
     while done.load(Ordering::Acquire) <= sections {
+        if stop.load(Ordering::Acquire) {
+            // another claimer's error is the cause, reported by it
+            break;
+        }
         if t0.elapsed() > PART_LIMIT {
             return Err(BenchClusterError::Verify(format!(
                 "the queue was not drained in {} s",
@@ -250,7 +270,7 @@ async fn claimer(
             )));
         }
         let t = Instant::now();
-        let claim = q.claim(&name).await?;
+        let claim = q.claim(name).await?;
         let claim_ms = ms_since(t);
         let Some(c) = claim else {
             log.empty_claims += 1;
@@ -314,6 +334,7 @@ async fn throughput(url: &str, o: &Options, tag: &str) -> Result<Value, BenchClu
         .await?;
     let enqueue_s = t.elapsed().as_secs_f64();
     let done = Arc::new(AtomicUsize::new(0));
+    let stop = Arc::new(AtomicBool::new(false));
     let t0 = Instant::now();
     let tasks: Vec<_> = queues
         .into_iter()
@@ -325,15 +346,27 @@ async fn throughput(url: &str, o: &Options, tag: &str) -> Result<Value, BenchClu
                 id.clone(),
                 o.sections,
                 done.clone(),
+                stop.clone(),
             ))
         })
         .collect();
     let mut logs = Vec::with_capacity(tasks.len());
+    let mut failed = None;
     for t in tasks {
-        logs.push(
-            t.await
-                .map_err(|e| BenchClusterError::Verify(format!("a claimer panicked: {e}")))??,
-        );
+        match t.await {
+            Ok(Ok(log)) => logs.push(log),
+            Ok(Err(e)) => failed = failed.or(Some(e)),
+            Err(e) => {
+                failed = failed.or(Some(BenchClusterError::Verify(format!(
+                    "a claimer panicked: {e}"
+                ))))
+            }
+        }
+    }
+    if let Some(e) = failed {
+        // nothing of it is left running on the queue
+        let _ = admin.cancel(&id).await;
+        return Err(e);
     }
     let wall = t0.elapsed().as_secs_f64();
 
@@ -789,7 +822,15 @@ async fn scaling(
         );
         let run = scaling_run(url, &admin, &stack, w, &id, &out_key)
             .instrument(tracing::info_span!("scaling", job = %id, workers = w))
-            .await?;
+            .await;
+        let run = match run {
+            Ok(r) => r,
+            Err(e) => {
+                // a job that is done stays done; a running one is stopped
+                let _ = admin.cancel(&id).await;
+                return Err(e);
+            }
+        };
         eprintln!(
             "bench-cluster:   {:.2} s wall, {:.2} s rendering",
             run["wall_seconds"].as_f64().unwrap_or(f64::NAN),
