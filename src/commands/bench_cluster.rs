@@ -442,7 +442,14 @@ async fn throughput(url: &str, o: &Options, tag: &str) -> Result<Value, BenchClu
 /// `lsfm worker` subprocesses, stopped (SIGTERM, then SIGKILL after 10 s) when dropped;
 /// their stdout lines are collected, their stderr (logs) goes to a file each.
 struct Workers {
-    children: Vec<(Child, Arc<Mutex<Vec<String>>>, PathBuf)>,
+    children: Vec<WorkerProc>,
+}
+
+/// One worker subprocess: its stdout lines so far and its log file.
+struct WorkerProc {
+    child: Child,
+    lines: Arc<Mutex<Vec<String>>>,
+    log: PathBuf,
 }
 
 impl Workers {
@@ -487,15 +494,15 @@ impl Workers {
                     }
                 });
             }
-            w.children.push((child, lines, log));
+            w.children.push(WorkerProc { child, lines, log });
         }
         Ok(w)
     }
 
     /// An error if a worker has exited.
     fn alive(&mut self) -> Result<(), BenchClusterError> {
-        for (c, lines, log) in &mut self.children {
-            if let Ok(Some(st)) = c.try_wait() {
+        for WorkerProc { child, lines, log } in &mut self.children {
+            if let Ok(Some(st)) = child.try_wait() {
                 let said = lines.lock().map(|l| l.join("\n")).unwrap_or_default();
                 let logged = std::fs::read_to_string(&*log).unwrap_or_default();
                 let tail: Vec<&str> = logged.lines().rev().take(20).collect();
@@ -514,8 +521,8 @@ impl Workers {
         let t0 = Instant::now();
         loop {
             self.alive()?;
-            let ready = self.children.iter().all(|(_, l, _)| {
-                l.lock().is_ok_and(|l| {
+            let ready = self.children.iter().all(|w| {
+                w.lines.lock().is_ok_and(|l| {
                     l.iter()
                         .any(|s| s.starts_with("lsfm worker ") && s.contains(" ready"))
                 })
@@ -536,8 +543,8 @@ impl Workers {
 
 impl Drop for Workers {
     fn drop(&mut self) {
-        for (c, _, _) in &mut self.children {
-            if let Ok(pid) = i32::try_from(c.id()) {
+        for w in &mut self.children {
+            if let Ok(pid) = i32::try_from(w.child.id()) {
                 // SAFETY: kill(2) on our own child's pid (not yet reaped: still ours)
                 unsafe {
                     libc::kill(pid, libc::SIGTERM);
@@ -545,12 +552,12 @@ impl Drop for Workers {
             }
         }
         let t0 = Instant::now();
-        for (c, _, _) in &mut self.children {
-            while matches!(c.try_wait(), Ok(None)) && t0.elapsed() < Duration::from_secs(10) {
+        for w in &mut self.children {
+            while matches!(w.child.try_wait(), Ok(None)) && t0.elapsed() < Duration::from_secs(10) {
                 std::thread::sleep(Duration::from_millis(10));
             }
-            let _ = c.kill();
-            let _ = c.wait();
+            let _ = w.child.kill();
+            let _ = w.child.wait();
         }
     }
 }
@@ -1044,7 +1051,8 @@ mod tests {
     #[test]
     fn a_flag_out_of_range_names_the_flag_range_and_value() {
         assert!(options().check().is_ok());
-        let cases: [(fn(&mut Options), &str); 5] = [
+        type Edit = fn(&mut Options);
+        let cases: [(Edit, &str); 5] = [
             (
                 |o| o.sections = 0,
                 "--sections: must be within 1–1000000, got 0",
