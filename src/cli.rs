@@ -183,10 +183,14 @@ pub struct WorkerArgs {
     /// The shared queue: a postgres:// URL (also from LSFM_QUEUE).
     #[arg(long, env = "LSFM_QUEUE", hide_env_values = true)]
     pub queue: String,
-    /// The store shared with the API: the `--data` directory of `lsfm serve --queue`.
-    #[arg(long)]
-    pub store: PathBuf,
-    /// Directory the files a job spec names are read from. Default: STORE/files.
+    /// Where results go, shared with the API: a directory (the `--data` of `lsfm serve
+    /// --queue`, mounted on every node; also file:///DIR) or an S3-compatible bucket,
+    /// s3://BUCKET/PREFIX (credentials, region and endpoint from the AWS_* environment;
+    /// also from LSFM_STORE).
+    #[arg(long, env = "LSFM_STORE")]
+    pub store: String,
+    /// Directory the files a job spec names are read from. Default: STORE/files for a
+    /// directory store, ./files for an s3:// one.
     #[arg(long)]
     pub files: Option<PathBuf>,
     /// Render threads (default: all cores). The output does not depend on it.
@@ -211,6 +215,7 @@ impl WorkerArgs {
     /// The worker configuration, or what is wrong with the flags.
     pub fn config(&self) -> Result<crate::queue::worker::WorkerConfig, String> {
         crate::queue::check_url(&self.queue).map_err(|e| e.to_string())?;
+        let store = crate::queue::store::StoreUrl::parse(&self.store).map_err(|e| e.to_string())?;
         let lease = Duration::try_from_secs_f64(self.lease_s)
             .ok()
             .filter(|d| *d >= Duration::from_millis(100))
@@ -229,7 +234,7 @@ impl WorkerArgs {
         }
         Ok(crate::queue::worker::WorkerConfig {
             queue: self.queue.clone(),
-            store: self.store.clone(),
+            store,
             files: self.files.clone(),
             threads: self.threads,
             lease,
@@ -308,6 +313,12 @@ pub struct ServeArgs {
     /// With --queue: claims a section may have before it fails its job.
     #[arg(long, default_value_t = crate::service::DEFAULT_MAX_ATTEMPTS)]
     pub max_attempts: u32,
+    /// With --queue: the workers' --store (a directory, file:///DIR or
+    /// s3://BUCKET/PREFIX, credentials from the AWS_* environment; also from LSFM_STORE).
+    /// Unless it is --data itself, each committed section's files are mirrored from it
+    /// into --data before they are served. Default: --data.
+    #[arg(long, env = "LSFM_STORE")]
+    pub store: Option<String>,
 }
 
 impl ServeArgs {
@@ -339,6 +350,7 @@ impl ServeArgs {
         };
         c.queue = self.queue.clone();
         c.max_attempts = self.max_attempts;
+        c.store = self.store.clone();
         c
     }
 }

@@ -18,6 +18,7 @@ mod physics;
 mod pivot;
 mod python_client;
 mod queue;
+mod queue_store;
 mod reference_data;
 mod resume;
 mod sampling;

@@ -1,8 +1,8 @@
 //! Sections on a shared queue, rendered by many workers: a job's sections (and, once they
 //! are all done, its assembly) as rows of a PostgreSQL queue ([`pg`]), claimed by `lsfm
 //! worker` processes ([`worker`]) that render each with `job::render_section_to_dir` (the
-//! bytes of `lsfm render`) and publish its files into the store shared with the API
-//! ([`publish`]). The embedded service (`lsfm serve` without `--queue`) does not use it.
+//! bytes of `lsfm render`) and publish its files into the store shared with the API: a
+//! directory by rename ([`publish`]) or an S3-compatible object store ([`store`]). The embedded service (`lsfm serve` without `--queue`) does not use it.
 //!
 //! A claim is a lease timed on the database's clock, renewed while the section renders;
 //! a lease that lapses lets another worker claim the section again, with the attempt
@@ -13,6 +13,7 @@
 pub mod metrics;
 pub mod pg;
 pub mod publish;
+pub mod store;
 pub mod worker;
 
 pub use pg::PgQueue;
@@ -35,6 +36,9 @@ pub enum QueueError {
     Db(#[from] sqlx::Error),
     #[error("publishing a task's files: {0}")]
     Publish(#[source] JobError),
+    /// The results store (`--store`) refused or failed.
+    #[error("{0}")]
+    Store(#[from] store::StoreError),
     /// A job's row names a place outside the store.
     #[error("job {job}: its output key {key:?} is not a relative path inside the store")]
     OutKey { job: String, key: String },

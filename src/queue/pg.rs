@@ -6,7 +6,7 @@
 //! rendering a job that was cancelled or failed ([`STOP_CHANNEL`]).
 
 use super::{Claim, Commit, DoneSection, JobProgress, JobState, QueueError, Renewal, Task};
-use crate::job::{JobError, SectionDone};
+use crate::job::SectionDone;
 use futures_util::future::BoxFuture;
 use sqlx::migrate::{Migration, MigrationSource, MigrationType, Migrator};
 use sqlx::postgres::{PgConnectOptions, PgListener, PgPool, PgPoolOptions};
@@ -60,6 +60,19 @@ pub struct NewJob<'a> {
     pub sections: usize,
     /// Claims a task may have before it fails the job.
     pub max_attempts: u32,
+}
+
+/// A job's row on the queue.
+#[derive(Clone, Debug)]
+pub struct QueuedJob {
+    pub name: String,
+    /// The job document as submitted.
+    pub request: String,
+    pub out_key: String,
+    pub sections: usize,
+    pub state: JobState,
+    pub error: Option<String>,
+    pub created_unix_ms: u64,
 }
 
 /// A connection pool to the queue's database, and the lease its claims take.
@@ -277,7 +290,7 @@ impl PgQueue {
         publish: F,
     ) -> Result<Commit, QueueError>
     where
-        F: FnOnce() -> Result<(), JobError> + Send + 'static,
+        F: FnOnce() -> Result<(), QueueError> + Send + 'static,
     {
         let mut tx = self.pool.begin().await?;
         let held = sqlx::query(
@@ -298,8 +311,7 @@ impl PgQueue {
         let max_attempts: i32 = held.try_get("max_attempts")?;
         tokio::task::spawn_blocking(publish)
             .await
-            .map_err(|e| QueueError::Internal(format!("publishing: {e}")))?
-            .map_err(QueueError::Publish)?;
+            .map_err(|e| QueueError::Internal(format!("publishing: {e}")))??;
         sqlx::query(
             "UPDATE lsfm_tasks SET state = 'done', lease_until = NULL, error = NULL,
                  seconds = $3, samples = $4
@@ -440,6 +452,33 @@ impl PgQueue {
         notify(&mut tx, STOP_CHANNEL, job).await?;
         tx.commit().await?;
         Ok(())
+    }
+
+    /// A job as it was put on the queue (for an API node that did not submit it); `None`
+    /// for a job not on the queue.
+    pub async fn job(&self, id: &str) -> Result<Option<QueuedJob>, QueueError> {
+        let Some(r) = sqlx::query(
+            "SELECT name, request, out_key, sections_total, state, error,
+                 (extract(epoch FROM created_at) * 1000)::float8 AS created_ms
+             FROM lsfm_jobs WHERE id = $1",
+        )
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?
+        else {
+            return Ok(None);
+        };
+        let sections: i32 = r.try_get("sections_total")?;
+        let state: String = r.try_get("state")?;
+        Ok(Some(QueuedJob {
+            name: r.try_get("name")?,
+            request: r.try_get("request")?,
+            out_key: r.try_get("out_key")?,
+            sections: usize::try_from(sections).unwrap_or(0),
+            state: JobState::parse(&state)?,
+            error: r.try_get("error")?,
+            created_unix_ms: r.try_get::<f64, _>("created_ms")?.max(0.0) as u64,
+        }))
     }
 
     /// The job's state and committed sections; `None` for a job not on the queue.

@@ -1,8 +1,10 @@
 //! `lsfm worker`: claims tasks from the shared queue until stopped. A section is rendered
 //! with `job::render_section_to_dir` (the bytes of `lsfm render`) into a staging folder
-//! of the store, on a blocking thread and a rayon pool of `--threads`, while the lease is
-//! renewed; the commit publishes the files. The assembly (`job::finish_dir`) runs inside
-//! its commit. SIGTERM or Ctrl-C stops the render and releases the claim, so another
+//! (in the store when it is a directory, else in the temporary directory), on a blocking
+//! thread and a rayon pool of `--threads`, while the lease is renewed; the commit
+//! publishes the files (renamed into the directory, or uploaded to the object store). The
+//! assembly (`job::finish_dir`) runs inside its commit: in place in a directory store, on
+//! a local copy of the job's objects otherwise, uploading what it wrote. SIGTERM or Ctrl-C stops the render and releases the claim, so another
 //! worker takes the section at once; a worker killed outright leaves its lease to lapse.
 //! A job cancelled or failed elsewhere is heard on the queue's stop channel: its render
 //! stops at once and the claim is released uncommitted.
@@ -10,12 +12,13 @@
 use super::metrics::WorkerMetrics;
 use super::pg::{PgQueue, Wakeups, STOP_CHANNEL, WORK_CHANNEL};
 use super::publish::publish;
+use super::store::{Objects, StoreUrl};
 use super::{Backoff, Claim, Commit, QueueError, Renewal, Task};
 use crate::files::DataDir;
 use crate::job::{self, JobError, Prepared, SectionDone};
 use crate::render::Control;
 use crate::spec::Limits;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::Duration;
@@ -30,9 +33,11 @@ pub const DEFAULT_LEASE: Duration = Duration::from_secs(30);
 pub struct WorkerConfig {
     /// The queue's `postgres://` URL.
     pub queue: String,
-    /// The store shared with the API: job outputs at their `out_key`, staging in `staging/`.
-    pub store: PathBuf,
-    /// Where the files a job names are read from (default: STORE/files).
+    /// The store shared with the API: job outputs at their `out_key` (in a directory store
+    /// also the staging folders, in `staging/`).
+    pub store: StoreUrl,
+    /// Where the files a job names are read from (default: STORE/files for a directory
+    /// store, `files` in the working directory for an object store).
     pub files: Option<PathBuf>,
     /// Render threads (default: every core).
     pub threads: Option<usize>,
@@ -45,11 +50,30 @@ pub struct WorkerConfig {
     pub exit_idle: Option<Duration>,
 }
 
+/// Where a worker's results go.
+#[derive(Clone, Debug)]
+enum Place {
+    /// A directory every node mounts: staged inside it, published by rename.
+    Dir(PathBuf),
+    /// An object store: staged in the temporary directory, published by upload.
+    Objects(Objects),
+}
+
+impl Place {
+    /// Where task `name`'s files are written before they are published.
+    fn staging(&self, name: &str) -> PathBuf {
+        match self {
+            Place::Dir(d) => d.join("staging").join(name),
+            Place::Objects(_) => std::env::temp_dir().join("lsfm-staging").join(name),
+        }
+    }
+}
+
 /// What a worker's tasks share.
 struct Ctx {
     queue: PgQueue,
     id: String,
-    store: PathBuf,
+    store: Place,
     files: DataDir,
     limits: Limits,
     pool: Arc<rayon::ThreadPool>,
@@ -136,14 +160,15 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
         .thread_name(|i| format!("lsfm-worker-{i}"))
         .build()
         .map_err(|e| QueueError::Internal(format!("render pool: {e}")))?;
-    let files = config
-        .files
-        .clone()
-        .unwrap_or_else(|| config.store.join("files"));
+    let (store, default_files) = match &config.store {
+        StoreUrl::Dir(d) => (Place::Dir(d.clone()), d.join("files")),
+        url => (Place::Objects(Objects::open(url)?), PathBuf::from("files")),
+    };
+    let files = config.files.clone().unwrap_or(default_files);
     let ctx = Ctx {
         queue,
         id: worker_id(),
-        store: config.store.clone(),
+        store,
         files: DataDir::confined(files),
         limits: Limits {
             max_memory_bytes: crate::machine::available_memory().map_or(u64::MAX, |b| b / 2),
@@ -161,7 +186,7 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
         ctx.id,
         ctx.pool.current_num_threads(),
         config.lease.as_secs_f64(),
-        ctx.store.display()
+        config.store
     );
     let mut backoff = Duration::from_millis(200);
     let mut idle_since = std::time::Instant::now();
@@ -250,7 +275,12 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
             tracing::warn!(error = %e, "could not record the task's outcome");
         }
     };
-    let out = match super::out_dir(&ctx.store, &c.job_id, &c.out_key) {
+    // the key is checked for either kind of store: a row cannot point outside it
+    let root = match &ctx.store {
+        Place::Dir(d) => d.as_path(),
+        Place::Objects(_) => Path::new(""),
+    };
+    let out = match super::out_dir(root, &c.job_id, &c.out_key) {
         Ok(o) => o,
         Err(e) => return report(q.fail(&c, &e.to_string(), true).await),
     };
@@ -258,7 +288,7 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
         Ok(p) => p,
         Err(e) => return report(q.fail(&c, &e.to_string(), e.is_input_error()).await),
     };
-    let staging = ctx.store.join("staging").join(format!(
+    let staging = ctx.store.staging(&format!(
         "{}-{}-{}-{}",
         c.job_id,
         c.task.idx(),
@@ -374,8 +404,48 @@ async fn give_back(ctx: &Ctx, c: &Claim, stopped: Option<StopCause>) {
     );
 }
 
-/// Commits a rendered task: a section's files published from `staging`, or the job
-/// assembled in `out`, while the commit holds the task.
+/// Publishes a task's files while its commit holds the task (on a blocking thread of the
+/// runtime): a section's files from `staging` into the job's folder, or the job assembled
+/// (in place in a directory store; in `staging`, a local copy of the job's objects, for an
+/// object store, uploading what the assembly wrote). `retry`: a try before this one lost
+/// the database.
+fn publish_task(
+    store: &Place,
+    c: &Claim,
+    p: &Prepared,
+    staging: &Path,
+    out: &Path,
+    retry: bool,
+) -> Result<(), QueueError> {
+    let rt = tokio::runtime::Handle::current();
+    match (store, c.task) {
+        // a try before this one moved every file and removed its staging folder before
+        // it lost the database: the files are in place
+        (Place::Dir(_), Task::Section(_)) if retry && !staging.exists() => Ok(()),
+        (Place::Dir(_), Task::Section(k)) => {
+            publish(staging, out, k).map_err(|e| QueueError::Publish(JobError::Output(e)))
+        }
+        (Place::Dir(_), Task::Finish) => job::finish_dir(p, out).map_err(QueueError::Publish),
+        // uploads overwrite whole objects: a retry uploads the same files again
+        (Place::Objects(o), Task::Section(k)) => {
+            let record = crate::output::report::section_record_name(k);
+            Ok(rt.block_on(o.publish(staging, &c.out_key, &record))?)
+        }
+        (Place::Objects(o), Task::Finish) => {
+            let fresh = |e| QueueError::Store(super::store::StoreError::Io {
+                path: staging.to_path_buf(),
+                source: e,
+            });
+            let _ = std::fs::remove_dir_all(staging);
+            std::fs::create_dir_all(staging).map_err(fresh)?;
+            let before = rt.block_on(o.fetch_all(&c.out_key, staging))?;
+            job::finish_dir(p, staging).map_err(QueueError::Publish)?;
+            Ok(rt.block_on(o.sync_from(staging, &c.out_key, &before))?)
+        }
+    }
+}
+
+/// Commits a rendered task ([`publish_task`]) while the commit holds the task.
 async fn commit(
     ctx: &Ctx,
     c: &Claim,
@@ -384,21 +454,14 @@ async fn commit(
     staging: PathBuf,
     out: PathBuf,
 ) {
-    let task = c.task;
     // a commit that lost the database is tried again (it is attempt-checked: a claim that
     // lapsed meanwhile is refused) for as long as the lease would have held it
     let (t0, mut backoff, mut again) = (std::time::Instant::now(), Backoff::default(), false);
     let outcome = loop {
         let (staging, out, p) = (staging.clone(), out.clone(), p.clone());
-        let retry = again;
-        let publish_task = move || match task {
-            // a try before this one moved every file and removed its staging folder before
-            // it lost the database: the files are in place
-            Task::Section(_) if retry && !staging.exists() => Ok(()),
-            Task::Section(k) => publish(&staging, &out, k).map_err(JobError::Output),
-            Task::Finish => job::finish_dir(&p, &out),
-        };
-        match ctx.queue.commit(c, done, publish_task).await {
+        let (store, claim, retry) = (ctx.store.clone(), c.clone(), again);
+        let publish = move || publish_task(&store, &claim, &p, &staging, &out, retry);
+        match ctx.queue.commit(c, done, publish).await {
             // refused on a retry: the try before may have committed, its reply lost
             Ok(Commit::Refused) if again => match ctx.queue.committed(c).await {
                 Ok(true) => break Ok(Commit::Accepted),

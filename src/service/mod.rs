@@ -17,6 +17,7 @@
 //! [`zarr_http`] (a job's OME-Zarr as a static store), [`section_pixels`] (one section's
 //! plane as raw samples), [`viewer`] (the browser page at `/`, embedded).
 
+pub mod adopt;
 pub mod auth;
 pub mod connections;
 pub mod error;
@@ -85,6 +86,10 @@ pub struct Config {
     /// With a queue: claims a section may have (a worker failing or vanishing each time)
     /// before it fails its job.
     pub max_attempts: u32,
+    /// With a queue: where the workers put the results (`--store`: a directory or
+    /// `s3://bucket/prefix`). Unset, or this data directory itself: the workers write
+    /// into it. Anything else is mirrored into the data directory as sections commit.
+    pub store: Option<String>,
     #[doc(hidden)]
     pub test_hooks: TestHooks,
 }
@@ -128,6 +133,15 @@ impl Config {
                 return Err(ServiceError::Config("--max-attempts must be ≥ 1".into()));
             }
         }
+        if let Some(url) = &self.store {
+            crate::queue::store::StoreUrl::parse(url)
+                .map_err(|e| ServiceError::Config(e.to_string()))?;
+            if self.queue.is_none() {
+                return Err(ServiceError::Config(
+                    "--store: needs --queue (without a queue, jobs render into --data)".into(),
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -151,6 +165,7 @@ impl Config {
             retention: retention::Retention::default(),
             queue: None,
             max_attempts: DEFAULT_MAX_ATTEMPTS,
+            store: None,
             test_hooks: TestHooks::default(),
         }
     }
@@ -175,6 +190,30 @@ pub struct Shared {
     pub retention_wake: tokio::sync::Notify,
     /// The shared queue (`--queue`); without it, jobs render on `pool`.
     pub queue: Option<crate::queue::PgQueue>,
+    /// The workers' store when it is not the data directory (`--store`): each committed
+    /// section's files are mirrored from it into the data directory before they are
+    /// announced.
+    pub results: Option<crate::queue::store::Objects>,
+    /// One adoption of another node's job at a time ([`adopt`]).
+    pub adopting: tokio::sync::Mutex<()>,
+    /// Jobs retried here whose next follower must put them back on the shared queue
+    /// (a failed or cancelled job there runs again); any other follower follows the job
+    /// where it is there.
+    retried: std::sync::Mutex<std::collections::HashSet<String>>,
+}
+
+impl Shared {
+    /// Marks a job retried: its next follower puts it back on the shared queue.
+    pub fn retried_on_queue(&self, id: &str) {
+        let mut g = self.retried.lock().unwrap_or_else(|p| p.into_inner());
+        g.insert(id.to_string());
+    }
+
+    /// Whether the job was retried since its last follower (and forgets it).
+    pub fn take_retried(&self, id: &str) -> bool {
+        let mut g = self.retried.lock().unwrap_or_else(|p| p.into_inner());
+        g.remove(id)
+    }
 }
 
 /// A running service.
@@ -265,6 +304,10 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         }
         None => None,
     };
+    let results = match &config.store {
+        Some(url) => results_store(url, &config.data)?,
+        None => None,
+    };
     let listener = tokio::net::TcpListener::bind(config.addr)
         .await
         .map_err(|source| ServiceError::Bind {
@@ -287,6 +330,9 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         shutdown: CancellationToken::new(),
         retention_wake: tokio::sync::Notify::new(),
         queue,
+        results,
+        adopting: tokio::sync::Mutex::new(()),
+        retried: Default::default(),
     });
     let workers = (0..workers_n)
         .map(|_| tokio::spawn(worker::run(shared.clone())))
@@ -307,6 +353,28 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         http,
         workers,
     })
+}
+
+/// The store to mirror results from: none when `url` is the data directory itself (the
+/// workers write into it).
+fn results_store(
+    url: &str,
+    data: &std::path::Path,
+) -> Result<Option<crate::queue::store::Objects>, ServiceError> {
+    use crate::queue::store::{Objects, StoreUrl};
+    let url = StoreUrl::parse(url).map_err(|e| ServiceError::Config(e.to_string()))?;
+    if let Some(dir) = url.dir() {
+        let same = match (dir.canonicalize(), data.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if same {
+            return Ok(None);
+        }
+    }
+    Objects::open(&url)
+        .map(Some)
+        .map_err(|e| ServiceError::Config(e.to_string()))
 }
 
 /// Nice value of the render threads where the idle scheduling class is refused: a render

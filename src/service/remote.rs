@@ -5,12 +5,18 @@
 //! asked of this server is passed to the queue; a shutdown leaves the job running there
 //! (the next start follows it again). While the queue's database is away (restarting, a
 //! dropped connection) the job is followed again, with a backoff, once it is back.
+//!
+//! When the workers' store is not this data directory (`--store s3://…`), each committed
+//! section's files, and at the end the assembly's, are mirrored from it into the data
+//! directory before they are announced, so every endpoint serves them as usual; a mirror
+//! that fails (the store away) is tried again at the next look.
 
 use super::record::JobRecord;
 use super::store::Store;
 use super::worker::{RunError, PROGRESS_EVERY};
 use super::Shared;
 use crate::queue::pg::{NewJob, JOBS_CHANNEL};
+use crate::queue::store::{Mirrored, StoreError};
 use crate::queue::{Backoff, JobState, PgQueue, QueueError};
 use crate::render::Control;
 use std::collections::BTreeSet;
@@ -49,12 +55,25 @@ pub(super) async fn follow(
         sections: rec.sections_total,
         max_attempts: shared.config.max_attempts,
     };
+    // a job already on the queue (submitted through another node and adopted here, or
+    // followed again after a restart) is followed where it is; only a retry puts a failed
+    // or cancelled one back
+    let put = shared.take_retried(&id) || loop {
+        match q.progress(&id).await {
+            Ok(p) => break p.is_none(),
+            Err(e) => retry_after(e, &mut backoff, ctl).await?,
+        }
+    };
     // idempotent: a retry after a lost reply changes nothing
-    while let Err(e) = q.enqueue(&job).await {
-        retry_after(e, &mut backoff, ctl).await?;
+    while put {
+        match q.enqueue(&job).await {
+            Ok(()) => break,
+            Err(e) => retry_after(e, &mut backoff, ctl).await?,
+        }
     }
     tracing::info!(sections = rec.sections_total, "on the shared queue");
     let mut seen: BTreeSet<usize> = rec.sections_done.clone();
+    let mut mirrored = Mirrored::default();
     loop {
         let p = match q.progress(&id).await {
             Ok(p) => {
@@ -74,6 +93,14 @@ pub(super) async fn follow(
                 "the job is no longer on the shared queue".into(),
             ));
         };
+        let fresh = p.done.iter().any(|s| !seen.contains(&s.index));
+        if fresh || p.state == JobState::Done {
+            if let Err(e) = mirror(shared, &id, &mut mirrored).await {
+                tracing::warn!(error = %e, "could not mirror the job's files from the store: trying again");
+                wake.wait(PROGRESS_EVERY).await;
+                continue;
+            }
+        }
         for s in p.done {
             if seen.insert(s.index) {
                 shared.metrics.section(s.samples, s.seconds);
@@ -100,6 +127,21 @@ pub(super) async fn follow(
         shared.jobs.publish_progress(&id);
         wake.wait(PROGRESS_EVERY).await;
     }
+}
+
+/// Copies what changed of the job's files in the workers' store into the data directory
+/// (nothing to do when they write into it), each section's record after its other files.
+async fn mirror(shared: &Shared, id: &str, done: &mut Mirrored) -> Result<(), StoreError> {
+    let Some(objects) = &shared.results else {
+        return Ok(());
+    };
+    let n = objects
+        .mirror(&Store::out_key(id), &shared.store.out_dir(id), done, |name| {
+            name.starts_with(".section-")
+        })
+        .await?;
+    tracing::debug!(files = n, "mirrored from the store");
+    Ok(())
 }
 
 /// After `e`: waits the backoff's next wait when the database is away and the job is not

@@ -104,11 +104,13 @@ fn not_found(id: &str) -> ApiError {
     ApiError::NotFound(format!("no job {id}"))
 }
 
-/// Looks a job up by the id in the path (ids that are not ids are simply not found).
-pub(super) fn find(s: &Shared, id: &str) -> Result<(JobRecord, f64), ApiError> {
+/// Looks a job up by the id in the path (ids that are not ids are simply not found); with
+/// a shared queue, a job another API node submitted is adopted first.
+pub(super) async fn find(s: &Arc<Shared>, id: &str) -> Result<(JobRecord, f64), ApiError> {
     if !valid_id(id) {
         return Err(not_found(id));
     }
+    super::adopt::adopt(s, id).await?;
     s.jobs.get(id).ok_or_else(|| not_found(id))
 }
 
@@ -212,7 +214,7 @@ async fn get_job(
     State(s): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Json<Value>, ApiError> {
-    let (rec, p) = find(&s, &id)?;
+    let (rec, p) = find(&s, &id).await?;
     Ok(Json(view(&rec, p)))
 }
 
@@ -225,9 +227,16 @@ async fn cancel_or_delete_job(
     State(s): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Json<Value>, ApiError> {
-    find(&s, &id)?;
+    find(&s, &id).await?;
     match s.jobs.cancel(&id).ok_or_else(|| not_found(&id))? {
         CancelOutcome::WasQueued(rec) => {
+            if let Some(q) = &s.queue {
+                // an adopted job waiting for this node's follower runs on the queue already
+                q.cancel(&id).await.map_err(|e| {
+                    tracing::warn!(error = %e, "could not cancel on the shared queue");
+                    ApiError::Unavailable
+                })?;
+            }
             let (storer, cancelled) = (s.clone(), rec.clone());
             tokio::task::spawn_blocking(move || storer.store.save(&cancelled))
                 .await
@@ -258,7 +267,7 @@ async fn cancel_or_delete_job(
             return delete_finished(&s, &id).await
         }
     }
-    let (rec, p) = find(&s, &id)?;
+    let (rec, p) = find(&s, &id).await?;
     Ok(Json(view(&rec, p)))
 }
 
@@ -285,7 +294,7 @@ async fn retry_job(
     State(s): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<(StatusCode, Json<Value>), ApiError> {
-    find(&s, &id)?;
+    find(&s, &id).await?;
     let rec = match s.jobs.retry_record(&id).ok_or_else(|| not_found(&id))? {
         Ok(rec) => rec,
         Err(st) => {
@@ -306,13 +315,17 @@ async fn retry_job(
             }
             _ => ApiError::Internal(e.to_string()),
         })?;
+    if s.queue.is_some() {
+        // its follower puts it back on the shared queue (see remote::follow)
+        s.retried_on_queue(&id);
+    }
     if !s.jobs.requeue(rec) {
         return Err(ApiError::Conflict(format!(
             "job {id} changed meanwhile: it is no longer failed or cancelled"
         )));
     }
     tracing::info!(id = %id, "job retried");
-    let (rec, p) = find(&s, &id)?;
+    let (rec, p) = find(&s, &id).await?;
     Ok((StatusCode::ACCEPTED, Json(view(&rec, p))))
 }
 
@@ -351,7 +364,7 @@ async fn get_section(
     Path((id, k)): Path<(String, String)>,
     q: Result<Query<HashMap<String, String>>, QueryRejection>,
 ) -> Result<Response, ApiError> {
-    let (rec, _) = find(&s, &id)?;
+    let (rec, _) = find(&s, &id).await?;
     let Query(q) = q.map_err(|e| ApiError::bad_field("query", e.body_text()))?;
     if let Some(other) = q.keys().find(|k| k.as_str() != "format") {
         return Err(ApiError::bad_field(
@@ -407,7 +420,7 @@ async fn get_spectra(
     State(s): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
-    let (rec, _) = find(&s, &id)?;
+    let (rec, _) = find(&s, &id).await?;
     if !rec.outputs.spectra {
         return Err(ApiError::NotFound(format!(
             "job {id} writes no spectra (outputs.spectra is false)"
@@ -451,7 +464,7 @@ async fn get_stack(
     State(s): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
-    let (rec, _) = find(&s, &id)?;
+    let (rec, _) = find(&s, &id).await?;
     let body = stack_tar::body(s.clone(), rec.id.clone());
     Ok((
         [
@@ -474,6 +487,7 @@ async fn get_events(
     if !valid_id(&id) {
         return Err(not_found(&id));
     }
+    find(&s, &id).await?;
     let (rec, p, rx) = s.jobs.subscribe(&id).ok_or_else(|| not_found(&id))?;
     Ok(sse::stream(s.clone(), &rec, p, rx))
 }

@@ -35,7 +35,7 @@ pub async fn get_pixels(
     State(s): State<Arc<Shared>>,
     Path((id, k, layer)): Path<(String, String, String)>,
 ) -> Result<Response, ApiError> {
-    let (rec, _) = find(&s, &id)?;
+    let (rec, _) = find(&s, &id).await?;
     let k = section_index(&rec, &k)?;
     let layer = parse_layer(&layer)?;
     if !rec.outputs.ome_zarr {

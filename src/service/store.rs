@@ -127,7 +127,9 @@ impl Store {
         let (log, entries) = SubmissionLog::open(&log_path).map_err(io_err(&log_path))?;
         let store = Self {
             jobs_dir,
-            seq: AtomicU64::new(0),
+            // from the process id: two API nodes on one queue allocate in the same
+            // millisecond without taking the same id
+            seq: AtomicU64::new(u64::from(std::process::id()).wrapping_mul(0x9e37) & 0xffff),
             jobs_dir_sync: GroupSync::default(),
             log,
             lock: std::sync::Mutex::new(Some(lock)),
@@ -366,6 +368,15 @@ impl Store {
                 .map_err(io_err(&self.jobs_dir))?;
         }
         Ok((request.len() + status.len()) as u64)
+    }
+
+    /// Makes the folder of a job another API node submitted (adopted from the shared
+    /// queue, with its id) and stores it as [`create`](Self::create) does; a folder left
+    /// by an adoption that failed half-way is taken over. Returns the bytes written.
+    pub fn adopt(&self, rec: &JobRecord, request: &str) -> Result<u64, ServiceError> {
+        let dir = self.job_dir(&rec.id);
+        std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+        self.create(rec, request)
     }
 
     /// Persists a status record (atomically). A job's first save after its creation makes

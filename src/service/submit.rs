@@ -75,6 +75,35 @@ pub async fn submit(
     Ok(resp)
 }
 
+/// The first record of a checked job (its id still to be given).
+pub(super) fn record_of(prepared: &job::Checked, created: u64) -> JobRecord {
+    let o = &prepared.spec.outputs;
+    let sections = prepared.spec.stack.positions().len();
+    JobRecord {
+        id: String::new(),
+        name: prepared.spec.name.clone(),
+        status: JobStatus::Queued,
+        created_unix_ms: created,
+        started_unix_ms: None,
+        finished_unix_ms: None,
+        error: None,
+        failure: None,
+        sections_total: sections,
+        samples_per_section: prepared.estimate.samples / sections.max(1) as u64,
+        outputs: super::record::Outputs {
+            exr: o.exr,
+            png: o.png,
+            spectra: o.spectra,
+            ome_zarr: o.ome_zarr,
+        },
+        attempts: 0,
+        resumed_sections: 0,
+        sections_done: BTreeSet::new(),
+        render_seconds: 0.0,
+        warnings: prepared.warnings.clone(),
+    }
+}
+
 /// After the check (blocking): a queue slot, the record, and the job stored durably before
 /// it is queued.
 fn store_checked(
@@ -100,32 +129,8 @@ fn store_checked(
         }
     };
     let reservation = s.jobs.reserve(retry).inspect_err(|e| count_refusal(s, e))?;
-    let o = &prepared.spec.outputs;
-    let sections = prepared.spec.stack.positions().len();
     let created = now_ms();
-    let mut rec = JobRecord {
-        id: String::new(),
-        name: prepared.spec.name.clone(),
-        status: JobStatus::Queued,
-        created_unix_ms: created,
-        started_unix_ms: None,
-        finished_unix_ms: None,
-        error: None,
-        failure: None,
-        sections_total: sections,
-        samples_per_section: prepared.estimate.samples / sections.max(1) as u64,
-        outputs: super::record::Outputs {
-            exr: o.exr,
-            png: o.png,
-            spectra: o.spectra,
-            ome_zarr: o.ome_zarr,
-        },
-        attempts: 0,
-        resumed_sections: 0,
-        sections_done: BTreeSet::new(),
-        render_seconds: 0.0,
-        warnings: prepared.warnings.clone(),
-    };
+    let mut rec = record_of(&prepared, created);
     drop(prepared);
     let stored = s.store.allocate(created).and_then(|id| {
         rec.id = id;

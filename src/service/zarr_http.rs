@@ -92,7 +92,7 @@ pub async fn get_zarr(
     Path((id, key)): Path<(String, String)>,
     req: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let (rec, _) = super::routes::find(&s, &id)?;
+    let (rec, _) = super::routes::find(&s, &id).await?;
     if !rec.outputs.ome_zarr {
         return Err(ApiError::NotFound(format!(
             "job {id} writes no OME-Zarr (outputs.ome_zarr is false)"
