@@ -23,6 +23,9 @@ RUN cargo build --release --locked --bin lsfm \
 
 # --- run -------------------------------------------------------------------
 FROM debian:bookworm-slim
+# the CA certificates an s3:// --store over HTTPS verifies its endpoint with
+RUN apt-get update && apt-get install -y --no-install-recommends ca-certificates \
+ && rm -rf /var/lib/apt/lists/*
 RUN useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin lsfm \
  && mkdir -p /data && chown lsfm:lsfm /data
 COPY --from=build /src/target/release/lsfm /usr/local/bin/lsfm

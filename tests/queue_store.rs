@@ -40,7 +40,14 @@ impl Moto {
     async fn start() -> Self {
         let port = free_port();
         let mut c = Command::new(python());
-        c.args(["-m", "moto.server", "-H", "127.0.0.1", "-p", &port.to_string()]);
+        c.args([
+            "-m",
+            "moto.server",
+            "-H",
+            "127.0.0.1",
+            "-p",
+            &port.to_string(),
+        ]);
         let proc = Proc::spawn(c);
         let t0 = Instant::now();
         while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
@@ -81,10 +88,18 @@ fn lsfm() -> Command {
 /// process's); returns it and its base URL.
 async fn api(moto: &Moto, queue: &str, store: &str, data: &Path) -> (Proc, String) {
     let mut c = lsfm();
-    c.args(["serve", "--addr", "127.0.0.1:0", "--queue", queue, "--store", store])
-        .args(["--token", TOKEN])
-        .arg("--data")
-        .arg(data);
+    c.args([
+        "serve",
+        "--addr",
+        "127.0.0.1:0",
+        "--queue",
+        queue,
+        "--store",
+        store,
+    ])
+    .args(["--token", TOKEN])
+    .arg("--data")
+    .arg(data);
     moto.env(&mut c);
     let mut p = Proc::spawn(c);
     let line = p
@@ -92,13 +107,23 @@ async fn api(moto: &Moto, queue: &str, store: &str, data: &Path) -> (Proc, Strin
             l.starts_with("lsfm serve listening on ")
         })
         .await;
-    let base = line.trim_start_matches("lsfm serve listening on ").to_string();
+    let base = line
+        .trim_start_matches("lsfm serve listening on ")
+        .to_string();
     (p, base)
 }
 
 async fn worker(moto: &Moto, queue: &str, store: &str) -> Proc {
     let mut c = lsfm();
-    c.args(["worker", "--queue", queue, "--store", store, "--threads", "1"]);
+    c.args([
+        "worker",
+        "--queue",
+        queue,
+        "--store",
+        store,
+        "--threads",
+        "1",
+    ]);
     moto.env(&mut c);
     let mut p = Proc::spawn(c);
     p.wait_line(Duration::from_secs(30), |l| l.starts_with("lsfm worker "))
@@ -134,6 +159,25 @@ async fn status(c: &reqwest::Client, base: &str, id: &str) -> (u16, Value) {
     let r = c.get(format!("{base}/v1/jobs/{id}")).send().await.unwrap();
     let code = r.status().as_u16();
     (code, r.json().await.unwrap_or(Value::Null))
+}
+
+/// Waits until `base` answers for job `id` (200): a job submitted to another node is on
+/// the queue, for every node to find, once that node's follower has put it there (at once
+/// while it has a free `--workers` slot).
+async fn wait_known(c: &reqwest::Client, base: &str, id: &str) -> Value {
+    let t0 = Instant::now();
+    loop {
+        let (code, v) = status(c, base, id).await;
+        if code == 200 {
+            return v;
+        }
+        assert_eq!(code, 404, "{v}");
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "{base} does not know {id}"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
 }
 
 async fn wait_done(c: &reqwest::Client, base: &str, id: &str) -> Value {
@@ -249,7 +293,11 @@ async fn a_stack_rendered_into_s3_is_byte_identical_to_lsfm_render_and_served_ba
     assert!(mirrored.contains_key("stack.ome.tif"));
     // and what it serves: the stack tar, one section's EXR
     let served = stack(&c, &base, &id).await;
-    assert!(served.contains_key("section-0003.exr"), "{:?}", served.keys());
+    assert!(
+        served.contains_key("section-0003.exr"),
+        "{:?}",
+        served.keys()
+    );
     assert_same_files(&reference, &served);
     let exr = c
         .get(format!("{base}/v1/jobs/{id}/sections/2"))
@@ -303,11 +351,10 @@ async fn two_api_nodes_on_one_queue_answer_for_every_job_and_both_see_its_events
     let sections = 3;
     let text = job("two-nodes", 32, 16, sections);
     let id = submit(&c, &a, &text).await;
-    let (sse_a, sse_b) = (events(&c, &a, &id).await, events(&c, &b, &id).await);
-    let (code, v) = status(&c, &b, &id).await;
-    assert_eq!(code, 200, "node B answers for A's job: {v}");
+    let v = wait_known(&c, &b, &id).await;
     assert_eq!(v["id"], id.as_str());
     assert_eq!(v["name"], "two-nodes");
+    let (sse_a, sse_b) = (events(&c, &a, &id).await, events(&c, &b, &id).await);
     let _w = worker(&moto, &pg.url, &store).await;
     let (ev_a, ev_b) = tokio::join!(events_to_the_end(sse_a), events_to_the_end(sse_b));
     for (node, ev) in [("A", &ev_a), ("B", &ev_b)] {
@@ -325,14 +372,25 @@ async fn two_api_nodes_on_one_queue_answer_for_every_job_and_both_see_its_events
         );
     }
     let (va, vb) = (wait_done(&c, &a, &id).await, wait_done(&c, &b, &id).await);
-    assert_eq!((va["status"].clone(), vb["status"].clone()), ("done".into(), "done".into()));
+    assert_eq!(
+        (va["status"].clone(), vb["status"].clone()),
+        ("done".into(), "done".into())
+    );
     assert_eq!(vb["progress"]["sections_done"], sections);
     // the files, fetched from the node the job was not submitted to
     let reference = files(&cli_render(&text, "two-nodes-ref"));
     let from_b = stack(&c, &b, &id).await;
-    assert!(from_b.contains_key("section-0002.exr"), "{:?}", from_b.keys());
+    assert!(
+        from_b.contains_key("section-0002.exr"),
+        "{:?}",
+        from_b.keys()
+    );
     assert_same_files(&reference, &from_b);
-    assert_eq!(from_b, stack(&c, &a, &id).await, "both nodes serve the same files");
+    assert_eq!(
+        from_b,
+        stack(&c, &a, &id).await,
+        "both nodes serve the same files"
+    );
     // a job id neither node nor the queue knows is still 404 on both
     for base in [&a, &b] {
         assert_eq!(status(&c, base, "0000000000000000").await.0, 404);
@@ -355,14 +413,15 @@ async fn a_job_cancelled_on_one_node_is_cancelled_on_the_other() {
     // no worker: the job stays running on the queue until cancelled
     let id = submit(&c, &a, &job("cancel-b", 32, 16, 2)).await;
     let sse_a = events(&c, &a, &id).await;
-    let r = c
-        .delete(format!("{b}/v1/jobs/{id}"))
-        .send()
-        .await
-        .unwrap();
+    wait_known(&c, &b, &id).await;
+    let r = c.delete(format!("{b}/v1/jobs/{id}")).send().await.unwrap();
     assert!(r.status().is_success(), "{}", r.status());
     let ev = events_to_the_end(sse_a).await;
-    assert_eq!(ev.last().map(|(n, _)| n.as_str()), Some("cancelled"), "{ev:?}");
+    assert_eq!(
+        ev.last().map(|(n, _)| n.as_str()),
+        Some("cancelled"),
+        "{ev:?}"
+    );
     assert_eq!(status(&c, &a, &id).await.1["status"], "cancelled");
 }
 
@@ -371,9 +430,29 @@ fn a_store_of_an_unknown_scheme_exits_2_naming_the_flag() {
     let dir = temp_dir("store-flags");
     let dir = dir.to_string_lossy().into_owned();
     for args in [
-        vec!["worker", "--queue", "postgres://db/q", "--store", "gs://bucket/x"],
-        vec!["worker", "--queue", "postgres://db/q", "--store", "file://relative"],
-        vec!["serve", "--queue", "postgres://db/q", "--store", "ftp://host/x", "--data", &dir],
+        vec![
+            "worker",
+            "--queue",
+            "postgres://db/q",
+            "--store",
+            "gs://bucket/x",
+        ],
+        vec![
+            "worker",
+            "--queue",
+            "postgres://db/q",
+            "--store",
+            "file://relative",
+        ],
+        vec![
+            "serve",
+            "--queue",
+            "postgres://db/q",
+            "--store",
+            "ftp://host/x",
+            "--data",
+            &dir,
+        ],
         // a store without a queue has no workers to write it
         vec!["serve", "--store", "s3://bucket/x", "--data", &dir],
     ] {

@@ -1,6 +1,8 @@
 # The API node: lsfm serve --queue, its jobs' sections rendered by the workers.
-# One replica: the job table lives in this process (several API nodes sharing one
-# queue are not supported yet).
+# One replica with the shared volume as its --data (a data directory is locked by one
+# server). Several API nodes can share the queue with an s3:// LSFM_STORE, each with a
+# --data of its own (an emptyDir, say): any of them answers for any job (README,
+# "Several API nodes").
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -34,6 +36,15 @@ spec:
               valueFrom: {secretKeyRef: {name: lsfm-queue, key: url}}
             - name: LSFM_TOKEN
               valueFrom: {secretKeyRef: {name: lsfm-token, key: token}}
+            # where the results go: the shared volume below, or an S3-compatible bucket
+            # (s3://BUCKET/PREFIX, with the lsfm-s3 Secret's credentials and AWS_REGION;
+            # AWS_ENDPOINT_URL for a store other than AWS), the same on the API and workers
+            - {name: LSFM_STORE, value: /data}
+            - name: AWS_ACCESS_KEY_ID
+              valueFrom: {secretKeyRef: {name: lsfm-s3, key: access_key_id, optional: true}}
+            - name: AWS_SECRET_ACCESS_KEY
+              valueFrom: {secretKeyRef: {name: lsfm-s3, key: secret_access_key, optional: true}}
+            - {name: AWS_REGION, value: us-east-1}
           ports:
             - {name: http, containerPort: 8080}
           readinessProbe:

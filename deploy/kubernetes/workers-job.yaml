@@ -24,8 +24,6 @@ spec:
           image: registry.example.internal/lsfm:latest
           args:
             - worker
-            - --store
-            - /data
             - --metrics-addr
             - 0.0.0.0:9100
             - --exit-idle-s
@@ -33,6 +31,15 @@ spec:
           env:
             - name: LSFM_QUEUE
               valueFrom: {secretKeyRef: {name: lsfm-queue, key: url}}
+            # where the results go: the shared volume below, or an S3-compatible bucket
+            # (s3://BUCKET/PREFIX, with the lsfm-s3 Secret's credentials and AWS_REGION;
+            # AWS_ENDPOINT_URL for a store other than AWS), the same on the API and workers
+            - {name: LSFM_STORE, value: /data}
+            - name: AWS_ACCESS_KEY_ID
+              valueFrom: {secretKeyRef: {name: lsfm-s3, key: access_key_id, optional: true}}
+            - name: AWS_SECRET_ACCESS_KEY
+              valueFrom: {secretKeyRef: {name: lsfm-s3, key: secret_access_key, optional: true}}
+            - {name: AWS_REGION, value: us-east-1}
             # the pod's index, for its logs (the queue needs none: claims are per row)
             - name: LSFM_WORKER_INDEX
               valueFrom:

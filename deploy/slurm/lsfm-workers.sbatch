@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # N lsfm workers on Slurm against one shared queue: one worker per task, each with the
 # task's cores, all claiming sections of the same PostgreSQL queue and writing into the
-# same store (a file system every node mounts, the API's --data).
+# same store (a file system every node mounts, the API's --data, or an S3-compatible
+# bucket, s3://BUCKET/PREFIX, with AWS_ACCESS_KEY_ID, AWS_SECRET_ACCESS_KEY, AWS_REGION
+# and, for a store other than AWS, AWS_ENDPOINT_URL exported like LSFM_QUEUE).
 #
 #   export LSFM_QUEUE=postgres://lsfm:...@db.example.internal/lsfm   # not on the command line
 #   sbatch --ntasks=8 --cpus-per-task=16 deploy/slurm/lsfm-workers.sbatch /shared/lsfm
+#   sbatch --ntasks=8 --cpus-per-task=16 deploy/slurm/lsfm-workers.sbatch s3://lab-results/lsfm
 #
 # scancel (or the time limit) sends SIGTERM: each worker gives its section back at once
 # (--signal gives them a minute's notice before the limit). Add --exit-idle-s to end the

@@ -66,7 +66,9 @@ impl StoreUrl {
         let bad = |why: &str| StoreError::Url(format!("{why}, got {s:?}"));
         let Some((scheme, rest)) = s.split_once("://") else {
             if s.is_empty() {
-                return Err(bad("expected a directory, file:///DIR or s3://BUCKET/PREFIX"));
+                return Err(bad(
+                    "expected a directory, file:///DIR or s3://BUCKET/PREFIX",
+                ));
             }
             return Ok(StoreUrl::Dir(PathBuf::from(s)));
         };
@@ -285,13 +287,11 @@ impl Objects {
             .await
             .map_err(self.object())?;
         if let Some(parent) = path.parent() {
-            tokio::fs::create_dir_all(parent).await.map_err(io(parent))?;
+            tokio::fs::create_dir_all(parent)
+                .await
+                .map_err(io(parent))?;
         }
-        let tmp = PathBuf::from(format!(
-            "{}{}",
-            path.display(),
-            crate::output::TEMP_SUFFIX
-        ));
+        let tmp = PathBuf::from(format!("{}{}", path.display(), crate::output::TEMP_SUFFIX));
         tokio::fs::write(&tmp, &bytes).await.map_err(io(&tmp))?;
         tokio::fs::rename(&tmp, path).await.map_err(io(path))
     }
@@ -399,9 +399,14 @@ mod tests {
         };
         assert_eq!(StoreUrl::parse("s3://b").ok(), s3("b", ""));
         assert_eq!(StoreUrl::parse("s3://b/").ok(), s3("b", ""));
-        assert_eq!(StoreUrl::parse("s3://b/lsfm/prod/").ok(), s3("b", "lsfm/prod"));
         assert_eq!(
-            StoreUrl::parse("s3://b/lsfm/prod").map(|u| u.to_string()).ok(),
+            StoreUrl::parse("s3://b/lsfm/prod/").ok(),
+            s3("b", "lsfm/prod")
+        );
+        assert_eq!(
+            StoreUrl::parse("s3://b/lsfm/prod")
+                .map(|u| u.to_string())
+                .ok(),
             Some("s3://b/lsfm/prod".into())
         );
     }
@@ -447,13 +452,15 @@ mod tests {
             }
             std::fs::write(p, b).unwrap_or_else(|e| panic!("{e}"));
         };
-        let store = Objects::open(&StoreUrl::Dir(root.join("store")))
-            .unwrap_or_else(|e| panic!("{e}"));
+        let store =
+            Objects::open(&StoreUrl::Dir(root.join("store"))).unwrap_or_else(|e| panic!("{e}"));
         let staging = root.join("staging");
         write(staging.join("section-0000.exr"), b"exr");
         write(staging.join("stack.ome.zarr/0/c/0/0/0/0"), b"chunk");
         write(staging.join(".section-0000.json"), b"record");
-        ok(store.publish(&staging, "jobs/j/out", ".section-0000.json").await);
+        ok(store
+            .publish(&staging, "jobs/j/out", ".section-0000.json")
+            .await);
         let mirror = root.join("mirror");
         let mut m = Mirrored::default();
         let is_record = |n: &str| n.starts_with(".section-");
@@ -472,9 +479,13 @@ mod tests {
         assert_eq!(before.len(), 3);
         write(copy.join("summary.json"), b"{}");
         write(copy.join("section-0000.exr"), b"exr2");
-        std::fs::remove_file(copy.join("stack.ome.zarr/0/c/0/0/0/0")).unwrap_or_else(|e| panic!("{e}"));
+        std::fs::remove_file(copy.join("stack.ome.zarr/0/c/0/0/0/0"))
+            .unwrap_or_else(|e| panic!("{e}"));
         ok(store.sync_from(&copy, "jobs/j/out", &before).await);
-        let listed = store.list("jobs/j/out").await.unwrap_or_else(|e| panic!("{e}"));
+        let listed = store
+            .list("jobs/j/out")
+            .await
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
             listed.keys().collect::<Vec<_>>(),
             [".section-0000.json", "section-0000.exr", "summary.json"]
@@ -482,7 +493,10 @@ mod tests {
         let n = store.mirror("jobs/j/out", &mirror, &mut m, is_record).await;
         assert_eq!(n.ok(), Some(2));
         assert_eq!(read("section-0000.exr"), b"exr2");
-        assert!(!mirror.join("stack.ome.zarr/0/c/0/0/0/0").exists(), "removed");
+        assert!(
+            !mirror.join("stack.ome.zarr/0/c/0/0/0/0").exists(),
+            "removed"
+        );
         let _ = std::fs::remove_dir_all(&root);
     }
 }

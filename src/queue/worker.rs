@@ -432,10 +432,12 @@ fn publish_task(
             Ok(rt.block_on(o.publish(staging, &c.out_key, &record))?)
         }
         (Place::Objects(o), Task::Finish) => {
-            let fresh = |e| QueueError::Store(super::store::StoreError::Io {
-                path: staging.to_path_buf(),
-                source: e,
-            });
+            let fresh = |e| {
+                QueueError::Store(super::store::StoreError::Io {
+                    path: staging.to_path_buf(),
+                    source: e,
+                })
+            };
             let _ = std::fs::remove_dir_all(staging);
             std::fs::create_dir_all(staging).map_err(fresh)?;
             let before = rt.block_on(o.fetch_all(&c.out_key, staging))?;

@@ -52,7 +52,11 @@ async fn adopt_from_queue(s: &Arc<Shared>, id: &str) -> Result<(), ApiError> {
         tracing::warn!(job = %id, out_key = %queued.out_key, "a job on the queue with a foreign output key: not adopted");
         return Ok(());
     }
-    let (text, limits, files) = (queued.request.clone(), s.config.limits.clone(), s.files.clone());
+    let (text, limits, files) = (
+        queued.request.clone(),
+        s.config.limits.clone(),
+        s.files.clone(),
+    );
     let checked = tokio::task::spawn_blocking(move || job::check(&text, &limits, &files))
         .await
         .map_err(|e| ApiError::Internal(e.to_string()))?
@@ -109,7 +113,10 @@ async fn adopt_from_queue(s: &Arc<Shared>, id: &str) -> Result<(), ApiError> {
                 })?;
         }
     }
-    tracing::info!(status = rec.status.as_str(), "adopted a job of the shared queue");
+    tracing::info!(
+        status = rec.status.as_str(),
+        "adopted a job of the shared queue"
+    );
     let bytes = bytes + s.store.job_bytes(id).saturating_sub(bytes);
     // a running job is queued here, and its follower follows it without putting it on the
     // queue again (see remote::follow)

@@ -58,17 +58,17 @@ pub(super) async fn follow(
     // a job already on the queue (submitted through another node and adopted here, or
     // followed again after a restart) is followed where it is; only a retry puts a failed
     // or cancelled one back
-    let put = shared.take_retried(&id) || loop {
-        match q.progress(&id).await {
-            Ok(p) => break p.is_none(),
-            Err(e) => retry_after(e, &mut backoff, ctl).await?,
-        }
-    };
+    let put = shared.take_retried(&id)
+        || loop {
+            match q.progress(&id).await {
+                Ok(p) => break p.is_none(),
+                Err(e) => retry_after(e, &mut backoff, ctl).await?,
+            }
+        };
     // idempotent: a retry after a lost reply changes nothing
-    while put {
-        match q.enqueue(&job).await {
-            Ok(()) => break,
-            Err(e) => retry_after(e, &mut backoff, ctl).await?,
+    if put {
+        while let Err(e) = q.enqueue(&job).await {
+            retry_after(e, &mut backoff, ctl).await?;
         }
     }
     tracing::info!(sections = rec.sections_total, "on the shared queue");
@@ -96,6 +96,12 @@ pub(super) async fn follow(
         let fresh = p.done.iter().any(|s| !seen.contains(&s.index));
         if fresh || p.state == JobState::Done {
             if let Err(e) = mirror(shared, &id, &mut mirrored).await {
+                if ctl.is_cancelled() {
+                    if shared.jobs.user_cancelled(&id) {
+                        cancel(q, &id).await?;
+                    }
+                    return Err(RunError::cancelled());
+                }
                 tracing::warn!(error = %e, "could not mirror the job's files from the store: trying again");
                 wake.wait(PROGRESS_EVERY).await;
                 continue;
@@ -115,7 +121,8 @@ pub(super) async fn follow(
                     "a worker of the shared queue failed the job".into()
                 })))
             }
-            JobState::Cancelled => return Err(RunError::cancelled()),
+            // not a shutdown of this node, which leaves the job running there
+            JobState::Cancelled => return Err(RunError::CancelledOnQueue),
             JobState::Running => {}
         }
         if ctl.is_cancelled() {
@@ -136,9 +143,12 @@ async fn mirror(shared: &Shared, id: &str, done: &mut Mirrored) -> Result<(), St
         return Ok(());
     };
     let n = objects
-        .mirror(&Store::out_key(id), &shared.store.out_dir(id), done, |name| {
-            name.starts_with(".section-")
-        })
+        .mirror(
+            &Store::out_key(id),
+            &shared.store.out_dir(id),
+            done,
+            |name| name.starts_with(".section-"),
+        )
         .await?;
     tracing::debug!(files = n, "mirrored from the store");
     Ok(())

@@ -32,6 +32,9 @@ pub(super) enum RunError {
     /// A worker of the shared queue failed the job: its message.
     #[error("{0}")]
     Remote(String),
+    /// The job was cancelled on the shared queue (through this node or another).
+    #[error("the job was cancelled on the shared queue")]
+    CancelledOnQueue,
 }
 
 impl RunError {
@@ -59,7 +62,9 @@ impl RunError {
             }
             RunError::Job(e) if e.is_input_error() => FailureKind::Input,
             RunError::Job(JobError::Output(_)) | RunError::Queue(_) => FailureKind::Internal,
-            RunError::Job(_) | RunError::Remote(_) => FailureKind::Render,
+            RunError::Job(_) | RunError::Remote(_) | RunError::CancelledOnQueue => {
+                FailureKind::Render
+            }
         };
         Failure {
             kind,
@@ -95,6 +100,7 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
     };
     let (status, failure) = match result {
         Ok(Ok(Ok(()))) => (JobStatus::Done, None),
+        Ok(Ok(Err(RunError::CancelledOnQueue))) => (JobStatus::Cancelled, None),
         Ok(Ok(Err(e))) if e.is_cancelled() => {
             if shared.jobs.user_cancelled(&id) {
                 (JobStatus::Cancelled, None)
