@@ -4,10 +4,11 @@
 //! thread and a rayon pool of `--threads`, while the lease is renewed; the commit
 //! publishes the files (renamed into the directory, or uploaded to the object store). The
 //! assembly (`job::finish_dir`) runs inside its commit: in place in a directory store, on
-//! a local copy of the job's objects otherwise, uploading what it wrote. SIGTERM or Ctrl-C stops the render and releases the claim, so another
-//! worker takes the section at once; a worker killed outright leaves its lease to lapse.
-//! A job cancelled or failed elsewhere is heard on the queue's stop channel: its render
-//! stops at once and the claim is released uncommitted.
+//! a local copy of the job's objects otherwise, uploading what it wrote. SIGTERM or
+//! Ctrl-C stops the render and releases the claim, so another worker takes the section at
+//! once; a worker killed outright leaves its lease to lapse. A job cancelled or failed
+//! elsewhere is heard on the queue's stop channel: its render stops at once and the claim
+//! is released uncommitted.
 
 use super::metrics::WorkerMetrics;
 use super::pg::{PgQueue, Wakeups, STOP_CHANNEL, WORK_CHANNEL};

@@ -22,7 +22,8 @@ use crate::render::Control;
 use std::collections::BTreeSet;
 use std::sync::Arc;
 
-/// Puts the job on the queue and follows it to its end.
+/// Puts the job on the queue (unless it is there already: see below) and follows it to
+/// its end.
 pub(super) async fn follow(
     shared: &Arc<Shared>,
     q: &PgQueue,
