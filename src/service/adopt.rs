@@ -42,7 +42,9 @@ async fn adopt_from_queue(s: &Arc<Shared>, id: &str) -> Result<(), ApiError> {
     }
     let unavailable = |e: crate::queue::QueueError| {
         tracing::warn!(error = %e, "could not look a job up on the shared queue");
-        ApiError::Unavailable
+        ApiError::Unavailable(format!(
+            "job {id} is not on this node and the shared queue is away ({e}); try again"
+        ))
     };
     let Some(queued) = q.job(id).await.map_err(unavailable)? else {
         return Ok(());
@@ -61,8 +63,10 @@ async fn adopt_from_queue(s: &Arc<Shared>, id: &str) -> Result<(), ApiError> {
         .await
         .map_err(|e| ApiError::Internal(e.to_string()))?
         .map_err(|e| {
-            ApiError::Internal(format!(
-                "job {id} is on the shared queue, but this node cannot read it: {e}"
+            // the submitting node took it: this node's files or limits differ from that one's
+            ApiError::Unavailable(format!(
+                "job {id} is on the shared queue, but this node cannot take it up (its \
+                 --files or limits differ from the node it was submitted to): {e}; ask that node"
             ))
         })?;
     let mut rec = super::submit::record_of(&checked, queued.created_unix_ms);
@@ -109,7 +113,9 @@ async fn adopt_from_queue(s: &Arc<Shared>, id: &str) -> Result<(), ApiError> {
                 .await
                 .map_err(|e| {
                     tracing::warn!(error = %e, "could not mirror the job's files");
-                    ApiError::Unavailable
+                    ApiError::Unavailable(format!(
+                        "job {id}'s files could not be copied from the store ({e}); try again"
+                    ))
                 })?;
         }
     }

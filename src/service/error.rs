@@ -32,8 +32,10 @@ pub enum ApiError {
     Forbidden,
     #[error("method not allowed")]
     MethodNotAllowed,
-    #[error("the server is shutting down")]
-    Unavailable,
+    /// 503 with Retry-After: the server is shutting down, or what the request needs (the
+    /// shared queue's database, the store) is away for now; says which.
+    #[error("{0}")]
+    Unavailable(String),
     #[error("the job store is out of space: {0}")]
     InsufficientStorage(String),
     #[error("internal error: {0}")]
@@ -41,6 +43,11 @@ pub enum ApiError {
 }
 
 impl ApiError {
+    /// The 503 of a server that is shutting down.
+    pub fn shutting_down() -> Self {
+        ApiError::Unavailable("the server is shutting down".into())
+    }
+
     /// A 400 that names the offending field (a query or path parameter).
     pub fn bad_field(path: &str, message: impl Into<String>) -> Self {
         let message = message.into();
@@ -65,7 +72,7 @@ impl ApiError {
             ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
             ApiError::Forbidden => StatusCode::FORBIDDEN,
             ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
-            ApiError::Unavailable => StatusCode::SERVICE_UNAVAILABLE,
+            ApiError::Unavailable(_) => StatusCode::SERVICE_UNAVAILABLE,
             ApiError::InsufficientStorage(_) => StatusCode::INSUFFICIENT_STORAGE,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -102,7 +109,7 @@ impl IntoResponse for ApiError {
                     HeaderValue::from_static("Bearer realm=\"lsfm\""),
                 );
             }
-            ApiError::Unavailable => {
+            ApiError::Unavailable(_) => {
                 headers.insert(header::RETRY_AFTER, HeaderValue::from(5u64));
             }
             _ => {}

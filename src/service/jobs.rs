@@ -164,7 +164,7 @@ impl Jobs {
     pub fn reserve(&self, retry_after_s: u64) -> Result<Reservation<'_>, ApiError> {
         let mut g = self.lock();
         if g.closed {
-            return Err(ApiError::Unavailable);
+            return Err(ApiError::shutting_down());
         }
         if g.queue.len() + g.reserved >= self.max_queued {
             return Err(ApiError::QueueFull {

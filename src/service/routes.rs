@@ -234,7 +234,9 @@ async fn cancel_or_delete_job(
                 // an adopted job waiting for this node's follower runs on the queue already
                 q.cancel(&id).await.map_err(|e| {
                     tracing::warn!(error = %e, "could not cancel on the shared queue");
-                    ApiError::Unavailable
+                    ApiError::Unavailable(format!(
+                        "the shared queue is away ({e}): the job is not cancelled yet; try again"
+                    ))
                 })?;
             }
             let (storer, cancelled) = (s.clone(), rec.clone());

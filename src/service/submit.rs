@@ -38,7 +38,7 @@ pub async fn submit(
         .clone()
         .acquire_owned()
         .await
-        .map_err(|_| ApiError::Unavailable)?;
+        .map_err(|_| ApiError::shutting_down())?;
     // the permit moves into the check: it is held until the check ends, also when the
     // client disconnects and this handler is dropped; the same blocking call then stores
     // the job (one hand-off to a blocking thread per submission, not two)
