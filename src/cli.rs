@@ -76,6 +76,11 @@ pub enum Command {
         /// default, scalar or vectorial), to compare their CPU per sample in one binary.
         #[arg(long, value_parser = ["geometric", "scalar", "vectorial"], default_value = "geometric")]
         psf: String,
+        /// With a diffraction PSF: give the objective a design (`objective.design`, a
+        /// water-dipping objective) and the block a medium of index 1.45, so the PSF carries
+        /// the Gibson–Lanni aberration (docs/physics.md §21).
+        #[arg(long)]
+        design: bool,
     },
     /// Voxelize a job's specimen only: OME-TIFFs of concentration and labels, and specimen.json.
     Specimen {
@@ -458,9 +463,10 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             quick,
             sampler,
             psf,
+            design,
             ..
         } => {
-            let r = crate::commands::bench::run(quick, &sampler, &psf);
+            let r = crate::commands::bench::run(quick, &sampler, &psf, design);
             if json {
                 println!("{}", serde_json::to_string_pretty(&r.json())?);
             } else {

@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 
 /// J_m(x) from Bessel's integral (1/π) ∫₀^π cos(mτ − x sin τ) dτ by the composite
 /// Simpson rule: independent of the libm functions the renderer uses.
-fn bessel_integral(m: i32, x: f64) -> f64 {
+pub(crate) fn bessel_integral(m: i32, x: f64) -> f64 {
     let n = 2 * (64 + (x.abs() * 4.0) as usize);
     let h = PI / n as f64;
     let f = |t: f64| (m as f64 * t - x * t.sin()).cos();

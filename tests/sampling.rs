@@ -219,8 +219,8 @@ fn bench_noise_quick_reports_errors_that_fall_with_samples() {
 /// 0.2 % per sampler: 1 % is over 3 standard errors of the difference.)
 #[test]
 fn bench_renders_with_the_sampler_named_and_both_agree() {
-    let ind = lsfm::commands::bench::run(true, "independent", "geometric").json();
-    let sob = lsfm::commands::bench::run(true, "sobol", "geometric").json();
+    let ind = lsfm::commands::bench::run(true, "independent", "geometric", false).json();
+    let sob = lsfm::commands::bench::run(true, "sobol", "geometric", false).json();
     for (v, name) in [(&ind, "independent"), (&sob, "sobol")] {
         assert!(v.get("error").is_none(), "{v:#}");
         assert_eq!(v["sampler"], name);

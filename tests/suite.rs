@@ -10,6 +10,7 @@ mod service_common;
 mod bessel;
 mod camera;
 mod diffraction;
+mod index_mismatch;
 mod layering;
 mod omezarr;
 mod outputs;

@@ -6,6 +6,7 @@
 use crate::files::DataDir;
 use crate::job::{self, Prepared};
 use crate::physics::psf::PsfTable;
+use crate::physics::psf_depth::DepthPsf;
 use crate::render::{render_section, Control};
 use crate::rng::hash_uniforms;
 use crate::spec::Limits;
@@ -132,7 +133,9 @@ pub fn dense_block_job(block_um: f64, pixels: u32, spp: u32, objects: usize) -> 
 
 /// Runs the benchmark (`quick`: 256 × 256 px at 8 spp) with `sampler` (a
 /// `sampling.sampler` name) and the detection PSF `psf` (an `objective.psf` name).
-pub fn run(quick: bool, sampler: &str, psf: &str) -> Bench {
+/// With `design` (and a diffraction PSF) the objective has a design and the medium index
+/// 1.45: the aberrated PSF of docs/physics.md §21.
+pub fn run(quick: bool, sampler: &str, psf: &str, design: bool) -> Bench {
     let (pixels, spp) = if quick { (256, 8) } else { (1024, 32) };
     let block = 100.0;
     let objects = 9000;
@@ -140,6 +143,10 @@ pub fn run(quick: bool, sampler: &str, psf: &str) -> Bench {
     let mut doc = dense_block_job(block, pixels, spp, objects);
     doc["sampling"]["sampler"] = json!(sampler);
     doc["objective"]["psf"] = json!(psf);
+    if design && psf != "geometric" {
+        doc["objective"]["design"] = json!({});
+        doc["specimen"]["medium"] = json!({ "refractive_index": 1.45 });
+    }
     let p: Prepared = match job::prepare(
         &doc.to_string(),
         &Limits::default(),
@@ -155,11 +162,20 @@ pub fn run(quick: bool, sampler: &str, psf: &str) -> Bench {
     let build_s = t0.elapsed().as_secs_f64();
     // the PSF table again, timed on its own (the build above made the scene's): one per
     // job, however many channels
-    let psf_table = p.scene.psf.as_ref().map(|t| {
-        let t1 = Instant::now();
-        let again = PsfTable::build(t.model, t.sin_alpha, t.b_max());
-        (t1.elapsed().as_secs_f64(), again.memory_bytes())
-    });
+    let psf_table = p
+        .scene
+        .psf
+        .as_ref()
+        .map(|t| {
+            let t1 = Instant::now();
+            let again = PsfTable::build(t.model, t.sin_alpha, t.b_max());
+            (t1.elapsed().as_secs_f64(), again.memory_bytes())
+        })
+        .or(p.scene.psf_depth.as_ref().map(|t| {
+            let t1 = Instant::now();
+            let again = DepthPsf::build(t.model, t.mismatch, t.plan, t.surface_z, t.toward);
+            (t1.elapsed().as_secs_f64(), again.memory_bytes())
+        }));
     let g = &p.scene.grid;
     let mut filled = 0usize;
     g.for_each_occupied(|_, _, _, _, _| filled += 1);
@@ -194,6 +210,7 @@ pub fn run(quick: bool, sampler: &str, psf: &str) -> Bench {
             "samples_per_pixel": spp,
             "sampler": sampler,
             "psf": psf,
+            "design": design && psf != "geometric",
             "psf_table_seconds": psf_table.map(|t| t.0),
             "psf_table_bytes": psf_table.map(|t| t.1),
             "threads": rayon::current_num_threads(),

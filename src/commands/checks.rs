@@ -1,5 +1,6 @@
-//! The checks C1–C9 of docs/physics.md §12 as code (`lsfm validate`; C10–C13 are in
-//! checks_diffraction, checks_transport, checks_sheets and checks_scattering, `run_all` runs them all): each builds its own
+//! The checks C1–C9 of docs/physics.md §12 as code (`lsfm validate`; C10–C14 are in
+//! checks_diffraction, checks_transport, checks_sheets, checks_scattering and
+//! checks_index_mismatch, `run_all` runs them all): each builds its own
 //! scene through the job spec (the same path a user's job takes), renders it, and compares
 //! with the closed form.
 //!
@@ -1038,7 +1039,7 @@ pub fn run_all(quick: bool) -> Report {
     let e = Effort::new(quick);
     let mut checks = Vec::new();
     type Check = fn(Effort) -> Vec<CheckResult>;
-    let all: [(&str, Check); 13] = [
+    let all: [(&str, Check); 14] = [
         ("brightness", check_brightness),
         ("spectrum", check_spectrum),
         ("defocus", check_defocus),
@@ -1052,6 +1053,10 @@ pub fn run_all(quick: bool) -> Report {
         ("transport", super::checks_transport::check_transport),
         ("sheets", super::checks_sheets::check_sheets),
         ("scattering", super::checks_scattering::check_scattering),
+        (
+            "index mismatch",
+            super::checks_index_mismatch::check_index_mismatch,
+        ),
     ];
     for (name, f) in all {
         let _s = tracing::info_span!("check", name).entered();

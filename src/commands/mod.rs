@@ -12,6 +12,7 @@ pub mod bench_specimen;
 pub mod bench_transport;
 pub mod checks;
 pub mod checks_diffraction;
+pub mod checks_index_mismatch;
 pub mod checks_scattering;
 pub mod checks_sheets;
 pub mod checks_transport;

@@ -6,6 +6,7 @@
 //! written when a run ends (or assembled from the records on demand, [`JobReport::load`]).
 
 use crate::physics::psf::{effective_fwhm, PsfModel};
+use crate::physics::psf_depth::{profile_at_depth, DepthPsf};
 use crate::physics::spectrum::{LAMBDA_MIN_NM, STEP_NM};
 use crate::render::acquisition::{ActiveFraction, SectionSpectra};
 use crate::render::SectionResult;
@@ -189,10 +190,27 @@ struct PsfChannelInfo {
     name: String,
     lateral_fwhm_um: f64,
     axial_fwhm_um: f64,
+    /// With `objective.design` (docs/physics.md §21): the widths are those of an emitter
+    /// at `depth_um` below the coverslip (the block's centre) at the detected spectrum's
+    /// mean wavelength, in the nominal focal plane where it is brightest (`focus_depth_um`;
+    /// `focal_shift_ratio` = depth / focus depth).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    depth: Option<PsfDepthInfo>,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+struct PsfDepthInfo {
+    depth_um: f64,
+    wavelength_nm: f64,
+    focus_depth_um: f64,
+    focal_shift_ratio: f64,
 }
 
 impl PsfInfo {
     fn of(scene: &Scene) -> Self {
+        if let Some(t) = &scene.psf_depth {
+            return Self::at_depth(scene, t);
+        }
         let Some(table) = &scene.psf else {
             return PsfInfo {
                 model: PsfModel::Geometric.name().into(),
@@ -211,12 +229,55 @@ impl PsfInfo {
                     name: c.name.clone(),
                     lateral_fwhm_um: lateral,
                     axial_fwhm_um: axial,
+                    depth: None,
                 }
             })
             .collect();
         PsfInfo {
             model: table.model.name().into(),
             truncated_fraction: Some(table.truncated),
+            channels,
+        }
+    }
+}
+
+impl PsfInfo {
+    /// The aberrated PSF's figures (docs/physics.md §21): per channel, an emitter at the
+    /// block's centre depth seen at the detected spectrum's mean wavelength.
+    fn at_depth(scene: &Scene, t: &DepthPsf) -> Self {
+        let g = &scene.grid;
+        let depth = t.depth_of(0.5 * (g.origin_um[2] + g.max_um()[2]));
+        let channels = scene
+            .channels
+            .iter()
+            .map(|c| {
+                let w = c.detected_spectrum(&scene.dyes, &scene.qe);
+                let total: f64 = w.iter().map(|s| s.1).sum();
+                let lambda = if total > 0.0 {
+                    w.iter().map(|s| s.0 * s.1).sum::<f64>() / total
+                } else {
+                    f64::NAN
+                };
+                let k =
+                    2.0 * std::f64::consts::PI * scene.objective.immersion_index / (lambda * 1e-3);
+                let p = (total > 0.0 && depth > 0.0)
+                    .then(|| profile_at_depth(t.model, &t.mismatch, depth, k));
+                PsfChannelInfo {
+                    name: c.name.clone(),
+                    lateral_fwhm_um: p.map_or(0.0, |p| p.lateral_fwhm_um),
+                    axial_fwhm_um: p.map_or(0.0, |p| p.axial_fwhm_um),
+                    depth: p.map(|p| PsfDepthInfo {
+                        depth_um: depth,
+                        wavelength_nm: lambda,
+                        focus_depth_um: p.focus_depth_um,
+                        focal_shift_ratio: p.focal_shift_ratio,
+                    }),
+                }
+            })
+            .collect();
+        PsfInfo {
+            model: t.model.name().into(),
+            truncated_fraction: Some(t.truncated),
             channels,
         }
     }

@@ -5,11 +5,13 @@
 pub mod bessel_sheet;
 pub mod dye;
 pub mod filter;
+pub mod index_mismatch;
 pub mod noise;
 pub mod objective;
 pub mod photon_transfer;
 pub mod photophysics;
 pub mod psf;
+pub mod psf_depth;
 pub mod sensor_maps;
 pub mod sheet;
 pub mod spectrum;

@@ -8,6 +8,8 @@
 
 use std::f64::consts::PI;
 
+use super::index_mismatch::PupilPhase;
+
 /// Which model of the detection PSF a job renders with (`objective.psf`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PsfModel {
@@ -41,7 +43,7 @@ const V_TAIL: f64 = 40.0 * PI;
 
 /// Phase step between planes: Δb (1 − cos α) = 0.25 rad, the largest change of the
 /// pupil's defocus phase from one plane to the next.
-const PHASE_STEP: f64 = 0.25;
+pub const PHASE_STEP: f64 = 0.25;
 
 /// Work past which a table is refused (multiply-adds of its build): about 2 s on one core.
 pub const MAX_TABLE_WORK: f64 = 4e9;
@@ -110,6 +112,22 @@ impl Pupil {
         }
         total * self.norm
     }
+
+    /// H at (a, b) with the pupil phase `phase` added to the defocus (eq. (102)).
+    fn density_with(&self, a: f64, b: f64, phase: &PupilPhase) -> f64 {
+        let mut total = 0.0;
+        for (m, amp) in self.amp.iter().enumerate() {
+            let (mut re, mut im) = (0.0, 0.0);
+            for ((&w, &sin), &cos) in amp.iter().zip(&self.sin).zip(&self.cos) {
+                let j = bessel(m, a * sin) * w;
+                let (s, c) = (b * cos + phase.at(sin).0).sin_cos();
+                re += j * c;
+                im += j * s;
+            }
+            total += self.order_weight[m] * (re * re + im * im);
+        }
+        total * self.norm
+    }
 }
 
 /// J_m(x) for m = 0, 1, 2.
@@ -164,6 +182,10 @@ pub struct PsfTable {
     /// Plane and radial steps, in b and a.
     pub db: f64,
     pub da: f64,
+    /// b of plane 0: 0 for the index-matched table (symmetric in Δz, read at |b|), the
+    /// most negative signed b for an aberrated one (docs/physics.md §21).
+    pub b0: f64,
+    signed: bool,
     /// Per plane: the start of its radii in `density` and `cdf`, and their count.
     start: Vec<usize>,
     len: Vec<usize>,
@@ -220,12 +242,108 @@ impl PsfTable {
     /// Bessel factors once per radius and node, then each plane as a product with its
     /// defocus phases (planes in parallel: the table is the same on any pool).
     pub fn build(model: PsfModel, sin_alpha: f64, b_max: f64) -> Self {
-        use rayon::prelude::*;
         let plan = Self::plan(model, sin_alpha, b_max);
-        let cos_alpha = (1.0 - sin_alpha * sin_alpha).sqrt();
         let (db, da, tan_alpha) = (plan.db, plan.da, plan.tan_alpha);
+        let planes: Vec<(f64, usize)> = (0..plan.planes)
+            .map(|j| {
+                let b = j as f64 * db;
+                let a_max = b * tan_alpha + V_TAIL / sin_alpha;
+                (b, ((a_max / da).ceil() as usize + 1).min(plan.radii))
+            })
+            .collect();
+        Self::build_planes(model, sin_alpha, &plan, &planes, None)
+    }
+
+    /// The plan of an aberrated table (docs/physics.md §21): signed planes b_j = b0 + j Δb
+    /// over ±b_max with the pupil phase `phase` added to the defocus, each plane tabulated
+    /// out to the largest lateral reach of its rays, max_s |∂(b cos θ + Ψ)/∂s|, plus the
+    /// tail of [`V_TAIL`]; the quadrature resolves the total phase across the pupil.
+    pub fn plan_aberrated(
+        model: PsfModel,
+        sin_alpha: f64,
+        b_max: f64,
+        phase: &PupilPhase,
+    ) -> (TablePlan, Vec<(f64, usize)>) {
+        let cos_alpha = (1.0 - sin_alpha * sin_alpha).sqrt();
+        let tan_alpha = sin_alpha / cos_alpha;
+        let db = PHASE_STEP / (1.0 - cos_alpha);
+        let half = (b_max / db).ceil() as usize + 1;
+        let b0 = -(half as f64) * db;
+        let da = DV / sin_alpha;
+        // the phase and its slope on a grid of sines
+        let grid: Vec<(f64, f64, f64)> = (0..=128)
+            .map(|i| {
+                let s = sin_alpha * i as f64 / 128.0;
+                let (p, dp) = phase.at(s);
+                (s, p, dp)
+            })
+            .collect();
+        let (lo, hi) = grid
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), g| {
+                (l.min(g.1), h.max(g.1))
+            });
+        let planes: Vec<(f64, usize)> = (0..=2 * half)
+            .map(|j| {
+                let b = b0 + j as f64 * db;
+                let reach = grid
+                    .iter()
+                    .map(|&(s, _, dp)| (dp - b * s / (1.0 - s * s).sqrt()).abs())
+                    .fold(0.0, f64::max);
+                let a_max = reach + V_TAIL / sin_alpha;
+                (b, (a_max / da).ceil() as usize + 1)
+            })
+            .collect();
+        let radii = planes.iter().map(|p| p.1).max().unwrap_or(1);
+        let a_max = radii as f64 * da;
+        let phase_span = a_max * sin_alpha + (half as f64 * db) * (1.0 - cos_alpha) + (hi - lo);
+        let nodes = (0.75 * phase_span).ceil() as usize + 24;
+        let orders = if model == PsfModel::Vectorial { 3 } else { 1 };
+        let sum_radii: usize = planes.iter().map(|p| p.1).sum();
+        let work = sum_radii as f64 * nodes as f64 * 2.0 * orders as f64
+            + (radii * nodes * orders) as f64 * 20.0;
+        let plan = TablePlan {
+            planes: planes.len(),
+            radii,
+            nodes,
+            work,
+            db,
+            da,
+            tan_alpha,
+        };
+        (plan, planes)
+    }
+
+    /// Builds the aberrated table of [`PsfTable::plan_aberrated`].
+    pub fn build_aberrated(
+        model: PsfModel,
+        sin_alpha: f64,
+        b_max: f64,
+        phase: &PupilPhase,
+    ) -> Self {
+        let (plan, planes) = Self::plan_aberrated(model, sin_alpha, b_max, phase);
+        Self::build_planes(model, sin_alpha, &plan, &planes, Some(phase))
+    }
+
+    /// The table on `planes` (b and its count of radii), with the pupil phase `phase` (in
+    /// the sines of the quadrature's nodes) added to the defocus where given.
+    fn build_planes(
+        model: PsfModel,
+        sin_alpha: f64,
+        plan: &TablePlan,
+        layout: &[(f64, usize)],
+        phase: Option<&PupilPhase>,
+    ) -> Self {
+        use rayon::prelude::*;
+        let b0 = match phase {
+            Some(_) => layout.first().map_or(0.0, |p| p.0),
+            None => 0.0,
+        };
+        let cos_alpha = (1.0 - sin_alpha * sin_alpha).sqrt();
+        let (db, da) = (plan.db, plan.da);
         let pupil = Pupil::new(model, sin_alpha, plan.nodes);
         let nodes = plan.nodes;
+        let extra: Option<Vec<f64>> = phase.map(|p| pupil.sin.iter().map(|&s| p.at(s).0).collect());
         // the Bessel factors J_m(a_i sin θ_n) times the pupil's weights, per order
         let matrix: Vec<Vec<f64>> = pupil
             .amp
@@ -242,14 +360,18 @@ impl PsfTable {
                     .collect()
             })
             .collect();
-        let planes: Vec<(Vec<f64>, Vec<f64>, f64)> = (0..plan.planes)
-            .into_par_iter()
-            .map(|j| {
-                let b = j as f64 * db;
-                let a_max = b * tan_alpha + V_TAIL / sin_alpha;
-                let radii = ((a_max / da).ceil() as usize + 1).min(plan.radii);
-                let (s, c): (Vec<f64>, Vec<f64>) =
-                    pupil.cos.iter().map(|&c| (b * c).sin_cos()).unzip();
+        let planes: Vec<(Vec<f64>, Vec<f64>, f64)> = layout
+            .par_iter()
+            .map(|&(b, radii)| {
+                let (s, c): (Vec<f64>, Vec<f64>) = match &extra {
+                    None => pupil.cos.iter().map(|&c| (b * c).sin_cos()).unzip(),
+                    Some(e) => pupil
+                        .cos
+                        .iter()
+                        .zip(e)
+                        .map(|(&c, &e)| (b * c + e).sin_cos())
+                        .unzip(),
+                };
                 let mut h = vec![0.0; radii];
                 for (m, mat) in matrix.iter().enumerate() {
                     for (i, hi) in h.iter_mut().enumerate() {
@@ -285,6 +407,8 @@ impl PsfTable {
             sin_alpha,
             db,
             da,
+            b0,
+            signed: phase.is_some(),
             start: Vec::with_capacity(planes.len()),
             len: Vec::with_capacity(planes.len()),
             density: Vec::new(),
@@ -303,7 +427,7 @@ impl PsfTable {
 
     /// The largest b the table reaches.
     pub fn b_max(&self) -> f64 {
-        (self.start.len() - 1) as f64 * self.db
+        self.b0 + (self.start.len() - 1) as f64 * self.db
     }
 
     /// Bytes the table holds.
@@ -311,13 +435,14 @@ impl PsfTable {
         (self.density.len() + self.cdf.len()) * 8 + self.start.len() * 16
     }
 
-    /// A radius a drawn from the normalised intensity at b = k|Δz| (eq. (78)): plane j or
-    /// j + 1 with the weights of linear interpolation in b (`u_plane`), then the bin of the
-    /// plane's cumulative energy that `u_r` falls in, and within it a radius uniform in
-    /// area.
+    /// A radius a drawn from the normalised intensity at b = k|Δz| (eq. (78); the signed
+    /// b = k(d − d_f) of eq. (102) for an aberrated table): plane j or j + 1 with the
+    /// weights of linear interpolation in b (`u_plane`), then the bin of the plane's
+    /// cumulative energy that `u_r` falls in, and within it a radius uniform in area.
     #[inline]
     pub fn sample_radius(&self, b: f64, u_plane: f64, u_r: f64) -> f64 {
-        let t = b / self.db;
+        // b − 0 is b, bit for bit: the index-matched table reads as it always did
+        let t = (b - self.b0) / self.db;
         let last = self.start.len() - 1;
         let j0 = (t as usize).min(last);
         let j = if j0 < last && u_plane < t - j0 as f64 {
@@ -350,9 +475,10 @@ impl PsfTable {
     }
 
     /// H(a, b), the normalised intensity (k⁻² h), interpolated bilinearly in the table; 0
-    /// past a plane's last radius.
+    /// past a plane's last radius (b signed for an aberrated table, else read at |b|).
     pub fn density(&self, a: f64, b: f64) -> f64 {
-        let t = (b.abs() / self.db).min(self.b_max() / self.db);
+        let x = if self.signed { b - self.b0 } else { b.abs() };
+        let t = (x / self.db).clamp(0.0, (self.start.len() - 1) as f64);
         let j0 = (t as usize).min(self.start.len() - 1);
         let j1 = (j0 + 1).min(self.start.len() - 1);
         let f = t - j0 as f64;
@@ -377,6 +503,25 @@ pub fn density_direct(model: PsfModel, sin_alpha: f64, a: f64, b: f64) -> f64 {
     let phase = a * sin_alpha + b.abs() * (1.0 - cos_alpha);
     let nodes = (0.75 * phase).ceil() as usize + 48;
     Pupil::new(model, sin_alpha, nodes).density(a, b)
+}
+
+/// H(a, b) of `model` with the aberration `phase` (docs/physics.md §21, b signed) by direct
+/// quadrature resolving the defocus, the Bessel factor and the aberration's phase.
+pub fn density_direct_aberrated(
+    model: PsfModel,
+    sin_alpha: f64,
+    a: f64,
+    b: f64,
+    phase: &PupilPhase,
+) -> f64 {
+    let cos_alpha = (1.0 - sin_alpha * sin_alpha).sqrt();
+    let (lo, hi) = (0..=64).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), i| {
+        let p = phase.at(sin_alpha * i as f64 / 64.0).0;
+        (l.min(p), h.max(p))
+    });
+    let span = a * sin_alpha + b.abs() * (1.0 - cos_alpha) + (hi - lo);
+    let nodes = (0.75 * span).ceil() as usize + 48;
+    Pupil::new(model, sin_alpha, nodes).density_with(a, b, phase)
 }
 
 /// Lateral (in focus) and axial (on axis) FWHM, µm, of the PSF averaged over the detected

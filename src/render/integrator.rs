@@ -27,6 +27,7 @@ use super::walk::{clip_slab, walk_layers, walk_sheet, SheetRay, VoxelWalk};
 use crate::physics::bessel_sheet::BesselSheet;
 use crate::physics::objective::{Cone, FilmGeometry};
 use crate::physics::psf::PsfTable;
+use crate::physics::psf_depth::DepthPsf;
 use crate::physics::sheet::{Propagation, Sheet};
 use crate::physics::spectrum::{bin_wavelength, N_BINS};
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
@@ -109,8 +110,14 @@ pub struct ChannelPass<'a> {
 /// What the diffraction estimator (eq. (79)) needs besides the pass: the scene's PSF table
 /// and k = 2πn/λ per wavelength bin, µm⁻¹.
 struct PsfPass<'a> {
-    table: &'a PsfTable,
+    table: PsfTables<'a>,
     k: Vec<f64>,
+}
+
+/// The index-matched table (§16) or, with `objective.design`, the aberrated ones (§21).
+enum PsfTables<'a> {
+    Matched(&'a PsfTable),
+    Depth(&'a DepthPsf),
 }
 
 impl<'a> ChannelPass<'a> {
@@ -188,14 +195,20 @@ impl<'a> ChannelPass<'a> {
             film: o.film(),
             cone: o.cone(),
             y_band: exc.sheet.y_band(),
-            psf: scene.psf.as_deref().map(|table| PsfPass {
-                table,
-                k: (0..N_BINS)
-                    .map(|b| {
-                        2.0 * std::f64::consts::PI * o.immersion_index / (bin_wavelength(b) * 1e-3)
-                    })
-                    .collect(),
-            }),
+            psf: scene
+                .psf
+                .as_deref()
+                .map(PsfTables::Matched)
+                .or(scene.psf_depth.as_deref().map(PsfTables::Depth))
+                .map(|table| PsfPass {
+                    table,
+                    k: (0..N_BINS)
+                        .map(|b| {
+                            2.0 * std::f64::consts::PI * o.immersion_index
+                                / (bin_wavelength(b) * 1e-3)
+                        })
+                        .collect(),
+                }),
         }
     }
 
@@ -488,9 +501,18 @@ impl ChannelPass<'_> {
             return 0.0;
         };
         let k = psf.k[b];
-        let a = psf
-            .table
-            .sample_radius(k * (z - self.z_f).abs(), rng.uniform(), rng.uniform());
+        let a = match psf.table {
+            PsfTables::Matched(t) => {
+                t.sample_radius(k * (z - self.z_f).abs(), rng.uniform(), rng.uniform())
+            }
+            PsfTables::Depth(t) => {
+                // eq. (102): depth below the coverslip, signed defocus along the axis
+                let d = t.depth_of(z);
+                let b = k * (d - t.depth_of(self.z_f));
+                let (u_c, u_k) = (rng.uniform(), rng.uniform());
+                t.sample_radius(d, k, b, u_c, u_k, rng.uniform(), rng.uniform())
+            }
+        };
         let rho = a / k;
         let (sin_phi, cos_phi) = (std::f64::consts::TAU * rng.uniform()).sin_cos();
         let r = [cam.q[0] + rho * cos_phi, cam.q[1] + rho * sin_phi, z];

@@ -6,9 +6,11 @@ use super::{Channel, Scene};
 use crate::files::{err, BuildError, DataDir};
 use crate::physics::dye::{self, Dye};
 use crate::physics::filter::{curve_from_points, Filter};
+use crate::physics::index_mismatch::IndexMismatch;
 use crate::physics::noise::{NoiseModel, Sensor};
 use crate::physics::objective::{Objective, Side};
 use crate::physics::psf::{PsfModel, PsfTable, MAX_TABLE_WORK};
+use crate::physics::psf_depth::{DepthPlan, DepthPsf};
 use crate::physics::sensor_maps::{GivenMaps, MapParams};
 use crate::physics::sheet::{Fusion, Propagation, SheetGeometry, SheetShape, Sides};
 use crate::physics::spectrum::{bin_wavelength, Spectrum, LAMBDA_MIN_NM};
@@ -172,6 +174,18 @@ pub struct Optics {
     /// (docs/physics.md, eq. (77)).
     pub psf: PsfModel,
     pub psf_reach: f64,
+    /// With `objective.design`: the aberrated PSF's plan (docs/physics.md §21).
+    pub psf_depth: Option<DepthSetup>,
+}
+
+/// What the aberrated PSF's tables are built from: the indices, the plan, and the
+/// coverslip's face (z and the z-sign toward the objective).
+#[derive(Clone, Copy, Debug)]
+pub struct DepthSetup {
+    pub mismatch: IndexMismatch,
+    pub plan: DepthPlan,
+    pub surface_z: f64,
+    pub toward: f64,
 }
 
 /// Builds the scene of a validated job spec with its defaults filled in; the specimen's
@@ -207,8 +221,19 @@ pub fn assemble(
         let d = (tag >> 24) as usize - 1;
         max_density[d] = max_density[d].max(units::number_density(c as f64));
     });
+    let psf_depth = o.psf_depth.map(|d| {
+        let _span = tracing::info_span!("psf_depth_tables", model = o.psf.name()).entered();
+        Arc::new(DepthPsf::build(
+            o.psf,
+            d.mismatch,
+            d.plan,
+            d.surface_z,
+            d.toward,
+        ))
+    });
     let psf = match o.psf {
         PsfModel::Geometric => None,
+        _ if psf_depth.is_some() => None,
         model => {
             let _span = tracing::info_span!("psf_table", model = model.name()).entered();
             let sin_alpha = o.objective.sin2_theta_max().sqrt();
@@ -239,6 +264,7 @@ pub fn assemble(
         order: spec.stack.acquisition_order(spec.stack.positions().len()),
         noise: o.noise,
         psf,
+        psf_depth,
         scattering_photons,
         warnings: report.warnings,
     })
@@ -473,7 +499,13 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
         PsfSpec::Vectorial => PsfModel::Vectorial,
     };
     let psf_reach = psf_reach(spec, &objective, &dyes, &channels);
-    if psf != PsfModel::Geometric {
+    let psf_depth = match &o.design {
+        Some(d) if psf != PsfModel::Geometric => Some(depth_setup(
+            spec, d, &objective, psf, &dyes, &channels, psf_reach,
+        )?),
+        _ => None,
+    };
+    if psf != PsfModel::Geometric && psf_depth.is_none() {
         let plan = PsfTable::plan(psf, objective.sin2_theta_max().sqrt(), psf_reach);
         if plan.work > MAX_TABLE_WORK {
             return Err(err(
@@ -503,6 +535,107 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
         noise,
         psf,
         psf_reach,
+        psf_depth,
+    })
+}
+
+/// The aberrated PSF's setup of `objective.design` (docs/physics.md §21): the indices, the
+/// coverslip on the block's face toward the objective, the emitters' depths (the sections'
+/// sheet supports within the block), the wavenumbers any dye emits at, and the plan,
+/// refused at `objective.design` past the work limit of one table.
+fn depth_setup(
+    spec: &JobSpec,
+    d: &crate::spec::DesignSpec,
+    objective: &Objective,
+    psf: PsfModel,
+    dyes: &[Dye],
+    channels: &[Channel],
+    b_max: f64,
+) -> Result<DepthSetup, BuildError> {
+    let o = &spec.objective;
+    let design_glass = d.coverslip.as_ref();
+    let used_glass = o.coverslip.as_ref().or(design_glass);
+    let glass = |g: Option<&crate::spec::CoverslipSpec>| {
+        g.map_or((1.0, 0.0), |g| {
+            (g.index.unwrap_or(1.0), g.thickness_um.unwrap_or(0.0))
+        })
+    };
+    let (n_g, t_g) = glass(used_glass);
+    let (n_gd, t_gd) = glass(design_glass);
+    let mismatch = IndexMismatch {
+        na: o.na,
+        n_specimen: spec.specimen.medium.refractive_index,
+        n_immersion: o.immersion_index,
+        n_immersion_design: d.immersion_index.unwrap_or(o.immersion_index),
+        working_distance_um: d.working_distance_um,
+        n_coverslip: n_g,
+        t_coverslip_um: t_g,
+        n_coverslip_design: n_gd,
+        t_coverslip_design_um: t_gd,
+    };
+    let s = &spec.specimen;
+    let z_lo = specimen::block_origin(s)[2];
+    let z_hi = z_lo + s.size_um[2];
+    let toward = objective.side.sign();
+    let surface_z = if toward > 0.0 { z_hi } else { z_lo };
+    // the emitters' z: every section's sheet support, within the block
+    let (x0, x1) = block_x_range(spec);
+    let h = channels
+        .iter()
+        .map(|c| c.sheet.max_half_support(x0, x1))
+        .fold(0.0, f64::max);
+    let zs = spec.stack.positions();
+    let lo = zs.iter().copied().fold(f64::INFINITY, f64::min) - h;
+    let hi = zs.iter().copied().fold(f64::NEG_INFINITY, f64::max) + h;
+    let (lo, hi) = (lo.max(z_lo), hi.min(z_hi).max(lo.max(z_lo)));
+    let depth_of = |z: f64| toward * (surface_z - z);
+    let (d0, d1) = (depth_of(lo), depth_of(hi));
+    let depths = (d0.min(d1).max(0.0), d0.max(d1).max(0.0));
+    // the wavenumbers any dye emits at
+    let bins = |rev: bool| {
+        dyes.iter()
+            .filter_map(|d| {
+                let v = d.emission.values();
+                if rev {
+                    v.iter().rposition(|&x| x > 0.0)
+                } else {
+                    v.iter().position(|&x| x > 0.0)
+                }
+            })
+            .collect::<Vec<_>>()
+    };
+    let lambda = |b: usize| bin_wavelength(b) * 1e-3;
+    let k_of = |l: f64| 2.0 * std::f64::consts::PI * o.immersion_index / l;
+    let l_min = bins(false)
+        .into_iter()
+        .min()
+        .map_or(LAMBDA_MIN_NM * 1e-3, lambda);
+    let l_max = bins(true).into_iter().max().map_or(l_min, lambda);
+    let plan = DepthPsf::plan(psf, mismatch, depths, (k_of(l_max), k_of(l_min)), b_max);
+    if plan.work > MAX_TABLE_WORK {
+        return Err(err(
+            "objective.design",
+            format!(
+                "the aberrated {} PSF needs {} × {} tables (depths {:.1}–{:.1} µm below the \
+                 coverslip) of up to {} planes and {} radii ({:.1e} multiply-adds, at most \
+                 {MAX_TABLE_WORK:.0e}): image a thinner range of depths, use a thinner \
+                 sheet, or a smaller mismatch",
+                psf.name(),
+                plan.depth.n,
+                plan.k.n,
+                depths.0,
+                depths.1,
+                plan.planes,
+                plan.radii,
+                plan.work,
+            ),
+        ));
+    }
+    Ok(DepthSetup {
+        mismatch,
+        plan,
+        surface_z,
+        toward,
     })
 }
 

@@ -93,6 +93,9 @@ pub struct Scene {
     /// The diffraction PSF's table (docs/physics.md §16), shared by every section and
     /// channel; `None` for the geometric model.
     pub psf: Option<std::sync::Arc<PsfTable>>,
+    /// With `objective.design`: the aberrated PSF's tables in its place (docs/physics.md
+    /// §21), shared the same way.
+    pub psf_depth: Option<std::sync::Arc<crate::physics::psf_depth::DepthPsf>>,
     /// With multiple scattering (a scattering medium and `multiple_scattering` on): the
     /// sheet photons traced per exposure, channel and side (docs/physics.md §19).
     pub scattering_photons: Option<u64>,

@@ -151,6 +151,11 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     let used_dyes = check_objects(&mut c, &spec.specimen.objects, &dye_names);
     check_sheet(&mut c, &spec.sheet, spec.specimen.medium.refractive_index);
     check_objective(&mut c, &spec.objective, limits);
+    check_design(
+        &mut c,
+        &spec.objective,
+        spec.specimen.medium.refractive_index,
+    );
     check_camera(&mut c, spec);
     check_channels(&mut c, spec);
     let n_sections = check_stack(&mut c, &spec.stack, limits);
@@ -618,6 +623,93 @@ fn check_objective(c: &mut Checker, ob: &ObjectiveSpec, limits: &Limits) {
     c.finite("objective.focus_offset_um", ob.focus_offset_um);
     for (k, v) in ob.center_um.iter().enumerate() {
         c.finite(&format!("objective.center_um[{k}]"), *v);
+    }
+}
+
+/// A coverslip's index and thickness, both required.
+fn check_coverslip(c: &mut Checker, path: &str, g: &CoverslipSpec) {
+    match g.index {
+        Some(n) => c.within(&format!("{path}.index"), n, 1.0, 3.0, ""),
+        None => c.fail(
+            format!("{path}.index"),
+            "required: the coverslip's refractive index, within 1–3, got none",
+        ),
+    }
+    match g.thickness_um {
+        Some(t) => c.positive_at_most(
+            &format!("{path}.thickness_um"),
+            t,
+            1e4,
+            " µm",
+            "a coverslip, not a block of glass",
+        ),
+        None => c.fail(
+            format!("{path}.thickness_um"),
+            "required: the coverslip's thickness, µm, within (0, 1e4], got none",
+        ),
+    }
+}
+
+/// `objective.design` and `objective.coverslip` (docs/physics.md §21): their ranges, a
+/// diffraction PSF to aberrate, and an aperture every medium the marginal ray crosses can
+/// carry (NA below each index, else the ray is totally reflected).
+fn check_design(c: &mut Checker, ob: &ObjectiveSpec, n_specimen: f64) {
+    let Some(d) = &ob.design else {
+        if ob.coverslip.is_some() {
+            c.fail(
+                "objective.coverslip",
+                "needs objective.design (the conditions the objective was designed for), got a coverslip without it",
+            );
+        }
+        return;
+    };
+    if ob.psf == PsfSpec::Geometric {
+        c.fail(
+            "objective.design",
+            "needs objective.psf \"scalar\" or \"vectorial\" (the aberration is a pupil phase), got \"geometric\"",
+        );
+    }
+    if let Some(n) = d.immersion_index {
+        c.within("objective.design.immersion_index", n, 1.0, 3.0, "");
+    }
+    c.within(
+        "objective.design.working_distance_um",
+        d.working_distance_um,
+        0.0,
+        1e5,
+        " µm",
+    );
+    let mut indices = vec![
+        ("specimen.medium.refractive_index".to_string(), n_specimen),
+        (
+            "objective.design.immersion_index".to_string(),
+            d.immersion_index.unwrap_or(ob.immersion_index),
+        ),
+    ];
+    for (path, g) in [
+        ("objective.design.coverslip", &d.coverslip),
+        ("objective.coverslip", &ob.coverslip),
+    ] {
+        if let Some(g) = g {
+            check_coverslip(c, path, g);
+            if let Some(n) = g.index {
+                indices.push((format!("{path}.index"), n));
+            }
+        }
+    }
+    if let Some((path, n)) = indices
+        .iter()
+        .filter(|(_, n)| n.is_finite())
+        .find(|(_, n)| ob.na >= *n)
+    {
+        c.fail(
+            "objective.na",
+            format!(
+                "must be < {path} ({n}) with objective.design: the marginal ray would not \
+                 enter that medium, got {}",
+                ob.na
+            ),
+        );
     }
 }
 

@@ -781,6 +781,52 @@ pub struct ObjectiveSpec {
     /// model), `scalar` or `vectorial` diffraction of the circular pupil.
     #[serde(default)]
     pub psf: PsfSpec,
+    /// The conditions the objective was designed for (docs/physics.md §21): with it the
+    /// diffraction PSF carries the Gibson–Lanni aberration of the refractive-index
+    /// mismatch and changes with the emitter's depth below the coverslip; without it the
+    /// system is index-matched.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design: Option<DesignSpec>,
+    /// The coverslip in use, on the block's face toward the objective (docs/physics.md
+    /// §21); default: the one the objective was designed for (`design.coverslip`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coverslip: Option<CoverslipSpec>,
+}
+
+/// `objective.design`: the immersion, coverslip and working distance the objective is
+/// corrected for (Gibson & Lanni 1991).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    /// The immersion index the objective was designed for; default: `objective.immersion_index`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Ge(1.0), Le(3.0)]))]
+    pub immersion_index: Option<f64>,
+    /// The coverslip the objective was designed for; none: a dipping objective.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coverslip: Option<CoverslipSpec>,
+    /// The design working distance (immersion layer), µm: matters only where the immersion
+    /// in use differs from the design's.
+    #[serde(default = "default_working_distance")]
+    #[schemars(transform = bounded([Ge(0.0), Le(1e5)]))]
+    pub working_distance_um: f64,
+}
+
+fn default_working_distance() -> f64 {
+    150.0
+}
+
+/// A coverslip: its refractive index and thickness (both required).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CoverslipSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Ge(1.0), Le(3.0)]))]
+    pub index: Option<f64>,
+    /// µm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Gt(0.0), Le(1e4)]))]
+    pub thickness_um: Option<f64>,
 }
 
 /// `objective.psf`.
