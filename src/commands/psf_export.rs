@@ -42,6 +42,15 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
         )
         .into());
     }
+    if o.psf_depth.is_some() {
+        // the aberrated PSF depends on the emitter's depth: not exported yet (docs/physics.md §21)
+        return Err(err(
+            "objective.design",
+            "is set: `lsfm psf` exports the index-matched PSF only (docs/physics.md §16); \
+             remove objective.design to export it, got a design",
+        )
+        .into());
+    }
     let n = o.objective.immersion_index;
     let sin_alpha = o.objective.sin2_theta_max().sqrt();
     let tan_alpha = sin_alpha / (1.0 - sin_alpha * sin_alpha).sqrt();

@@ -56,6 +56,10 @@ pub const SCENES: &[(&str, &str)] = &[
         "brightness-cube.json",
         include_str!("../../scenes/brightness-cube.json"),
     ),
+    (
+        "beads-depth.json",
+        include_str!("../../scenes/beads-depth.json"),
+    ),
 ];
 
 /// What the page may load: only its own origin; no inline script or style, so even markup
