@@ -1455,6 +1455,16 @@ components:
           $ref: "#/components/schemas/PsfSpec"
           description: "The detection PSF (docs/physics.md §16): `geometric` (§7, the founding paper's model), `scalar` or `vectorial` diffraction of the circular pupil."
           default: "geometric"
+        design:
+          anyOf:
+            - $ref: "#/components/schemas/DesignSpec"
+            - type: "null"
+          description: "The conditions the objective was designed for (docs/physics.md §21): with it the diffraction PSF carries the Gibson–Lanni aberration of the refractive-index mismatch and changes with the emitter's depth below the coverslip; without it the system is index-matched."
+        coverslip:
+          anyOf:
+            - $ref: "#/components/schemas/CoverslipSpec"
+            - type: "null"
+          description: "The coverslip in use, on the block's face toward the objective (docs/physics.md §21); default: the one the objective was designed for (`design.coverslip`)."
       required: ["na", "magnification", "pixel_pitch_um", "pixels"]
       description: "The detection objective and camera geometry (docs/physics.md §7, docs/jobspec.md §9)."
     ObjectiveSide:
@@ -1464,6 +1474,41 @@ components:
       type: "string"
       enum: ["geometric", "scalar", "vectorial"]
       description: "`objective.psf`."
+    DesignSpec:
+      type: "object"
+      additionalProperties: false
+      properties:
+        immersion_index:
+          type: ["number", "null"]
+          maximum: 3.0
+          description: "The immersion index the objective was designed for; default: `objective.immersion_index`."
+          minimum: 1.0
+        coverslip:
+          anyOf:
+            - $ref: "#/components/schemas/CoverslipSpec"
+            - type: "null"
+          description: "The coverslip the objective was designed for; none: a dipping objective."
+        working_distance_um:
+          type: "number"
+          maximum: 100000.0
+          description: "The design working distance (immersion layer), µm: matters only where the immersion in use differs from the design's."
+          default: 150.0
+          minimum: 0.0
+      description: "`objective.design`: the immersion, coverslip and working distance the objective is corrected for (Gibson & Lanni 1991)."
+    CoverslipSpec:
+      type: "object"
+      additionalProperties: false
+      properties:
+        index:
+          type: ["number", "null"]
+          maximum: 3.0
+          minimum: 1.0
+        thickness_um:
+          type: ["number", "null"]
+          maximum: 10000.0
+          description: "µm."
+          exclusiveMinimum: 0.0
+      description: "A coverslip: its refractive index and thickness (both required)."
     CameraSpec:
       type: "object"
       additionalProperties: false

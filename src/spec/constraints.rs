@@ -655,7 +655,8 @@ fn check_coverslip(c: &mut Checker, path: &str, g: &CoverslipSpec) {
 /// carry (NA below each index, else the ray is totally reflected).
 fn check_design(c: &mut Checker, ob: &ObjectiveSpec, n_specimen: f64) {
     let Some(d) = &ob.design else {
-        if ob.coverslip.is_some() {
+        if let Some(g) = &ob.coverslip {
+            check_coverslip(c, "objective.coverslip", g);
             c.fail(
                 "objective.coverslip",
                 "needs objective.design (the conditions the objective was designed for), got a coverslip without it",

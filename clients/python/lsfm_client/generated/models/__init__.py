@@ -5,10 +5,12 @@ from .acquisition_spec_dyes import AcquisitionSpecDyes
 from .camera_spec import CameraSpec
 from .channel_spec import ChannelSpec
 from .compartment_type_0 import CompartmentType0
+from .coverslip_spec import CoverslipSpec
 from .curve_spec_type_0 import CurveSpecType0
 from .curve_spec_type_1 import CurveSpecType1
 from .curve_spec_type_2 import CurveSpecType2
 from .deleted import Deleted
+from .design_spec import DesignSpec
 from .dye_photophysics_spec import DyePhotophysicsSpec
 from .dye_spec import DyeSpec
 from .error import Error
@@ -74,10 +76,12 @@ __all__ = (
     "CameraSpec",
     "ChannelSpec",
     "CompartmentType0",
+    "CoverslipSpec",
     "CurveSpecType0",
     "CurveSpecType1",
     "CurveSpecType2",
     "Deleted",
+    "DesignSpec",
     "DyePhotophysicsSpec",
     "DyeSpec",
     "Error",

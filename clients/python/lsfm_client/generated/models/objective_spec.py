@@ -1,13 +1,18 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any, Self, TypeVar, cast
+from typing import TYPE_CHECKING, Any, Self, TypeVar, cast
 
 from attrs import define as _attrs_define
 
 from ..models.objective_side import ObjectiveSide
 from ..models.psf_spec import PsfSpec
 from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.coverslip_spec import CoverslipSpec
+    from ..models.design_spec import DesignSpec
+
 
 T = TypeVar("T", bound="ObjectiveSpec")
 
@@ -26,6 +31,11 @@ class ObjectiveSpec:
         focus_offset_um (float | Unset):  Default: 0.0.
         center_um (list[float] | Unset): Optical axis position (x, y) in the specimen frame: the centre of the image.
         psf (PsfSpec | Unset): `objective.psf`.
+        design (DesignSpec | None | Unset): The conditions the objective was designed for (docs/physics.md §21): with it
+            the diffraction PSF carries the Gibson–Lanni aberration of the refractive-index mismatch and changes with the
+            emitter's depth below the coverslip; without it the system is index-matched.
+        coverslip (CoverslipSpec | None | Unset): The coverslip in use, on the block's face toward the objective
+            (docs/physics.md §21); default: the one the objective was designed for (`design.coverslip`).
     """
 
     na: float
@@ -37,8 +47,13 @@ class ObjectiveSpec:
     focus_offset_um: float | Unset = 0.0
     center_um: list[float] | Unset = UNSET
     psf: PsfSpec | Unset = UNSET
+    design: DesignSpec | None | Unset = UNSET
+    coverslip: CoverslipSpec | None | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.coverslip_spec import CoverslipSpec
+        from ..models.design_spec import DesignSpec
+
         na = self.na
 
         magnification = self.magnification
@@ -63,6 +78,22 @@ class ObjectiveSpec:
         if not isinstance(self.psf, Unset):
             psf = self.psf.value
 
+        design: dict[str, Any] | None | Unset
+        if isinstance(self.design, Unset):
+            design = UNSET
+        elif isinstance(self.design, DesignSpec):
+            design = self.design.to_dict()
+        else:
+            design = self.design
+
+        coverslip: dict[str, Any] | None | Unset
+        if isinstance(self.coverslip, Unset):
+            coverslip = UNSET
+        elif isinstance(self.coverslip, CoverslipSpec):
+            coverslip = self.coverslip.to_dict()
+        else:
+            coverslip = self.coverslip
+
         field_dict: dict[str, Any] = {}
 
         field_dict.update(
@@ -83,11 +114,18 @@ class ObjectiveSpec:
             field_dict["center_um"] = center_um
         if psf is not UNSET:
             field_dict["psf"] = psf
+        if design is not UNSET:
+            field_dict["design"] = design
+        if coverslip is not UNSET:
+            field_dict["coverslip"] = coverslip
 
         return field_dict
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        from ..models.coverslip_spec import CoverslipSpec
+        from ..models.design_spec import DesignSpec
+
         d = dict(src_dict)
         na = d.pop("na")
 
@@ -117,6 +155,40 @@ class ObjectiveSpec:
         else:
             psf = PsfSpec(_psf)
 
+        def _parse_design(data: object) -> DesignSpec | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                design_type_0 = DesignSpec.from_dict(data)
+
+                return design_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(DesignSpec | None | Unset, data)
+
+        design = _parse_design(d.pop("design", UNSET))
+
+        def _parse_coverslip(data: object) -> CoverslipSpec | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                coverslip_type_0 = CoverslipSpec.from_dict(data)
+
+                return coverslip_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(CoverslipSpec | None | Unset, data)
+
+        coverslip = _parse_coverslip(d.pop("coverslip", UNSET))
+
         objective_spec = cls(
             na=na,
             magnification=magnification,
@@ -127,6 +199,8 @@ class ObjectiveSpec:
             focus_offset_um=focus_offset_um,
             center_um=center_um,
             psf=psf,
+            design=design,
+            coverslip=coverslip,
         )
 
         return objective_spec
