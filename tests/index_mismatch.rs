@@ -125,18 +125,24 @@ fn tables_match_an_independent_gibson_lanni_integral() {
         "the coverslip's mismatch needs wavenumber nodes"
     );
     let t = DepthPsf::build(PsfModel::Scalar, m, plan, 0.0, 1.0);
-    let peak = g.intensity(0.0, 0.0, 0.0, 0.52).max(1e-300);
-    let mut worst: f64 = 0.0;
+    // the peak of the unaberrated PSF: the design itself, in focus
+    let design = Conditions {
+        ns: g.ni,
+        tg: g.tg_design,
+        ..dipping_into_glycerol()
+    };
+    let peak = design.intensity(0.0, 0.0, 0.0, 0.52);
+    let (mut worst, mut apart): (f64, f64) = (0.0, 0.0);
     for &l in &[0.515, 0.5183, 0.52, 0.525] {
         for &d in &[20.0, 21.37, 23.0] {
-            // around the focus the depth's shift moves it to: d n_i / n_s
-            for &d_f in &[
-                d * g.ni / g.ns - 0.6,
-                d * g.ni / g.ns,
-                d * g.ni / g.ns + 0.45,
-            ] {
+            // at and around the shifted focus (found by the library; the values compared
+            // are the independent integral's)
+            let focus = brightest_focus(PsfModel::Scalar, &m, d, k(l));
+            for &d_f in &[focus - 0.6, focus, focus + 0.45] {
                 for &rho in &[0.0, 0.15, 0.4, 0.9] {
                     let want = g.intensity(rho, d, d_f, l);
+                    let unaberrated = design.intensity(rho, d, d_f, l);
+                    apart = apart.max((unaberrated - want).abs() / peak);
                     let kk = k(l);
                     let got = t.density(kk * rho, kk * (d - d_f), d, kk);
                     worst = worst.max((got - want).abs() / peak);
@@ -149,10 +155,10 @@ fn tables_match_an_independent_gibson_lanni_integral() {
         }
     }
     println!("largest difference {worst:.2e} of the matched peak");
-    // the aberration is not negligible here: the on-axis peak at depth is below the
-    // matched one by more than the tolerance
-    let at_depth = g.intensity(0.0, 21.37, 21.37 * g.ni / g.ns, 0.52);
-    assert!(at_depth < 0.97 * peak, "{at_depth} vs {peak}");
+    // the test tells the aberration apart: the index-matched PSF at the same points is
+    // off by far more than the tolerance (the focus alone moves by 0.3–0.6 µm here)
+    println!("largest difference of the index-matched PSF {apart:.2e} of its peak");
+    assert!(apart > 5e-2, "{apart}");
 }
 
 /// With the experiment equal to the design and the specimen index-matched, every table
