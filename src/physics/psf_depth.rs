@@ -20,7 +20,10 @@ impl Axis {
     /// Nodes over [lo, hi] at most `step` apart (one node where the range or the step
     /// vanishes, or the step is unbounded).
     fn over(lo: f64, hi: f64, step: f64) -> Self {
-        if !(hi > lo) || !step.is_finite() || step <= 0.0 {
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater)
+            || !step.is_finite()
+            || step <= 0.0
+        {
             return Axis {
                 x0: 0.5 * (lo + hi),
                 dx: 1.0,
