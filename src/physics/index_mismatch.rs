@@ -142,7 +142,7 @@ mod tests {
         let m = water_into_glycerol();
         let (ns, ni) = (m.n_specimen, m.n_immersion);
         let s = 1e-3;
-        let want = (ns - ni) / ni - 0.5 * s * s * ni * (1.0 / ns - 1.0);
+        let want = (ns - ni) / ni - 0.5 * s * s * (ni / ns - 1.0);
         assert!((m.depth_term(s).0 - want).abs() < 1e-12);
         for s in [0.1, 0.3, 0.55] {
             let h = 1e-6;
