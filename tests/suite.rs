@@ -11,6 +11,7 @@ mod bench_cluster;
 mod bessel;
 mod camera;
 mod diffraction;
+mod index_mismatch;
 mod layering;
 mod omezarr;
 mod outputs;
