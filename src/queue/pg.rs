@@ -33,13 +33,22 @@ struct Migrations;
 impl MigrationSource<'static> for Migrations {
     fn resolve(self) -> BoxFuture<'static, Result<Vec<Migration>, sqlx::error::BoxDynError>> {
         Box::pin(async {
-            Ok(vec![Migration::new(
-                1,
-                "section queue".into(),
-                MigrationType::Simple,
-                include_str!("../../migrations/0001_section_queue.sql").into(),
-                false,
-            )])
+            Ok(vec![
+                Migration::new(
+                    1,
+                    "section queue".into(),
+                    MigrationType::Simple,
+                    include_str!("../../migrations/0001_section_queue.sql").into(),
+                    false,
+                ),
+                Migration::new(
+                    2,
+                    "open tasks".into(),
+                    MigrationType::Simple,
+                    include_str!("../../migrations/0002_open_tasks.sql").into(),
+                    false,
+                ),
+            ])
         })
     }
 }
@@ -189,13 +198,22 @@ impl PgQueue {
     pub async fn claim(&self, worker: &str) -> Result<Option<Claim>, QueueError> {
         self.fail_exhausted().await?;
         let row = sqlx::query(
+            // the running jobs oldest first, and in each its first open task by the
+            // lsfm_tasks_open index: a claim reads a few rows, not the queue
             "WITH c AS (
-                 SELECT t.job_id, t.idx FROM lsfm_tasks t JOIN lsfm_jobs j ON j.id = t.job_id
-                 WHERE j.state = 'running' AND t.attempts < t.max_attempts
-                   AND (t.state = 'queued' OR (t.state = 'running' AND t.lease_until < now()))
-                 ORDER BY j.created_at, j.id, t.idx
-                 LIMIT 1
-                 FOR UPDATE OF t SKIP LOCKED)
+                 SELECT t.job_id, t.idx
+                 FROM (SELECT id, created_at FROM lsfm_jobs WHERE state = 'running'
+                       ORDER BY created_at, id) j
+                 CROSS JOIN LATERAL (
+                     SELECT t.job_id, t.idx FROM lsfm_tasks t
+                     WHERE t.job_id = j.id AND t.state IN ('queued', 'running')
+                       AND t.attempts < t.max_attempts
+                       AND (t.state = 'queued' OR t.lease_until < now())
+                     ORDER BY t.idx
+                     LIMIT 1
+                     FOR UPDATE SKIP LOCKED) t
+                 ORDER BY j.created_at, j.id
+                 LIMIT 1)
              UPDATE lsfm_tasks t
              SET state = 'running', attempts = t.attempts + 1, worker = $2,
                  lease_until = now() + make_interval(secs => $1)
@@ -293,6 +311,15 @@ impl PgQueue {
         F: FnOnce() -> Result<(), QueueError> + Send + 'static,
     {
         let mut tx = self.pool.begin().await?;
+        // the commit does not wait for its WAL flush, so commits of one job (which all
+        // update its row) are not one flush apart: about 1.3× the sections per second of
+        // `lsfm bench-cluster`. Only a crash of the database server (a restart flushes)
+        // can lose the last fraction of a second of commits; such a task comes back as
+        // claimed, its lease lapses, and another worker renders it again into the same
+        // bytes and commits it once. Enqueue and cancel, which callers acknowledge, wait.
+        sqlx::query("SET LOCAL synchronous_commit = off")
+            .execute(&mut *tx)
+            .await?;
         let held = sqlx::query(
             "SELECT t.max_attempts FROM lsfm_tasks t JOIN lsfm_jobs j ON j.id = t.job_id
              WHERE t.job_id = $1 AND t.idx = $2 AND t.attempts = $3 AND t.state = 'running'
