@@ -7,13 +7,11 @@
 //! a task out of attempts fails its job. Without `LSFM_PG_BIN` these are listed as ignored,
 //! with the reason (build.rs); the flag checks at the end need no database.
 
-use crate::pg_common::{Postgres, Proc};
+use crate::pg_common::{assert_same_files, files, Postgres, Proc};
 use crate::service_common::{cli_render, client, job, submit, wait_job, TestServer, HEAVY};
 use lsfm::job::SectionDone;
 use lsfm::queue::pg::NewJob;
 use lsfm::queue::{Commit, JobState, PgQueue, Renewal, Task};
-use serde_json::Value;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -36,38 +34,6 @@ async fn ready(w: &mut Proc) {
         .await;
 }
 
-/// Every file under `dir`, by its path relative to it.
-fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    fn walk(root: &Path, dir: &Path, out: &mut BTreeMap<String, Vec<u8>>) {
-        for e in std::fs::read_dir(dir).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(root, &p, out);
-            } else {
-                let rel = p.strip_prefix(root).unwrap().to_string_lossy().into_owned();
-                out.insert(rel, std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    let mut out = BTreeMap::new();
-    walk(dir, dir, &mut out);
-    out
-}
-
-/// A JSON document without its timings (the only values that differ between two runs).
-fn untimed(v: Value) -> Value {
-    match v {
-        Value::Object(m) => Value::Object(
-            m.into_iter()
-                .filter(|(k, _)| k != "seconds" && k != "samples_per_second")
-                .map(|(k, v)| (k, untimed(v)))
-                .collect(),
-        ),
-        Value::Array(a) => Value::Array(a.into_iter().map(untimed).collect()),
-        other => other,
-    }
-}
-
 /// The same files, byte for byte: the EXRs, PNGs, spectra, OME-TIFF stack and every key of
 /// the OME-Zarr store; summary.json and the section records equal but for their timings.
 fn assert_same_outputs(reference: &Path, got: &Path) {
@@ -77,15 +43,7 @@ fn assert_same_outputs(reference: &Path, got: &Path) {
         g.keys().collect::<Vec<_>>(),
         "the same files"
     );
-    for (name, bytes) in &r {
-        let timed = name == "summary.json" || name.starts_with(".section-");
-        if timed {
-            let parse = |b: &[u8]| untimed(serde_json::from_slice::<Value>(b).unwrap());
-            assert_eq!(parse(bytes), parse(&g[name]), "{name}");
-        } else {
-            assert!(bytes == &g[name], "{name} differs from lsfm render's");
-        }
-    }
+    assert_same_files(&r, &g);
     assert!(r.contains_key("stack.ome.tif") && r.contains_key("spectra.json"));
 }
 

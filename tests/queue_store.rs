@@ -7,7 +7,7 @@
 //! both `LSFM_PYTHON` and `LSFM_PG_BIN` these are listed as ignored, with the reason
 //! (build.rs); the flag check at the end needs neither.
 
-use crate::pg_common::{Postgres, Proc};
+use crate::pg_common::{assert_same_files, files, Postgres, Proc};
 use crate::service_common::{cli_render, job, temp_dir, untar, Sse, HEAVY};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -206,54 +206,6 @@ async fn stack(c: &reqwest::Client, base: &str, id: &str) -> BTreeMap<String, Ve
         .into_iter()
         .map(|(name, b)| (name.trim_start_matches(&format!("{id}/")).to_string(), b))
         .collect()
-}
-
-/// Every file under `dir`, by its path relative to it.
-fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    fn walk(root: &Path, dir: &Path, out: &mut BTreeMap<String, Vec<u8>>) {
-        for e in std::fs::read_dir(dir).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(root, &p, out);
-            } else {
-                let rel = p.strip_prefix(root).unwrap().to_string_lossy().into_owned();
-                out.insert(rel, std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    let mut out = BTreeMap::new();
-    walk(dir, dir, &mut out);
-    out
-}
-
-/// A JSON document without its timings (the only values that differ between two runs).
-fn untimed(v: Value) -> Value {
-    match v {
-        Value::Object(m) => Value::Object(
-            m.into_iter()
-                .filter(|(k, _)| k != "seconds" && k != "samples_per_second")
-                .map(|(k, v)| (k, untimed(v)))
-                .collect(),
-        ),
-        Value::Array(a) => Value::Array(a.into_iter().map(untimed).collect()),
-        other => other,
-    }
-}
-
-/// `got` holds the files of `reference` named in it with the same bytes (summary.json and
-/// the section records equal but for their timings).
-fn assert_same_files(reference: &BTreeMap<String, Vec<u8>>, got: &BTreeMap<String, Vec<u8>>) {
-    for (name, bytes) in got {
-        let want = reference
-            .get(name)
-            .unwrap_or_else(|| panic!("{name} is not in lsfm render's output"));
-        if name == "summary.json" || name.starts_with(".section-") {
-            let parse = |b: &[u8]| untimed(serde_json::from_slice::<Value>(b).unwrap());
-            assert_eq!(parse(want), parse(bytes), "{name}");
-        } else {
-            assert!(want == bytes, "{name} differs from lsfm render's");
-        }
-    }
 }
 
 fn store_out(data: &Path, id: &str) -> PathBuf {

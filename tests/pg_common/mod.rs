@@ -5,6 +5,8 @@
 //! root: as root, the cluster runs as `LSFM_PG_USER` (default `postgres`, else `nobody`).
 #![allow(dead_code)]
 
+use serde_json::Value;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -259,5 +261,53 @@ impl Proc {
 impl Drop for Proc {
     fn drop(&mut self) {
         self.kill();
+    }
+}
+
+/// Every file under `dir`, by its path relative to it.
+pub fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    fn walk(root: &Path, dir: &Path, out: &mut BTreeMap<String, Vec<u8>>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                let rel = p.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    let mut out = BTreeMap::new();
+    walk(dir, dir, &mut out);
+    out
+}
+
+/// A JSON document without its timings (the only values that differ between two runs).
+pub fn untimed(v: Value) -> Value {
+    match v {
+        Value::Object(m) => Value::Object(
+            m.into_iter()
+                .filter(|(k, _)| k != "seconds" && k != "samples_per_second")
+                .map(|(k, v)| (k, untimed(v)))
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.into_iter().map(untimed).collect()),
+        other => other,
+    }
+}
+
+/// `got` holds the files of `reference` named in it with the same bytes (summary.json and
+/// the section records equal but for their timings).
+pub fn assert_same_files(reference: &BTreeMap<String, Vec<u8>>, got: &BTreeMap<String, Vec<u8>>) {
+    for (name, bytes) in got {
+        let want = reference
+            .get(name)
+            .unwrap_or_else(|| panic!("{name} is not in lsfm render's output"));
+        if name == "summary.json" || name.starts_with(".section-") {
+            let parse = |b: &[u8]| untimed(serde_json::from_slice::<Value>(b).unwrap());
+            assert_eq!(parse(want), parse(bytes), "{name}");
+        } else {
+            assert!(want == bytes, "{name} differs from lsfm render's");
+        }
     }
 }
