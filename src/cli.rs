@@ -94,8 +94,9 @@ pub enum Command {
         threads: Option<usize>,
     },
     /// Write each channel's effective 3-D detection PSF (the job's NA, immersion index,
-    /// dyes, filter, QE, pixel size and z step; `objective.psf` scalar or vectorial) as
-    /// psf.ome.tif, with psf.json (docs/physics.md §16).
+    /// dyes, filter, QE, pixel size and z step; `objective.psf` scalar or vectorial; with
+    /// `objective.design` the aberrated PSF at the block's centre depth) as psf.ome.tif,
+    /// with psf.json (docs/physics.md §16, §21).
     Psf {
         /// The job spec.
         job: PathBuf,

@@ -327,6 +327,84 @@ fn bad_design_input_is_refused_naming_the_path() {
 
 /// Check C14's rows pass (`lsfm validate` runs them).
 #[test]
+fn psf_command_exports_the_aberrated_psf_at_the_blocks_centre_depth() {
+    // a water-dipping NA 0.8 objective into a cleared block (n 1.45), 40 µm deep: the
+    // export is the PSF of an emitter at its centre depth, d = 20 µm, planes 0.25 µm apart
+    // at nominal foci about d; its brightest plane lies where psf.json's brightest focus
+    // says (eqs. (99), (102)), and no plane holds more than the collection efficiency
+    let mut j = minimal_job();
+    set(&mut j, "/specimen/size_um", json!([8, 6, 40]));
+    set(
+        &mut j,
+        "/specimen/medium",
+        json!({ "refractive_index": 1.45 }),
+    );
+    set(
+        &mut j,
+        "/objective",
+        json!({ "na": 0.8, "immersion_index": 1.33, "magnification": 40,
+                "pixel_pitch_um": 6.0, "pixels": [16, 16], "psf": "scalar", "design": {} }),
+    );
+    set(
+        &mut j,
+        "/stack",
+        json!({ "start_um": 0.0, "step_um": 0.25, "count": 3 }),
+    );
+    let dir = crate::common::scratch("psf-export-design");
+    std::fs::write(dir.join("job.json"), j.to_string()).unwrap();
+    let o = crate::common::run_lsfm(&["psf", "job.json", "--out", "psf"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("psf/psf.json")).unwrap()).unwrap();
+    let d = s["depth_um"].as_f64().unwrap();
+    assert_eq!(d, 20.0);
+    let c = &s["channels"][0];
+    let focus = c["focus_depth_um"].as_f64().unwrap();
+    let ratio = c["focal_shift_ratio"].as_f64().unwrap();
+    assert!(
+        ratio > 1.45 / 1.33 - 0.004 && ratio < 1.2,
+        "d/d_f {ratio} against the paraxial {}",
+        1.45 / 1.33
+    );
+    let t = crate::specimen_ometiff::read(&dir.join("psf/psf.ome.tif"));
+    let n = t.dims.0 as usize;
+    let planes: Vec<Vec<f32>> = t
+        .planes
+        .iter()
+        .map(|p| match p {
+            tiff::decoder::DecodingResult::F32(v) => v.clone(),
+            _ => panic!("float planes"),
+        })
+        .collect();
+    let centre = |p: &Vec<f32>| p[(n / 2) * n + n / 2];
+    let brightest = (0..planes.len())
+        .max_by(|&a, &b| centre(&planes[a]).total_cmp(&centre(&planes[b])))
+        .unwrap();
+    let half = planes.len() / 2;
+    // plane j's nominal focus lies (j − half) · 0.25 µm above the emitter (toward +z, the
+    // objective): its nominal focal depth is d − that
+    let z_best = (brightest as f64 - half as f64) * 0.25;
+    assert!(
+        (d - z_best - focus).abs() <= 0.25,
+        "brightest plane at nominal depth {} against psf.json's {focus}",
+        d - z_best
+    );
+    let eta = (1.0 - (1.0 - (0.8f64 / 1.33).powi(2)).sqrt()) / 2.0;
+    for (i, p) in planes.iter().enumerate() {
+        let sum: f64 = p.iter().map(|&v| v as f64).sum();
+        assert!(sum <= eta * 1.001, "plane {i}: {sum} of η = {eta}");
+    }
+    let best: f64 = planes[brightest].iter().map(|&v| v as f64).sum();
+    // the brightest plane keeps all but the tables' rim (psf.json's truncated fraction,
+    // below 1 %) and what falls past the window's edge
+    let rim = s["truncated_fraction"].as_f64().unwrap();
+    assert!(
+        rim < 0.01 && best >= eta * (1.0 - rim - 0.01),
+        "brightest plane {best} of η = {eta}"
+    );
+}
+
+#[test]
 fn check_c14_passes() {
     let rows = lsfm::commands::checks_index_mismatch::check_index_mismatch(
         lsfm::commands::checks::Effort::new(true),

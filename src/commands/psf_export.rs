@@ -2,12 +2,15 @@
 //! §16, eq. (80)) as an OME-TIFF with its physical sizes, for users who deconvolve or
 //! compare with measured bead stacks: the job's NA, immersion index, filter, QE, dyes and
 //! pixel size; the z step of its stack. Each voxel holds the photoelectrons a pixel records
-//! per photon a point emitter at the origin emits, integrated over the pixel.
+//! per photon a point emitter at the origin emits, integrated over the pixel. With
+//! `objective.design` the PSF is the aberrated one (§21) of an emitter at the block's
+//! centre depth, its planes at nominal foci about that depth, as a stage scan records it.
 
 use crate::files::{err, BuildError, DataDir};
 use crate::output::ometiff::{self, OmeChannel, OmeMeta};
 use crate::output::{write_atomic, OutputError};
 use crate::physics::psf::{effective_fwhm, PsfModel, PsfTable, MAX_TABLE_WORK};
+use crate::physics::psf_depth::{profile_at_depth, DepthProfile, DepthPsf};
 use crate::scene::optics;
 use crate::spec::JobSpec;
 use serde_json::{json, Value};
@@ -42,15 +45,6 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
         )
         .into());
     }
-    if o.psf_depth.is_some() {
-        // the aberrated PSF depends on the emitter's depth: not exported yet (docs/physics.md §21)
-        return Err(err(
-            "objective.design",
-            "is set: `lsfm psf` exports the index-matched PSF only (docs/physics.md §16); \
-             remove objective.design to export it, got a design",
-        )
-        .into());
-    }
     let n = o.objective.immersion_index;
     let sin_alpha = o.objective.sin2_theta_max().sqrt();
     let tan_alpha = sin_alpha / (1.0 - sin_alpha * sin_alpha).sqrt();
@@ -60,10 +54,34 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
         .iter()
         .map(|c| c.detected_spectrum(&o.dyes, &o.qe))
         .collect();
+    // with a design: the emitter at the block's centre depth (as summary.json), each
+    // channel's profile there at its detected spectrum's mean wavelength
+    let depth = o.psf_depth.as_ref().map(|_| 0.5 * spec.specimen.size_um[2]);
+    let profiles: Vec<Option<DepthProfile>> = spectra
+        .iter()
+        .map(|s| {
+            let (setup, d) = (o.psf_depth.as_ref()?, depth?);
+            let total: f64 = s.iter().map(|p| p.1).sum();
+            let lambda = s.iter().map(|p| p.0 * p.1).sum::<f64>() / total;
+            let k = 2.0 * std::f64::consts::PI * n / (lambda * 1e-3);
+            (total > 0.0 && d > 0.0).then(|| profile_at_depth(o.psf, &setup.mismatch, d, k))
+        })
+        .collect();
     let fwhm: Vec<(f64, f64)> = spectra
         .iter()
-        .map(|s| effective_fwhm(o.psf, sin_alpha, n, s))
+        .zip(&profiles)
+        .map(|(s, p)| match p {
+            Some(p) => (p.lateral_fwhm_um, p.axial_fwhm_um),
+            None => effective_fwhm(o.psf, sin_alpha, n, s),
+        })
         .collect();
+    // the brightest plane lies this far from the nominal focus at the emitter's depth
+    let shift = profiles
+        .iter()
+        .flatten()
+        .zip(std::iter::repeat(depth.unwrap_or(0.0)))
+        .map(|(p, d)| (d - p.focus_depth_um).abs())
+        .fold(0.0, f64::max);
     let lateral = fwhm.iter().map(|f| f.0).fold(0.0, f64::max);
     let axial = fwhm.iter().map(|f| f.1).fold(0.0, f64::max);
     // the z step of the job's stack where it has one, else an eighth of the axial FWHM
@@ -72,7 +90,7 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
         [z0, z1, ..] if (z1 - z0).abs() > 0.0 => (z1 - z0).abs(),
         _ => axial / 8.0,
     };
-    let half_planes = ((2.0 * axial / dz).ceil() as usize).clamp(1, MAX_HALF_PLANES);
+    let half_planes = (((2.0 * axial + shift) / dz).ceil() as usize).clamp(1, MAX_HALF_PLANES);
     let reach_z = half_planes as f64 * dz;
     let half_px =
         (((3.0 * lateral + reach_z * tan_alpha) / a).ceil() as usize).clamp(4, MAX_HALF_PIXELS);
@@ -83,26 +101,51 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
     if !lambda_min.is_finite() {
         return Err(err("channels", "no channel detects any of the job's emission").into());
     }
-    let k_max = 2.0 * std::f64::consts::PI * n / (lambda_min * 1e-3);
+    let lambda_max = spectra
+        .iter()
+        .flat_map(|s| s.iter().filter(|p| p.1 > 0.0).map(|p| p.0))
+        .fold(0.0, f64::max);
+    let k_of = |lambda: f64| 2.0 * std::f64::consts::PI * n / (lambda * 1e-3);
+    let k_max = k_of(lambda_min);
     let b_max = k_max * (reach_z + dz);
-    let plan = PsfTable::plan(o.psf, sin_alpha, b_max);
-    if plan.work > MAX_TABLE_WORK {
-        return Err(err(
-            "objective.psf",
+    let too_much = |path: &str, what: &str, work: f64| -> PsfExportError {
+        err(
+            path,
             format!(
-                "the PSF stack (±{reach_z:.1} µm) needs a table of {:.1e} multiply-adds, at most {MAX_TABLE_WORK:.0e}",
-                plan.work
+                "the PSF stack (±{reach_z:.1} µm) needs {what} of {work:.1e} multiply-adds, at most {MAX_TABLE_WORK:.0e}"
             ),
         )
-        .into());
-    }
-    let table = PsfTable::build(o.psf, sin_alpha, b_max);
+        .into()
+    };
+    let tables = match (&o.psf_depth, depth) {
+        (Some(setup), Some(d)) => {
+            let plan = DepthPsf::plan(
+                o.psf,
+                setup.mismatch,
+                (d, d),
+                (k_of(lambda_max), k_max),
+                b_max,
+            );
+            if plan.work > MAX_TABLE_WORK {
+                return Err(too_much("objective.design", "aberrated tables", plan.work));
+            }
+            let t = DepthPsf::build(o.psf, setup.mismatch, plan, setup.surface_z, setup.toward);
+            Tables::Depth(t, d, setup.toward)
+        }
+        _ => {
+            let plan = PsfTable::plan(o.psf, sin_alpha, b_max);
+            if plan.work > MAX_TABLE_WORK {
+                return Err(too_much("objective.psf", "a table", plan.work));
+            }
+            Tables::Matched(PsfTable::build(o.psf, sin_alpha, b_max))
+        }
+    };
     let side = 2 * half_px + 1;
     let planes = 2 * half_planes + 1;
     // per channel and plane: the radial profile summed over the bands, then the pixels
     let stack: Vec<Vec<Vec<f32>>> = spectra
         .iter()
-        .map(|s| channel_stack(&table, n, s, a, dz, half_px, half_planes))
+        .map(|s| channel_stack(&tables, n, s, a, dz, half_px, half_planes))
         .collect();
     std::fs::create_dir_all(out).map_err(|source| OutputError::Io {
         path: out.to_path_buf(),
@@ -132,12 +175,15 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
         "z_step_um": dz,
         "size": [side, side, planes],
         "value": "photoelectrons per pixel per photon emitted by a point at the centre voxel",
-        "truncated_fraction": table.truncated,
+        "truncated_fraction": tables.truncated(),
+        "depth_um": depth,
         "channels": o.channels.iter().enumerate().map(|(i, c)| json!({
             "name": c.name,
             "lateral_fwhm_um": fwhm[i].0,
             "axial_fwhm_um": fwhm[i].1,
             "sum_in_focus": stack[i][half_planes].iter().map(|&v| v as f64).sum::<f64>(),
+            "focus_depth_um": profiles[i].map(|p| p.focus_depth_um),
+            "focal_shift_ratio": profiles[i].map(|p| p.focal_shift_ratio),
         })).collect::<Vec<_>>(),
     });
     let text = serde_json::to_string_pretty(&summary).unwrap_or_default();
@@ -145,12 +191,38 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
     Ok(summary)
 }
 
+/// The tables an export reads: the index-matched one, or the aberrated ones with the
+/// emitter's depth and the z-sign toward the objective.
+enum Tables {
+    Matched(PsfTable),
+    Depth(DepthPsf, f64, f64),
+}
+
+impl Tables {
+    /// H(a, b) at the plane whose nominal focus lies `z` µm from the emitter along +z,
+    /// wavenumber `k`: b = k|z| index-matched (§16); with a design b = k (d − d_f), signed,
+    /// d_f = d − toward · z the plane's nominal focal depth (eqs. (99), (102)).
+    fn density(&self, a: f64, z: f64, k: f64) -> f64 {
+        match self {
+            Tables::Matched(t) => t.density(a, k * z.abs()),
+            Tables::Depth(t, d, toward) => t.density(a, k * toward * z, *d, k),
+        }
+    }
+
+    fn truncated(&self) -> f64 {
+        match self {
+            Tables::Matched(t) => t.truncated,
+            Tables::Depth(t, ..) => t.truncated,
+        }
+    }
+}
+
 /// One channel's planes: per plane the PSF summed over wavelength bands of [`BAND_NM`]
 /// (each at its weighted mean wavelength) as a radial profile, integrated over each pixel
 /// by SUB × SUB points.
 #[allow(clippy::too_many_arguments)]
 fn channel_stack(
-    table: &PsfTable,
+    tables: &Tables,
     n: f64,
     spectrum: &[(f64, f64)],
     a: f64,
@@ -181,7 +253,7 @@ fn channel_stack(
                         .iter()
                         .map(|&(lambda, w)| {
                             let k = 2.0 * std::f64::consts::PI * n / (lambda * 1e-3);
-                            w * k * k * table.density(k * rho, k * z.abs())
+                            w * k * k * tables.density(k * rho, z, k)
                         })
                         .sum()
                 })
