@@ -22,6 +22,14 @@ fn parse_layer(s: &str) -> Result<PlaneLayer, ApiError> {
     if s == "label" {
         return Ok(PlaneLayer::Labels);
     }
+    if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) {
+        // an index past any job's channels (too large even for the parse) is a channel
+        // that is not there, as any index past the job's own count is
+        return s
+            .parse()
+            .map(PlaneLayer::Channel)
+            .map_err(|_| ApiError::NotFound(format!("the job has no channel {s}")));
+    }
     s.parse().map(PlaneLayer::Channel).map_err(|_| {
         ApiError::bad_field(
             "layer",
@@ -78,6 +86,12 @@ mod tests {
     fn layers_are_channel_indices_or_label() {
         assert_eq!(parse_layer("0").ok(), Some(PlaneLayer::Channel(0)));
         assert_eq!(parse_layer("12").ok(), Some(PlaneLayer::Channel(12)));
+        assert_eq!(
+            parse_layer("39577469769798877184")
+                .err()
+                .map(|e| e.status()),
+            Some(axum::http::StatusCode::NOT_FOUND)
+        );
         assert_eq!(parse_layer("label").ok(), Some(PlaneLayer::Labels));
         for bad in ["", "-1", "GFP", "1.5", "labels"] {
             assert!(parse_layer(bad).is_err(), "{bad}");
