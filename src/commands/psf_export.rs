@@ -10,7 +10,7 @@ use crate::files::{err, BuildError, DataDir};
 use crate::output::ometiff::{self, OmeChannel, OmeMeta};
 use crate::output::{write_atomic, OutputError};
 use crate::physics::psf::{effective_fwhm, PsfModel, PsfTable, MAX_TABLE_WORK};
-use crate::physics::psf_depth::{profile_at_depth, DepthProfile, DepthPsf};
+use crate::physics::psf_depth::{channel_profile_at_depth, DepthProfile, DepthPsf};
 use crate::scene::optics;
 use crate::spec::JobSpec;
 use serde_json::{json, Value};
@@ -61,10 +61,7 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
         .iter()
         .map(|s| {
             let (setup, d) = (o.psf_depth.as_ref()?, depth?);
-            let total: f64 = s.iter().map(|p| p.1).sum();
-            let lambda = s.iter().map(|p| p.0 * p.1).sum::<f64>() / total;
-            let k = 2.0 * std::f64::consts::PI * n / (lambda * 1e-3);
-            (total > 0.0 && d > 0.0).then(|| profile_at_depth(o.psf, &setup.mismatch, d, k))
+            channel_profile_at_depth(o.psf, &setup.mismatch, n, s, d).map(|(_, p)| p)
         })
         .collect();
     let fwhm: Vec<(f64, f64)> = spectra
@@ -79,8 +76,7 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
     let shift = profiles
         .iter()
         .flatten()
-        .zip(std::iter::repeat(depth.unwrap_or(0.0)))
-        .map(|(p, d)| (d - p.focus_depth_um).abs())
+        .map(|p| (depth.unwrap_or(0.0) - p.focus_depth_um).abs())
         .fold(0.0, f64::max);
     let lateral = fwhm.iter().map(|f| f.0).fold(0.0, f64::max);
     let axial = fwhm.iter().map(|f| f.1).fold(0.0, f64::max);

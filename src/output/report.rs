@@ -6,7 +6,7 @@
 //! written when a run ends (or assembled from the records on demand, [`JobReport::load`]).
 
 use crate::physics::psf::{effective_fwhm, PsfModel};
-use crate::physics::psf_depth::{profile_at_depth, DepthPsf};
+use crate::physics::psf_depth::{channel_profile_at_depth, DepthPsf};
 use crate::physics::spectrum::{LAMBDA_MIN_NM, STEP_NM};
 use crate::render::acquisition::{ActiveFraction, SectionSpectra};
 use crate::render::SectionResult;
@@ -252,21 +252,13 @@ impl PsfInfo {
             .iter()
             .map(|c| {
                 let w = c.detected_spectrum(&scene.dyes, &scene.qe);
-                let total: f64 = w.iter().map(|s| s.1).sum();
-                let lambda = if total > 0.0 {
-                    w.iter().map(|s| s.0 * s.1).sum::<f64>() / total
-                } else {
-                    f64::NAN
-                };
-                let k =
-                    2.0 * std::f64::consts::PI * scene.objective.immersion_index / (lambda * 1e-3);
-                let p = (total > 0.0 && depth > 0.0)
-                    .then(|| profile_at_depth(t.model, &t.mismatch, depth, k));
+                let n = scene.objective.immersion_index;
+                let at = channel_profile_at_depth(t.model, &t.mismatch, n, &w, depth);
                 PsfChannelInfo {
                     name: c.name.clone(),
-                    lateral_fwhm_um: p.map_or(0.0, |p| p.lateral_fwhm_um),
-                    axial_fwhm_um: p.map_or(0.0, |p| p.axial_fwhm_um),
-                    depth: p.map(|p| PsfDepthInfo {
+                    lateral_fwhm_um: at.map_or(0.0, |(_, p)| p.lateral_fwhm_um),
+                    axial_fwhm_um: at.map_or(0.0, |(_, p)| p.axial_fwhm_um),
+                    depth: at.map(|(lambda, p)| PsfDepthInfo {
                         depth_um: depth,
                         wavelength_nm: lambda,
                         focus_depth_um: p.focus_depth_um,

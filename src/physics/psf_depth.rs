@@ -290,6 +290,25 @@ pub struct DepthProfile {
     pub axial_fwhm_um: f64,
 }
 
+/// The [`DepthProfile`] a channel shows for an emitter at depth `d_um`, at its detected
+/// spectrum's weighted mean wavelength λ (k = 2πn/λ, n the immersion's), with λ; `None`
+/// for a spectrum that detects nothing or a depth ≤ 0 (summary.json and `lsfm psf`).
+pub fn channel_profile_at_depth(
+    model: PsfModel,
+    mismatch: &IndexMismatch,
+    n: f64,
+    spectrum: &[(f64, f64)],
+    d_um: f64,
+) -> Option<(f64, DepthProfile)> {
+    let total: f64 = spectrum.iter().map(|s| s.1).sum();
+    if total <= 0.0 || d_um <= 0.0 {
+        return None;
+    }
+    let lambda = spectrum.iter().map(|s| s.0 * s.1).sum::<f64>() / total;
+    let k = 2.0 * std::f64::consts::PI * n / (lambda * 1e-3);
+    Some((lambda, profile_at_depth(model, mismatch, d_um, k)))
+}
+
 /// [`DepthProfile`] of an emitter at depth `d_um` (> 0) at wavenumber `k`, by direct
 /// quadrature and bisection.
 pub fn profile_at_depth(
