@@ -13,23 +13,10 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     }
 }
 
-/// Every regular file under `dir`, as paths relative to it.
+/// Every regular file under `dir`, as paths relative to it, sorted.
 fn files_under(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
-    let mut out = Vec::new();
-    let mut todo = vec![PathBuf::new()];
-    while let Some(rel) = todo.pop() {
-        let here = dir.join(&rel);
-        for entry in std::fs::read_dir(&here).map_err(io(&here))? {
-            let entry = entry.map_err(io(&here))?;
-            let kind = entry.file_type().map_err(io(&entry.path()))?;
-            let name = rel.join(entry.file_name());
-            if kind.is_dir() {
-                todo.push(name);
-            } else if kind.is_file() {
-                out.push(name);
-            }
-        }
-    }
+    let mut out = super::store::relative_files(dir)
+        .map_err(|(path, source)| OutputError::Io { path, source })?;
     out.sort();
     Ok(out)
 }

@@ -137,27 +137,44 @@ pub struct Mirrored {
     seen: BTreeMap<String, Version>,
 }
 
-/// Every regular file under `dir`, as `/`-separated relative names, sorted.
-pub fn files_under(dir: &Path) -> Result<Vec<String>, StoreError> {
+/// Every regular file under `dir`, as paths relative to it, in no set order; an error with
+/// the path it came from (the one walk of a folder the queue's stores and staging share).
+pub(super) fn relative_files(dir: &Path) -> Result<Vec<PathBuf>, (PathBuf, std::io::Error)> {
     let mut out = Vec::new();
     let mut todo = vec![PathBuf::new()];
     while let Some(rel) = todo.pop() {
         let here = dir.join(&rel);
-        for entry in std::fs::read_dir(&here).map_err(io(&here))? {
-            let entry = entry.map_err(io(&here))?;
-            let kind = entry.file_type().map_err(io(&entry.path()))?;
+        let at = |p: &Path| {
+            let p = p.to_path_buf();
+            move |e| (p, e)
+        };
+        for entry in std::fs::read_dir(&here).map_err(at(&here))? {
+            let entry = entry.map_err(at(&here))?;
+            let kind = entry.file_type().map_err(at(&entry.path()))?;
             let name = rel.join(entry.file_name());
             if kind.is_dir() {
                 todo.push(name);
             } else if kind.is_file() {
-                let parts: Vec<String> = name
-                    .components()
-                    .map(|c| c.as_os_str().to_string_lossy().into_owned())
-                    .collect();
-                out.push(parts.join("/"));
+                out.push(name);
             }
         }
     }
+    Ok(out)
+}
+
+/// Every regular file under `dir`, as `/`-separated relative names, sorted.
+pub fn files_under(dir: &Path) -> Result<Vec<String>, StoreError> {
+    let files = relative_files(dir).map_err(|(path, source)| StoreError::Io { path, source })?;
+    let mut out: Vec<String> = files
+        .iter()
+        .map(|name| {
+            let parts: Vec<String> = name
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                .collect();
+            parts.join("/")
+        })
+        .collect();
     out.sort();
     Ok(out)
 }
