@@ -103,6 +103,10 @@ pub enum Command {
         /// Output directory (created if needed).
         #[arg(long, short)]
         out: PathBuf,
+        /// The planes' spacing, µm (above 0, at most 100): default the job's stack step,
+        /// or an eighth of the axial FWHM for a single-plane stack.
+        #[arg(long, value_name = "UM", allow_negative_numbers = true, value_parser = crate::commands::psf_export::parse_z_step)]
+        z_step_um: Option<f64>,
     },
     /// Measure specimen building: voxelizing a cortex-like block, memory of a sparse 1 mm
     /// block, render time of one of its sections.
@@ -578,7 +582,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Specimen { job, out, threads } => specimen(&job, &out, threads),
-        Command::Psf { job, out } => psf(&job, &out),
+        Command::Psf {
+            job,
+            out,
+            z_step_um,
+        } => psf(&job, &out, z_step_um),
         Command::BenchSpecimen { json, quick } => {
             let r = crate::commands::bench_specimen::run(quick);
             if json {
@@ -685,7 +693,7 @@ fn estimate_lines(e: &job::Estimate) -> String {
         " (objects from files counted as the whole block)"
     };
     format!(
-        "  voxels: {}\n  memory: peak ≤ {}: grid {} to {}{files}, sheet field {}, film {}\n  \
+        "  voxels: {}\n  memory: peak ≤ {}: grid {} to {}{files}, sheet field {}, film {}, PSF tables {}\n  \
          samples: {} (about {:.1} s on {threads} threads at {} ns per sample)\n",
         e.voxels,
         format_bytes(e.peak_bytes_at_most()),
@@ -693,6 +701,7 @@ fn estimate_lines(e: &job::Estimate) -> String {
         format_bytes(e.grid_bytes_at_most),
         format_bytes(e.field_bytes),
         format_bytes(e.film_bytes),
+        format_bytes(e.psf_bytes),
         e.samples,
         e.seconds(threads),
         job::estimate::NS_PER_SAMPLE,
@@ -756,7 +765,7 @@ fn specimen(job_path: &Path, out: &Path, threads: Option<usize>) -> anyhow::Resu
     }
 }
 
-fn psf(job_path: &Path, out: &Path) -> anyhow::Result<ExitCode> {
+fn psf(job_path: &Path, out: &Path, z_step_um: Option<f64>) -> anyhow::Result<ExitCode> {
     use crate::commands::psf_export::{export, PsfExportError};
     let text = std::fs::read_to_string(job_path)
         .map_err(|e| anyhow::anyhow!("{}: {e}", job_path.display()))?;
@@ -764,7 +773,7 @@ fn psf(job_path: &Path, out: &Path) -> anyhow::Result<ExitCode> {
         Ok(s) => s,
         Err(e) => return Ok(report_bad_job(job_path, &JobError::Spec(e))),
     };
-    match export(&spec, &data_dir_of(job_path), out) {
+    match export(&spec, &data_dir_of(job_path), out, z_step_um) {
         Ok(s) => {
             for c in s["channels"].as_array().into_iter().flatten() {
                 println!(

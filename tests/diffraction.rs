@@ -397,3 +397,67 @@ fn psf_command_writes_the_effective_psf() {
         "lateral FWHM {lateral}"
     );
 }
+
+#[test]
+fn psf_command_takes_its_plane_spacing_from_the_flag() {
+    // --z-step-um overrides the stack's 10 µm step: the planes are 0.1 µm apart, and the
+    // in-focus plane (b = 0) is the default export's to the quadrature's rounding (its
+    // node count follows the table's reach, which the step changes) over the smaller
+    // export's field (the lateral field follows the reach too)
+    let mut j = minimal_job();
+    set(
+        &mut j,
+        "/objective",
+        json!({ "na": 0.8, "immersion_index": 1.33, "magnification": 40,
+        "pixel_pitch_um": 6.0, "pixels": [16, 16], "psf": "scalar" }),
+    );
+    set(
+        &mut j,
+        "/stack",
+        json!({ "start_um": 0.0, "step_um": 10.0, "count": 2 }),
+    );
+    let dir = scratch("psf-export-step");
+    std::fs::write(dir.join("job.json"), j.to_string()).unwrap();
+    let focus_of = |args: &[&str], out: &str| {
+        let mut all = vec!["psf", "job.json", "--out", out];
+        all.extend_from_slice(args);
+        let o = run_lsfm(&all, &dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let t = crate::specimen_ometiff::read(&dir.join(out).join("psf.ome.tif"));
+        let pz = crate::specimen_ometiff::attr(&t.xml, "Pixels", "PhysicalSizeZ")
+            .parse::<f64>()
+            .unwrap();
+        let mid = t.planes.len() / 2;
+        match &t.planes[mid] {
+            tiff::decoder::DecodingResult::F32(v) => (pz, t.planes.len(), v.clone()),
+            _ => panic!("float planes"),
+        }
+    };
+    let (pz0, n0, f0) = focus_of(&[], "a");
+    let (pz1, n1, f1) = focus_of(&["--z-step-um", "0.1"], "b");
+    assert!(
+        (pz0 - 10.0).abs() < 1e-9 && (pz1 - 0.1).abs() < 1e-9,
+        "{pz0} {pz1}"
+    );
+    assert!(n1 > n0, "{n1} planes at 0.1 µm against {n0} at 10 µm");
+    let peak = f0.iter().cloned().fold(0.0, f32::max);
+    let side = |f: &[f32]| (f.len() as f64).sqrt().round() as usize;
+    let (s0, s1) = (side(&f0), side(&f1));
+    assert!(
+        s0 * s0 == f0.len() && s1 * s1 == f1.len() && s1 <= s0,
+        "{s0} {s1}"
+    );
+    let off = (s0 - s1) / 2;
+    for r in 0..s1 {
+        for q in 0..s1 {
+            let (a, b) = (f0[(r + off) * s0 + q + off], f1[r * s1 + q]);
+            assert!((a - b).abs() <= 1e-5 * peak, "({r}, {q}): {a} vs {b}");
+        }
+    }
+    for bad in ["0", "-1", "nan", "1000", "x"] {
+        let o = run_lsfm(&["psf", "job.json", "--out", "c", "--z-step-um", bad], &dir);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {err}");
+        assert!(err.contains("--z-step-um"), "{bad}: {err}");
+    }
+}

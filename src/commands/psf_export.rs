@@ -34,9 +34,30 @@ pub enum PsfExportError {
     Output(#[from] OutputError),
 }
 
-/// Writes `psf.ome.tif` (channels × z × y × x, float32) and `psf.json` into `out`; returns
-/// the JSON.
-pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfExportError> {
+/// Largest plane spacing `--z-step-um` takes, µm.
+const MAX_Z_STEP_UM: f64 = 100.0;
+
+/// `--z-step-um`: a finite spacing above 0 and at most [`MAX_Z_STEP_UM`].
+pub fn parse_z_step(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number of µm"))?;
+    if v.is_finite() && v > 0.0 && v <= MAX_Z_STEP_UM {
+        Ok(v)
+    } else {
+        Err(format!("{v} µm is outside (0, {MAX_Z_STEP_UM}] µm"))
+    }
+}
+
+/// Writes `psf.ome.tif` (channels × z × y × x, float32) and `psf.json` into `out`, its
+/// planes `z_step_um` apart (default: the job's stack step); returns the JSON.
+pub fn export(
+    spec: &JobSpec,
+    data: &DataDir,
+    out: &Path,
+    z_step_um: Option<f64>,
+) -> Result<Value, PsfExportError> {
     let o = optics(spec, data)?;
     if o.psf == PsfModel::Geometric {
         return Err(err(
@@ -80,10 +101,12 @@ pub fn export(spec: &JobSpec, data: &DataDir, out: &Path) -> Result<Value, PsfEx
         .fold(0.0, f64::max);
     let lateral = fwhm.iter().map(|f| f.0).fold(0.0, f64::max);
     let axial = fwhm.iter().map(|f| f.1).fold(0.0, f64::max);
-    // the z step of the job's stack where it has one, else an eighth of the axial FWHM
+    // the step asked for, else the job's stack step where it has one, else an eighth of
+    // the axial FWHM
     let z = spec.stack.positions();
-    let dz = match z.as_slice() {
-        [z0, z1, ..] if (z1 - z0).abs() > 0.0 => (z1 - z0).abs(),
+    let dz = match (z_step_um, z.as_slice()) {
+        (Some(dz), _) => dz,
+        (None, [z0, z1, ..]) if (z1 - z0).abs() > 0.0 => (z1 - z0).abs(),
         _ => axial / 8.0,
     };
     let half_planes = (((2.0 * axial + shift) / dz).ceil() as usize).clamp(1, MAX_HALF_PLANES);

@@ -37,6 +37,10 @@ pub struct Estimate {
     pub field_bytes: u64,
     /// One section's film (see [`film_bytes`]).
     pub film_bytes: u64,
+    /// The detection PSF's tables and one table build's Bessel factors
+    /// ([`Optics::psf_table_bytes`]), and the path that sizes them.
+    pub psf_bytes: u64,
+    pub psf_path: &'static str,
 }
 
 impl Estimate {
@@ -53,6 +57,7 @@ impl Estimate {
         let fp = footprint(sp);
         let table = Grid::table_bytes(dims);
         let o = &optics.objective;
+        let (psf_bytes, psf_path) = optics.psf_table_bytes();
         Self {
             voxels: dims.iter().map(|&d| d as u64).product(),
             samples: o.width as u64
@@ -81,22 +86,32 @@ impl Estimate {
                 optics.channels.len(),
                 optics.sheet.sides.sheets(),
             ) + optics.noise.as_ref().map_or(0, |n| n.sensor.map_bytes()),
+            psf_bytes,
+            psf_path,
         }
     }
 
-    /// Bytes the job takes for sure: the grid at least, the field and the film.
+    /// Bytes the job takes whatever its specimen holds: the field, the film and the PSF's
+    /// tables.
+    fn render_bytes(&self) -> u64 {
+        self.field_bytes + self.film_bytes + self.psf_bytes
+    }
+
+    /// Bytes the job takes for sure: the grid at least, the field, the film and the PSF's
+    /// tables.
     pub fn fixed_bytes(&self) -> u64 {
-        self.grid_bytes_at_least + self.field_bytes + self.film_bytes
+        self.grid_bytes_at_least + self.render_bytes()
     }
 
     /// Peak bytes at most.
     pub fn peak_bytes_at_most(&self) -> u64 {
-        self.grid_bytes_at_most + self.field_bytes + self.film_bytes
+        self.grid_bytes_at_most + self.render_bytes()
     }
 
-    /// What the grid may take within `limit`: the limit less the field and the film.
+    /// What the grid may take within `limit`: the limit less the field, the film and the
+    /// PSF's tables.
     pub fn grid_budget(&self, limit: u64) -> u64 {
-        limit.saturating_sub(self.field_bytes + self.film_bytes)
+        limit.saturating_sub(self.render_bytes())
     }
 
     /// Seconds the render takes on `threads` threads at [`NS_PER_SAMPLE`].
@@ -114,6 +129,7 @@ impl Estimate {
             ("specimen", "the specimen's grid", self.grid_bytes_at_least),
             ("sheet", "the sheet's field", self.field_bytes),
             ("objective.pixels", "the film", self.film_bytes),
+            (self.psf_path, "the PSF's tables", self.psf_bytes),
         ];
         let path = parts.iter().max_by_key(|p| p.2).map_or("specimen", |p| p.0);
         let list: Vec<String> = parts
@@ -142,6 +158,7 @@ impl Estimate {
                 "grid_from_spec_alone": self.grid_from_spec_alone,
                 "field": self.field_bytes,
                 "film": self.film_bytes,
+                "psf_tables": self.psf_bytes,
             },
             "seconds": { "threads": threads, "estimate": self.seconds(threads) },
         })
@@ -210,5 +227,77 @@ mod tests {
             .unwrap_or_default();
         assert_eq!(err.0, "specimen.objects[0]");
         assert!(err.1.contains("--max-memory"), "{}", err.1);
+    }
+
+    /// A job with the detection PSF `objective` fields merged in.
+    fn psf_job(extra: serde_json::Value, medium_n: f64) -> (JobSpec, Optics) {
+        let mut doc = json!({
+            "version": 1,
+            "specimen": { "voxel_size_um": 1.0, "size_um": [8, 8, 12],
+                "medium": { "refractive_index": medium_n },
+                "objects": [{ "type": "box", "center_um": [0, 0, 0],
+                    "size_um": [4, 4, 4], "dye": "EGFP", "concentration_uM": 1 }] },
+            "sheet": { "profile": "gaussian", "thickness_um": 2 },
+            "objective": { "na": 0.5, "magnification": 10, "pixel_pitch_um": 6.5,
+                "pixels": [8, 8] },
+            "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
+            "stack": { "z_um": [0.0] }, "sampling": { "samples_per_pixel": 1 }
+        });
+        if let (Some(o), Some(e)) = (doc["objective"].as_object_mut(), extra.as_object()) {
+            o.extend(e.clone());
+        }
+        let spec = crate::spec::load(&doc.to_string(), &crate::spec::Limits::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let o =
+            crate::scene::optics(&spec, &DataDir::confined(".")).unwrap_or_else(|e| panic!("{e}"));
+        (spec, o)
+    }
+
+    #[test]
+    fn the_psf_tables_are_counted_as_built() {
+        // the estimate's table bytes are the built tables' own count, exactly, plus the one
+        // build's Bessel factors; a geometric job has none
+        let (spec, o) = psf_job(json!({}), 1.33);
+        assert_eq!(Estimate::of(&spec, &o).psf_bytes, 0);
+        for model in ["scalar", "vectorial"] {
+            let (spec, o) = psf_job(json!({ "psf": model }), 1.33);
+            let e = Estimate::of(&spec, &o);
+            let plan = crate::physics::psf::PsfTable::plan(
+                o.psf,
+                o.objective.sin2_theta_max().sqrt(),
+                o.psf_reach,
+            );
+            let scene = crate::scene::build(&spec, &DataDir::confined("."), u64::MAX)
+                .unwrap_or_else(|e| panic!("{e}"));
+            let built = scene.psf.as_ref().map_or(0, |t| t.memory_bytes()) as u64;
+            assert!(built > 0);
+            assert_eq!(e.psf_bytes, built + plan.build_bytes, "{model}");
+            assert_eq!(e.psf_path, "objective.psf");
+            assert!(e.fixed_bytes() >= e.psf_bytes + e.film_bytes);
+        }
+        // an aberrated job: every table of its (depth, k) grid
+        let (spec, o) = psf_job(
+            json!({ "psf": "scalar", "immersion_index": 1.33, "design": {} }),
+            1.45,
+        );
+        let e = Estimate::of(&spec, &o);
+        let build_bytes = o.psf_depth.map_or(0, |d| d.plan.build_bytes);
+        let scene = crate::scene::build(&spec, &DataDir::confined("."), u64::MAX)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let built = scene.psf_depth.as_ref().map_or(0, |t| t.memory_bytes()) as u64;
+        assert!(built > 0 && build_bytes > 0);
+        assert_eq!(e.psf_bytes, built + build_bytes);
+        assert_eq!(e.psf_path, "objective.design");
+        // 7 MB of tables against 26 kB for the rest: a limit between the rest and the whole
+        // is refused, naming the design
+        let rest = e.fixed_bytes() - e.psf_bytes;
+        assert!(e.psf_bytes > rest);
+        let err = e
+            .check(rest + e.psf_bytes / 2)
+            .err()
+            .map(|b| (b.path, b.message));
+        let (path, msg) = err.unwrap_or_default();
+        assert_eq!(path, "objective.design");
+        assert!(msg.contains("the PSF's tables"), "{msg}");
     }
 }

@@ -204,10 +204,25 @@ pub struct TablePlan {
     pub radii: usize,
     pub nodes: usize,
     pub work: f64,
+    /// Bytes the built table holds ([`PsfTable::memory_bytes`]), and the Bessel factors
+    /// its build holds meanwhile (radii × nodes × orders f64).
+    pub bytes: u64,
+    pub build_bytes: u64,
     /// Plane and radial steps, in b and a; tan α.
     pub db: f64,
     pub da: f64,
     pub tan_alpha: f64,
+}
+
+/// Radii of a plane tabulated out to `a_max` at step `da`, at most `radii`.
+fn plane_radii(a_max: f64, da: f64, radii: usize) -> usize {
+    ((a_max / da).ceil() as usize + 1).min(radii)
+}
+
+/// What [`PsfTable::memory_bytes`] will be for planes holding `sum_radii` radii in all:
+/// a density and a cumulative energy per radius, a start and a length per plane.
+fn table_bytes(sum_radii: usize, planes: usize) -> u64 {
+    (sum_radii * 16 + planes * 16) as u64
 }
 
 impl PsfTable {
@@ -227,11 +242,16 @@ impl PsfTable {
         let mean_radii = (V_TAIL / sin_alpha + 0.5 * planes as f64 * db * tan_alpha) / da;
         let work = planes as f64 * mean_radii * nodes as f64 * 2.0 * orders as f64
             + (radii * nodes * orders) as f64 * 20.0;
+        let sum_radii: usize = (0..planes)
+            .map(|j| plane_radii(j as f64 * db * tan_alpha + V_TAIL / sin_alpha, da, radii))
+            .sum();
         TablePlan {
             planes,
             radii,
             nodes,
             work,
+            bytes: table_bytes(sum_radii, planes),
+            build_bytes: (radii * nodes * orders * 8) as u64,
             db,
             da,
             tan_alpha,
@@ -248,7 +268,7 @@ impl PsfTable {
             .map(|j| {
                 let b = j as f64 * db;
                 let a_max = b * tan_alpha + V_TAIL / sin_alpha;
-                (b, ((a_max / da).ceil() as usize + 1).min(plan.radii))
+                (b, plane_radii(a_max, da, plan.radii))
             })
             .collect();
         Self::build_planes(model, sin_alpha, &plan, &planes, None)
@@ -307,6 +327,8 @@ impl PsfTable {
             radii,
             nodes,
             work,
+            bytes: table_bytes(sum_radii, planes.len()),
+            build_bytes: (radii * nodes * orders * 8) as u64,
             db,
             da,
             tan_alpha,

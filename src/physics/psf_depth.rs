@@ -79,6 +79,10 @@ pub struct DepthPlan {
     pub planes: usize,
     pub radii: usize,
     pub b_max: f64,
+    /// Bytes the built tables hold, all together, and the largest one build holds
+    /// meanwhile (see [`TablePlan`](crate::physics::psf::TablePlan)).
+    pub bytes: u64,
+    pub build_bytes: u64,
 }
 
 /// The aberrated PSF of a job: its tables on the (c, κ) grid.
@@ -119,6 +123,7 @@ impl DepthPsf {
         let k = Axis::over(k_range.0, k_range.1, PHASE_STEP / spread_c);
         let sin_alpha = mismatch.sin_alpha();
         let (mut work, mut planes, mut radii) = (0.0, 0, 0);
+        let (mut bytes, mut build_bytes) = (0u64, 0u64);
         for l in 0..depth.n {
             for m in 0..k.n {
                 let phase = PupilPhase {
@@ -128,6 +133,8 @@ impl DepthPsf {
                 };
                 let (p, _) = PsfTable::plan_aberrated(model, sin_alpha, b_max, &phase);
                 work += p.work;
+                bytes += p.bytes;
+                build_bytes = build_bytes.max(p.build_bytes);
                 planes = planes.max(p.planes);
                 radii = radii.max(p.radii);
             }
@@ -139,6 +146,8 @@ impl DepthPsf {
             planes,
             radii,
             b_max,
+            bytes,
+            build_bytes,
         }
     }
 

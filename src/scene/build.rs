@@ -178,6 +178,23 @@ pub struct Optics {
     pub psf_depth: Option<DepthSetup>,
 }
 
+impl Optics {
+    /// Bytes the detection PSF's tables hold once built, plus the Bessel factors one
+    /// table's build holds meanwhile (docs/jobspec.md, "Memory"), and the JSON path that
+    /// sizes them: 0 for the geometric PSF.
+    pub fn psf_table_bytes(&self) -> (u64, &'static str) {
+        match (self.psf, &self.psf_depth) {
+            (PsfModel::Geometric, _) => (0, "objective.psf"),
+            (_, Some(d)) => (d.plan.bytes + d.plan.build_bytes, "objective.design"),
+            (model, None) => {
+                let sin_alpha = self.objective.sin2_theta_max().sqrt();
+                let plan = PsfTable::plan(model, sin_alpha, self.psf_reach);
+                (plan.bytes + plan.build_bytes, "objective.psf")
+            }
+        }
+    }
+}
+
 /// What the aberrated PSF's tables are built from: the indices, the plan, and the
 /// coverslip's face (z and the z-sign toward the objective).
 #[derive(Clone, Copy, Debug)]
