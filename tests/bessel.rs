@@ -6,6 +6,7 @@
 use crate::common::{minimal_job, render_fresh, set, sole_issue};
 use lsfm::commands::{checks, checks_diffraction, checks_sheets};
 use lsfm::physics::bessel_sheet::{BesselPupil, BesselSheet, BESSEL_SUPPORT_LOSS};
+use lsfm::spec::Limits;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 
@@ -323,6 +324,7 @@ fn bad_annuli_are_refused_at_their_path() {
     sole_issue(&j, "sheet.na_outer", &["bessel"]);
     set(&mut j, "/sheet", json!({ "profile": "gaussian" }));
     sole_issue(&j, "sheet.thickness_um", &["required"]);
+    // a scattering medium traces the Bessel sheet's photons (docs/physics.md, eq. (105))
     set(
         &mut j,
         "/sheet",
@@ -333,5 +335,5 @@ fn bad_annuli_are_refused_at_their_path() {
         "/specimen/medium",
         json!({ "scattering_per_um": 0.01 }),
     );
-    sole_issue(&j, "sheet.profile", &["multiple scattering"]);
+    assert!(lsfm::spec::load(&j.to_string(), &Limits::default()).is_ok());
 }

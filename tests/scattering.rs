@@ -99,6 +99,40 @@ fn the_ballistic_layer_is_the_beer_lambert_render_and_the_layers_add_up() {
 }
 
 #[test]
+fn a_swept_bessel_sheet_scatters_and_its_photons_are_accounted_for() {
+    // docs/physics.md §19.1, eqs. (105)–(106): the launch of a Bessel sheet swept ±8°; the
+    // ballistic layer is still the extinction-only render, the layers add up, both
+    // scattered layers carry light, and the sheet photons' budget balances within 4 SE
+    let mut job = beads(json!({ "scattering_per_um": 0.02, "anisotropy": 0.9 }));
+    job["sheet"] = json!({ "profile": "bessel", "na_outer": 0.35, "na_inner": 0.3,
+                           "pivot_deg": 8.0 });
+    let (with, dir) = render_fresh(&job, "scatter-bessel-pivot");
+    let mut off = job.clone();
+    off["specimen"]["medium"]["multiple_scattering"] = json!(false);
+    let (_, dir_off) = render_fresh(&off, "scatter-bessel-pivot-off");
+    let ballistic = exr_channel(&dir, 0, "GFP.ballistic");
+    assert_eq!(ballistic, exr_channel(&dir_off, 0, "GFP"));
+    let img = exr_channel(&dir, 0, "GFP");
+    let ex = exr_channel(&dir, 0, "GFP.scattered_excitation");
+    let em = exr_channel(&dir, 0, "GFP.scattered_emission");
+    assert!(sum(&ex) > 0.0 && sum(&em) > 0.0);
+    for i in 0..img.len() {
+        let parts = ballistic[i] as f64 + ex[i] as f64 + em[i] as f64;
+        assert!(
+            (img[i] as f64 - parts).abs() <= 1e-6 * img[i].abs() as f64 + 1e-6,
+            "pixel {i}: {} vs {parts}",
+            img[i]
+        );
+    }
+    let b = &with["sections"][0]["channels"][0]["scattering"]["sheet_photons"];
+    let u = &b["unaccounted"];
+    assert!(
+        u["photons"].as_f64().unwrap().abs() <= 4.0 * u["standard_error"].as_f64().unwrap(),
+        "{b:#}"
+    );
+}
+
+#[test]
 fn a_weakly_scattering_medium_renders_as_a_clear_one() {
     // μ_s = 10⁻⁶/µm over a 60 µm block: the scattered light is about μ_s L ≈ 6 × 10⁻⁵ of
     // the ballistic, and the ballistic image differs from the clear medium's by the same
@@ -272,15 +306,15 @@ fn scattering_inputs_out_of_range_are_refused_with_path_range_and_value() {
         "sampling.scattering_photons",
         &["1000–1000000000", "got 10"],
     );
+    // a pivot and a Bessel sheet are traced like the others (docs/physics.md §19.1)
     let mut j = base.clone();
     set(&mut j, "/sheet/pivot_deg", json!(10.0));
-    sole_issue(
-        &j,
-        "sheet.pivot_deg",
-        &["multiple scattering", "multiple_scattering"],
+    assert!(lsfm::spec::load(&j.to_string(), &Limits::default()).is_ok());
+    set(
+        &mut j,
+        "/sheet",
+        json!({ "profile": "bessel", "na_outer": 0.35, "na_inner": 0.3, "pivot_deg": 5.0 }),
     );
-    // a pivot is fine where scattering only removes light
-    set(&mut j, "/specimen/medium/multiple_scattering", json!(false));
     assert!(lsfm::spec::load(&j.to_string(), &Limits::default()).is_ok());
     let mut j = base.clone();
     set(&mut j, "/specimen/medium/scattering_per_um", json!(10.0));

@@ -382,6 +382,88 @@ impl BesselSheet {
     }
 }
 
+/// A density over ζ that bounds the sheet's profile at every x: the largest p over the
+/// table's planes at each node, linear between nodes (so it bounds every plane's
+/// interpolant, and their interpolation in x, from above), normalised over the support.
+/// The scattering pass draws its photons' depths from it and weights their first leg by
+/// p(x, ζ) / q(ζ) (docs/physics.md §19.1, eq. (105)).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BesselEnvelope {
+    dz: f64,
+    /// q at the nodes ζ_j = j Δζ, with ∫ q dζ over ±h = 1.
+    q: Vec<f64>,
+    /// ∫₀^ζ_j q.
+    cum: Vec<f64>,
+    /// ∫ max_i p(x_i, ζ) dζ over ±h before normalisation: the largest ratio p / q, ≥ 1.
+    pub bound: f64,
+}
+
+impl BesselSheet {
+    /// The launch density of the sheet's photons in the scattering pass.
+    pub fn envelope(&self) -> BesselEnvelope {
+        let n = self.nodes;
+        let mut q: Vec<f64> = (0..n)
+            .map(|j| {
+                (0..self.planes)
+                    .map(|i| self.p[i * n + j])
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let (mut cum, _) = integrals(&q, 1, n, self.dz);
+        let bound = 2.0 * cum[n - 1];
+        if bound > 0.0 {
+            q.iter_mut().for_each(|v| *v /= bound);
+            cum.iter_mut().for_each(|v| *v /= bound);
+        }
+        BesselEnvelope {
+            dz: self.dz,
+            q,
+            cum,
+            bound,
+        }
+    }
+}
+
+impl BesselEnvelope {
+    /// q(ζ), per µm (0 past the support).
+    pub fn density(&self, zeta: f64) -> f64 {
+        let t = zeta.abs() / self.dz;
+        // NaN and past the support: nothing
+        if t.is_nan() || t >= (self.q.len() - 1) as f64 {
+            return 0.0;
+        }
+        let j = t as usize;
+        let f = t - j as f64;
+        self.q[j] + f * (self.q[j + 1] - self.q[j])
+    }
+
+    /// ζ drawn from q by inverting its integral (exact for the linear interpolant): u < ½
+    /// below the sheet's centre, u ≥ ½ above.
+    pub fn sample(&self, u: f64) -> f64 {
+        let (sign, v) = if u < 0.5 {
+            (-1.0, 1.0 - 2.0 * u)
+        } else {
+            (1.0, 2.0 * u - 1.0)
+        };
+        let n = self.q.len();
+        let target = v * self.cum[n - 1];
+        // the last node whose integral is at most the target
+        let j = self
+            .cum
+            .partition_point(|&c| c <= target)
+            .saturating_sub(1)
+            .min(n - 2);
+        let (pa, pb) = (self.q[j], self.q[j + 1]);
+        let s = (pb - pa) / self.dz;
+        let r = target - self.cum[j];
+        // pa τ + s τ²/2 = r on [0, Δζ]
+        let disc = (pa * pa + 2.0 * s * r).max(0.0);
+        let denom = pa + disc.sqrt();
+        let tau = if denom > 0.0 { 2.0 * r / denom } else { 0.0 };
+        sign * (j as f64 * self.dz + tau.clamp(0.0, self.dz))
+    }
+}
+
 /// The θ quadrature of eq. (94) and the Bessel factors J₀(k ρ_j sin θ) on the ρ grid,
 /// computed once and shared by every plane.
 struct ThetaQuadrature {
@@ -560,6 +642,44 @@ mod tests {
                 inside > 1.0 - BESSEL_SUPPORT_LOSS - 1e-9 && inside <= 1.0 + 2e-3,
                 "{inside}"
             );
+        }
+    }
+
+    #[test]
+    fn the_envelope_bounds_every_plane_and_its_draws_follow_it() {
+        // eq. (105): q ≥ p(x, ζ) / bound at every x and ζ (so the first-leg ratio is at
+        // most the bound), ∫ q = 1, and ζ(u) inverts q's integral
+        let t = BesselSheet::build(pupil(), -40.0, 40.0);
+        let e = t.envelope();
+        assert!(e.bound >= 1.0 - BESSEL_SUPPORT_LOSS, "{}", e.bound);
+        for i in 0..=80 {
+            let x = -40.0 + i as f64;
+            for j in 0..200 {
+                let z = (j as f64 - 100.0) * t.half_support / 100.0;
+                assert!(
+                    t.density(x, z) <= e.bound * e.density(z) * (1.0 + 1e-12) + 1e-300,
+                    "{x} {z}"
+                );
+            }
+        }
+        let m = 20_000;
+        let total: f64 = (0..m)
+            .map(|k| e.density(((k as f64 + 0.5) / m as f64 - 0.5) * 2.0 * t.half_support))
+            .sum::<f64>()
+            * 2.0
+            * t.half_support
+            / m as f64;
+        assert!((total - 1.0).abs() < 1e-4, "{total}");
+        for &u in &[0.01, 0.3, 0.5001, 0.77, 0.999] {
+            let z = e.sample(u);
+            // F(z) by a fine midpoint sum of q from 0
+            let k = 20_000;
+            let f: f64 = (0..k)
+                .map(|i| e.density((i as f64 + 0.5) / k as f64 * z))
+                .sum::<f64>()
+                * z
+                / k as f64;
+            assert!((0.5 + f - u).abs() < 1e-6, "{u}: {z} {f}");
         }
     }
 

@@ -245,8 +245,7 @@ fn spectral_max(v: &SpectralValue, g: f64) -> f64 {
     }
 }
 
-/// Multiple scattering: the photons traced in range, no pivot (not modelled with it yet),
-/// and a walk that ends: the expected scatterings before a photon leaves the block,
+/// Multiple scattering: the photons traced in range, and a walk that ends: the expected scatterings before a photon leaves the block,
 /// μ_s L (1 + μ_s L (1 − g)) with L the block's shortest side, which sets how soon light
 /// leaves it (the ballistic crossing plus the diffusive steps, docs/physics.md §19), at
 /// most [`MAX_SCATTERINGS_PER_PHOTON`].
@@ -262,21 +261,6 @@ fn check_scattering(c: &mut Checker, spec: &JobSpec) {
     let mu_s = spectral_max(&m.scattering_per_um, m.anisotropy.clamp(-1.0, 1.0));
     if !m.multiple_scattering || mu_s.is_nan() || mu_s <= 0.0 {
         return;
-    }
-    if spec.sheet.pivot_deg.is_some() {
-        c.fail(
-            "sheet.pivot_deg",
-            "is not modelled with multiple scattering yet: set specimen.medium.multiple_scattering \
-             to false (scattering then only removes light) or drop the pivot",
-        );
-    }
-    if spec.sheet.profile == SheetProfileSpec::Bessel {
-        c.fail(
-            "sheet.profile",
-            "\"bessel\" is not modelled with multiple scattering yet: set \
-             specimen.medium.multiple_scattering to false (scattering then only removes light) \
-             or use \"gaussian\"",
-        );
     }
     let l = spec
         .specimen

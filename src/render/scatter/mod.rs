@@ -18,6 +18,7 @@ pub mod walk;
 
 use super::acquisition::{Control, RenderError};
 use super::excitation::Excitation;
+use crate::physics::bessel_sheet::BesselEnvelope;
 use crate::physics::sheet::{Propagation, SheetProfile};
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
@@ -37,6 +38,9 @@ const BATCH: u64 = 256;
 const STREAM_TAG: u64 = 0x5ca7_7e12;
 /// Key of the PSF offsets of the scattered light's images (eq. (90b)).
 const PSF_TAG: u64 = 0x9_5f0f_f5e7;
+/// Key of a pivoted sheet's photon directions (eq. (106)), apart from the walks' streams
+/// so that a sweep's photons walk with the straight sheet's random numbers.
+const PIVOT_TAG: u64 = 0x9_1707_5eed;
 
 /// A sum over photons and the sum of squares of each photon's part: a total with its
 /// standard error.
@@ -147,6 +151,8 @@ struct Pass<'a> {
     band: (f64, f64),
     /// The Gaussian's widest radius over the block (the launch profile's), µm.
     w_max: f64,
+    /// The Bessel sheet's launch density over ζ (eq. (105)).
+    envelope: Option<BesselEnvelope>,
     ex: LegOptics<'a>,
     phi: &'a [f64],
     /// Per bin: μ_a, μ_s, and σ_d · 602.214 for each dye at [b · dyes + d].
@@ -205,6 +211,7 @@ pub fn scatter(
         },
         band,
         w_max,
+        envelope: exc.sheet.bessel().map(|t| t.envelope()),
         ex: LegOptics {
             mu_a: m.mu_a.at(ch.lambda_ex_nm),
             mu_s: m.mu_s.at(ch.lambda_ex_nm),
@@ -289,16 +296,16 @@ impl Pass<'_> {
             let mut st = SampleStream::new(self.key, i);
             emissions.clear();
             vertices.clear();
-            let Some((pos, dir, ratio)) = self.launch(&mut st) else {
+            let Some((pos, dir, w, ratio)) = self.launch(i, &mut st) else {
                 budget.add_photon(0.0, &Fate::default());
                 continue;
             };
-            let injected = self.w0 * ratio(pos.x);
+            let injected = w * ratio(pos.x);
             let fate = sheet_walker.walk(
                 &self.ex,
                 pos,
                 dir,
-                self.w0,
+                w,
                 &ratio,
                 &mut st,
                 &mut emissions,
@@ -318,19 +325,35 @@ impl Pass<'_> {
         (splats, budget)
     }
 
-    /// A sheet photon's entry point on the block's face, its direction, and the ratio of
-    /// the sheet's profile at x to the launch profile at the photon's height (eq. (87)):
-    /// y uniform in the band, z from the profile (the Gaussian at its widest radius over
-    /// the block); `None` for a photon whose z misses the block.
+    /// A sheet photon's entry point on the block's surface, its direction, its weight, and
+    /// the ratio of the sheet's profile at x to the launch profile at the photon's height
+    /// (eqs. (87), (105)): y uniform in the band, z from the profile (the Gaussian at its
+    /// widest radius over the block, the Bessel sheet from its envelope); a pivoted sheet's
+    /// direction uniform over the sweep (eq. (106)), drawn from photon i's own stream of
+    /// directions. `None` for a photon whose z misses the block.
     #[allow(clippy::type_complexity)]
-    fn launch(&self, st: &mut SampleStream) -> Option<(DVec3, DVec3, Box<dyn Fn(f64) -> f64>)> {
+    fn launch(
+        &self,
+        i: u64,
+        st: &mut SampleStream,
+    ) -> Option<(DVec3, DVec3, f64, Box<dyn Fn(f64) -> f64>)> {
         let g = &self.scene.grid;
         let (lo, hi) = (g.origin_um, g.max_um());
         let sheet = &self.exc.sheet;
-        let y = self.band.0 + st.uniform() * (self.band.1 - self.band.0);
+        let u_y = st.uniform();
+        let y = self.band.0 + u_y * (self.band.1 - self.band.0);
         let (zeta, ratio): (f64, Box<dyn Fn(f64) -> f64>) = match &sheet.profile {
-            // refused by the spec's checks (sheet.profile): not launched
-            SheetProfile::Bessel(_) => return None,
+            SheetProfile::Bessel(table) => {
+                let env = self.envelope.as_ref()?;
+                let zeta = env.sample(st.uniform());
+                let q = env.density(zeta);
+                // q is 0 past the support and never NaN (a finite table)
+                if q <= 0.0 {
+                    return None;
+                }
+                let table = table.clone();
+                (zeta, Box::new(move |x| table.density(x, zeta) / q))
+            }
             SheetProfile::Uniform { thickness_um } => {
                 ((st.uniform() - 0.5) * thickness_um, Box::new(|_| 1.0))
             }
@@ -360,7 +383,69 @@ impl Pass<'_> {
             Propagation::PlusX => (lo[0], 1.0),
             Propagation::MinusX => (hi[0], -1.0),
         };
-        Some((DVec3::new(x, y, z), DVec3::new(dx, 0.0, 0.0), ratio))
+        if sheet.pivot_rad > 0.0 {
+            return Some(self.swept(i, u_y, x, dx, z, ratio));
+        }
+        Some((
+            DVec3::new(x, y, z),
+            DVec3::new(dx, 0.0, 0.0),
+            self.w0,
+            ratio,
+        ))
+    }
+
+    /// A pivoted sheet's photon (eq. (106)): θ uniform over ±θ_p, its line's height y₀ at
+    /// the entry face uniform over the lines that cross the band inside the block (those
+    /// entering through a side included: they start where they cross it), its weight
+    /// cos θ (b + L |tan θ|) / b times the straight sheet's (b the band's width, L the
+    /// block's length), so that every swept direction carries the straight sheet's
+    /// irradiance across each x plane; the profile's ratio is 0 where the line is outside
+    /// the sheet's height band.
+    #[allow(clippy::type_complexity)]
+    fn swept(
+        &self,
+        i: u64,
+        u_y: f64,
+        x: f64,
+        dx: f64,
+        z: f64,
+        profile: Box<dyn Fn(f64) -> f64>,
+    ) -> (DVec3, DVec3, f64, Box<dyn Fn(f64) -> f64>) {
+        let g = &self.scene.grid;
+        let (lo, hi) = (g.origin_um, g.max_um());
+        let theta_p = self.exc.sheet.pivot_rad;
+        let u = SampleStream::new(hash_key(&[self.key, PIVOT_TAG]), i).uniform();
+        let theta = theta_p * (2.0 * u - 1.0);
+        let (sin, cos) = theta.sin_cos();
+        let t = sin / cos;
+        let length = hi[0] - lo[0];
+        let b = self.band.1 - self.band.0;
+        let y0 = self.band.0 - length * t.max(0.0) + u_y * (b + length * t.abs());
+        // along the line from the entry face to where it enters the block's y range
+        let along = if y0 < lo[1] {
+            (lo[1] - y0) / t
+        } else if y0 > hi[1] {
+            (hi[1] - y0) / t
+        } else {
+            0.0
+        };
+        let pos = DVec3::new(x + dx * along, (y0 + along * t).clamp(lo[1], hi[1]), z);
+        let dir = DVec3::new(dx * cos, sin, 0.0);
+        let w = self.w0 * cos * (b + length * t.abs()) / b;
+        // the sheet's own band (not cut to the block), with a margin for the rounding of
+        // a leg that ends on a side of the block
+        let band = self.exc.sheet.y_band();
+        let margin = 1e-9 * (1.0 + band.0.abs().max(band.1.abs()));
+        let (px, slope) = (pos.x, t * dx);
+        let ratio = Box::new(move |xq: f64| {
+            let yq = pos.y + (xq - px) * slope;
+            if yq >= band.0 - margin && yq <= band.1 + margin {
+                profile(xq)
+            } else {
+                0.0
+            }
+        });
+        (pos, dir, w, ratio)
     }
 
     /// The fluorescence of one emission point: its wavelength from the dye's emission, to
@@ -445,17 +530,63 @@ mod tests {
     use serde_json::json;
 
     fn block(medium: serde_json::Value, profile: &str) -> Scene {
+        block_with(
+            medium,
+            json!({ "profile": profile, "thickness_um": 6 }),
+            20_000,
+        )
+    }
+
+    /// The box of [`block`] under `sheet`, `photons` sheet photons.
+    fn block_with(medium: serde_json::Value, sheet: serde_json::Value, photons: u64) -> Scene {
         crate::scene::from_test_json(&json!({
             "version": 1,
             "specimen": { "voxel_size_um": 1.0, "size_um": [60, 60, 60], "medium": medium,
                           "objects": [{ "type": "box", "center_um": [5, 0, 0], "size_um": [30, 30, 30],
                                         "dye": "EGFP", "concentration_uM": 50 }] },
-            "sheet": { "profile": profile, "thickness_um": 6 },
+            "sheet": sheet,
             "objective": { "na": 0.8, "magnification": 10, "pixel_pitch_um": 10.0, "pixels": [200, 200] },
             "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
             "stack": { "z_um": [0.0] },
-            "sampling": { "samples_per_pixel": 1, "scattering_photons": 20000 }
+            "sampling": { "samples_per_pixel": 1, "scattering_photons": photons }
         }))
+    }
+
+    /// The sheets of the budget tests: the straight ones, a Bessel sheet, and swept ones
+    /// (eqs. (105), (106)), with whether each photon's parts add up to its weight exactly.
+    fn sheets() -> Vec<(&'static str, serde_json::Value, bool)> {
+        vec![
+            (
+                "uniform",
+                json!({ "profile": "uniform", "thickness_um": 6 }),
+                true,
+            ),
+            (
+                "gaussian",
+                json!({ "profile": "gaussian", "thickness_um": 6 }),
+                false,
+            ),
+            (
+                "bessel",
+                json!({ "profile": "bessel", "na_outer": 0.35, "na_inner": 0.3 }),
+                false,
+            ),
+            (
+                "uniform ±10°",
+                json!({ "profile": "uniform", "thickness_um": 6, "pivot_deg": 10 }),
+                true,
+            ),
+            (
+                "gaussian ±15° from +x",
+                json!({ "profile": "gaussian", "thickness_um": 6, "pivot_deg": 15, "from": "+x" }),
+                false,
+            ),
+            (
+                "bessel ±10°",
+                json!({ "profile": "bessel", "na_outer": 0.35, "na_inner": 0.3, "pivot_deg": 10 }),
+                false,
+            ),
+        ]
     }
 
     /// |a − b| within 4 combined standard errors.
@@ -614,10 +745,11 @@ mod tests {
     #[test]
     fn sheet_photons_are_all_accounted_for() {
         let ctl = Control::default();
-        for profile in ["uniform", "gaussian"] {
-            let scene = block(
+        for (profile, sheet, exact) in sheets() {
+            let scene = block_with(
                 json!({ "scattering_per_um": 0.03, "absorption_per_um": 0.001 }),
-                profile,
+                sheet,
+                20_000,
             );
             let ch = &scene.channels[0];
             let exc = Excitation::compute(&scene, ch, 0.0);
@@ -625,10 +757,22 @@ mod tests {
             let n = b.photons;
             assert_eq!(n, 20_000);
             let inj = b.injected.sum;
-            // the whole sheet enters the block: N_ph within the sheet's support
-            assert!((inj / 1e12 - 1.0).abs() < 1e-2, "{profile}: injected {inj}");
+            // the whole sheet enters the block: N_ph within the sheet's support; a swept
+            // sheet's lines carry cos θ of it across the entry face and as much again as
+            // L |tan θ| / b through the sides (eq. (106)), on average over the sweep
+            // N_ph (sin θ_p + (1 − cos θ_p) L / b) / θ_p
+            let tp = exc.sheet.pivot_rad;
+            let want = if tp > 0.0 {
+                1e12 * (tp.sin() + (1.0 - tp.cos()) * 60.0 / 60.0) / tp
+            } else {
+                1e12
+            };
+            assert!(
+                (inj / want - 1.0).abs() < 1e-2,
+                "{profile}: injected {inj} of {want}"
+            );
             let u = b.unaccounted;
-            if profile == "uniform" {
+            if exact {
                 assert!(u.sum.abs() < 1e-9 * inj, "{profile}: {u:?}");
             } else {
                 assert!(
@@ -637,7 +781,9 @@ mod tests {
                 );
             }
             // the unscattered leg's dye absorption estimates the field's exactly computed
-            // one (eq. (18); no saturation without an exposure time)
+            // one (eq. (18); no saturation without an exposure time); a swept sheet's field
+            // takes the sweep's mean transmittance by the midpoint rule (eq. (84)), whose
+            // error (2 × 10⁻⁵) is far inside the estimate's 4 SE
             let phi = scene.dyes[0].phi;
             let mc = b.dyes_ballistic.sum * phi;
             let se = b.dyes_ballistic.standard_error(n) * phi;
@@ -651,19 +797,87 @@ mod tests {
 
     #[test]
     fn the_images_do_not_depend_on_the_threads() {
-        let scene = block(json!({ "scattering_per_um": 0.03 }), "gaussian");
-        let exc = Excitation::compute(&scene, &scene.channels[0], 0.0);
-        let run = |threads| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| scatter(&scene, 0, 0, &exc, &Control::default()).unwrap())
+        for sheet in [
+            json!({ "profile": "gaussian", "thickness_um": 6 }),
+            json!({ "profile": "bessel", "na_outer": 0.35, "na_inner": 0.3, "pivot_deg": 10 }),
+        ] {
+            let scene = block_with(json!({ "scattering_per_um": 0.03 }), sheet, 20_000);
+            let exc = Excitation::compute(&scene, &scene.channels[0], 0.0);
+            let run = |threads| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| scatter(&scene, 0, 0, &exc, &Control::default()).unwrap())
+            };
+            let (a, b) = (run(1), run(3));
+            assert!(a.emission.iter().sum::<f64>() > 0.0 && a.excitation.iter().sum::<f64>() > 0.0);
+            assert_eq!(a.excitation, b.excitation);
+            assert_eq!(a.emission, b.emission);
+            assert_eq!(a.budget, b.budget);
+        }
+    }
+
+    #[test]
+    fn a_sweep_of_a_ten_thousandth_of_a_degree_scatters_as_the_straight_sheet() {
+        // the sweep's directions come from their own streams, so its photons walk with the
+        // straight sheet's random numbers, tilted by at most 1.7 × 10⁻⁶ rad: the scattered
+        // images and the budget agree within the Monte Carlo error of either (4 SE)
+        let medium = json!({ "scattering_per_um": 0.03, "absorption_per_um": 0.001 });
+        let run = |pivot: Option<f64>| {
+            let mut sheet = json!({ "profile": "gaussian", "thickness_um": 6 });
+            if let Some(p) = pivot {
+                sheet["pivot_deg"] = json!(p);
+            }
+            let scene = block_with(medium.clone(), sheet, 20_000);
+            let exc = Excitation::compute(&scene, &scene.channels[0], 0.0);
+            scatter(&scene, 0, 0, &exc, &Control::default()).unwrap()
         };
-        let (a, b) = (run(1), run(3));
-        assert!(a.emission.iter().sum::<f64>() > 0.0 && a.excitation.iter().sum::<f64>() > 0.0);
-        assert_eq!(a.excitation, b.excitation);
-        assert_eq!(a.emission, b.emission);
-        assert_eq!(a.budget, b.budget);
+        let (straight, swept) = (run(None), run(Some(1e-4)));
+        let n = straight.budget.photons;
+        for (a, b, what) in [
+            (
+                &straight.budget.dyes_scattered,
+                &swept.budget.dyes_scattered,
+                "dyes scattered",
+            ),
+            (&straight.budget.medium, &swept.budget.medium, "medium"),
+            (
+                &straight.budget.escaped[1],
+                &swept.budget.escaped[1],
+                "escaped +x",
+            ),
+        ] {
+            let se = a.standard_error(n);
+            assert!(
+                a.sum > 0.0 && (a.sum - b.sum).abs() <= 4.0 * se,
+                "{what}: {a:?} vs {b:?}"
+            );
+        }
+        for (a, b, what) in [
+            (
+                &straight.excitation,
+                &swept.excitation,
+                "scattered excitation",
+            ),
+            (&straight.emission, &swept.emission, "scattered emission"),
+        ] {
+            let (sa, sb) = (a.iter().sum::<f64>(), b.iter().sum::<f64>());
+            let se = straight.error2.iter().sum::<f64>().sqrt();
+            assert!(
+                sa > 0.0 && (sa - sb).abs() <= 4.0 * se,
+                "{what}: {sa} vs {sb} (SE {se})"
+            );
+            let peak = a.iter().fold(0.0f64, |m, v| m.max(*v));
+            let worst = a
+                .iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst <= 1e-3 * peak,
+                "{what}: a pixel differs by {worst} of {peak}"
+            );
+        }
     }
 }
