@@ -1,7 +1,7 @@
 //! Check C13 of docs/physics.md §12: multiple scattering in the renderer (§19). The
 //! renderer's walk on a published slab, the ballistic layer against the Beer–Lambert render,
 //! a weakly scattering medium against a clear one, the sheet photons' budget and first legs
-//! against the field, and a pencil beam's transverse spread against the exact moment of
+//! against the field (Gaussian, and a swept Bessel sheet), and a pencil beam's transverse spread against the exact moment of
 //! eq. (93), Fermi–Eyges at short paths.
 
 use super::checks::{prepare, render, row, CheckResult, Effort};
@@ -134,27 +134,38 @@ pub fn check_scattering(e: Effort) -> Vec<CheckResult> {
         1e-3,
         "scattered light and extinction both of order μs L = 4e-5".into(),
     ));
-    // the sheet's budget in a scattering, absorbing block
-    let (b, field_absorbed) = budget(&beads_job(
-        json!({ "scattering_per_um": 0.03, "absorption_per_um": 0.002, "anisotropy": 0.9 }),
-        photons,
-    ));
-    let n = b.photons;
-    let inj = b.injected.sum;
-    rows.push(row(
-        "13 sheet budget: (injected − absorbed − escaped) / injected",
-        0.0,
-        b.unaccounted.sum / inj,
-        4.0 * b.unaccounted.standard_error(n) / inj,
-        format!("{n} photons, Gaussian sheet (zero in expectation, eq. (91)); tolerance 4 SE"),
-    ));
-    rows.push(row(
-        "13 sheet photons' first legs: dye absorption vs the field's",
-        field_absorbed,
-        b.dyes_ballistic.sum,
-        4.0 * b.dyes_ballistic.standard_error(n) / field_absorbed,
-        "eq. (18) computed exactly against the unscattered legs' estimate; tolerance 4 SE".into(),
-    ));
+    // the sheet's budget in a scattering, absorbing block, under the Gaussian sheet and
+    // under a Bessel sheet swept ±10° (its launch from the table's envelope along the
+    // sweep's directions, eqs. (105)–(106))
+    let medium =
+        json!({ "scattering_per_um": 0.03, "absorption_per_um": 0.002, "anisotropy": 0.9 });
+    let mut swept = beads_job(medium.clone(), photons);
+    swept["sheet"] =
+        json!({ "profile": "bessel", "na_outer": 0.35, "na_inner": 0.3, "pivot_deg": 10.0 });
+    for (job, sheet, tag) in [
+        (beads_job(medium, photons), "Gaussian sheet", ""),
+        (swept, "Bessel sheet swept ±10°", ", swept Bessel"),
+    ] {
+        let (b, field_absorbed) = budget(&job);
+        let n = b.photons;
+        let inj = b.injected.sum;
+        rows.push(row(
+            &format!("13 sheet budget{tag}: (injected − absorbed − escaped) / injected"),
+            0.0,
+            b.unaccounted.sum / inj,
+            4.0 * b.unaccounted.standard_error(n) / inj,
+            format!("{n} photons, {sheet} (zero in expectation, eq. (91)); tolerance 4 SE"),
+        ));
+        rows.push(row(
+            &format!("13 sheet photons' first legs{tag}: dye absorption vs the field's"),
+            field_absorbed,
+            b.dyes_ballistic.sum,
+            4.0 * b.dyes_ballistic.standard_error(n) / field_absorbed,
+            format!(
+                "{sheet}: eq. (18) computed exactly against the unscattered legs' estimate; tolerance 4 SE"
+            ),
+        ));
+    }
     // a pencil beam's spread: the walk against the exact moment (93)
     let (mu_s, g) = (0.1, 0.9);
     let p = prepare(&json!({
