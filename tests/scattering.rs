@@ -157,9 +157,19 @@ fn a_diffraction_psf_moves_the_scattered_light_without_adding_or_removing_any() 
     }
 }
 
-/// The reference table's rows of index-matched slabs (n = 1: the renderer's block has no
-/// refractive boundary yet): albedo, optical thickness, g, R_total, T_total.
+/// The reference table's rows of index-matched slabs (n = 1, against air on both sides):
+/// albedo, optical thickness, g, R_total, T_total.
 fn matched_rows() -> Vec<[f64; 5]> {
+    slab_rows()
+        .into_iter()
+        .filter(|r| r[3] == 1.0)
+        .map(|r| [r[0], r[1], r[2], r[4], r[5]])
+        .collect()
+}
+
+/// Every row of the reference table: albedo, optical thickness, g, n_slab, R_total,
+/// T_total.
+fn slab_rows() -> Vec<[f64; 6]> {
     let path = reference_dir().join("transport").join("slab-rt.csv");
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
@@ -192,9 +202,85 @@ fn matched_rows() -> Vec<[f64; 5]> {
                 .collect();
             [v[c[0]], v[c[1]], v[c[2]], v[c[3]], v[c[4]], v[c[5]]]
         })
-        .filter(|r| r[3] == 1.0)
-        .map(|r| [r[0], r[1], r[2], r[4], r[5]])
         .collect()
+}
+
+/// The renderer's scattering pass on a block 10 µm thick along the sheet, 80 times wider
+/// across it, of index `n` in air with the faces `boundaries`: its budget.
+fn slab_budget(albedo: f64, b: f64, g: f64, n: f64, boundaries: &str) -> lsfm::render::scatter::Budget {
+    let mu_t = b / 10.0;
+    let mut job = minimal_job();
+    set(
+        &mut job,
+        "/specimen",
+        json!({
+            "voxel_size_um": 2.0, "size_um": [10, 800, 800], "boundaries": boundaries,
+            "medium": { "refractive_index": n, "scattering_per_um": albedo * mu_t,
+                        "absorption_per_um": (1.0 - albedo) * mu_t, "anisotropy": g },
+            "objects": [{ "type": "box", "center_um": [0, 390, 390], "size_um": [2, 2, 2],
+                          "dye": "EGFP", "concentration_uM": 1.0 }]
+        }),
+    );
+    set(
+        &mut job,
+        "/sheet",
+        json!({ "profile": "uniform", "thickness_um": 2.0, "height_um": 2.0 }),
+    );
+    set(&mut job, "/objective/immersion_index", json!(1.0));
+    set(&mut job, "/sampling/scattering_photons", json!(200_000));
+    let p = lsfm::job::prepare(
+        &job.to_string(),
+        &Limits::default(),
+        &lsfm::files::DataDir::confined("."),
+    )
+    .expect("valid job");
+    let scene = &p.scene;
+    let exc = Excitation::compute(scene, &scene.channels[0], scene.sections_z[0]);
+    scatter(scene, 0, 0, &exc, &Control::default())
+        .expect("renders")
+        .budget
+}
+
+#[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs LSFM_REFERENCE_DIR (the reference data set) at build time"
+)]
+fn through_fresnel_faces_the_renderers_walk_reflects_and_transmits_as_the_slab_table() {
+    // the table's slabs of n 1.33–1.5 in air: with specimen.boundaries "fresnel" the sheet
+    // enters through its face (1 − R₀ of it, eq. (120)) and the walk reflects at the faces
+    // by Fresnel (eq. (123)), so R_total = R₀ + (1 − R₀) (out through −x) / injected and
+    // T_total = (1 − R₀) (out through +x) / injected. The same slabs with index-matched
+    // faces miss them by far more than the tolerance, so the comparison can fail
+    let rows: Vec<[f64; 6]> = slab_rows().into_iter().filter(|r| r[3] != 1.0).collect();
+    assert!(rows.len() >= 4, "mismatched rows: {rows:?}");
+    for [albedo, b, g, n_slab, r_ref, t_ref] in rows {
+        let r0 = ((n_slab - 1.0) / (n_slab + 1.0)).powi(2);
+        let row = format!("albedo {albedo}, b {b}, g {g}, n {n_slab}");
+        let mut misses = 0.0f64;
+        for boundaries in ["fresnel", "index_matched"] {
+            let budget = slab_budget(albedo, b, g, n_slab, boundaries);
+            let n = budget.photons;
+            let inj = budget.injected.sum;
+            let t0 = if boundaries == "fresnel" { 1.0 - r0 } else { 1.0 };
+            let frac =
+                |t: &lsfm::render::scatter::Total| (t.sum / inj * t0, t.standard_error(n) / inj * t0);
+            let (r_out, r_se) = frac(&budget.escaped[0]);
+            let (t, t_se) = frac(&budget.escaped[1]);
+            let r = r_out + (1.0 - t0);
+            let lateral: f64 = budget.escaped[2..].iter().map(|e| e.sum).sum::<f64>() / inj;
+            assert!(lateral < 2e-3, "{row}: {lateral} escaped sideways");
+            let (dr, dt) = ((r - r_ref).abs(), (t - t_ref).abs());
+            let (tol_r, tol_t) = (4.0 * r_se + lateral, 4.0 * t_se + lateral);
+            if boundaries == "fresnel" {
+                assert!(dr <= tol_r, "{row}: R {r} ± {r_se} vs {r_ref}");
+                assert!(dt <= tol_t, "{row}: T {t} ± {t_se} vs {t_ref}");
+            } else {
+                misses = misses.max((dr / tol_r).max(dt / tol_t));
+            }
+        }
+        assert!(misses > 2.0, "{row}: index-matched faces are within {misses} tolerances");
+    }
 }
 
 #[test]
@@ -209,37 +295,7 @@ fn the_renderers_walk_reflects_and_transmits_as_the_slab_table() {
     let rows = matched_rows();
     assert!(rows.len() >= 4, "matched rows: {rows:?}");
     for [albedo, b, g, r_ref, t_ref] in rows {
-        let mu_t = b / 10.0;
-        let mut job = minimal_job();
-        set(
-            &mut job,
-            "/specimen",
-            json!({
-                "voxel_size_um": 2.0, "size_um": [10, 800, 800],
-                "medium": { "refractive_index": 1.0, "scattering_per_um": albedo * mu_t,
-                            "absorption_per_um": (1.0 - albedo) * mu_t, "anisotropy": g },
-                "objects": [{ "type": "box", "center_um": [0, 390, 390], "size_um": [2, 2, 2],
-                              "dye": "EGFP", "concentration_uM": 1.0 }]
-            }),
-        );
-        set(
-            &mut job,
-            "/sheet",
-            json!({ "profile": "uniform", "thickness_um": 2.0, "height_um": 2.0 }),
-        );
-        set(&mut job, "/objective/immersion_index", json!(1.0));
-        set(&mut job, "/sampling/scattering_photons", json!(200_000));
-        let p = lsfm::job::prepare(
-            &job.to_string(),
-            &Limits::default(),
-            &lsfm::files::DataDir::confined("."),
-        )
-        .expect("valid job");
-        let scene = &p.scene;
-        let exc = Excitation::compute(scene, &scene.channels[0], scene.sections_z[0]);
-        let budget = scatter(scene, 0, 0, &exc, &Control::default())
-            .expect("renders")
-            .budget;
+        let budget = slab_budget(albedo, b, g, 1.0, "index_matched");
         let n = budget.photons;
         let inj = budget.injected.sum;
         let frac = |t: &lsfm::render::scatter::Total| (t.sum / inj, t.standard_error(n) / inj);

@@ -3,6 +3,7 @@
 //! medium.
 
 pub mod bessel_sheet;
+pub mod boundary;
 pub mod dye;
 pub mod filter;
 pub mod index_mismatch;

@@ -26,7 +26,8 @@ pub struct Excitation {
     pub sheet: Sheet,
     /// Sheet position z_s, µm.
     pub z_s: f64,
-    /// N_ph, photons over the exposure.
+    /// N_ph, photons over the exposure that enter the block (all of them, but with
+    /// refracting faces, eq. (120)).
     pub photons: f64,
     /// Half-extent in z of the sheet's support used for integration, µm.
     pub half_support: f64,
@@ -271,6 +272,9 @@ impl Excitation {
         let g = &scene.grid;
         let lo = g.origin_um;
         let hi = g.max_um();
+        // the sheet's photons inside the block: with refracting faces, less what its entry
+        // face reflects at normal incidence (docs/physics.md, eq. (120))
+        let photons = channel.photons * scene.faces.map_or(1.0, |f| f.entry_transmission());
         let half_support = sheet.max_half_support(lo[0], hi[0]);
         let iz = g.index_range(2, z_s - half_support, z_s + half_support);
         let band = sheet.y_band();
@@ -293,7 +297,7 @@ impl Excitation {
             photo: &photo,
             deplete: scene.bleaching,
             mu_m,
-            n_ph: channel.photons,
+            n_ph: photons,
             z_s,
             iz,
             band,
@@ -376,7 +380,7 @@ impl Excitation {
         Self {
             sheet,
             z_s,
-            photons: channel.photons,
+            photons,
             half_support,
             iz,
             iy,

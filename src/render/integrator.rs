@@ -25,6 +25,7 @@ use super::sampler::Dims;
 use super::series::{exp_small, exp_thin, phi1, phi1_thin, SERIES_MAX};
 use super::walk::{clip_slab, walk_layers, walk_sheet, SheetRay, VoxelWalk};
 use crate::physics::bessel_sheet::BesselSheet;
+use crate::physics::boundary::{leaving_face, Faces};
 use crate::physics::objective::{Cone, FilmGeometry};
 use crate::physics::psf::PsfTable;
 use crate::physics::psf_depth::DepthPsf;
@@ -32,6 +33,7 @@ use crate::physics::sheet::{Propagation, Sheet};
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::AliasTable;
+use glam::DVec3;
 #[cfg(test)]
 use crate::rng::SampleStream;
 use crate::scene::{Channel, Scene};
@@ -69,6 +71,9 @@ pub struct CameraRay<S> {
     span: (f64, f64),
     s_exit: f64,
     b: usize,
+    /// What the radiance along the ray inside the block is multiplied by on its way to the
+    /// objective: 1, or across a refracting face t (n_out/n_block)² (eq. (121)).
+    gain: f64,
     rng: S,
 }
 
@@ -166,7 +171,12 @@ impl<'a> ChannelPass<'a> {
         // the walk's exponents: μ_ex d0 with d0 ≤ v; (μ_cam − μ_ex κ) l and μ_cam l with
         // |κ| ≤ sin θ_max and l ≤ v√3, the longest chord of a voxel (10 % margin for the
         // rounding of the products the bounds stand for)
-        let (v, sin_max) = (scene.grid.voxel_um, scene.objective.sin2_theta_max().sqrt());
+        // (refracted into the block a ray may run in any direction: |κ| ≤ 1 then)
+        let v = scene.grid.voxel_um;
+        let sin_max = match scene.faces {
+            None => scene.objective.sin2_theta_max().sqrt(),
+            Some(_) => 1.0,
+        };
         let limit = 0.9 * SERIES_MAX;
         let thin: Vec<bool> = (0..N_BINS)
             .map(|b| {
@@ -252,9 +262,30 @@ impl<'a> ChannelPass<'a> {
                 span: (0.0, 0.0),
                 s_exit: 0.0,
                 b,
+                gain: 1.0,
                 rng,
             });
         }
+        // with refracting faces the ray inside the block is the camera's ray traced back
+        // through the face it leaves by (docs/physics.md §22)
+        let (q, w, inv, gain) = match self.scene.faces {
+            None => (q, w, inv, 1.0),
+            Some(faces) => match self.refracted(faces, q, w, inv) {
+                Some(r) => r,
+                None => {
+                    return Some(CameraRay {
+                        q,
+                        w,
+                        inv,
+                        span: (0.0, 0.0),
+                        s_exit: 0.0,
+                        b,
+                        gain: 0.0,
+                        rng,
+                    })
+                }
+            },
+        };
         // emission range: the sheet's support in z, the sheet's height in y, the block
         let exc = self.exc;
         let all = (f64::NEG_INFINITY, f64::INFINITY);
@@ -274,8 +305,30 @@ impl<'a> ChannelPass<'a> {
             span,
             s_exit,
             b,
+            gain,
             rng,
         })
+    }
+
+    /// The camera ray q + s w (w toward the objective) as it runs inside the block: from
+    /// the point where it leaves the block, back along the direction that refracts into w
+    /// there, with its radiance factor (eq. (121)); `None` where it misses the block or no
+    /// direction inside refracts into w.
+    #[inline]
+    fn refracted(
+        &self,
+        faces: Faces,
+        q: [f64; 3],
+        w: [f64; 3],
+        inv: [f64; 3],
+    ) -> Option<([f64; 3], [f64; 3], [f64; 3], f64)> {
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        self.clip_block(q, inv, all)?;
+        let (s, face) = leaving_face(q, w, self.lo, self.hi);
+        let e = [0, 1, 2].map(|k| q[k] + s * w[k]);
+        let (inside, gain) = faces.camera_ray_inside(DVec3::from_array(w), face)?;
+        let d = inside.to_array();
+        Some((e, d, d.map(|x| 1.0 / x), gain))
     }
 
     /// The value of a drawn camera sample (its stream goes on in the walk past the sheet).
@@ -293,7 +346,7 @@ impl<'a> ChannelPass<'a> {
                 ..Default::default()
             };
         }
-        let phi = self.scale * s;
+        let phi = self.scale * s * ray.gain;
         SampleValue {
             pixel: phi * self.w_pixel[b],
             bin: b,

@@ -260,6 +260,13 @@ pub fn assemble(
     let scattering_photons = (spec.specimen.medium.multiple_scattering
         && o.medium.mu_s.max() > 0.0)
         .then_some(spec.sampling.scattering_photons);
+    let faces = match spec.specimen.boundaries {
+        crate::spec::BoundariesSpec::IndexMatched => None,
+        crate::spec::BoundariesSpec::Fresnel => crate::physics::boundary::Faces::between(
+            o.medium.refractive_index,
+            o.objective.immersion_index,
+        ),
+    };
     Ok(Scene {
         name: spec.name.clone(),
         seed: spec.seed,
@@ -283,6 +290,7 @@ pub fn assemble(
         psf,
         psf_depth,
         scattering_photons,
+        faces,
         warnings: report.warnings,
     })
 }

@@ -99,6 +99,10 @@ pub struct Scene {
     /// With multiple scattering (a scattering medium and `multiple_scattering` on): the
     /// sheet photons traced per exposure, channel and side (docs/physics.md §19).
     pub scattering_photons: Option<u64>,
+    /// With `specimen.boundaries: "fresnel"` and an immersion index other than the block's:
+    /// the faces that reflect and refract (docs/physics.md §22); `None` where light crosses
+    /// them unchanged.
+    pub faces: Option<crate::physics::boundary::Faces>,
     /// What the build found worth telling (objects cropped by the block, zero radii read as
     /// half a voxel), each naming its JSON path: `lsfm check` and `render` print them,
     /// summary.json and the service's job status hold them.

@@ -163,6 +163,7 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     check_acquisition(&mut c, &spec.acquisition, &dye_names, &used_dyes);
     check_sampling(&mut c, &spec.sampling);
     check_scattering(&mut c, spec);
+    check_boundaries(&mut c, spec);
     check_work(&mut c, spec, n_sections, limits);
     c.issues
 }
@@ -653,6 +654,26 @@ fn check_coverslip(c: &mut Checker, path: &str, g: &CoverslipSpec) {
 /// `objective.design` and `objective.coverslip` (docs/physics.md §21): their ranges, a
 /// diffraction PSF to aberrate, and an aperture every medium the marginal ray crosses can
 /// carry (NA below each index, else the ray is totally reflected).
+/// `specimen.boundaries: "fresnel"` refracts the geometric camera's rays at the faces; the
+/// diffraction PSF's tables model the interface only through `objective.design`'s
+/// aberration, so the two are not combined.
+fn check_boundaries(c: &mut Checker, spec: &JobSpec) {
+    if spec.specimen.boundaries == BoundariesSpec::Fresnel && spec.objective.psf != PsfSpec::Geometric
+    {
+        c.fail(
+            "specimen.boundaries",
+            format!(
+                "\"fresnel\" refracts the geometric camera's rays and needs objective.psf \"geometric\", got \"{}\":                  with a diffraction PSF the interface is modelled by objective.design (docs/physics.md §21)",
+                match spec.objective.psf {
+                    PsfSpec::Geometric => "geometric",
+                    PsfSpec::Scalar => "scalar",
+                    PsfSpec::Vectorial => "vectorial",
+                }
+            ),
+        );
+    }
+}
+
 fn check_design(c: &mut Checker, ob: &ObjectiveSpec, n_specimen: f64) {
     let Some(d) = &ob.design else {
         if let Some(g) = &ob.coverslip {

@@ -140,7 +140,24 @@ pub struct SpecimenSpec {
     pub origin_um: Option<[f64; 3]>,
     #[serde(default)]
     pub medium: MediumSpec,
+    /// What the block's faces do to the light that meets them (docs/physics.md §22):
+    /// nothing (`"index_matched"`, the default), or Fresnel reflection and Snell refraction
+    /// against `objective.immersion_index` (`"fresnel"`).
+    #[serde(default)]
+    pub boundaries: BoundariesSpec,
     pub objects: Vec<ObjectSpec>,
+}
+
+/// The block's faces against the immersion medium around it.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundariesSpec {
+    /// Light crosses the faces unchanged, as if the immersion had the block's index.
+    #[default]
+    IndexMatched,
+    /// Fresnel reflection and Snell refraction at every face, the immersion's index
+    /// outside (`objective.immersion_index`).
+    Fresnel,
 }
 
 /// The background medium (docs/physics.md §4, docs/jobspec.md §5).

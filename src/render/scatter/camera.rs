@@ -4,7 +4,8 @@
 //! that ray to, or, with a diffraction PSF, the pixel of the point's image offset by a
 //! draw from the PSF (eq. (90b)).
 
-use super::walk::{transmittance, LegOptics};
+use super::walk::{exit, transmittance, LegOptics};
+use crate::physics::boundary::Faces;
 use crate::physics::objective::{FilmGeometry, Objective};
 use crate::physics::psf::PsfTable;
 use crate::physics::transport::phase::{hg_pdf_cos, scatter_hg};
@@ -31,6 +32,10 @@ pub struct Camera<'a> {
     /// direction and bin rather than drawn from the photon's stream, so the photon's walk
     /// and weights are those of the geometric model, draw for draw.
     psf_key: u64,
+    /// With refracting faces (docs/physics.md §22): the faces and cos θ_max of the
+    /// objective's cone outside the block; `cos_max` is then that of the cone of
+    /// directions inside that can refract into it (eq. (122)).
+    faces: Option<(Faces, f64)>,
 }
 
 /// One estimate: the pixel (row-major index) and the photons that reach it.
@@ -55,7 +60,34 @@ impl<'a> Camera<'a> {
             z_f,
             psf: psf.map(|t| (t, crate::physics::psf::wavenumbers(o.immersion_index))),
             psf_key,
+            faces: None,
         }
+    }
+
+    /// The camera seeing through refracting faces where `faces` is given (docs/physics.md
+    /// §22): directions are then drawn inside the block, in the cone whose light can leave
+    /// through the face toward the objective or through a side and refract into the
+    /// objective's cone (eq. (122)), and each is refracted out through the face it meets.
+    pub fn with_faces(mut self, faces: Option<Faces>) -> Self {
+        let Some(f) = faces else {
+            return self;
+        };
+        let cos_out = self.cos_max;
+        let sin_out2 = 1.0 - cos_out * cos_out;
+        let r = f.n_outside / f.n_block;
+        // through the face toward the objective: sin θ_in = (n_out/n_block) sin θ_out
+        let sin_in2 = r * r * sin_out2;
+        let through_top = if sin_in2 < 1.0 {
+            (1.0 - sin_in2).sqrt()
+        } else {
+            0.0
+        };
+        // through a side: the direction's component along z scales by n_block/n_out
+        let through_side = (r * cos_out).min(1.0);
+        self.cos_max = through_top.min(through_side);
+        self.solid_angle = 2.0 * std::f64::consts::PI * (1.0 - self.cos_max);
+        self.faces = Some((f, cos_out));
+        self
     }
 
     /// Pixels on the sensor.
@@ -79,13 +111,32 @@ impl<'a> Camera<'a> {
         stream: &mut SampleStream,
     ) -> Option<Hit> {
         let w = self.direction(stream);
-        let pixel = self.image_pixel(pos, w, bin)?;
+        let (pixel, leave) = self.leaving(grid, pos, w, bin)?;
         let value = weight * density(w) * self.solid_angle;
         if value.is_nan() || value <= 0.0 {
             return None;
         }
-        let photons = value * transmittance(grid, op, pos, w);
+        let photons = value * transmittance(grid, op, pos, w) * leave;
         (photons > 0.0).then_some(Hit { pixel, photons })
+    }
+
+    /// The pixel that light from `pos` along `w` reaches and the fraction its face lets
+    /// out toward the objective: without refracting faces, [`Self::image_pixel`] and 1;
+    /// with them, the ray refracted out through the face it meets (eqs. (59)–(60)), its
+    /// pixel that of the refracted ray's focal-plane point, and 1 − R.
+    #[inline]
+    fn leaving(&self, grid: &Grid, pos: DVec3, w: DVec3, bin: usize) -> Option<(u32, f64)> {
+        let Some((faces, cos_out)) = self.faces else {
+            return Some((self.image_pixel(pos, w, bin)?, 1.0));
+        };
+        let (s, face) = exit(pos, w, grid.origin_um, grid.max_um());
+        let (out, t) = faces.leave(w, face)?;
+        if out.z * self.side < cos_out {
+            return None;
+        }
+        let e = pos + w * s;
+        let q = e + out * ((self.z_f - e.z) / out.z);
+        Some((self.pixel_at(q.x, q.y)?, t))
     }
 
     /// The light a scattering at `pos` sends into the cone: `weight` photons arriving along
@@ -114,12 +165,12 @@ impl<'a> Camera<'a> {
         let uniform = self.direction(stream);
         let by_phase = scatter_hg(dir_in, op.g, stream);
         [uniform, by_phase].map(|w| {
-            let pixel = self.image_pixel(pos, w, bin)?;
+            let (pixel, leave) = self.leaving(grid, pos, w, bin)?;
             let value = weight * mis(w);
             if value.is_nan() || value <= 0.0 {
                 return None;
             }
-            let photons = value * transmittance(grid, op, pos, w);
+            let photons = value * transmittance(grid, op, pos, w) * leave;
             (photons > 0.0).then_some(Hit { pixel, photons })
         })
     }
@@ -161,10 +212,11 @@ impl<'a> Camera<'a> {
         self.pixel_of(pos, w)
     }
 
-    /// The pixel (row-major index) the objective maps the ray from `pos` along `w` to,
-    /// where `w` lies in its cone and the ray's focal-plane point on the sensor (eq. (22)).
+    /// The pixel (row-major index) the objective maps the ray from `pos` along `w` to
+    /// (a ray outside the block, where faces refract), where `w` lies in its cone and the ray's focal-plane point on the sensor (eq. (22)).
     pub fn pixel_of(&self, pos: DVec3, w: DVec3) -> Option<u32> {
-        if w.z.is_nan() || w.z * self.side < self.cos_max {
+        let cos_max = self.faces.map_or(self.cos_max, |f| f.1);
+        if w.z.is_nan() || w.z * self.side < cos_max {
             return None;
         }
         let q = pos + w * ((self.z_f - pos.z) / w.z);

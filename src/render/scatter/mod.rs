@@ -225,7 +225,8 @@ pub fn scatter(
             scene.focal_z(k),
             scene.psf.as_deref(),
             hash_key(&[scene.seed, k as u64, c as u64, PSF_TAG]),
-        ),
+        )
+        .with_faces(scene.faces),
     };
     let _span = tracing::debug_span!("scatter", k, channel = %ch.name, photons).entered();
     let fq: Vec<f64> = (0..N_BINS)
@@ -279,8 +280,9 @@ impl Pass<'_> {
     /// Photons i0..i1, in order: their camera estimates and budget.
     fn chunk(&self, i0: u64, i1: u64) -> (Vec<Splat>, Budget) {
         let g = &self.scene.grid;
-        let mut sheet_walker = Walker::new(g, self.phi);
-        let mut light_walker = Walker::new(g, &[]);
+        let faces = self.scene.faces;
+        let mut sheet_walker = Walker::new(g, self.phi).with_faces(faces);
+        let mut light_walker = Walker::new(g, &[]).with_faces(faces);
         let (mut emissions, mut vertices) = (Vec::new(), Vec::new());
         let mut light_vertices = Vec::new();
         let mut splats = Vec::new();
@@ -474,6 +476,28 @@ mod tests {
                                   "anisotropy": 0.8 }),
             "uniform",
         );
+        next_event_estimates_match_escapes(&scene, None);
+    }
+
+    #[test]
+    fn through_refracting_faces_next_event_estimates_equal_the_escapes_they_predict() {
+        // the same through faces between a block of n 1.45 and air (a dry objective): the
+        // estimates refract out through the face each direction meets, transmitted 1 − R
+        // (eqs. (122)–(123)), and the walk reflects at the faces; escapes whose last leg
+        // began at a reflection are the mirror paths estimation leaves out (§22)
+        let scene = block(
+            json!({ "scattering_per_um": 0.04, "absorption_per_um": 0.002,
+                    "anisotropy": 0.8, "refractive_index": 1.45 }),
+            "uniform",
+        );
+        let faces = crate::physics::boundary::Faces::between(1.45, 1.0);
+        next_event_estimates_match_escapes(&scene, faces);
+    }
+
+    fn next_event_estimates_match_escapes(
+        scene: &Scene,
+        faces: Option<crate::physics::boundary::Faces>,
+    ) {
         let g = &scene.grid;
         // the box's dye absorbs the light too (μ 0.015 /µm at its 50 µM), in the walk and
         // in the estimates' transmittance alike
@@ -483,8 +507,12 @@ mod tests {
             g: 0.8,
             sigma_per_um: &[3e-4],
         };
-        let cam = Camera::new(&scene.objective, 3.0, None, 0);
-        let mut walker = Walker::new(g, &[]);
+        let mut objective = scene.objective.clone();
+        if let Some(f) = faces {
+            objective.immersion_index = f.n_outside;
+        }
+        let cam = Camera::new(&objective, 3.0, None, 0).with_faces(faces);
+        let mut walker = Walker::new(g, &[]).with_faces(faces);
         let (mut em, mut vertices) = (Vec::new(), Vec::new());
         let [mut nee_direct, mut nee_scattered, mut direct, mut scattered] = [Total::default(); 4];
         let n = 200_000;
@@ -517,8 +545,18 @@ mod tests {
                 }
             }
             nee_scattered.add(sum);
+            // where it left, outside: refracted through its face
+            let outside = |(p, d): (DVec3, DVec3)| match faces {
+                None => Some((p, d)),
+                Some(f) => {
+                    let face = walk::exit(p - d * 1e-9, d, g.origin_um, g.max_um()).1;
+                    f.leave(d, face).map(|(out, _)| (p, out))
+                }
+            };
             let landed = fate
                 .exit
+                .filter(|_| !fate.left_after_reflection)
+                .and_then(outside)
                 .filter(|(p, d)| cam.pixel_of(*p, *d).is_some())
                 .map_or(0.0, |_| fate.escaped.iter().sum::<f64>());
             if vertices.is_empty() {

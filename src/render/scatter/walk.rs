@@ -3,6 +3,7 @@
 //! medium carried as the photon's weight along each leg, exact voxel by voxel, a
 //! Henyey–Greenstein turn at each scattering, until the photon leaves the block.
 
+use crate::physics::boundary::Faces;
 use crate::physics::transport::phase::scatter_hg;
 use crate::physics::transport::walk::optical_depth;
 use crate::render::walk::VoxelWalk;
@@ -39,8 +40,12 @@ pub struct Fate {
     pub dyes_scattered: f64,
     pub medium: f64,
     pub escaped: [f64; 6],
-    /// Where the photon left the block and in which direction (`None` if it did not).
+    /// Where the photon left the block and in which direction (inside it; `None` if it
+    /// did not).
     pub exit: Option<(DVec3, DVec3)>,
+    /// Whether its last leg began at a face's reflection (eq. (123)) rather than at its
+    /// start or a scattering: light next-event estimation does not predict.
+    pub left_after_reflection: bool,
 }
 
 /// A point on a leg where the dyes emit: chosen among the leg's dye voxels in proportion
@@ -128,6 +133,9 @@ pub struct Walker<'a> {
     /// Quantum yield per dye; empty for a walk whose absorption emits nothing (the
     /// fluorescence's own walk: its absorption by the dyes is the inner-filter loss).
     pub phi: &'a [f64],
+    /// With refracting faces (docs/physics.md §22): the walk meets them by Fresnel
+    /// reflection or leaves through them.
+    faces: Option<Faces>,
     pieces: Vec<Piece>,
 }
 
@@ -136,8 +144,16 @@ impl<'a> Walker<'a> {
         Self {
             grid,
             phi,
+            faces: None,
             pieces: Vec::new(),
         }
+    }
+
+    /// The walk with the block's faces reflecting by Fresnel's reflectance where `faces`
+    /// is given (eq. (123)).
+    pub fn with_faces(mut self, faces: Option<Faces>) -> Self {
+        self.faces = faces;
+        self
     }
 
     /// Walks a photon of weight `w` from `pos` along `dir` until it leaves the block:
@@ -163,6 +179,7 @@ impl<'a> Walker<'a> {
         let (lo, hi) = (g.origin_um, g.max_um());
         let mut fate = Fate::default();
         let w_min = w * ROULETTE_BELOW;
+        let mut reflected = false;
         for leg in 0..MAX_LEGS {
             let (s_exit, face) = exit(pos, dir, lo, hi);
             let s_col = if op.mu_s > 0.0 {
@@ -237,8 +254,21 @@ impl<'a> Walker<'a> {
             }
             w = wl * ratio(s_end);
             if s_col >= s_exit {
+                let at = pos + dir * s_exit;
+                // a refracting face reflects the photon back in with probability R (eq.
+                // (123)): a mirror turn, not a scattering, and the walk goes on from it
+                if let Some(f) = &self.faces {
+                    let r = f.reflectance_inside(dir, face);
+                    if r > 0.0 && stream.uniform() < r {
+                        pos = at;
+                        dir[face / 2] = -dir[face / 2];
+                        reflected = true;
+                        continue;
+                    }
+                }
                 fate.escaped[face] += w;
-                fate.exit = Some((pos + dir * s_exit, dir));
+                fate.exit = Some((at, dir));
+                fate.left_after_reflection = reflected;
                 return fate;
             }
             pos += dir * s_col;
@@ -248,6 +278,7 @@ impl<'a> Walker<'a> {
                 weight: w,
             });
             dir = scatter_hg(dir, op.g, stream);
+            reflected = false;
             if w < w_min {
                 if stream.uniform() < ROULETTE_SURVIVAL {
                     w /= ROULETTE_SURVIVAL;
