@@ -741,6 +741,10 @@ components:
             scattering_per_um: 0.0
             anisotropy: 0.9
             multiple_scattering: true
+        boundaries:
+          $ref: "#/components/schemas/BoundariesSpec"
+          description: "What the block's faces do to the light that meets them (docs/physics.md §22): nothing (`\"index_matched\"`, the default), or Fresnel reflection and Snell refraction against `objective.immersion_index` (`\"fresnel\"`)."
+          default: "index_matched"
         objects:
           type: "array"
           items:
@@ -831,6 +835,15 @@ components:
           minimum: 350.0
       required: ["a_per_um", "b"]
       description: "μ_s′(λ) = a (λ / λ_ref)^−b, the power law tissue optics fits to the reduced scattering coefficient; μ_s = μ_s′ / (1 − g) with the medium's g (docs/physics.md §4, eq. (9a))."
+    BoundariesSpec:
+      oneOf:
+        - type: "string"
+          const: "index_matched"
+          description: "Light crosses the faces unchanged, as if the immersion had the block's index."
+        - type: "string"
+          const: "fresnel"
+          description: "Fresnel reflection and Snell refraction at every face, the immersion's index outside (`objective.immersion_index`)."
+      description: "The block's faces against the immersion medium around it."
     ObjectSpec:
       oneOf:
         - type: "object"

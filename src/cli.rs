@@ -167,7 +167,9 @@ pub enum Command {
         json: bool,
     },
     /// Print the service's OpenAPI document (api/openapi.yaml) with the job spec's schemas
-    /// generated from the code: `lsfm openapi > api/openapi.yaml` regenerates the file.
+    /// generated from the code: `lsfm openapi > api/openapi.yaml` regenerates the file (run
+    /// the built binary: through `cargo run` the shell empties the file before the build
+    /// that embeds it).
     Openapi,
     /// Run the HTTP render service (queue, workers, durable job store under --data).
     Serve(ServeArgs),

@@ -207,7 +207,13 @@ fn slab_rows() -> Vec<[f64; 6]> {
 
 /// The renderer's scattering pass on a block 10 µm thick along the sheet, 80 times wider
 /// across it, of index `n` in air with the faces `boundaries`: its budget.
-fn slab_budget(albedo: f64, b: f64, g: f64, n: f64, boundaries: &str) -> lsfm::render::scatter::Budget {
+fn slab_budget(
+    albedo: f64,
+    b: f64,
+    g: f64,
+    n: f64,
+    boundaries: &str,
+) -> lsfm::render::scatter::Budget {
     let mu_t = b / 10.0;
     let mut job = minimal_job();
     set(
@@ -262,9 +268,14 @@ fn through_fresnel_faces_the_renderers_walk_reflects_and_transmits_as_the_slab_t
             let budget = slab_budget(albedo, b, g, n_slab, boundaries);
             let n = budget.photons;
             let inj = budget.injected.sum;
-            let t0 = if boundaries == "fresnel" { 1.0 - r0 } else { 1.0 };
-            let frac =
-                |t: &lsfm::render::scatter::Total| (t.sum / inj * t0, t.standard_error(n) / inj * t0);
+            let t0 = if boundaries == "fresnel" {
+                1.0 - r0
+            } else {
+                1.0
+            };
+            let frac = |t: &lsfm::render::scatter::Total| {
+                (t.sum / inj * t0, t.standard_error(n) / inj * t0)
+            };
             let (r_out, r_se) = frac(&budget.escaped[0]);
             let (t, t_se) = frac(&budget.escaped[1]);
             let r = r_out + (1.0 - t0);
@@ -279,7 +290,10 @@ fn through_fresnel_faces_the_renderers_walk_reflects_and_transmits_as_the_slab_t
                 misses = misses.max((dr / tol_r).max(dt / tol_t));
             }
         }
-        assert!(misses > 2.0, "{row}: index-matched faces are within {misses} tolerances");
+        assert!(
+            misses > 2.0,
+            "{row}: index-matched faces are within {misses} tolerances"
+        );
     }
 }
 

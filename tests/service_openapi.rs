@@ -87,7 +87,7 @@ fn the_committed_document_is_what_the_code_generates() {
             + 1;
         panic!(
             "api/openapi.yaml is not what the spec types generate (first difference at line \
-             {line}); regenerate it with `cargo run -- openapi > api/openapi.yaml`"
+             {line}); regenerate it with `cargo build && target/debug/lsfm openapi > api/openapi.yaml`"
         );
     }
     // the generated block holds the job spec, referred to by the request body

@@ -9,6 +9,7 @@ mod service_common;
 
 mod bench_cluster;
 mod bessel;
+mod boundaries;
 mod camera;
 mod diffraction;
 mod index_mismatch;

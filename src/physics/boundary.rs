@@ -48,10 +48,7 @@ impl Faces {
     /// The faces between `n_block` and `n_outside`; `None` where the indices are equal,
     /// since the faces then do nothing (every formula below is the identity).
     pub fn between(n_block: f64, n_outside: f64) -> Option<Self> {
-        (n_block != n_outside).then_some(Self {
-            n_block,
-            n_outside,
-        })
+        (n_block != n_outside).then_some(Self { n_block, n_outside })
     }
 
     /// The fraction of the sheet that enters the block through its entry face at normal
@@ -136,10 +133,11 @@ mod tests {
         for i in 0..m {
             let th = (i as f64 + 0.5) / m as f64 * th_max;
             let w = DVec3::new(th.sin(), 0.0, th.cos());
-            let (inside, _) = f.camera_ray_inside(w, 5).unwrap_or_else(|| panic!("enters"));
+            let (inside, _) = f
+                .camera_ray_inside(w, 5)
+                .unwrap_or_else(|| panic!("enters"));
             let r = no / nb;
-            sum += r * r * th.cos() / inside.z * 2.0 * std::f64::consts::PI * th.sin()
-                * th_max
+            sum += r * r * th.cos() / inside.z * 2.0 * std::f64::consts::PI * th.sin() * th_max
                 / m as f64;
         }
         let cos_in_max = (1.0 - (0.5 / nb) * (0.5 / nb)).sqrt();
@@ -153,7 +151,10 @@ mod tests {
         let f = Faces::between(1.45, 1.33).unwrap_or_else(|| panic!("differ"));
         let r = ((1.45f64 - 1.33) / (1.45 + 1.33)).powi(2);
         assert!((f.entry_transmission() - (1.0 - r)).abs() < 1e-15);
-        assert_eq!(leaving_face([0.0; 3], [0.0, 0.0, 1.0], [-1.0; 3], [1.0; 3]), (1.0, 5));
+        assert_eq!(
+            leaving_face([0.0; 3], [0.0, 0.0, 1.0], [-1.0; 3], [1.0; 3]),
+            (1.0, 5)
+        );
         // from outside, beyond the far face: negative, and still the face it runs toward
         let (s, face) = leaving_face([0.0, 0.0, 3.0], [0.0, 0.0, 1.0], [-1.0; 3], [1.0; 3]);
         assert_eq!((s, face), (-2.0, 5));

@@ -33,10 +33,10 @@ use crate::physics::sheet::{Propagation, Sheet};
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::AliasTable;
-use glam::DVec3;
 #[cfg(test)]
 use crate::rng::SampleStream;
 use crate::scene::{Channel, Scene};
+use glam::DVec3;
 
 /// Optical depth of the majorant below which the dyes' transmittance past the sheet is
 /// estimated by ratio tracking (expected look-ups = this depth) instead of walked exactly.

@@ -3,7 +3,7 @@
 //! document is written by hand except for one block under `components: schemas:`, between
 //! [`BEGIN`] and [`END`], which is generated; a test (tests/service_openapi.rs) fails when
 //! the committed file differs from what this module makes of it, and names the command
-//! that regenerates it: `cargo run -- openapi > api/openapi.yaml`.
+//! that regenerates it: `cargo build && target/debug/lsfm openapi > api/openapi.yaml`.
 
 use serde_json::{Map, Value};
 use std::fmt::Write;

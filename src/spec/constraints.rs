@@ -658,7 +658,8 @@ fn check_coverslip(c: &mut Checker, path: &str, g: &CoverslipSpec) {
 /// diffraction PSF's tables model the interface only through `objective.design`'s
 /// aberration, so the two are not combined.
 fn check_boundaries(c: &mut Checker, spec: &JobSpec) {
-    if spec.specimen.boundaries == BoundariesSpec::Fresnel && spec.objective.psf != PsfSpec::Geometric
+    if spec.specimen.boundaries == BoundariesSpec::Fresnel
+        && spec.objective.psf != PsfSpec::Geometric
     {
         c.fail(
             "specimen.boundaries",

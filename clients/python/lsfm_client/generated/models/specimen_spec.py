@@ -1,7 +1,14 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, Self, TypeVar, cast
+from typing import (
+    TYPE_CHECKING,
+    Any,
+    Literal,
+    Self,
+    TypeVar,
+    cast,
+)
 
 from attrs import define as _attrs_define
 
@@ -35,6 +42,8 @@ class SpecimenSpec:
         origin_um (list[float] | None | Unset): Corner of the block with the smallest coordinates; default: the block
             centred on 0.
         medium (MediumSpec | Unset): The background medium (docs/physics.md §4, docs/jobspec.md §5).
+        boundaries (Literal['fresnel'] | Literal['index_matched'] | Unset): The block's faces against the immersion
+            medium around it.
     """
 
     voxel_size_um: float
@@ -52,6 +61,7 @@ class SpecimenSpec:
     ]
     origin_um: list[float] | None | Unset = UNSET
     medium: MediumSpec | Unset = UNSET
+    boundaries: Literal["fresnel", "index_matched"] | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.object_spec_type_0 import ObjectSpecType0
@@ -99,6 +109,12 @@ class SpecimenSpec:
         if not isinstance(self.medium, Unset):
             medium = self.medium.to_dict()
 
+        boundaries: Literal["fresnel", "index_matched"] | Unset
+        if isinstance(self.boundaries, Unset):
+            boundaries = UNSET
+        else:
+            boundaries = self.boundaries
+
         field_dict: dict[str, Any] = {}
 
         field_dict.update(
@@ -112,6 +128,8 @@ class SpecimenSpec:
             field_dict["origin_um"] = origin_um
         if medium is not UNSET:
             field_dict["medium"] = medium
+        if boundaries is not UNSET:
+            field_dict["boundaries"] = boundaries
 
         return field_dict
 
@@ -264,12 +282,35 @@ class SpecimenSpec:
         else:
             medium = MediumSpec.from_dict(_medium)
 
+        def _parse_boundaries(
+            data: object,
+        ) -> Literal["fresnel", "index_matched"] | Unset:
+            if isinstance(data, Unset):
+                return data
+            componentsschemas_boundaries_spec_type_0 = cast(
+                Literal["index_matched"], data
+            )
+            if componentsschemas_boundaries_spec_type_0 != "index_matched":
+                raise ValueError(
+                    f"/components/schemas/BoundariesSpec_type_0 must match const 'index_matched', got '{componentsschemas_boundaries_spec_type_0}'"
+                )
+            return componentsschemas_boundaries_spec_type_0
+            componentsschemas_boundaries_spec_type_1 = cast(Literal["fresnel"], data)
+            if componentsschemas_boundaries_spec_type_1 != "fresnel":
+                raise ValueError(
+                    f"/components/schemas/BoundariesSpec_type_1 must match const 'fresnel', got '{componentsschemas_boundaries_spec_type_1}'"
+                )
+            return componentsschemas_boundaries_spec_type_1
+
+        boundaries = _parse_boundaries(d.pop("boundaries", UNSET))
+
         specimen_spec = cls(
             voxel_size_um=voxel_size_um,
             size_um=size_um,
             objects=objects,
             origin_um=origin_um,
             medium=medium,
+            boundaries=boundaries,
         )
 
         return specimen_spec
