@@ -77,6 +77,9 @@ pub struct CameraRay<S> {
     rng: S,
 }
 
+/// A camera ray inside the block: origin, direction, 1/direction and radiance factor.
+type RayInside = ([f64; 3], [f64; 3], [f64; 3], f64);
+
 /// Everything fixed for one section and channel, precomputed per wavelength bin.
 pub struct ChannelPass<'a> {
     pub scene: &'a Scene,
@@ -321,7 +324,7 @@ impl<'a> ChannelPass<'a> {
         q: [f64; 3],
         w: [f64; 3],
         inv: [f64; 3],
-    ) -> Option<([f64; 3], [f64; 3], [f64; 3], f64)> {
+    ) -> Option<RayInside> {
         let all = (f64::NEG_INFINITY, f64::INFINITY);
         self.clip_block(q, inv, all)?;
         let (s, face) = leaving_face(q, w, self.lo, self.hi);

@@ -507,7 +507,7 @@ mod tests {
             g: 0.8,
             sigma_per_um: &[3e-4],
         };
-        let mut objective = scene.objective.clone();
+        let mut objective = scene.objective;
         if let Some(f) = faces {
             objective.immersion_index = f.n_outside;
         }
