@@ -52,6 +52,12 @@ impl Estimate {
         let sections = spec.stack.positions();
         let fp = footprint(sp);
         let table = Grid::table_bytes(dims);
+        // a brick holds a medium index per voxel besides where objects carry media
+        let brick = if optics.media.is_empty() {
+            Grid::BRICK_BYTES
+        } else {
+            Grid::BRICK_BYTES_WITH_MEDIA
+        };
         let o = &optics.objective;
         Self {
             voxels: dims.iter().map(|&d| d as u64).product(),
@@ -62,10 +68,8 @@ impl Estimate {
                 * optics.channels.len() as u64
                 * optics.sheet.sides.sheets() as u64,
             grid_table_bytes: table,
-            grid_bytes_at_most: table
-                .saturating_add(fp.bricks_at_most.saturating_mul(2 * Grid::BRICK_BYTES)),
-            grid_bytes_at_least: table
-                .saturating_add(fp.bricks_at_least.saturating_mul(Grid::BRICK_BYTES)),
+            grid_bytes_at_most: table.saturating_add(fp.bricks_at_most.saturating_mul(2 * brick)),
+            grid_bytes_at_least: table.saturating_add(fp.bricks_at_least.saturating_mul(brick)),
             grid_from_spec_alone: fp.from_spec_alone,
             // with bleaching, each cell's survival (a slot and a factor, 16 bytes) beside it
             // both sides lit at once hold a field each

@@ -71,7 +71,11 @@ struct RowBuild<'a> {
     phi: &'a [f64],
     /// Each dye's saturation and bleaching under this channel (linear where both are 0).
     photo: &'a [DyePhotophysics],
-    mu_m: f64,
+    /// μ_a + μ_s at λ_ex of each medium index: [0] the background's, [m] the objects'
+    /// (docs/physics.md §22).
+    mu_media: &'a [f64],
+    /// Cell indices per medium: a cell's `dye` is medium × stride + dye ([`cell_index`]).
+    stride: usize,
     /// Whether to record each voxel's survival (bleaching on).
     deplete: bool,
     n_ph: f64,
@@ -136,7 +140,8 @@ impl RowFill for RowBuild<'_> {
             let x_lo = bx * BRICK;
             let x_hi = (x_lo + BRICK).min(nx);
             let Some(base) = bases[bx] else {
-                tau += self.mu_m * (x_hi - x_lo) as f64 * v;
+                // an absent brick holds no object's medium: the background's
+                tau += self.mu_media[0] * (x_hi - x_lo) as f64 * v;
                 continue;
             };
             for k in 0..(x_hi - x_lo) {
@@ -146,10 +151,30 @@ impl RowFill for RowBuild<'_> {
                 };
                 let (tag, c) = g.raw_in(base, jx, jy, jz);
                 let dye = (tag >> 24) as usize;
+                // the voxel's medium (0, the background's, on a grid without media)
+                let medium = g.medium_at(base + Grid::offset_in_brick(jx, jy, jz)) as usize;
+                let mu_m = self.mu_media[medium];
                 if dye == 0 {
-                    // the empty cell: the walk takes only the medium's μ there
-                    out.max_mu = out.max_mu.max(self.mu_m as f32 as f64);
-                    tau += self.mu_m * v;
+                    out.max_mu = out.max_mu.max(mu_m as f32 as f64);
+                    if medium != 0 {
+                        // an object's medium without dye: a cell of no emission whose μ
+                        // the camera's walk takes (docs/physics.md §22)
+                        let a = self
+                            .pivot
+                            .and_then(|p| p.att(jx, jy, jz))
+                            .unwrap_or_else(|| (-tau).exp());
+                        put(
+                            jx,
+                            SheetCell {
+                                att: a as f32,
+                                mu_ex: mu_m as f32,
+                                conc: 0.0,
+                                dye: cell_index(medium, 0, self.stride),
+                            },
+                        );
+                    }
+                    // else the empty cell: the walk takes only the background's μ there
+                    tau += mu_m * v;
                     continue;
                 }
                 let n = units::number_density(c as f64);
@@ -182,7 +207,7 @@ impl RowFill for RowBuild<'_> {
                             unattenuated * o.att as f64 * phi1(-(o.mu_ex as f64) * v)
                         });
                     for _ in 0..FIXED_POINT_STEPS {
-                        let m = sig * n * f + self.mu_m;
+                        let m = sig * n * f + mu_m;
                         let e_dv = lit * phi1(-m * v) + other;
                         let e = VoxelExposure::at(sig, e_dv / (v * v * v), photo);
                         f = e.effective();
@@ -194,7 +219,7 @@ impl RowFill for RowBuild<'_> {
                 } else {
                     (c, n)
                 };
-                let m = sig * n_eff + self.mu_m;
+                let m = sig * n_eff + mu_m;
                 out.max_mu = out.max_mu.max(m as f32 as f64);
                 put(
                     jx,
@@ -202,7 +227,7 @@ impl RowFill for RowBuild<'_> {
                         att: a as f32,
                         mu_ex: m as f32,
                         conc: c_eff,
-                        dye: dye as u32,
+                        dye: cell_index(medium, dye, self.stride),
                     },
                 );
                 if let Some(e) = exposure {
@@ -228,6 +253,14 @@ impl RowFill for RowBuild<'_> {
             }
         }
     }
+}
+
+/// A cell's `dye` field: medium index × stride + dye index (stride = the scene's dyes + 1),
+/// so a cell names its dye and its medium in one index (the dye alone on a grid without
+/// media; docs/physics.md §22).
+#[inline]
+pub fn cell_index(medium: usize, dye: usize, stride: usize) -> u32 {
+    (medium * stride + dye) as u32
 }
 
 impl Excitation {
@@ -284,7 +317,11 @@ impl Excitation {
         let photo: Vec<DyePhotophysics> = (0..scene.dyes.len())
             .map(|d| scene.photophysics(channel, d))
             .collect();
-        let mu_m = scene.medium.mu_ext_at(channel.lambda_ex_nm);
+        let mu_media: Vec<f64> = std::iter::once(&scene.medium)
+            .chain(&scene.media)
+            .map(|m| m.mu_ext_at(channel.lambda_ex_nm))
+            .collect();
+        let stride = scene.dyes.len() + 1;
         let mut build = RowBuild {
             g,
             sheet: &sheet,
@@ -292,7 +329,8 @@ impl Excitation {
             phi: &phi,
             photo: &photo,
             deplete: scene.bleaching,
-            mu_m,
+            mu_media: &mu_media,
+            stride,
             n_ph: channel.photons,
             z_s,
             iz,
@@ -328,6 +366,7 @@ impl Excitation {
         // it holds dye (the voxels whose transmittance the field keeps)
         let linear_mu = |ix: usize, jy: usize, jz: usize| -> (f64, bool) {
             let (tag, c) = g.raw(ix, jy, jz);
+            let mu_m = mu_media[g.medium(ix, jy, jz) as usize];
             match (tag >> 24) as usize {
                 0 => (mu_m, false),
                 d => (
@@ -349,7 +388,7 @@ impl Excitation {
                 sheet.propagation,
                 sheet.pivot_rad,
                 |ix, jy, jz| match settled.as_ref().and_then(|f| f.cell(ix, jy, jz)) {
-                    Some(c) if c.dye > 0 => (c.mu_ex as f64, true),
+                    Some(c) if c.dye as usize % stride > 0 => (c.mu_ex as f64, true),
                     _ => linear_mu(ix, jy, jz),
                 },
             );

@@ -30,7 +30,8 @@ pub struct SheetCell {
     pub mu_ex: f32,
     /// Dye concentration, µM (0 where the voxel holds no dye).
     pub conc: f32,
-    /// Scene dye index + 1; 0 for no dye.
+    /// Scene dye index + 1 (0 for no dye), plus the voxel's medium index times the scene's
+    /// dyes + 1 (`excitation::cell_index`; docs/physics.md §22).
     pub dye: u32,
 }
 
@@ -66,7 +67,8 @@ impl BrickCells {
     fn of(g: &Grid, grid_base: usize) -> Self {
         let mut b = Self::default();
         for o in 0..CELLS {
-            if g.raw_at(grid_base + o).0 >> 24 != 0 {
+            // a dye, or an object's medium (docs/physics.md §22)
+            if g.raw_at(grid_base + o).0 >> 24 != 0 || g.medium_at(grid_base + o) != 0 {
                 b.mask[o / 64] |= 1 << (o % 64);
             }
         }

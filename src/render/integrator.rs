@@ -34,6 +34,9 @@ use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::AliasTable;
 #[cfg(test)]
 use crate::rng::SampleStream;
+
+#[cfg(test)]
+mod media_tests;
 use crate::scene::{Channel, Scene};
 
 /// Optical depth of the majorant below which the dyes' transmittance past the sheet is
@@ -76,13 +79,23 @@ pub struct CameraRay<S> {
 pub struct ChannelPass<'a> {
     pub scene: &'a Scene,
     pub exc: &'a Excitation,
-    n_dyes: usize,
-    /// Per bin b and dye d, at [b (n_dyes + 1) + d + 1]: [σ_d(λ_ex) φ_d em_d(λ_b), σ_d(λ_b)]
+    /// Per bin b and dye d, at [b stride + m (n_dyes + 1) + d + 1] for each medium m: [σ_d(λ_ex) φ_d em_d(λ_b), σ_d(λ_b)]
     /// · 602.214, the emission per µM per unit irradiance (per nm) and the extinction per
     /// µM at the emission bin; index 0 of each bin is zero, for voxels without dye (one
     /// look-up and one bounds check per voxel for both).
     coef: Vec<[f64; 2]>,
+    /// Cell indices per bin: (n_dyes + 1) × (object media + 1), a cell's index being
+    /// medium × (n_dyes + 1) + dye (`excitation::cell_index`; just n_dyes + 1 without media).
+    stride: usize,
+    /// Per bin, at [b stride + k]: μ_a + μ_s of cell index k's medium at λ_b (every entry
+    /// the background's without media), the μ the camera's walk adds to the dye's.
+    mu_cell: Vec<f64>,
+    /// The background's μ_a + μ_s per bin.
     mu_m: Vec<f64>,
+    /// With object media (docs/physics.md §22): per bin, at [b (media + 1) + m], medium m's
+    /// μ_a + μ_s less the background's, which the exact walk past the sheet adds; empty
+    /// without them.
+    dmu: Vec<f64>,
     majorant: Vec<f64>,
     /// Per bin: whether every exponent of the walk through the sheet stays below
     /// [`SERIES_MAX`] (bounded from the largest μ of the field and of the dyes at the bin),
@@ -125,20 +138,43 @@ impl<'a> ChannelPass<'a> {
         let nd = scene.dyes.len();
         let f = channel.transmission.values();
         let q = scene.qe.values();
-        // per bin, index 0 is "no dye" (zero), index d + 1 dye d
-        let mut coef = vec![[0.0; 2]; N_BINS * (nd + 1)];
+        // per bin, index 0 is "no dye" (zero), index d + 1 dye d; repeated per object medium
+        let media: Vec<Vec<f64>> = std::iter::once(&scene.medium)
+            .chain(if scene.grid.has_media() {
+                &scene.media[..]
+            } else {
+                &[]
+            })
+            .map(|m| m.mu_ext().values().to_vec())
+            .collect();
+        let stride = (nd + 1) * media.len();
+        let mut coef = vec![[0.0; 2]; N_BINS * stride];
         let mut majorant = vec![0.0; N_BINS];
-        let mu_m = scene.medium.mu_ext().values().to_vec();
+        let mu_m = media[0].clone();
+        let mu_cell: Vec<f64> = (0..N_BINS * stride)
+            .map(|i| media[(i % stride) / (nd + 1)][i / stride])
+            .collect();
+        let dmu: Vec<f64> = if media.len() > 1 {
+            (0..N_BINS)
+                .flat_map(|b| media.iter().map(move |m| m[b]).collect::<Vec<_>>())
+                .enumerate()
+                .map(|(i, mu)| mu - mu_m[i / media.len()])
+                .collect()
+        } else {
+            Vec::new()
+        };
         let total: f64 = exc.emitted_total();
         let mut pdf = vec![0.0; N_BINS];
         for (d, dye) in scene.dyes.iter().enumerate() {
             let sig = dye.sigma_spectrum();
             let em = dye.emission.values();
             for b in 0..N_BINS {
-                coef[b * (nd + 1) + d + 1] = [
-                    exc.sigma_ex[d] * dye.phi * em[b] * MOLECULES_PER_UM3_PER_UM,
-                    sig.bin(b) * MOLECULES_PER_UM3_PER_UM,
-                ];
+                for m in 0..media.len() {
+                    coef[b * stride + m * (nd + 1) + d + 1] = [
+                        exc.sigma_ex[d] * dye.phi * em[b] * MOLECULES_PER_UM3_PER_UM,
+                        sig.bin(b) * MOLECULES_PER_UM3_PER_UM,
+                    ];
+                }
                 majorant[b] = f64::max(majorant[b], sig.bin(b) * scene.max_density[d]);
             }
             let w = if total > 0.0 {
@@ -170,7 +206,7 @@ impl<'a> ChannelPass<'a> {
         let limit = 0.9 * SERIES_MAX;
         let thin: Vec<bool> = (0..N_BINS)
             .map(|b| {
-                let mu_cam = majorant[b] + mu_m[b];
+                let mu_cam = majorant[b] + media.iter().map(|m| m[b]).fold(0.0, f64::max);
                 exc.max_mu_ex * v < limit
                     && (mu_cam + exc.max_mu_ex * sin_max) * v * 3f64.sqrt() < limit
             })
@@ -179,9 +215,11 @@ impl<'a> ChannelPass<'a> {
         Self {
             scene,
             exc,
-            n_dyes: nd,
             coef,
+            stride,
+            mu_cell,
             mu_m,
+            dmu,
             thin,
             majorant,
             w_pixel: (0..N_BINS).map(|b| f[b] * q[b] * inv(b)).collect(),
@@ -342,8 +380,9 @@ impl<'a> ChannelPass<'a> {
             return 0.0;
         }
 
-        let stride = self.n_dyes + 1;
+        let stride = self.stride;
         let coef = &self.coef[b * stride..(b + 1) * stride];
+        let mu = &self.mu_cell[b * stride..(b + 1) * stride];
         let mu_m = self.mu_m[b];
         let ray = SheetRay {
             o,
@@ -351,6 +390,7 @@ impl<'a> ChannelPass<'a> {
             inv,
             span: (s0, s1),
             coef,
+            mu,
             mu_m,
         };
         // the uniform slab's irradiance E₀ is constant in it, so its walks integrate 1 and
@@ -422,7 +462,7 @@ impl<'a> ChannelPass<'a> {
         visited: &mut u64,
     ) -> f64 {
         let g = &self.scene.grid;
-        let stride = self.n_dyes + 1;
+        let stride = self.stride;
         let coef = &self.coef[b * stride..(b + 1) * stride];
         let mu_m = self.mu_m[b];
         let len = s_exit - s1;
@@ -432,11 +472,14 @@ impl<'a> ChannelPass<'a> {
         if mu_m > 0.0 {
             sum *= (-mu_m * len).exp();
         }
+        // with object media, each voxel's medium less the background's: walked exactly
+        let n_media = self.dmu.len() / N_BINS;
+        let dmu = self.dmu.get(b * n_media..(b + 1) * n_media).unwrap_or(&[]);
         let maj = self.majorant[b];
-        if maj <= 0.0 {
+        if maj <= 0.0 && dmu.is_empty() {
             return sum;
         }
-        if maj * len <= RATIO_TRACKING_MAX_DEPTH {
+        if dmu.is_empty() && maj * len <= RATIO_TRACKING_MAX_DEPTH {
             // Ratio tracking: tentative collisions at rate `maj`, each weighting by the
             // null fraction 1 − μ/maj. The first distance −ln(1−u)/maj passes the exit
             // exactly when 1 − u < e^{−maj·len}, which needs no logarithm (the usual case).
@@ -470,6 +513,12 @@ impl<'a> ChannelPass<'a> {
                 let dye = (seg.tag >> 24) as usize;
                 if dye > 0 {
                     tau += coef[dye][1] * seg.concentration as f64 * (seg.s_leave - seg.s_enter);
+                }
+                if !dmu.is_empty() && seg.slot != usize::MAX {
+                    let m = g.medium_at(seg.slot) as usize;
+                    if m != 0 {
+                        tau += dmu.get(m).copied().unwrap_or(0.0) * (seg.s_leave - seg.s_enter);
+                    }
                 }
             }
             sum *= (-tau).exp();
@@ -531,7 +580,7 @@ impl ChannelPass<'_> {
         };
         let att = cell.att as f64 * (-(cell.mu_ex as f64) * d0.clamp(0.0, v)).exp();
         let irradiance = exc.photons * exc.sheet.irradiance_per_photon(r[0], r[1], z, exc.z_s);
-        let em = self.coef[b * (self.n_dyes + 1) + cell.dye as usize][0] * cell.conc as f64;
+        let em = self.coef[b * self.stride + cell.dye as usize][0] * cell.conc as f64;
         let j = em * att * irradiance;
         if j == 0.0 {
             return 0.0;
@@ -615,7 +664,7 @@ impl ChannelPass<'_> {
             v,
             kappa,
             coef: ray.coef,
-            mu_m: ray.mu_m,
+            mu: ray.mu,
         }
     }
 }
@@ -632,7 +681,7 @@ pub(super) struct SheetPieces<'t> {
     v: f64,
     kappa: f64,
     coef: &'t [[f64; 2]],
-    mu_m: f64,
+    mu: &'t [f64],
 }
 
 impl SheetPieces<'_> {
@@ -659,7 +708,7 @@ impl SheetPieces<'_> {
         let c = cell.conc as f64;
         let mu_ex = cell.mu_ex as f64;
         let [em, sig] = self.coef[dye];
-        let mu_cam = sig * c + self.mu_m;
+        let mu_cam = sig * c + self.mu[dye];
         let k = em * c;
         if CHEAP || k != 0.0 {
             let d0 = self.d0_at_0 + s_a * self.d0_per_s - face;

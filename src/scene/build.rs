@@ -165,6 +165,8 @@ fn filled<T>(v: Option<T>, path: &str) -> Result<T, BuildError> {
 pub struct Optics {
     pub dyes: Vec<Dye>,
     pub medium: Medium,
+    /// The objects' own media, by medium index − 1 (docs/physics.md §22).
+    pub media: Vec<Medium>,
     pub sheet: SheetGeometry,
     pub objective: Objective,
     pub qe: Spectrum,
@@ -248,6 +250,7 @@ pub fn assemble(
         seed: spec.seed,
         grid,
         medium: o.medium,
+        media: o.media,
         dyes: o.dyes,
         max_density,
         sheet: o.sheet,
@@ -380,6 +383,36 @@ fn given_map(
     )))
 }
 
+/// The objects' own media in medium-index order ([`specimen::object_medium_index`]), each
+/// coefficient on the wavelength grid as the background's (docs/physics.md §22).
+fn object_media(spec: &JobSpec) -> Result<Vec<Medium>, BuildError> {
+    let mut next = 0u8;
+    let mut media = Vec::new();
+    for (i, o) in spec.specimen.objects.iter().enumerate() {
+        if specimen::object_medium_index(o, &spec.specimen.medium, &mut next) == 0 {
+            continue;
+        }
+        let Some(m) = o.medium() else { continue };
+        let p = format!("specimen.objects[{i}].medium");
+        let g = filled(m.anisotropy, &format!("{p}.anisotropy"))?;
+        let a = filled(
+            m.absorption_per_um.as_ref(),
+            &format!("{p}.absorption_per_um"),
+        )?;
+        let sc = filled(
+            m.scattering_per_um.as_ref(),
+            &format!("{p}.scattering_per_um"),
+        )?;
+        media.push(Medium {
+            refractive_index: filled(m.refractive_index, &format!("{p}.refractive_index"))?,
+            mu_a: spectral(a, &format!("{p}.absorption_per_um"), g)?,
+            mu_s: spectral(sc, &format!("{p}.scattering_per_um"), g)?,
+            anisotropy: g,
+        });
+    }
+    Ok(media)
+}
+
 /// The [`Optics`] of a validated job spec with its defaults filled in.
 pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
     let dyes = scene_dyes(spec, data)?;
@@ -398,6 +431,7 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
         )?,
         anisotropy: m.anisotropy,
     };
+    let media = object_media(spec)?;
 
     // the sheet as the job describes it; each channel resolves its own (below). The
     // defaults are JobSpec::fill_defaults's: the build reads them, it does not repeat them
@@ -528,6 +562,7 @@ pub fn optics(spec: &JobSpec, data: &DataDir) -> Result<Optics, BuildError> {
     Ok(Optics {
         dyes,
         medium,
+        media,
         sheet,
         objective,
         qe: curve(&spec.camera.qe, "camera.qe", data)?,

@@ -54,6 +54,16 @@ impl Channel {
     }
 }
 
+impl Scene {
+    /// The medium of medium index `m` (0 = the background).
+    pub fn medium_of(&self, m: u8) -> &Medium {
+        match m {
+            0 => &self.medium,
+            m => self.media.get(m as usize - 1).unwrap_or(&self.medium),
+        }
+    }
+}
+
 /// Everything the renderer needs, with no trace of JSON.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -61,6 +71,9 @@ pub struct Scene {
     pub seed: u64,
     pub grid: Grid,
     pub medium: Medium,
+    /// The objects' own media: a voxel of medium index m ≥ 1 ([`Grid::medium`]) is in
+    /// `media[m − 1]`, index 0 in `medium` (docs/physics.md §22).
+    pub media: Vec<Medium>,
     /// The dyes of the specimen; voxel dye index i refers to `dyes[i - 1]`.
     pub dyes: Vec<Dye>,
     /// Largest number density of each dye in the grid, molecules/µm³ (majorants).

@@ -53,6 +53,10 @@ pub const SCENES: &[(&str, &str)] = &[
         include_str!("../../scenes/pivot-shadows.json"),
     ),
     (
+        "cleared-window.json",
+        include_str!("../../scenes/cleared-window.json"),
+    ),
+    (
         "brightness-cube.json",
         include_str!("../../scenes/brightness-cube.json"),
     ),

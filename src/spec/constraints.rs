@@ -163,6 +163,7 @@ pub fn validate(spec: &JobSpec, limits: &Limits) -> Vec<SpecIssue> {
     check_acquisition(&mut c, &spec.acquisition, &dye_names, &used_dyes);
     check_sampling(&mut c, &spec.sampling);
     check_scattering(&mut c, spec);
+    check_object_media(&mut c, spec);
     check_work(&mut c, spec, n_sections, limits);
     c.issues
 }
@@ -226,6 +227,81 @@ fn check_specimen(c: &mut Checker, sp: &SpecimenSpec, limits: &Limits) {
             "specimen.medium.anisotropy",
             format!("must be within (−1, 1), exclusive (a Henyey–Greenstein g), got {g}"),
         );
+    }
+}
+
+/// Objects that may carry their own medium: the medium index of a voxel is one byte, 0 the
+/// background's.
+pub const MAX_OBJECT_MEDIA: usize = 255;
+
+/// The objects' own media (docs/physics.md §22): on a type whose voxels can carry one (box,
+/// sphere, layer; a bead is sub-voxel), each coefficient in the background's ranges, the
+/// refractive index the background's (index boundaries are not modelled), at most
+/// [`MAX_OBJECT_MEDIA`] of them, and none while the multiple-scattering pass runs (its walk
+/// sees the background's medium only).
+fn check_object_media(c: &mut Checker, spec: &JobSpec) {
+    let bg = &spec.specimen.medium;
+    let bg_mu_s = spectral_max(&bg.scattering_per_um, bg.anisotropy.clamp(-1.0, 1.0));
+    let mut count = 0usize;
+    for (i, o) in spec.specimen.objects.iter().enumerate() {
+        let Some(m) = o.medium() else { continue };
+        let p = format!("specimen.objects[{i}].medium");
+        if matches!(o, ObjectSpec::Beads { .. }) {
+            c.fail(
+                &p,
+                "cannot be given to beads: a bead is smaller than a voxel and a voxel carries                  one medium; give the region a box or sphere with the medium instead",
+            );
+        } else if !m.is_background(bg) {
+            count += 1;
+            if count == MAX_OBJECT_MEDIA + 1 {
+                c.fail(
+                    &p,
+                    format!(
+                        "at most {MAX_OBJECT_MEDIA} objects may carry a medium other than the \
+                         background's, got more from this one on"
+                    ),
+                );
+            }
+        }
+        if let Some(a) = &m.absorption_per_um {
+            c.spectral(&format!("{p}.absorption_per_um"), a);
+        }
+        if let Some(s) = &m.scattering_per_um {
+            c.spectral(&format!("{p}.scattering_per_um"), s);
+        }
+        let g = m.anisotropy.unwrap_or(bg.anisotropy);
+        if !(g.is_finite() && g > -1.0 && g < 1.0) {
+            c.fail(
+                format!("{p}.anisotropy"),
+                format!("must be within (−1, 1), exclusive (a Henyey–Greenstein g), got {g}"),
+            );
+        }
+        if let Some(n) = m.refractive_index {
+            if n != bg.refractive_index {
+                c.fail(
+                    format!("{p}.refractive_index"),
+                    format!(
+                        "must equal specimen.medium.refractive_index ({}): refraction at index \
+                         boundaries inside the block is not modelled, got {n}",
+                        bg.refractive_index
+                    ),
+                );
+            }
+        }
+        let mu_s = m
+            .scattering_per_um
+            .as_ref()
+            .map_or(bg_mu_s, |s| spectral_max(s, g.clamp(-1.0, 1.0)));
+        let carried = !matches!(o, ObjectSpec::Beads { .. }) && !m.is_background(bg);
+        if carried && bg.multiple_scattering && (bg_mu_s > 0.0 || mu_s > 0.0) {
+            c.fail(
+                &p,
+                "is not modelled with multiple scattering yet (the scattering pass walks the \
+                 background medium only): set specimen.medium.multiple_scattering to false \
+                 (scattering then only removes light, in each voxel's own medium) or drop the \
+                 object's medium",
+            );
+        }
     }
 }
 

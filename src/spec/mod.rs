@@ -169,6 +169,47 @@ pub struct MediumSpec {
     pub multiple_scattering: bool,
 }
 
+/// An object's own medium (docs/physics.md §22): the fields given replace the background's
+/// (`specimen.medium`) in the voxels the object takes; those left out are the background's
+/// (`JobSpec::fill_defaults` writes them in).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectMediumSpec {
+    /// μ_a, µm⁻¹: a number, or `[[nm, value], ...]` linearly interpolated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<AbsorptionValue>")]
+    pub absorption_per_um: Option<SpectralValue>,
+    /// μ_s, µm⁻¹: a number, a table or the power law, as the background's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scattering_per_um: Option<SpectralValue>,
+    /// Henyey–Greenstein g, within (−1, 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(transform = bounded([Gt(-1.0), Lt(1.0)]))]
+    pub anisotropy: Option<f64>,
+    /// Accepted only equal to `specimen.medium.refractive_index`: index boundaries inside
+    /// the block are not modelled.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refractive_index: Option<f64>,
+}
+
+impl ObjectMediumSpec {
+    /// Whether every field given equals the background's `bg` (then the object's voxels
+    /// stay in the background medium).
+    pub fn is_background(&self, bg: &MediumSpec) -> bool {
+        self.absorption_per_um
+            .as_ref()
+            .is_none_or(|a| *a == bg.absorption_per_um)
+            && self
+                .scattering_per_um
+                .as_ref()
+                .is_none_or(|s| *s == bg.scattering_per_um)
+            && self.anisotropy.is_none_or(|g| g == bg.anisotropy)
+            && self
+                .refractive_index
+                .is_none_or(|n| n == bg.refractive_index)
+    }
+}
+
 fn water_index() -> f64 {
     1.33
 }
@@ -254,6 +295,10 @@ pub enum ObjectSpec {
         #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
+        /// Optical properties of the object's voxels, in place of `specimen.medium`'s
+        /// (docs/physics.md §22); unset fields are the background's.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        medium: Option<ObjectMediumSpec>,
     },
     Sphere {
         center_um: [f64; 3],
@@ -268,6 +313,10 @@ pub enum ObjectSpec {
         #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
+        /// Optical properties of the object's voxels, in place of `specimen.medium`'s
+        /// (docs/physics.md §22); unset fields are the background's.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        medium: Option<ObjectMediumSpec>,
     },
     /// Sub-resolution beads at uniform random positions in the block (or in `region_um`).
     Beads {
@@ -292,6 +341,9 @@ pub enum ObjectSpec {
         #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
+        /// Refused: a bead is sub-voxel, and a voxel carries one medium (docs/physics.md §22).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        medium: Option<ObjectMediumSpec>,
     },
     /// A thin fluorescent layer normal to z, spanning the block in x and y.
     #[serde(alias = "plane")]
@@ -308,6 +360,10 @@ pub enum ObjectSpec {
         #[schemars(transform = bounded([Ge(1.0), Le(MAX_LABEL as f64)]))]
         #[serde(default)]
         label: Option<u32>,
+        /// Optical properties of the object's voxels, in place of `specimen.medium`'s
+        /// (docs/physics.md §22); unset fields are the background's.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        medium: Option<ObjectMediumSpec>,
     },
     // ---- virtual specimens from morphologies, meshes and volumes (api/specimen.md) ----
     /// A neuron from an SWC file, its soma placed at `position_um`.
@@ -621,6 +677,27 @@ impl ObjectSpec {
                 *concentration_um,
                 *label,
             ),
+        }
+    }
+
+    /// The object's own medium, where its type carries one.
+    pub fn medium(&self) -> Option<&ObjectMediumSpec> {
+        match self {
+            ObjectSpec::Box { medium, .. }
+            | ObjectSpec::Sphere { medium, .. }
+            | ObjectSpec::Beads { medium, .. }
+            | ObjectSpec::Layer { medium, .. } => medium.as_ref(),
+            _ => None,
+        }
+    }
+
+    fn medium_mut(&mut self) -> Option<&mut ObjectMediumSpec> {
+        match self {
+            ObjectSpec::Box { medium, .. }
+            | ObjectSpec::Sphere { medium, .. }
+            | ObjectSpec::Beads { medium, .. }
+            | ObjectSpec::Layer { medium, .. } => medium.as_mut(),
+            _ => None,
         }
     }
 
@@ -1229,7 +1306,18 @@ impl JobSpec {
             origin[0] + sp.size_um[0] / 2.0,
             origin[1] + sp.size_um[1] / 2.0,
         ];
+        let background = sp.medium.clone();
         for (i, o) in sp.objects.iter_mut().enumerate() {
+            // an object's medium: what it leaves out is the background's
+            if let Some(m) = o.medium_mut() {
+                m.absorption_per_um
+                    .get_or_insert_with(|| background.absorption_per_um.clone());
+                m.scattering_per_um
+                    .get_or_insert_with(|| background.scattering_per_um.clone());
+                m.anisotropy.get_or_insert(background.anisotropy);
+                m.refractive_index
+                    .get_or_insert(background.refractive_index);
+            }
             let l = o.label_mut();
             if l.is_none() {
                 *l = Some(i as u32 + 1);

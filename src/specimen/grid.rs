@@ -2,7 +2,9 @@
 //! (0 = none), a concentration c (µM) and a label id, stored sparsely in bricks of 8³
 //! voxels. Empty bricks take no memory beyond one index entry; an occupied voxel takes
 //! 8 bytes (f32 concentration + u32 holding the dye in its top 8 bits and the label in the
-//! low 24).
+//! low 24). A grid of a specimen whose objects carry their own media (docs/physics.md §22)
+//! also holds a medium index per voxel (one byte beside each voxel; 0 = the background's):
+//! a grid without them holds none.
 
 /// Voxels along each edge of a brick.
 pub const BRICK: usize = 8;
@@ -41,6 +43,10 @@ pub struct Grid {
     bricks: Vec<u32>,
     conc: Vec<f32>,
     tag: Vec<u32>,
+    /// With object media ([`Grid::with_media`]): each pool slot's medium index, 0 = the
+    /// background's; empty otherwise.
+    media: Vec<u8>,
+    has_media: bool,
     /// Bytes the arrays may take, counting the moment a growing array is copied (old and new
     /// both held); `u64::MAX` for no bound.
     budget_bytes: u64,
@@ -81,6 +87,8 @@ impl Grid {
             bricks: vec![ABSENT; bdims[0] * bdims[1] * bdims[2]],
             conc: Vec::new(),
             tag: Vec::new(),
+            media: Vec::new(),
+            has_media: false,
             budget_bytes: u64::MAX,
             over_budget: false,
         }
@@ -98,6 +106,23 @@ impl Grid {
         self.over_budget
     }
 
+    /// The grid holds a medium index per voxel (before any voxel is set).
+    pub fn with_media(mut self) -> Self {
+        self.has_media = self.conc.is_empty();
+        self
+    }
+
+    /// Whether the grid holds medium indices (some object carries its own medium).
+    #[inline]
+    pub fn has_media(&self) -> bool {
+        self.has_media
+    }
+
+    /// Bytes one voxel of a present brick takes.
+    fn voxel_bytes(&self) -> u64 {
+        8 + self.has_media as u64
+    }
+
     /// The budget given by [`Grid::with_budget`].
     pub fn budget_bytes(&self) -> u64 {
         self.budget_bytes
@@ -113,15 +138,17 @@ impl Grid {
         }
         let table = self.bricks.len() as u64 * 4;
         let old = self.conc.capacity() as u64;
-        // 8 bytes a voxel (conc + tag); growing holds old + new
-        let room = self.budget_bytes.saturating_sub(table) / 8;
+        // 8 bytes a voxel (conc + tag), 9 with media; growing holds old + new
+        let room = self.budget_bytes.saturating_sub(table) / self.voxel_bytes();
         let wanted = (2 * old).max((BRICK_VOXELS * 8) as u64);
         let new_cap = wanted.min(room.saturating_sub(old));
         if new_cap < (len + BRICK_VOXELS) as u64 {
             return false;
         }
         let extra = new_cap as usize - len;
-        self.conc.try_reserve_exact(extra).is_ok() && self.tag.try_reserve_exact(extra).is_ok()
+        self.conc.try_reserve_exact(extra).is_ok()
+            && self.tag.try_reserve_exact(extra).is_ok()
+            && (!self.has_media || self.media.try_reserve_exact(extra).is_ok())
     }
 
     /// The block's far corner, µm.
@@ -168,6 +195,19 @@ impl Grid {
         (b != ABSENT).then_some(b as usize * BRICK_VOXELS)
     }
 
+    /// The medium index of a pool slot (0 = the background's; always 0 without media).
+    #[inline]
+    pub fn medium_at(&self, slot: usize) -> u8 {
+        self.media.get(slot).copied().unwrap_or(0)
+    }
+
+    /// The medium index of voxel (ix, iy, iz): 0 (the background's) where its brick is
+    /// absent or the grid holds no media.
+    #[inline]
+    pub fn medium(&self, ix: usize, iy: usize, iz: usize) -> u8 {
+        self.slot(ix, iy, iz).map_or(0, |s| self.medium_at(s))
+    }
+
     /// Raw (tag, concentration) of voxel (ix, iy, iz) in the brick whose slot base is `base`.
     #[inline]
     pub fn raw_in(&self, base: usize, ix: usize, iy: usize, iz: usize) -> (u32, f32) {
@@ -207,24 +247,49 @@ impl Grid {
         self.bricks[(bz * self.bdims[1] + by) * self.bdims[0] + bx] != ABSENT
     }
 
-    /// Sets a voxel, allocating its brick when needed.
-    pub fn set(&mut self, ix: usize, iy: usize, iz: usize, v: Voxel) {
+    /// The pool slot of voxel (ix, iy, iz), its brick allocated when absent; `None` past
+    /// the budget.
+    fn slot_or_alloc(&mut self, ix: usize, iy: usize, iz: usize) -> Option<usize> {
         let bi = self.brick_of(ix, iy, iz);
         if self.bricks[bi] == ABSENT {
-            if v.dye == 0 && v.label == 0 || self.over_budget {
-                return;
+            if self.over_budget {
+                return None;
             }
             if !self.reserve_brick() {
                 self.over_budget = true;
-                return;
+                return None;
             }
             self.bricks[bi] = (self.conc.len() / BRICK_VOXELS) as u32;
             self.conc.resize(self.conc.len() + BRICK_VOXELS, 0.0);
             self.tag.resize(self.tag.len() + BRICK_VOXELS, 0);
+            if self.has_media {
+                self.media.resize(self.media.len() + BRICK_VOXELS, 0);
+            }
         }
-        let s = self.bricks[bi] as usize * BRICK_VOXELS + Self::offset_in_brick(ix, iy, iz);
-        self.conc[s] = v.concentration;
-        self.tag[s] = pack_tag(v.dye, v.label);
+        Some(self.bricks[bi] as usize * BRICK_VOXELS + Self::offset_in_brick(ix, iy, iz))
+    }
+
+    /// Sets a voxel, allocating its brick when needed.
+    pub fn set(&mut self, ix: usize, iy: usize, iz: usize, v: Voxel) {
+        if v.dye == 0 && v.label == 0 && self.slot(ix, iy, iz).is_none() {
+            return;
+        }
+        if let Some(s) = self.slot_or_alloc(ix, iy, iz) {
+            self.conc[s] = v.concentration;
+            self.tag[s] = pack_tag(v.dye, v.label);
+        }
+    }
+
+    /// Sets a voxel's medium index (docs/physics.md §22), allocating its brick when needed;
+    /// ignored on a grid without media ([`Grid::with_media`]) and for index 0 where the
+    /// brick is absent.
+    pub fn set_medium(&mut self, ix: usize, iy: usize, iz: usize, medium: u8) {
+        if !self.has_media || medium == 0 && self.slot(ix, iy, iz).is_none() {
+            return;
+        }
+        if let Some(s) = self.slot_or_alloc(ix, iy, iz) {
+            self.media[s] = medium;
+        }
     }
 
     /// Voxel index containing a specimen point, if inside the block.
@@ -260,12 +325,15 @@ impl Grid {
 
     /// Bytes held by the grid's arrays.
     pub fn memory_bytes(&self) -> usize {
-        self.bricks.len() * 4 + self.conc.len() * 4 + self.tag.len() * 4
+        self.bricks.len() * 4 + self.conc.len() * 4 + self.tag.len() * 4 + self.media.len()
     }
 
     /// Bytes the grid's arrays have allocated (their capacity).
     pub fn allocated_bytes(&self) -> u64 {
-        (self.bricks.capacity() * 4 + self.conc.capacity() * 4 + self.tag.capacity() * 4) as u64
+        (self.bricks.capacity() * 4
+            + self.conc.capacity() * 4
+            + self.tag.capacity() * 4
+            + self.media.capacity()) as u64
     }
 
     /// Bytes the brick table of a grid of `dims` takes (allocated before any voxel is set).
@@ -278,6 +346,9 @@ impl Grid {
 
     /// Bytes one present brick takes.
     pub const BRICK_BYTES: u64 = (BRICK_VOXELS * 8) as u64;
+
+    /// Bytes one present brick takes in a grid with media ([`Grid::with_media`]).
+    pub const BRICK_BYTES_WITH_MEDIA: u64 = (BRICK_VOXELS * 9) as u64;
 
     /// Calls `f(ix, iy, iz, tag, concentration)` for every voxel with a dye, brick by brick.
     pub fn for_each_occupied(&self, mut f: impl FnMut(usize, usize, usize, u32, f32)) {

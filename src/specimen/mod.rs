@@ -230,6 +230,16 @@ fn run_builder(
         return Err(over_budget("specimen", budget_bytes));
     }
     let g = Grid::new(dims, spec.voxel_size_um, origin).with_budget(budget_bytes);
+    // a medium index per voxel only where some object carries a medium (docs/physics.md §22)
+    let g = if spec
+        .objects
+        .iter()
+        .any(|o| object_medium_index(o, &spec.medium, &mut 0) != 0)
+    {
+        g.with_media()
+    } else {
+        g
+    };
     let mut b = Builder {
         block: [g.origin_um, g.max_um()],
         g,
@@ -240,8 +250,10 @@ fn run_builder(
         dye_index,
         data,
     };
+    let mut media = 0u8;
     for (i, o) in spec.objects.iter().enumerate() {
-        let obj = Object::new(i, o, seed);
+        let mut obj = Object::new(i, o, seed);
+        obj.medium = object_medium_index(o, &spec.medium, &mut media);
         // where neurons lie is known once they are voxelized
         if matches!(
             o,
@@ -443,6 +455,26 @@ struct Object<'a> {
     label: u32,
     /// Decorrelates the object's sample lattices from the other objects'.
     salt: u64,
+    /// The index of its own medium in the scene's media ([`object_medium_index`]), 0 for
+    /// none.
+    medium: u8,
+}
+
+/// The medium index of object `o` (docs/physics.md §22): the objects of a type that carries
+/// a medium (box, sphere, layer) and give one other than the background's `bg` count 1, 2, …
+/// in spec order (`next` is the last handed out); 0 for the rest (a medium equal to the
+/// background's is the background). The scene's media table follows the same order.
+pub fn object_medium_index(o: &ObjectSpec, bg: &crate::spec::MediumSpec, next: &mut u8) -> u8 {
+    let carries = matches!(
+        o,
+        ObjectSpec::Box { .. } | ObjectSpec::Sphere { .. } | ObjectSpec::Layer { .. }
+    );
+    if carries && o.medium().is_some_and(|m| !m.is_background(bg)) {
+        *next = next.saturating_add(1);
+        *next
+    } else {
+        0
+    }
 }
 
 impl<'a> Object<'a> {
@@ -455,6 +487,7 @@ impl<'a> Object<'a> {
             concentration,
             label: label.unwrap_or(index as u32 + 1),
             salt: crate::rng::hash_key(&[seed, index as u64, 0x5a17]),
+            medium: 0,
         }
     }
 }
@@ -516,6 +549,7 @@ impl Builder<'_> {
             dye: self.dye(obj.dye_name, format!("{}.dye", obj.path))?,
             concentration: obj.concentration,
             label: obj.label,
+            medium: obj.medium,
         })
     }
 

@@ -2,17 +2,21 @@
 //! field, thin layer. A voxel partly covered gets the concentration times the covered
 //! fraction, so the number of molecules (and the emitted energy) is that of the exact shape.
 //! A voxel holds one dye: where objects overlap, the later one takes a voxel it covers at
-//! least half of (or one that is empty).
+//! least half of (or one that is empty). A voxel holds one medium too (docs/physics.md §22):
+//! an object with its own medium gives it to every voxel it covers at least half of, the
+//! later object over the earlier; an object without one leaves the medium as it is.
 
 use super::grid::{Grid, Voxel};
 use crate::rng::hash_uniforms;
 
-/// What an object writes: dye index, concentration (µM) and label.
+/// What an object writes: dye index, concentration (µM), label and medium index (0 = it
+/// carries none).
 #[derive(Clone, Copy, Debug)]
 pub struct Fill {
     pub dye: u8,
     pub concentration: f64,
     pub label: u32,
+    pub medium: u8,
 }
 
 /// Sub-samples per axis used to estimate partial coverage of boundary voxels.
@@ -24,6 +28,9 @@ fn overlap(a0: f64, a1: f64, b0: f64, b1: f64) -> f64 {
 
 /// Writes `fill` × `coverage` into voxel `i` under the overlap rule (module doc).
 pub(crate) fn write(g: &mut Grid, i: [usize; 3], fill: Fill, coverage: f64) {
+    if fill.medium != 0 && coverage >= 0.5 {
+        g.set_medium(i[0], i[1], i[2], fill.medium);
+    }
     if coverage <= 0.0 || fill.concentration <= 0.0 {
         return;
     }
@@ -204,6 +211,7 @@ mod tests {
         dye: 1,
         concentration: 2.0,
         label: 7,
+        medium: 0,
     };
 
     #[test]

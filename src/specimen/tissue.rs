@@ -232,6 +232,7 @@ fn merge_chunk(
             dye: dyes[p.dye.unwrap_or(0)].0,
             concentration,
             label: p.label,
+            medium: 0,
         };
         for &(k, cov) in r {
             shapes::write(g, lat.unkey(k), fill, cov as f64);

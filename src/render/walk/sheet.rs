@@ -20,6 +20,9 @@ pub(in crate::render) struct SheetRay<'t> {
     pub inv: [f64; 3],
     pub span: (f64, f64),
     pub coef: &'t [[f64; 2]],
+    /// μ_a + μ_s of each cell index's medium (docs/physics.md §22).
+    pub mu: &'t [f64],
+    /// The background's μ_a + μ_s (where bricks are absent).
     pub mu_m: f64,
 }
 
