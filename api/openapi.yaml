@@ -864,6 +864,11 @@ components:
               maximum: 16777215
               minimum: 1
               default: null
+            medium:
+              anyOf:
+                - $ref: "#/components/schemas/ObjectMediumSpec"
+                - type: "null"
+              description: "Optical properties of the object's voxels, in place of `specimen.medium`'s (docs/physics.md §22); unset fields are the background's."
           required: ["type", "center_um", "size_um", "dye", "concentration_uM"]
         - type: "object"
           additionalProperties: false
@@ -892,6 +897,11 @@ components:
               maximum: 16777215
               minimum: 1
               default: null
+            medium:
+              anyOf:
+                - $ref: "#/components/schemas/ObjectMediumSpec"
+                - type: "null"
+              description: "Optical properties of the object's voxels, in place of `specimen.medium`'s (docs/physics.md §22); unset fields are the background's."
           required: ["type", "center_um", "radius_um", "dye", "concentration_uM"]
         - type: "object"
           additionalProperties: false
@@ -944,6 +954,11 @@ components:
               maximum: 16777215
               minimum: 1
               default: null
+            medium:
+              anyOf:
+                - $ref: "#/components/schemas/ObjectMediumSpec"
+                - type: "null"
+              description: "Refused: a bead is sub-voxel, and a voxel carries one medium (docs/physics.md §22)."
           required: ["type", "count", "radius_um", "dye", "concentration_uM"]
           description: "Sub-resolution beads at uniform random positions in the block (or in `region_um`)."
         - type: "object"
@@ -969,6 +984,11 @@ components:
               maximum: 16777215
               minimum: 1
               default: null
+            medium:
+              anyOf:
+                - $ref: "#/components/schemas/ObjectMediumSpec"
+                - type: "null"
+              description: "Optical properties of the object's voxels, in place of `specimen.medium`'s (docs/physics.md §22); unset fields are the background's."
           required: ["type", "z_um", "thickness_um", "dye", "concentration_uM"]
           description: "A thin fluorescent layer normal to z, spanning the block in x and y."
         - type: "object"
@@ -1267,6 +1287,29 @@ components:
           required: ["type", "file", "voxel_size_um", "dye", "concentration_uM"]
           description: "An imported volume: a multi-page TIFF (8/16/32-bit) or raw samples with a JSON header. A voxel's concentration is `concentration_uM` × `scale` × value where value ≥ `threshold`, else the voxel is left empty."
       description: "A procedural object of the specimen."
+    ObjectMediumSpec:
+      type: "object"
+      additionalProperties: false
+      properties:
+        absorption_per_um:
+          anyOf:
+            - $ref: "#/components/schemas/AbsorptionValue"
+            - type: "null"
+          description: "μ_a, µm⁻¹: a number, or `[[nm, value], ...]` linearly interpolated."
+        scattering_per_um:
+          anyOf:
+            - $ref: "#/components/schemas/SpectralValue"
+            - type: "null"
+          description: "μ_s, µm⁻¹: a number, a table or the power law, as the background's."
+        anisotropy:
+          type: ["number", "null"]
+          exclusiveMaximum: 1.0
+          description: "Henyey–Greenstein g, within (−1, 1)."
+          exclusiveMinimum: -1.0
+        refractive_index:
+          type: ["number", "null"]
+          description: "Accepted only equal to `specimen.medium.refractive_index`: index boundaries inside the block are not modelled."
+      description: "An object's own medium (docs/physics.md §22): the fields given replace the background's (`specimen.medium`) in the voxels the object takes; those left out are the background's (`JobSpec::fill_defaults` writes them in)."
     Compartment:
       oneOf:
         - type: "string"

@@ -97,6 +97,7 @@ const FILL: Fill = Fill {
     dye: 1,
     concentration: 2.0,
     label: 3,
+    medium: 0,
 };
 
 fn voxelize(m: &TriMesh, place: Placement) -> f64 {

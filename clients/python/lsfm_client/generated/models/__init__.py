@@ -43,6 +43,7 @@ from .list_jobs_response_200 import ListJobsResponse200
 from .medium_spec import MediumSpec
 from .negative_radii import NegativeRadii
 from .noise_spec import NoiseSpec
+from .object_medium_spec import ObjectMediumSpec
 from .object_spec_type_0 import ObjectSpecType0
 from .object_spec_type_1 import ObjectSpecType1
 from .object_spec_type_2 import ObjectSpecType2
@@ -114,6 +115,7 @@ __all__ = (
     "MediumSpec",
     "NegativeRadii",
     "NoiseSpec",
+    "ObjectMediumSpec",
     "ObjectSpecType0",
     "ObjectSpecType1",
     "ObjectSpecType2",

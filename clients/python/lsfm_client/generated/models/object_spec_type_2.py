@@ -2,6 +2,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from typing import (
+    TYPE_CHECKING,
     Any,
     Literal,
     Self,
@@ -12,6 +13,10 @@ from typing import (
 from attrs import define as _attrs_define
 
 from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.object_medium_spec import ObjectMediumSpec
+
 
 T = TypeVar("T", bound="ObjectSpecType2")
 
@@ -33,6 +38,8 @@ class ObjectSpecType2:
         positions_um (list[list[float]] | None | Unset): Explicit positions instead of random ones (then `count` must
             match their number).
         label (int | None | Unset):
+        medium (None | ObjectMediumSpec | Unset): Refused: a bead is sub-voxel, and a voxel carries one medium
+            (docs/physics.md §22).
     """
 
     type_: Literal["beads"]
@@ -44,8 +51,11 @@ class ObjectSpecType2:
     region_um: list[list[float]] | None | Unset = UNSET
     positions_um: list[list[float]] | None | Unset = UNSET
     label: int | None | Unset = UNSET
+    medium: None | ObjectMediumSpec | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.object_medium_spec import ObjectMediumSpec
+
         type_ = self.type_
 
         count = self.count
@@ -94,6 +104,14 @@ class ObjectSpecType2:
         else:
             label = self.label
 
+        medium: dict[str, Any] | None | Unset
+        if isinstance(self.medium, Unset):
+            medium = UNSET
+        elif isinstance(self.medium, ObjectMediumSpec):
+            medium = self.medium.to_dict()
+        else:
+            medium = self.medium
+
         field_dict: dict[str, Any] = {}
 
         field_dict.update(
@@ -113,11 +131,15 @@ class ObjectSpecType2:
             field_dict["positions_um"] = positions_um
         if label is not UNSET:
             field_dict["label"] = label
+        if medium is not UNSET:
+            field_dict["medium"] = medium
 
         return field_dict
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        from ..models.object_medium_spec import ObjectMediumSpec
+
         d = dict(src_dict)
         type_ = cast(Literal["beads"], d.pop("type"))
         if type_ != "beads":
@@ -197,6 +219,23 @@ class ObjectSpecType2:
 
         label = _parse_label(d.pop("label", UNSET))
 
+        def _parse_medium(data: object) -> None | ObjectMediumSpec | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                medium_type_0 = ObjectMediumSpec.from_dict(data)
+
+                return medium_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ObjectMediumSpec | Unset, data)
+
+        medium = _parse_medium(d.pop("medium", UNSET))
+
         object_spec_type_2 = cls(
             type_=type_,
             count=count,
@@ -207,6 +246,7 @@ class ObjectSpecType2:
             region_um=region_um,
             positions_um=positions_um,
             label=label,
+            medium=medium,
         )
 
         return object_spec_type_2

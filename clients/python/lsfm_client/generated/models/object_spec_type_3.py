@@ -2,6 +2,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from typing import (
+    TYPE_CHECKING,
     Any,
     Literal,
     Self,
@@ -12,6 +13,10 @@ from typing import (
 from attrs import define as _attrs_define
 
 from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.object_medium_spec import ObjectMediumSpec
+
 
 T = TypeVar("T", bound="ObjectSpecType3")
 
@@ -28,6 +33,8 @@ class ObjectSpecType3:
             ignoring case.
         concentration_u_m (float):
         label (int | None | Unset):
+        medium (None | ObjectMediumSpec | Unset): Optical properties of the object's voxels, in place of
+            `specimen.medium`'s (docs/physics.md §22); unset fields are the background's.
     """
 
     type_: Literal["layer"]
@@ -36,8 +43,11 @@ class ObjectSpecType3:
     dye: str
     concentration_u_m: float
     label: int | None | Unset = UNSET
+    medium: None | ObjectMediumSpec | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.object_medium_spec import ObjectMediumSpec
+
         type_ = self.type_
 
         z_um = self.z_um
@@ -54,6 +64,14 @@ class ObjectSpecType3:
         else:
             label = self.label
 
+        medium: dict[str, Any] | None | Unset
+        if isinstance(self.medium, Unset):
+            medium = UNSET
+        elif isinstance(self.medium, ObjectMediumSpec):
+            medium = self.medium.to_dict()
+        else:
+            medium = self.medium
+
         field_dict: dict[str, Any] = {}
 
         field_dict.update(
@@ -67,11 +85,15 @@ class ObjectSpecType3:
         )
         if label is not UNSET:
             field_dict["label"] = label
+        if medium is not UNSET:
+            field_dict["medium"] = medium
 
         return field_dict
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        from ..models.object_medium_spec import ObjectMediumSpec
+
         d = dict(src_dict)
         type_ = cast(Literal["layer"], d.pop("type"))
         if type_ != "layer":
@@ -94,6 +116,23 @@ class ObjectSpecType3:
 
         label = _parse_label(d.pop("label", UNSET))
 
+        def _parse_medium(data: object) -> None | ObjectMediumSpec | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                medium_type_0 = ObjectMediumSpec.from_dict(data)
+
+                return medium_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ObjectMediumSpec | Unset, data)
+
+        medium = _parse_medium(d.pop("medium", UNSET))
+
         object_spec_type_3 = cls(
             type_=type_,
             z_um=z_um,
@@ -101,6 +140,7 @@ class ObjectSpecType3:
             dye=dye,
             concentration_u_m=concentration_u_m,
             label=label,
+            medium=medium,
         )
 
         return object_spec_type_3
