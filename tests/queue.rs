@@ -273,8 +273,10 @@ async fn a_job_cancelled_through_the_api_stops_its_worker_within_a_second() {
     // tell the worker in time
     let mut a = worker(&pg.url, &srv.data, 600.0);
     ready(&mut a).await;
-    // sections of several seconds each on one thread
-    let text = job("cancelled", 64, 1024, 2);
+    // sections of tens of seconds each on one thread, so the cancel lands while the first
+    // is claimed (its scene being built or its render running) whatever the load: the
+    // worker hears it (its stop subscription predates the claim) and gives the claim back
+    let text = job("cancelled", 64, 4096, 2);
     let c = client();
     let id = submit(&c, &srv.base, &text).await;
     let (idx, attempt) = first_claim(&db, &id).await;
@@ -540,6 +542,7 @@ async fn a_stale_claim_can_neither_renew_nor_commit() {
     let done = Some(SectionDone {
         seconds: 0.5,
         samples: 10,
+        ..SectionDone::default()
     });
     assert_eq!(
         current.commit(&second, done, || Ok(())).await.unwrap(),

@@ -287,11 +287,7 @@ async fn claim_until_drained(
         }
         log.claim_ms.push(claim_ms);
         let section = match c.task {
-            Task::Section(k) => Some(SectionDone {
-                seconds: 0.0,
-                samples: 0,
-            })
-            .map(|d| (k, d)),
+            Task::Section(k) => Some((k, SectionDone::default())),
             Task::Finish => None,
         };
         let t = Instant::now();
@@ -450,6 +446,8 @@ struct WorkerProc {
     child: Child,
     lines: Arc<Mutex<Vec<String>>>,
     log: PathBuf,
+    /// The thread reading its stdout (done once the worker exits).
+    reader: Option<std::thread::JoinHandle<()>>,
 }
 
 impl Workers {
@@ -483,25 +481,34 @@ impl Workers {
                 .spawn()
                 .map_err(io(format!("starting {} worker", exe.display())))?;
             let lines = Arc::new(Mutex::new(Vec::new()));
+            let mut reader = None;
             if let Some(out) = child.stdout.take() {
                 let sink = lines.clone();
-                std::thread::spawn(move || {
+                reader = Some(std::thread::spawn(move || {
                     use std::io::BufRead;
                     for line in std::io::BufReader::new(out).lines().map_while(Result::ok) {
                         if let Ok(mut s) = sink.lock() {
                             s.push(line);
                         }
                     }
-                });
+                }));
             }
-            w.children.push(WorkerProc { child, lines, log });
+            w.children.push(WorkerProc {
+                child,
+                lines,
+                log,
+                reader,
+            });
         }
         Ok(w)
     }
 
     /// An error if a worker has exited.
     fn alive(&mut self) -> Result<(), BenchClusterError> {
-        for WorkerProc { child, lines, log } in &mut self.children {
+        for WorkerProc {
+            child, lines, log, ..
+        } in &mut self.children
+        {
             if let Ok(Some(st)) = child.try_wait() {
                 let said = lines.lock().map(|l| l.join("\n")).unwrap_or_default();
                 let logged = std::fs::read_to_string(&*log).unwrap_or_default();
@@ -541,8 +548,22 @@ impl Workers {
     }
 }
 
-impl Drop for Workers {
-    fn drop(&mut self) {
+impl Workers {
+    /// Stops the workers and returns the lines each printed.
+    fn stop(mut self) -> Vec<Vec<String>> {
+        self.terminate();
+        let mut all = Vec::new();
+        for w in &mut self.children {
+            if let Some(r) = w.reader.take() {
+                let _ = r.join();
+            }
+            all.push(w.lines.lock().map(|l| l.clone()).unwrap_or_default());
+        }
+        all
+    }
+
+    /// SIGTERM, then SIGKILL after 10 s; each reaped.
+    fn terminate(&mut self) {
         for w in &mut self.children {
             if let Ok(pid) = i32::try_from(w.child.id()) {
                 // SAFETY: kill(2) on our own child's pid (not yet reaped: still ours)
@@ -560,6 +581,79 @@ impl Drop for Workers {
             let _ = w.child.wait();
         }
     }
+}
+
+impl Drop for Workers {
+    fn drop(&mut self) {
+        self.terminate();
+    }
+}
+
+/// The phases of a worker's `timings` lines (src/queue/worker.rs, `TaskTimes`), in the
+/// order a task goes through them.
+const PHASES: [&str; 10] = [
+    "idle",
+    "claim",
+    "prepare",
+    "setup",
+    "render",
+    "write",
+    "work_other",
+    "publish",
+    "commit",
+    "cleanup",
+];
+
+/// Where the workers' time went in job `id`, from their `timings` lines: each phase's
+/// milliseconds per section over the sections, the assembly's phases, and what the
+/// workers spent outside any task they committed (`unaccounted`: from the enqueue to
+/// their first claim, the tail with one worker left, the wait for the job's end to be
+/// seen), all of it adding up to `workers × wall` per section. `lines`: each worker's.
+fn breakdown(lines: &[Vec<String>], id: &str, workers: usize, wall: f64, sections: usize) -> Value {
+    let mut sums = BTreeMap::<&str, f64>::new();
+    let mut assembly = serde_json::Map::new();
+    let (mut totals, mut tasks) = (0.0, 0);
+    for worker in lines {
+        let timed = worker.iter().filter_map(|l| {
+            l.strip_prefix("timings ")
+                .and_then(|j| serde_json::from_str::<Value>(j).ok())
+                .filter(|v| v["job"].as_str() == Some(id))
+        });
+        for (i, mut v) in timed.enumerate() {
+            // a worker's first wait began before the job was put on the queue
+            if i == 0 {
+                v["idle_ms"] = json!(0.0);
+            }
+            tasks += 1;
+            let idle = v["idle_ms"].as_f64().unwrap_or(0.0);
+            totals += v["total_ms"].as_f64().unwrap_or(0.0) + idle;
+            let section = v["task"].as_str().is_some_and(|t| t.starts_with("section"));
+            for p in PHASES {
+                let ms = v[format!("{p}_ms")].as_f64().unwrap_or(0.0);
+                if section {
+                    *sums.entry(p).or_default() += ms;
+                } else {
+                    assembly.insert(format!("{p}_ms"), json!(ms));
+                }
+            }
+        }
+    }
+    let n = sections as f64;
+    let mut per_section: serde_json::Map<String, Value> = sums
+        .into_iter()
+        .map(|(p, ms)| (format!("{p}_ms"), json!(ms / n)))
+        .collect();
+    let assembly_ms: f64 = assembly.values().filter_map(Value::as_f64).sum();
+    per_section.insert("assembly_ms".into(), json!(assembly_ms / n));
+    per_section.insert(
+        "unaccounted_ms".into(),
+        json!((workers as f64 * wall * 1e3 - totals) / n),
+    );
+    json!({
+        "tasks_timed": tasks,
+        "ms_per_section": per_section,
+        "assembly_ms": assembly,
+    })
 }
 
 /// Every file under `dir`, by its path relative to `dir`.
@@ -736,7 +830,7 @@ async fn scaling_run(
         }
     };
     let wall = t0.elapsed().as_secs_f64();
-    drop(procs);
+    let lines = procs.stop();
     if progress.done.len() != sections {
         return Err(BenchClusterError::Verify(format!(
             "job {id} is done with {} of {sections} sections",
@@ -755,6 +849,7 @@ async fn scaling_run(
         "render_seconds_per_section": render / n,
         "overhead_ms_per_section": 1e3 * (workers as f64 * wall - render) / n,
         "retried_sections": progress.done.iter().filter(|d| d.attempt > 1).count(),
+        "breakdown": breakdown(&lines, id, workers, wall, sections),
     }))
 }
 
@@ -1008,6 +1103,21 @@ pub fn text(v: &Value) -> String {
             f(&r["overhead_ms_per_section"]),
             f(&r["overhead_vs_render_ms_per_section"]),
             f(&r["speedup"]),
+        );
+    }
+    for r in s["runs"].as_array().into_iter().flatten() {
+        let b = &r["breakdown"]["ms_per_section"];
+        let parts: Vec<String> = PHASES
+            .iter()
+            .filter(|&&p| p != "render")
+            .map(|p| format!("{p}_ms"))
+            .chain(["assembly_ms".to_string(), "unaccounted_ms".to_string()])
+            .map(|k| format!("{} {:.2}", k.trim_end_matches("_ms"), f(&b[&k])))
+            .collect();
+        out += &format!(
+            "  {} worker(s), ms per section beside the render: {}\n",
+            r["workers"],
+            parts.join(", ")
         );
     }
     out += &format!(

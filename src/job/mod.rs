@@ -149,48 +149,49 @@ pub fn run_to_dir(
 }
 
 /// What rendering one section took.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SectionDone {
+    /// The render's own seconds (what summary.json reports for the section).
     pub seconds: f64,
     pub samples: u64,
+    /// Seconds spent before the render: the folder and writer made, with the job's files
+    /// when asked for.
+    pub setup_seconds: f64,
+    /// Seconds spent writing the section's files after the render.
+    pub write_seconds: f64,
 }
 
-/// Renders section `k` alone into `dir`, a fresh directory of its own: `job.json` and the
-/// files that describe the job (the same bytes [`run_to_dir`] writes), and section `k`'s
-/// own files with its record last; nothing that covers the whole job. What one worker of
-/// the shared queue renders; [`finish_dir`] assembles the sections' files once all are in
-/// one directory. With bleaching, the sections acquired before `k` are exposed first, so
-/// the bytes are those of `k` in a whole run.
+/// Renders section `k` alone into `dir`, a fresh directory of its own: with `job_files`,
+/// `job.json` and the files that describe the job (the same bytes [`run_to_dir`] writes,
+/// for every section), and section `k`'s own files with its record last; nothing that
+/// covers the whole job. What one worker of the shared queue renders; [`finish_dir`]
+/// assembles the sections' files once all are in one directory (and writes the job's
+/// files again). The scene is shared, not copied, unless the dyes bleach: then the
+/// sections acquired before `k` are exposed first on a copy, so the bytes are those of `k`
+/// in a whole run.
 pub fn render_section_to_dir(
     job: &Prepared,
     k: usize,
     dir: &Path,
     ctl: &Control,
+    job_files: bool,
 ) -> Result<SectionDone, JobError> {
-    let mut scene = job.scene.clone();
-    let mut writer = JobWriter::create(dir, &job.spec, &scene)?;
-    let mut write_error = None;
-    let mut stats = None;
-    render::render_sections(&mut scene, &[k], ctl, |r| {
-        stats = Some(SectionDone {
-            seconds: r.seconds,
-            samples: r.channels.iter().map(|c| c.samples).sum(),
-        });
-        if let Err(e) = writer.write_section_files(&r) {
-            let message = e.to_string();
-            write_error = Some(e);
-            return Err(message);
-        }
-        Ok(())
+    let t0 = std::time::Instant::now();
+    let mut writer = if job_files {
+        JobWriter::create(dir, &job.spec, &job.scene)?
+    } else {
+        JobWriter::for_section(dir, &job.spec, &job.scene)?
+    };
+    let setup_seconds = t0.elapsed().as_secs_f64();
+    let r = render::render_one(&job.scene, k, ctl)?;
+    let t1 = std::time::Instant::now();
+    writer.write_section_files(&r)?;
+    Ok(SectionDone {
+        seconds: r.seconds,
+        samples: r.channels.iter().map(|c| c.samples).sum(),
+        setup_seconds,
+        write_seconds: t1.elapsed().as_secs_f64(),
     })
-    .map_err(|e| match write_error.take() {
-        Some(w) => JobError::Output(w),
-        None => JobError::Render(e),
-    })?;
-    stats.ok_or(JobError::Render(RenderError::NoSuchSection(
-        k,
-        job.scene.sections_z.len(),
-    )))
 }
 
 /// Writes what covers the whole job (spectra.json, summary.json, stack.ome.tif, the

@@ -140,6 +140,31 @@ impl JobWriter {
         Self::open(dir, spec, scene, true)
     }
 
+    /// A writer of one section's own files into `dir` (made if need be) and nothing that
+    /// describes the job: no `job.json`, report description, camera maps or OME-Zarr
+    /// metadata, only the chunks (what [`create`](Self::create) writes once per job, the
+    /// same bytes each time: a worker of the shared queue stages them with the first
+    /// section of a job it renders, and sections alone after that).
+    pub fn for_section(dir: &Path, spec: &JobSpec, scene: &Scene) -> Result<Self, OutputError> {
+        std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let meta = stack_meta(scene);
+        let zarr = if spec.outputs.ome_zarr {
+            Some(omezarr::ZarrStack::chunks_only(dir, &meta)?)
+        } else {
+            None
+        };
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            outputs: spec.outputs.clone(),
+            report: JobReport::new(spec, scene),
+            stack_meta: meta,
+            zarr,
+        })
+    }
+
     /// [`create`](Self::create), starting stack.ome.zarr afresh (`fresh`) or keeping the
     /// chunks an earlier run of the job wrote.
     fn open(dir: &Path, spec: &JobSpec, scene: &Scene, fresh: bool) -> Result<Self, OutputError> {

@@ -132,6 +132,7 @@ fn new_array(
     shape: Vec<u64>,
     chunk: Vec<u64>,
     float: bool,
+    store_metadata: bool,
 ) -> Result<Array<dyn zarrs::storage::ReadableWritableListableStorageTraits>, OutputError> {
     let mut b = if float {
         ArrayBuilder::new(shape, chunk, data_type::float32(), 0.0f32)
@@ -143,7 +144,9 @@ fn new_array(
         .dimension_names(["c", "z", "y", "x"].into())
         .build(store.clone(), path)
         .map_err(|e| err(path, e))?;
-    a.store_metadata().map_err(|e| err(path, e))?;
+    if store_metadata {
+        a.store_metadata().map_err(|e| err(path, e))?;
+    }
     Ok(a)
 }
 
@@ -185,6 +188,25 @@ impl ZarrStack {
         labels: &[u32],
         fresh: bool,
     ) -> Result<Self, OutputError> {
+        Self::with_metadata(dir, meta, Some(labels), fresh)
+    }
+
+    /// The store in `dir` (kept as it is: the caller's own) for writing sections' chunks
+    /// only: no group or array
+    /// metadata is written (a worker of the shared queue stages one section's chunks; the
+    /// metadata, the same bytes for every section, is the job's, written by
+    /// [`open`](Self::open)).
+    pub fn chunks_only(dir: &Path, meta: &OmeMeta) -> Result<Self, OutputError> {
+        Self::with_metadata(dir, meta, None, false)
+    }
+
+    /// [`open`](Self::open) with `labels`, or without any metadata written (`None`).
+    fn with_metadata(
+        dir: &Path,
+        meta: &OmeMeta,
+        labels: Option<&[u32]>,
+        fresh: bool,
+    ) -> Result<Self, OutputError> {
         let store = open_store(&dir.join(STACK_ZARR), fresh)?;
         let [w, h, nz] = meta.size;
         let (w, h, nz) = (w as u64, h as u64, nz as u64);
@@ -197,13 +219,16 @@ impl ZarrStack {
             .iter()
             .map(|c| json!({ "label": c.name, "active": true }))
             .collect();
-        let colours: Vec<Value> = labels
-            .iter()
-            .enumerate()
-            .map(|(i, &l)| json!({ "label-value": l, "rgba": label_colour(i) }))
-            .collect();
-        let ms = |n: &str| multiscales(n, sizes.len(), scale0, false);
-        put_groups(&store, &meta.name, ms, omero, Some(colours))?;
+        if let Some(labels) = labels {
+            let colours: Vec<Value> = labels
+                .iter()
+                .enumerate()
+                .map(|(i, &l)| json!({ "label-value": l, "rgba": label_colour(i) }))
+                .collect();
+            let ms = |n: &str| multiscales(n, sizes.len(), scale0, false);
+            put_groups(&store, &meta.name, ms, omero, Some(colours))?;
+        }
+        let store_metadata = labels.is_some();
         let array = |prefix: &str, l: usize, c: u64, float: bool| {
             let (w, h) = sizes[l];
             let shape = vec![c, nz, h, w];
@@ -213,6 +238,7 @@ impl ZarrStack {
                 shape,
                 vec![1, 1, CHUNK, CHUNK],
                 float,
+                store_metadata,
             )
         };
         let image = (0..sizes.len())
@@ -392,6 +418,7 @@ fn write_specimen_store(
             shape(channels),
             chunk.clone(),
             true,
+            true,
         )?;
         let labels = new_array(
             &store,
@@ -399,6 +426,7 @@ fn write_specimen_store(
             shape(1),
             chunk.clone(),
             false,
+            true,
         )?;
         written += specimen_level(g, l, [lx, ly, lz], channels as usize, &conc, &labels)?;
     }

@@ -88,6 +88,16 @@ pub struct QueuedJob {
 pub struct PgQueue {
     pool: PgPool,
     lease: Duration,
+    /// When this handle's claims last looked for tasks whose lease lapsed on their last
+    /// attempt ([`PgQueue::fail_exhausted`]).
+    swept: std::sync::Mutex<Option<std::time::Instant>>,
+}
+
+/// How often a handle's claims look for exhausted tasks: at most once per second (half
+/// the lease if shorter), not at every claim, which would cost each claim a second round
+/// trip. Such a task is never claimed again; only its job's failure waits this long.
+fn sweep_every(lease: Duration) -> Duration {
+    (lease / 2).min(Duration::from_secs(1))
 }
 
 /// Waits for notifications on one channel.
@@ -132,7 +142,11 @@ impl PgQueue {
             .await
             .map_err(QueueError::Connect)?;
         Migrator::new(Migrations).await?.run(&pool).await?;
-        Ok(Self { pool, lease })
+        Ok(Self {
+            pool,
+            lease,
+            swept: std::sync::Mutex::new(None),
+        })
     }
 
     /// The lease a claim takes.
@@ -194,9 +208,19 @@ impl PgQueue {
 
     /// Claims the oldest job's next task, if any: a queued one, or one whose lease has
     /// lapsed (its attempt number goes up by one either way). Tasks whose lease lapsed
-    /// for the last allowed time fail their jobs first.
+    /// for the last allowed time fail their jobs first (looked for at most once per
+    /// [`sweep_every`] by each handle: such a task is not claimable in between).
     pub async fn claim(&self, worker: &str) -> Result<Option<Claim>, QueueError> {
-        self.fail_exhausted().await?;
+        let due = match self.swept.lock() {
+            Ok(last) => last.is_none_or(|t| t.elapsed() >= sweep_every(self.lease)),
+            Err(_) => true,
+        };
+        if due {
+            self.fail_exhausted().await?;
+            if let Ok(mut last) = self.swept.lock() {
+                *last = Some(std::time::Instant::now());
+            }
+        }
         let row = sqlx::query(
             // the running jobs oldest first, and in each its first open task by the
             // lsfm_tasks_open index: a claim reads a few rows, not the queue
@@ -317,11 +341,10 @@ impl PgQueue {
         // can lose the last fraction of a second of commits; such a task comes back as
         // claimed, its lease lapses, and another worker renders it again into the same
         // bytes and commits it once. Enqueue and cancel, which callers acknowledge, wait.
-        sqlx::query("SET LOCAL synchronous_commit = off")
-            .execute(&mut *tx)
-            .await?;
+        // (Set for this transaction alone, with the row's lock: one round trip.)
         let held = sqlx::query(
-            "SELECT t.max_attempts FROM lsfm_tasks t JOIN lsfm_jobs j ON j.id = t.job_id
+            "SELECT t.max_attempts, set_config('synchronous_commit', 'off', true)
+             FROM lsfm_tasks t JOIN lsfm_jobs j ON j.id = t.job_id
              WHERE t.job_id = $1 AND t.idx = $2 AND t.attempts = $3 AND t.state = 'running'
                AND j.state = 'running'
              FOR UPDATE OF t",
@@ -339,50 +362,40 @@ impl PgQueue {
         tokio::task::spawn_blocking(publish)
             .await
             .map_err(|e| QueueError::Internal(format!("publishing: {e}")))??;
+        // one statement: the task done; its job one section further (the last section
+        // queues the assembly and wakes the workers) or, for the assembly, done; the API
+        // nodes told. Notifications go out at the commit.
         sqlx::query(
-            "UPDATE lsfm_tasks SET state = 'done', lease_until = NULL, error = NULL,
-                 seconds = $3, samples = $4
-             WHERE job_id = $1 AND idx = $2",
+            "WITH t AS (
+                 UPDATE lsfm_tasks SET state = 'done', lease_until = NULL, error = NULL,
+                     seconds = $3, samples = $4
+                 WHERE job_id = $1 AND idx = $2),
+             j AS (
+                 UPDATE lsfm_jobs SET
+                     sections_done = sections_done + CASE WHEN $2 >= 0 THEN 1 ELSE 0 END,
+                     state = CASE WHEN $2 < 0 AND state = 'running' THEN 'done' ELSE state END,
+                     finished_at = CASE WHEN $2 < 0 THEN now() ELSE finished_at END
+                 WHERE id = $1
+                 RETURNING $2 >= 0 AND sections_done >= sections_total AS last),
+             a AS (
+                 INSERT INTO lsfm_tasks (job_id, idx, max_attempts)
+                 SELECT $1, -1, $5 FROM j WHERE j.last
+                 ON CONFLICT DO NOTHING),
+             told AS MATERIALIZED (
+                 SELECT pg_notify($6, $1) FROM j
+                 UNION ALL
+                 SELECT pg_notify($7, '') FROM j WHERE j.last)
+             SELECT count(*) AS told FROM told",
         )
         .bind(&c.job_id)
         .bind(c.task.idx())
         .bind(done.map(|d| d.seconds))
         .bind(done.map(|d| i64::try_from(d.samples).unwrap_or(i64::MAX)))
-        .execute(&mut *tx)
+        .bind(max_attempts)
+        .bind(JOBS_CHANNEL)
+        .bind(WORK_CHANNEL)
+        .fetch_one(&mut *tx)
         .await?;
-        match c.task {
-            Task::Finish => {
-                sqlx::query(
-                    "UPDATE lsfm_jobs SET state = 'done', finished_at = now() WHERE id = $1",
-                )
-                .bind(&c.job_id)
-                .execute(&mut *tx)
-                .await?;
-            }
-            Task::Section(_) => {
-                let r = sqlx::query(
-                    "UPDATE lsfm_jobs SET sections_done = sections_done + 1 WHERE id = $1
-                     RETURNING sections_done, sections_total",
-                )
-                .bind(&c.job_id)
-                .fetch_one(&mut *tx)
-                .await?;
-                let (n, total): (i32, i32) =
-                    (r.try_get("sections_done")?, r.try_get("sections_total")?);
-                if n >= total {
-                    sqlx::query(
-                        "INSERT INTO lsfm_tasks (job_id, idx, max_attempts) VALUES ($1, -1, $2)
-                         ON CONFLICT DO NOTHING",
-                    )
-                    .bind(&c.job_id)
-                    .bind(max_attempts)
-                    .execute(&mut *tx)
-                    .await?;
-                    notify(&mut tx, WORK_CHANNEL, "").await?;
-                }
-            }
-        }
-        notify(&mut tx, JOBS_CHANNEL, &c.job_id).await?;
         tx.commit().await?;
         Ok(Commit::Accepted)
     }

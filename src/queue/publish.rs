@@ -1,7 +1,12 @@
 //! Moving a section's files from the worker's own staging directory into the job's output
-//! directory in the shared store: each file by one rename (atomic: a reader sees the old
-//! file or the new one, never half of one), under the same relative path, the section's
-//! record last (a section counts as finished once its record is there, as in a local run).
+//! directory in the shared store: each file, or each folder the output directory does not
+//! have yet (a section's OME-Zarr chunks), by one rename (atomic: a reader sees the old
+//! file or the new one, never half of one; a folder whole or not at all), under the same
+//! relative path, the section's record last (a section counts as finished once its record
+//! is there, as in a local run). The staging directory is left with the folders alone that
+//! the output already had, empty, for the worker's next section: removing a tree of
+//! folders costs more than the section's renames (tens of milliseconds on ext4 under
+//! load, `lsfm bench-cluster`'s breakdown), and making them again as much.
 
 use crate::output::{report, OutputError};
 use std::path::{Path, PathBuf};
@@ -13,30 +18,57 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     }
 }
 
-/// Every regular file under `dir`, as paths relative to it, sorted.
-fn files_under(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
-    let mut out = super::store::relative_files(dir)
-        .map_err(|(path, source)| OutputError::Io { path, source })?;
-    out.sort();
-    Ok(out)
+/// What to rename out of `staging` (paths relative to it): every file, and every folder
+/// `out` lacks (whole); folders `out` has are entered. Sorted within each folder.
+fn moves(staging: &Path, out: &Path) -> Result<Vec<PathBuf>, OutputError> {
+    let mut found = Vec::new();
+    let mut todo = vec![PathBuf::new()];
+    while let Some(rel) = todo.pop() {
+        let here = staging.join(&rel);
+        let mut entries = Vec::new();
+        for e in std::fs::read_dir(&here).map_err(io(&here))? {
+            let e = e.map_err(io(&here))?;
+            let dir = e.file_type().map_err(io(&e.path()))?.is_dir();
+            entries.push((rel.join(e.file_name()), dir));
+        }
+        entries.sort();
+        for (name, dir) in entries {
+            if dir && out.join(&name).is_dir() {
+                todo.push(name);
+            } else {
+                found.push(name);
+            }
+        }
+    }
+    Ok(found)
 }
 
-/// Moves every file `staging` holds (what `job::render_section_to_dir` wrote for section
-/// `k`) to the same place under `out`, making folders as needed, section `k`'s record last;
-/// then removes `staging`. Both must be on one file system (the store's).
+/// Whether `dir` holds no file (or does not exist): what a staging directory is once its
+/// section was published.
+pub fn holds_no_files(dir: &Path) -> bool {
+    match super::store::relative_files(dir) {
+        Ok(files) => files.is_empty(),
+        Err((_, e)) => e.kind() == std::io::ErrorKind::NotFound,
+    }
+}
+
+/// Moves what `staging` holds (what `job::render_section_to_dir` wrote for section `k`)
+/// to the same place under `out`, making folders as needed, section `k`'s record last.
+/// Both must be on one file system (the store's). `staging` keeps the (empty) folders
+/// `out` already had.
 pub fn publish(staging: &Path, out: &Path, k: usize) -> Result<(), OutputError> {
     let record = PathBuf::from(report::section_record_name(k));
-    let mut files = files_under(staging)?;
+    let mut names = moves(staging, out)?;
     // the record last: stable sort on "is it the record"
-    files.sort_by_key(|f| *f == record);
-    for rel in &files {
+    names.sort_by_key(|f| *f == record);
+    for rel in &names {
         let (from, to) = (staging.join(rel), out.join(rel));
         if let Some(parent) = to.parent() {
             std::fs::create_dir_all(parent).map_err(io(parent))?;
         }
         std::fs::rename(&from, &to).map_err(io(&to))?;
     }
-    std::fs::remove_dir_all(staging).map_err(io(staging))
+    Ok(())
 }
 
 #[cfg(test)]
@@ -57,17 +89,43 @@ mod tests {
         write(staging.join("section-0003.exr"), b"exr");
         write(staging.join(report::section_record_name(3)), b"record");
         write(staging.join("stack.ome.zarr/0/c/0/3/0/0"), b"chunk");
+        write(
+            staging.join("stack.ome.zarr/labels/label/0/c/0/3/0/0"),
+            b"label",
+        );
         write(out.join("job.json"), b"old");
+        // the output has the labels' folders (another section's) but not the image's
+        write(
+            out.join("stack.ome.zarr/labels/label/0/c/0/2/0/0"),
+            b"label 2",
+        );
         write(staging.join("job.json"), b"new");
-        let files = files_under(&staging).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(files.len(), 4);
+        let planned = moves(&staging, &out).unwrap_or_else(|e| panic!("{e}"));
+        let want: Vec<PathBuf> = [
+            ".section-0003.json",
+            "job.json",
+            "section-0003.exr",
+            "stack.ome.zarr/0",
+            "stack.ome.zarr/labels/label/0/c/0/3",
+        ]
+        .iter()
+        .map(PathBuf::from)
+        .collect();
+        let mut sorted = planned.clone();
+        sorted.sort();
+        assert_eq!(sorted, want, "{planned:?}");
         publish(&staging, &out, 3).unwrap_or_else(|e| panic!("{e}"));
         let read = |p: &str| std::fs::read(out.join(p)).unwrap_or_else(|e| panic!("{p}: {e}"));
         assert_eq!(read("section-0003.exr"), b"exr");
         assert_eq!(read(&report::section_record_name(3)), b"record");
         assert_eq!(read("stack.ome.zarr/0/c/0/3/0/0"), b"chunk");
+        assert_eq!(read("stack.ome.zarr/labels/label/0/c/0/3/0/0"), b"label");
+        assert_eq!(read("stack.ome.zarr/labels/label/0/c/0/2/0/0"), b"label 2");
         assert_eq!(read("job.json"), b"new");
-        assert!(!staging.exists());
+        // nothing left to stage but the folders the output had
+        assert!(holds_no_files(&staging));
+        assert!(staging.join("stack.ome.zarr/labels/label/0/c/0").is_dir());
+        assert!(!staging.join("stack.ome.zarr/0").exists());
         let _ = std::fs::remove_dir_all(&root);
     }
 }

@@ -61,11 +61,16 @@ enum Place {
 }
 
 impl Place {
-    /// Where task `name`'s files are written before they are published.
-    fn staging(&self, name: &str) -> PathBuf {
+    /// Where a task's files are written before they are published: in a directory store,
+    /// the worker's own folder (`worker`), kept from one section to the next (see
+    /// [`publish`]); for an object store, a folder of the task's own (`task`) in the
+    /// temporary directory.
+    fn staging(&self, worker: &str, task: &str) -> PathBuf {
         match self {
-            Place::Dir(d) => d.join("staging").join(name),
-            Place::Objects(_) => std::env::temp_dir().join("lsfm-staging").join(name),
+            Place::Dir(d) => d.join("staging").join(worker),
+            Place::Objects(_) => std::env::temp_dir()
+                .join("lsfm-staging")
+                .join(format!("{task}-{worker}")),
         }
     }
 }
@@ -80,6 +85,10 @@ struct Ctx {
     pool: Arc<rayon::ThreadPool>,
     /// The last job prepared (its scene is reused for the job's next sections).
     prepared: tokio::sync::Mutex<Option<(String, Arc<Prepared>)>>,
+    /// The last job whose own files (job.json, the report's description, the OME-Zarr
+    /// metadata: the same bytes with every section) this worker published with a section:
+    /// its next sections stage their own files alone.
+    job_files: std::sync::Mutex<Option<String>>,
     /// The ids of jobs stopped (cancelled, failed) as the stop channel tells them.
     stops: tokio::sync::broadcast::Sender<String>,
     metrics: Arc<WorkerMetrics>,
@@ -177,6 +186,7 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
         },
         pool: Arc::new(pool),
         prepared: tokio::sync::Mutex::new(None),
+        job_files: std::sync::Mutex::new(None),
         stops,
         metrics,
     };
@@ -191,7 +201,13 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
     );
     let mut backoff = Duration::from_millis(200);
     let mut idle_since = std::time::Instant::now();
+    let mut last_end = std::time::Instant::now();
     while !stop.is_cancelled() {
+        let asked = std::time::Instant::now();
+        // subscribed before the claim: a stop of its job told at any moment after the
+        // claim (while the job's scene is built, say) is heard; one told before it would
+        // have kept the claim from being granted
+        let stops = ctx.stops.subscribe();
         let claim = match ctx.queue.claim(&ctx.id).await {
             Ok(c) => {
                 backoff = Duration::from_millis(200);
@@ -227,12 +243,71 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
             }
             continue;
         };
+        let times = TaskTimes {
+            job: claim.job_id.clone(),
+            task: claim.task.to_string(),
+            idle_ms: ms(asked.duration_since(last_end)),
+            claim_ms: ms(asked.elapsed()),
+            ..TaskTimes::default()
+        };
         let span = tracing::info_span!("task", job = %claim.job_id, task = %claim.task, attempt = claim.attempt);
-        run_claim(&ctx, claim, &stop).instrument(span).await;
-        idle_since = std::time::Instant::now();
+        let times = run_claim(&ctx, claim, &stop, times, stops)
+            .instrument(span)
+            .await;
+        let end = std::time::Instant::now();
+        if let Some(mut t) = times {
+            t.total_ms = ms(end.duration_since(asked));
+            if let Ok(line) = serde_json::to_string(&t) {
+                println!("timings {line}");
+            }
+        }
+        idle_since = end;
+        last_end = end;
+    }
+    if let Place::Dir(_) = &ctx.store {
+        let _ = std::fs::remove_dir_all(ctx.store.staging(&ctx.id, ""));
     }
     tracing::info!("worker stopped");
     Ok(())
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// Where one committed task's time went in this worker, in milliseconds: printed as a
+/// `timings {…}` line (JSON) after its commit, for `lsfm bench-cluster`'s breakdown of the
+/// queue's overhead per section.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+struct TaskTimes {
+    job: String,
+    /// `section K` or `assembly`.
+    task: String,
+    /// From the end of this worker's last task (or its start) to asking for this one:
+    /// claims that found nothing, waits for a wake-up.
+    idle_ms: f64,
+    /// The claim that granted it (a round trip or two to the database).
+    claim_ms: f64,
+    /// The job's scene: built for the job's first task here, cached after that.
+    prepare_ms: f64,
+    /// The staging folder removed and made, the writer opened (with the job's own files
+    /// when this worker had not published them yet).
+    setup_ms: f64,
+    /// The render alone (what summary.json reports).
+    render_ms: f64,
+    /// The section's files encoded and written (fsynced) into the staging folder.
+    write_ms: f64,
+    /// The blocking thread's time beyond setup, render and write (the hop to it and
+    /// back, the rayon pool).
+    work_other_ms: f64,
+    /// The commit's files moved or uploaded into the store (the assembly: written).
+    publish_ms: f64,
+    /// The commit's database time (its statements, with the row held), less `publish_ms`.
+    commit_ms: f64,
+    /// The staging folder removed after the commit.
+    cleanup_ms: f64,
+    /// From asking for the claim to the end of the cleanup (`idle_ms` not included).
+    total_ms: f64,
 }
 
 /// Why a render was told to stop.
@@ -267,7 +342,14 @@ async fn prepared(ctx: &Ctx, c: &Claim) -> Result<Arc<Prepared>, JobError> {
     Ok(p)
 }
 
-async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
+/// Runs one claimed task; returns where its time went when it was committed.
+async fn run_claim(
+    ctx: &Ctx,
+    c: Claim,
+    stop: &CancellationToken,
+    mut times: TaskTimes,
+    mut stops: tokio::sync::broadcast::Receiver<String>,
+) -> Option<TaskTimes> {
     tracing::info!("claimed");
     let q = &ctx.queue;
     let report = |r: Result<(), QueueError>| {
@@ -283,21 +365,30 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
     };
     let out = match super::out_dir(root, &c.job_id, &c.out_key) {
         Ok(o) => o,
-        Err(e) => return report(q.fail(&c, &e.to_string(), true).await),
+        Err(e) => {
+            report(q.fail(&c, &e.to_string(), true).await);
+            return None;
+        }
     };
+    let t = std::time::Instant::now();
     let p = match prepared(ctx, &c).await {
         Ok(p) => p,
-        Err(e) => return report(q.fail(&c, &e.to_string(), e.is_input_error()).await),
+        Err(e) => {
+            report(q.fail(&c, &e.to_string(), e.is_input_error()).await);
+            return None;
+        }
     };
-    let staging = ctx.store.staging(&format!(
-        "{}-{}-{}-{}",
-        c.job_id,
-        c.task.idx(),
-        c.attempt,
-        ctx.id
-    ));
-    // before the render starts, so a stop told from here on is heard
-    let mut stops = ctx.stops.subscribe();
+    times.prepare_ms = ms(t.elapsed());
+    // the job's own files go with this worker's first section of the job (and again
+    // should they be missing from a directory store)
+    let job_files = match ctx.job_files.lock() {
+        Ok(last) => last.as_deref() != Some(c.job_id.as_str()),
+        Err(_) => true,
+    } || matches!(&ctx.store, Place::Dir(_)) && !out.join("job.json").exists();
+    let staging = ctx.store.staging(
+        &ctx.id,
+        &format!("{}-{}-{}", c.job_id, c.task.idx(), c.attempt),
+    );
     let ctl = Control::default();
     let (pool, job, dir, render_ctl, task) = (
         ctx.pool.clone(),
@@ -306,12 +397,23 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
         ctl.clone(),
         c.task,
     );
+    let t_work = std::time::Instant::now();
     let mut work = tokio::task::spawn_blocking(move || {
-        let _ = std::fs::remove_dir_all(&dir);
+        let t = std::time::Instant::now();
+        // what a section that was not published left (its folders alone stay)
+        if !super::publish::holds_no_files(&dir) {
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+        let removed = t.elapsed().as_secs_f64();
         match task {
             Task::Section(k) => pool
-                .install(|| job::render_section_to_dir(&job, k, &dir, &render_ctl))
-                .map(Some),
+                .install(|| job::render_section_to_dir(&job, k, &dir, &render_ctl, job_files))
+                .map(|d| {
+                    Some(SectionDone {
+                        setup_seconds: d.setup_seconds + removed,
+                        ..d
+                    })
+                }),
             Task::Finish => Ok(None),
         }
     });
@@ -335,6 +437,7 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
         // the render goes on; the commit decides whether the claim still holds
         Err(e) => tracing::warn!(error = %e, "could not renew the lease"),
     };
+    let mut committed = false;
     let result = loop {
         tokio::select! {
             r = &mut work => break r,
@@ -362,7 +465,23 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
         Ok(Err(JobError::Render(crate::render::RenderError::Cancelled))) if stopped.is_some() => {
             give_back(ctx, &c, stopped).await
         }
-        Ok(Ok(done)) => commit(ctx, &c, p, done, staging.clone(), out).await,
+        Ok(Ok(done)) => {
+            let work_ms = ms(t_work.elapsed());
+            if let Some(d) = done {
+                times.setup_ms = 1e3 * d.setup_seconds;
+                times.render_ms = 1e3 * d.seconds;
+                times.write_ms = 1e3 * d.write_seconds;
+            }
+            times.work_other_ms =
+                (work_ms - times.setup_ms - times.render_ms - times.write_ms).max(0.0);
+            let accepted = commit(ctx, &c, p, done, staging.clone(), out, &mut times).await;
+            if accepted && job_files {
+                if let Ok(mut last) = ctx.job_files.lock() {
+                    *last = Some(c.job_id.clone());
+                }
+            }
+            committed = accepted;
+        }
         Ok(Err(e)) => {
             tracing::warn!(error = %e, "the task failed");
             report(q.fail(&c, &e.to_string(), e.is_input_error()).await);
@@ -379,7 +498,14 @@ async fn run_claim(ctx: &Ctx, c: Claim, stop: &CancellationToken) {
             );
         }
     }
-    let _ = tokio::task::spawn_blocking(move || std::fs::remove_dir_all(staging)).await;
+    let t = std::time::Instant::now();
+    // a directory store's staging folder, its section published, holds empty folders
+    // alone: kept for the next section
+    if !(committed && matches!(ctx.store, Place::Dir(_))) {
+        let _ = tokio::task::spawn_blocking(move || std::fs::remove_dir_all(staging)).await;
+    }
+    times.cleanup_ms = ms(t.elapsed());
+    committed.then_some(times)
 }
 
 /// After a render stopped by this worker or by its job's end: the claim given back, the
@@ -420,9 +546,11 @@ fn publish_task(
 ) -> Result<(), QueueError> {
     let rt = tokio::runtime::Handle::current();
     match (store, c.task) {
-        // a try before this one moved every file and removed its staging folder before
-        // it lost the database: the files are in place
-        (Place::Dir(_), Task::Section(_)) if retry && !staging.exists() => Ok(()),
+        // a try before this one moved every file before it lost the database: the files
+        // are in place
+        (Place::Dir(_), Task::Section(_)) if retry && super::publish::holds_no_files(staging) => {
+            Ok(())
+        }
         (Place::Dir(_), Task::Section(k)) => {
             publish(staging, out, k).map_err(|e| QueueError::Publish(JobError::Output(e)))
         }
@@ -448,7 +576,8 @@ fn publish_task(
     }
 }
 
-/// Commits a rendered task ([`publish_task`]) while the commit holds the task.
+/// Commits a rendered task ([`publish_task`]) while the commit holds the task; whether
+/// the commit was accepted. Its times go into `times` (`publish_ms`, `commit_ms`).
 async fn commit(
     ctx: &Ctx,
     c: &Claim,
@@ -456,14 +585,24 @@ async fn commit(
     done: Option<SectionDone>,
     staging: PathBuf,
     out: PathBuf,
-) {
+    times: &mut TaskTimes,
+) -> bool {
+    let t_commit = std::time::Instant::now();
+    // nanoseconds the publish took, over every try
+    let published = Arc::new(std::sync::atomic::AtomicU64::new(0));
     // a commit that lost the database is tried again (it is attempt-checked: a claim that
     // lapsed meanwhile is refused) for as long as the lease would have held it
     let (t0, mut backoff, mut again) = (std::time::Instant::now(), Backoff::default(), false);
     let outcome = loop {
         let (staging, out, p) = (staging.clone(), out.clone(), p.clone());
-        let (store, claim, retry) = (ctx.store.clone(), c.clone(), again);
-        let publish = move || publish_task(&store, &claim, &p, &staging, &out, retry);
+        let (store, claim, retry, took) = (ctx.store.clone(), c.clone(), again, published.clone());
+        let publish = move || {
+            let t = std::time::Instant::now();
+            let r = publish_task(&store, &claim, &p, &staging, &out, retry);
+            let nanos = u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX);
+            took.fetch_add(nanos, Ordering::Relaxed);
+            r
+        };
         match ctx.queue.commit(c, done, publish).await {
             // refused on a retry: the try before may have committed, its reply lost
             Ok(Commit::Refused) if again => match ctx.queue.committed(c).await {
@@ -483,6 +622,8 @@ async fn commit(
             r => break r,
         }
     };
+    times.publish_ms = published.load(Ordering::Relaxed) as f64 / 1e6;
+    times.commit_ms = (ms(t_commit.elapsed()) - times.publish_ms).max(0.0);
     match outcome {
         Ok(Commit::Accepted) => {
             match done {
@@ -491,10 +632,12 @@ async fn commit(
             }
             tracing::info!(seconds = done.map(|d| d.seconds), "committed");
             println!("committed {} {} attempt {}", c.job_id, c.task, c.attempt);
+            true
         }
         Ok(Commit::Refused) => {
             ctx.metrics.refused();
             tracing::warn!("commit refused: the claim is no longer the task's latest");
+            false
         }
         Err(e) => {
             ctx.metrics.failed();
@@ -503,6 +646,7 @@ async fn commit(
             if let Err(e) = ctx.queue.fail(c, &e.to_string(), permanent).await {
                 tracing::warn!(error = %e, "could not record the failure");
             }
+            false
         }
     }
 }

@@ -788,6 +788,33 @@ pub fn render_sections(
     Ok(())
 }
 
+/// Section `k` alone, as [`render_sections`] renders it for `&[k]`: from the shared scene
+/// when the dyes do not bleach (the scene is only read), on a copy otherwise (the sections
+/// acquired before `k` bleach it first, so the bytes are those of `k` in a whole run).
+pub fn render_one(scene: &Scene, k: usize, ctl: &Control) -> Result<SectionResult, RenderError> {
+    if scene.bleaching {
+        let mut copy = scene.clone();
+        let mut out = None;
+        render_sections(&mut copy, &[k], ctl, |r| {
+            out = Some(r);
+            Ok(())
+        })?;
+        return out.ok_or(RenderError::NoSuchSection(k, scene.sections_z.len()));
+    }
+    let _span = tracing::info_span!("render", job = %scene.name, sections = 1).entered();
+    ctl.progress
+        .samples_total
+        .fetch_add(samples_per_section(scene), Ordering::Relaxed);
+    ctl.progress.sections_total.fetch_add(1, Ordering::Relaxed);
+    let n = scene.sections_z.len();
+    if k >= n {
+        return Err(RenderError::NoSuchSection(k, n));
+    }
+    let r = render_section(scene, k, ctl)?;
+    r.check_finite()?;
+    Ok(r)
+}
+
 /// Each dye's molecules before the first exposure, per voxel layer along z and in the
 /// block, for the active fractions summary.json reports (docs/physics.md, eq. (73)).
 struct Census {

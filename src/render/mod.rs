@@ -20,5 +20,5 @@ pub mod sobol;
 pub mod walk;
 
 pub use acquisition::{
-    render_section, render_sections, Control, Progress, RenderError, SectionResult,
+    render_one, render_section, render_sections, Control, Progress, RenderError, SectionResult,
 };
