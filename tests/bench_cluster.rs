@@ -75,6 +75,34 @@ fn assert_report(v: &Value) {
         assert!(r["render_seconds"].as_f64().unwrap() > 0.0);
         assert!(r["overhead_ms_per_section"].is_f64());
         assert!(r["overhead_vs_render_ms_per_section"].is_f64());
+        // the breakdown: a timings line from each committed task (4 sections, the
+        // assembly), every phase a duration, and the render's the one the queue recorded
+        let b = &r["breakdown"];
+        assert_eq!(b["tasks_timed"], 5, "{b:#}");
+        for phase in [
+            "idle",
+            "claim",
+            "prepare",
+            "setup",
+            "render",
+            "write",
+            "work_other",
+            "publish",
+            "commit",
+            "cleanup",
+            "assembly",
+        ] {
+            let ms = num(b, &format!("/ms_per_section/{phase}_ms"));
+            assert!(ms.is_finite() && ms >= 0.0, "{phase}: {b:#}");
+        }
+        assert!(num(b, "/ms_per_section/unaccounted_ms").is_finite());
+        let render_s = 4.0 * num(b, "/ms_per_section/render_ms") / 1e3;
+        let recorded = r["render_seconds"].as_f64().unwrap();
+        assert!(
+            (render_s - recorded).abs() <= 1e-9 * recorded,
+            "{render_s} s timed, {recorded} s recorded"
+        );
+        assert!(num(b, "/assembly_ms/publish_ms") > 0.0, "{b:#}");
     }
     // each run's files are those of `lsfm render` of the same job
     assert_eq!(v["scaling"]["identical_outputs"], true);
