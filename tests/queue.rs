@@ -273,10 +273,13 @@ async fn a_job_cancelled_through_the_api_stops_its_worker_within_a_second() {
     // tell the worker in time
     let mut a = worker(&pg.url, &srv.data, 600.0);
     ready(&mut a).await;
-    // sections of tens of seconds each on one thread, so the cancel lands while the first
-    // is claimed (its scene being built or its render running) whatever the load: the
-    // worker hears it (its stop subscription predates the claim) and gives the claim back
-    let text = job("cancelled", 64, 4096, 2);
+    // sections of several seconds each on one thread, so the cancel lands while the first
+    // is claimed (its scene being built or its render running): the worker hears it
+    // whenever it lands (its stop subscription predates the claim) and gives the claim
+    // back. Many short tiles (16 × 16 px × 256 samples; the render looks for a stop
+    // between tiles) rather than few long ones: the stop's latency is a tile's, not the
+    // section's
+    let text = job("cancelled", 128, 256, 2);
     let c = client();
     let id = submit(&c, &srv.base, &text).await;
     let (idx, attempt) = first_claim(&db, &id).await;
