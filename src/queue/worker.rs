@@ -62,9 +62,9 @@ enum Place {
 
 impl Place {
     /// Where a task's files are written before they are published: in a directory store,
-    /// the worker's own folder (`worker`), kept from one section to the next (see
-    /// [`publish`]); for an object store, a folder of the task's own (`task`) in the
-    /// temporary directory.
+    /// the worker process's own folder (`worker`), kept from one section to the next (see
+    /// [`publish`]) and removed when it stops; for an object store, a folder of the task's
+    /// own (`task`) in the temporary directory.
     fn staging(&self, worker: &str, task: &str) -> PathBuf {
         match self {
             Place::Dir(d) => d.join("staging").join(worker),
@@ -79,6 +79,9 @@ impl Place {
 struct Ctx {
     queue: PgQueue,
     id: String,
+    /// The name of this process's staging folder: its id and its start (two workers
+    /// whose ids agree, one container's pid 1 on a host and another's, stage apart).
+    staging_name: String,
     store: Place,
     files: DataDir,
     limits: Limits,
@@ -178,6 +181,13 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
     let ctx = Ctx {
         queue,
         id: worker_id(),
+        staging_name: format!(
+            "{}-{:x}",
+            worker_id(),
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos())
+        ),
         store,
         files: DataDir::confined(files),
         limits: Limits {
@@ -265,7 +275,7 @@ pub async fn run(config: WorkerConfig, stop: CancellationToken) -> Result<(), Qu
         last_end = end;
     }
     if let Place::Dir(_) = &ctx.store {
-        let _ = std::fs::remove_dir_all(ctx.store.staging(&ctx.id, ""));
+        let _ = std::fs::remove_dir_all(ctx.store.staging(&ctx.staging_name, ""));
     }
     tracing::info!("worker stopped");
     Ok(())
@@ -386,7 +396,7 @@ async fn run_claim(
         Err(_) => true,
     } || matches!(&ctx.store, Place::Dir(_)) && !out.join("job.json").exists();
     let staging = ctx.store.staging(
-        &ctx.id,
+        &ctx.staging_name,
         &format!("{}-{}-{}", c.job_id, c.task.idx(), c.attempt),
     );
     let ctl = Control::default();
