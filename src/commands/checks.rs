@@ -1,6 +1,6 @@
-//! The checks C1–C9 of docs/physics.md §12 as code (`lsfm validate`; C10–C14 are in
-//! checks_diffraction, checks_transport, checks_sheets, checks_scattering and
-//! checks_index_mismatch, `run_all` runs them all): each builds its own
+//! The checks C1–C9 of docs/physics.md §12 as code (`lsfm validate`; C10–C15 are in
+//! checks_diffraction, checks_transport, checks_sheets, checks_scattering,
+//! checks_index_mismatch and checks_boundaries, `run_all` runs them all): each builds its own
 //! scene through the job spec (the same path a user's job takes), renders it, and compares
 //! with the closed form.
 //!
@@ -1039,7 +1039,7 @@ pub fn run_all(quick: bool) -> Report {
     let e = Effort::new(quick);
     let mut checks = Vec::new();
     type Check = fn(Effort) -> Vec<CheckResult>;
-    let all: [(&str, Check); 14] = [
+    let all: [(&str, Check); 15] = [
         ("brightness", check_brightness),
         ("spectrum", check_spectrum),
         ("defocus", check_defocus),
@@ -1057,6 +1057,7 @@ pub fn run_all(quick: bool) -> Report {
             "index mismatch",
             super::checks_index_mismatch::check_index_mismatch,
         ),
+        ("boundaries", super::checks_boundaries::check_boundaries),
     ];
     for (name, f) in all {
         let _s = tracing::info_span!("check", name).entered();

@@ -13,6 +13,7 @@ pub mod bench_service;
 pub mod bench_specimen;
 pub mod bench_transport;
 pub mod checks;
+pub mod checks_boundaries;
 pub mod checks_diffraction;
 pub mod checks_index_mismatch;
 pub mod checks_scattering;
