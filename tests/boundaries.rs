@@ -12,28 +12,9 @@
 use crate::common::{minimal_job, render_fresh, set, sole_issue};
 use serde_json::{json, Value};
 
-/// A uniform dye layer 4 µm thick across a 60 × 60 × 20 µm block of index `n_block`,
-/// under a uniform 2 µm sheet, imaged in focus through an NA 0.5 objective of immersion
-/// `n_out` over a 16 µm field at the centre.
+/// The layer scene of check C15 (src/commands/checks_boundaries.rs), 16 samples per pixel.
 fn layer(n_block: f64, n_out: f64, boundaries: &str) -> Value {
-    json!({
-        "version": 1,
-        "name": "boundaries-layer",
-        "seed": 11,
-        "specimen": {
-            "voxel_size_um": 0.5, "size_um": [60, 60, 20], "boundaries": boundaries,
-            "medium": { "refractive_index": n_block },
-            "objects": [{ "type": "layer", "z_um": 0.0, "thickness_um": 4.0, "dye": "EGFP",
-                          "concentration_uM": 1.0 }]
-        },
-        "sheet": { "profile": "uniform", "thickness_um": 2.0 },
-        "objective": { "na": 0.5, "immersion_index": n_out, "magnification": 20,
-                       "pixel_pitch_um": 6.5, "pixels": [48, 48] },
-        "channels": [{ "name": "GFP", "excitation_nm": 488, "photons": 1e12 }],
-        "stack": { "z_um": [0.0] },
-        "sampling": { "samples_per_pixel": 16 },
-        "outputs": { "png": false, "ome_tiff": false, "ome_zarr": false, "spectra": false }
-    })
+    lsfm::commands::checks_boundaries::layer(n_block, n_out, boundaries, 16)
 }
 
 /// The pixels' mean and its standard error.

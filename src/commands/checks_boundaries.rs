@@ -9,8 +9,9 @@ use crate::physics::transport::fresnel::reflectance;
 use serde_json::{json, Value};
 
 /// A uniform 4 µm dye layer across a 60 × 60 × 20 µm block of index `n_block` under a
-/// uniform 2 µm sheet, in focus through an NA 0.5 objective of immersion `n_out`.
-fn layer(n_block: f64, n_out: f64, boundaries: &str, spp: u32) -> Value {
+/// uniform 2 µm sheet, in focus through an NA 0.5 objective of immersion `n_out` over a
+/// 16 µm field at the centre (every pixel sees the same layer).
+pub fn layer(n_block: f64, n_out: f64, boundaries: &str, spp: u32) -> Value {
     json!({
         "version": 1, "name": "c15", "seed": 11,
         "specimen": {

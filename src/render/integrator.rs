@@ -294,18 +294,20 @@ impl<'a> ChannelPass<'a> {
         let w = rng.direction(&self.cone);
         let b = alias.sample(rng.wavelength());
         let inv = [1.0 / w[0], 1.0 / w[1], 1.0 / w[2]];
+        // a ray not clipped to the sheet (its span empty)
+        let unclipped = |q, w, inv, gain, rng| CameraRay {
+            q,
+            w,
+            inv,
+            span: (0.0, 0.0),
+            s_exit: 0.0,
+            b,
+            gain,
+            rng,
+        };
         if self.psf.is_some() {
             // the diffraction estimator draws its own emitter and clips from it
-            return Some(CameraRay {
-                q,
-                w,
-                inv,
-                span: (0.0, 0.0),
-                s_exit: 0.0,
-                b,
-                gain: 1.0,
-                rng,
-            });
+            return Some(unclipped(q, w, inv, 1.0, rng));
         }
         // with refracting faces the ray inside the block is the camera's ray traced back
         // through the face it leaves by (docs/physics.md §22)
@@ -313,18 +315,8 @@ impl<'a> ChannelPass<'a> {
             None => (q, w, inv, 1.0),
             Some(faces) => match self.refracted(faces, q, w, inv) {
                 Some(r) => r,
-                None => {
-                    return Some(CameraRay {
-                        q,
-                        w,
-                        inv,
-                        span: (0.0, 0.0),
-                        s_exit: 0.0,
-                        b,
-                        gain: 0.0,
-                        rng,
-                    })
-                }
+                // it misses the block, or nothing inside refracts into it
+                None => return Some(unclipped(q, w, inv, 0.0, rng)),
             },
         };
         // emission range: the sheet's support in z, the sheet's height in y, the block
