@@ -19,7 +19,7 @@ pub mod walk;
 use super::acquisition::{Control, RenderError};
 use super::excitation::Excitation;
 use crate::physics::bessel_sheet::BesselEnvelope;
-use crate::physics::sheet::{Propagation, SheetProfile};
+use crate::physics::sheet::{Propagation, Sheet, SheetProfile};
 use crate::physics::spectrum::N_BINS;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::{hash_key, AliasTable, SampleStream};
@@ -27,6 +27,7 @@ use crate::scene::Scene;
 use camera::Camera;
 use glam::DVec3;
 use rayon::prelude::*;
+use std::collections::HashMap;
 use walk::{Emission, Fate, LegOptics, Vertex, Walker};
 
 /// Photons per chunk, and chunks walked in parallel before their estimates are merged
@@ -128,6 +129,39 @@ pub struct Scattered {
     pub film_unfiltered: Vec<f64>,
     pub film_filtered: Vec<f64>,
     pub budget: Budget,
+    /// With [`Pass::tally`] on: the scattered sheet light's fluence in each dye voxel it
+    /// reached, F_s (photons/µm², eq. (135)), by grid slot.
+    pub fluence: HashMap<usize, f64>,
+}
+
+/// What the pass needs of one side's exposure: its sheet, the sheet's position z_s and
+/// the photons N_ph entering the block.
+#[derive(Clone, Copy, Debug)]
+pub struct Source<'a> {
+    pub sheet: &'a Sheet,
+    pub z_s: f64,
+    pub photons: f64,
+}
+
+impl<'a> Source<'a> {
+    /// The source of the field `exc`.
+    pub fn of(exc: &'a Excitation) -> Self {
+        Self {
+            sheet: &exc.sheet,
+            z_s: exc.z_s,
+            photons: exc.photons,
+        }
+    }
+}
+
+/// What a pass computes: the images with or without the scattered fluence's tally, or
+/// only the tally (what a resumed job's replayed exposures need; the sheet photons walk
+/// with the same random numbers, their fluorescence not walked).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tally {
+    Off,
+    Also,
+    Only,
 }
 
 /// One camera estimate of a chunk: pixel, wavelength bin, image (0: scattered excitation,
@@ -143,7 +177,8 @@ struct Splat {
 /// Everything fixed for one section, channel and side.
 struct Pass<'a> {
     scene: &'a Scene,
-    exc: &'a Excitation,
+    exc: Source<'a>,
+    tally: Tally,
     key: u64,
     /// Each sheet photon's weight.
     w0: f64,
@@ -172,6 +207,19 @@ pub fn scatter(
     exc: &Excitation,
     ctl: &Control,
 ) -> Result<Scattered, RenderError> {
+    scatter_from(scene, k, c, Source::of(exc), Tally::Off, ctl)
+}
+
+/// [`scatter`] for the side `exc` lights, before its field is built, with the scattered
+/// fluence's tally as `tally` asks.
+pub fn scatter_from(
+    scene: &Scene,
+    k: usize,
+    c: usize,
+    exc: Source<'_>,
+    tally: Tally,
+    ctl: &Control,
+) -> Result<Scattered, RenderError> {
     let ch = &scene.channels[c];
     let g = &scene.grid;
     let m = &scene.medium;
@@ -197,6 +245,7 @@ pub fn scatter(
     let pass = Pass {
         scene,
         exc,
+        tally,
         key: hash_key(&[
             scene.seed,
             k as u64,
@@ -247,6 +296,7 @@ pub fn scatter(
         film_unfiltered: vec![0.0; N_BINS],
         film_filtered: vec![0.0; N_BINS],
         budget: Budget::default(),
+        fluence: HashMap::new(),
     };
     if pass.w0 == 0.0 {
         return Ok(out);
@@ -258,12 +308,16 @@ pub fn scatter(
             return Err(RenderError::Cancelled);
         }
         let last = (first + BATCH).min(chunks);
-        let parts: Vec<(Vec<Splat>, Budget)> = (first..last)
+        let parts: Vec<Chunk> = (first..last)
             .into_par_iter()
             .map(|i| pass.chunk(i * CHUNK, ((i + 1) * CHUNK).min(photons)))
             .collect();
-        for (splats, budget) in parts {
+        // in chunk order: each voxel's sum is added in the same order for any threads
+        for (splats, budget, tally) in parts {
             out.budget.merge(&budget);
+            for (slot, t) in tally {
+                *out.fluence.entry(slot).or_default() += t;
+            }
             for s in splats {
                 let b = s.bin as usize;
                 let e = s.photons * fq[b];
@@ -280,15 +334,25 @@ pub fn scatter(
         }
         first = last;
     }
+    // track length per voxel over its volume: the fluence (eq. (135))
+    let v3 = g.voxel_um.powi(3);
+    for f in out.fluence.values_mut() {
+        *f /= v3;
+    }
     Ok(out)
 }
 
+/// A chunk's camera estimates, budget and track lengths per dye voxel.
+type Chunk = (Vec<Splat>, Budget, HashMap<usize, f64>);
+
 impl Pass<'_> {
     /// Photons i0..i1, in order: their camera estimates and budget.
-    fn chunk(&self, i0: u64, i1: u64) -> (Vec<Splat>, Budget) {
+    fn chunk(&self, i0: u64, i1: u64) -> Chunk {
         let g = &self.scene.grid;
         let faces = self.scene.faces;
-        let mut sheet_walker = Walker::new(g, self.phi).with_faces(faces);
+        let mut sheet_walker = Walker::new(g, self.phi)
+            .with_faces(faces)
+            .with_tally(self.tally != Tally::Off);
         let mut light_walker = Walker::new(g, &[]).with_faces(faces);
         let (mut emissions, mut vertices) = (Vec::new(), Vec::new());
         let mut light_vertices = Vec::new();
@@ -314,6 +378,9 @@ impl Pass<'_> {
                 &mut vertices,
             );
             budget.add_photon(injected, &fate);
+            if self.tally == Tally::Only {
+                continue;
+            }
             for e in &emissions {
                 self.fluoresce(
                     e,
@@ -324,7 +391,7 @@ impl Pass<'_> {
                 );
             }
         }
-        (splats, budget)
+        (splats, budget, sheet_walker.take_tally())
     }
 
     /// A sheet photon's entry point on the block's surface, its direction, its weight, and
@@ -341,7 +408,7 @@ impl Pass<'_> {
     ) -> Option<(DVec3, DVec3, f64, Box<dyn Fn(f64) -> f64>)> {
         let g = &self.scene.grid;
         let (lo, hi) = (g.origin_um, g.max_um());
-        let sheet = &self.exc.sheet;
+        let sheet = self.exc.sheet;
         let u_y = st.uniform();
         let y = self.band.0 + u_y * (self.band.1 - self.band.0);
         let (zeta, ratio): (f64, Box<dyn Fn(f64) -> f64>) = match &sheet.profile {

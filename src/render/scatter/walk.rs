@@ -10,6 +10,7 @@ use crate::render::walk::VoxelWalk;
 use crate::rng::SampleStream;
 use crate::specimen::Grid;
 use glam::DVec3;
+use std::collections::HashMap;
 
 /// Below this fraction of its starting weight a photon plays Russian roulette (eq. (90)).
 const ROULETTE_BELOW: f64 = 1e-3;
@@ -137,6 +138,9 @@ pub struct Walker<'a> {
     /// reflection or leaves through them.
     faces: Option<Faces>,
     pieces: Vec<Piece>,
+    /// With [`Walker::with_tally`]: per dye voxel (grid slot), the scattered legs' expected
+    /// track length weighted by the photon's weight, Σ w (1 − e^{−μl})/μ (eq. (135)).
+    tally: Option<HashMap<usize, f64>>,
 }
 
 impl<'a> Walker<'a> {
@@ -146,7 +150,20 @@ impl<'a> Walker<'a> {
             phi,
             faces: None,
             pieces: Vec::new(),
+            tally: None,
         }
+    }
+
+    /// The walk scoring, where `on`, each dye voxel's weighted track length on the legs
+    /// after a scattering (eq. (135)), for [`Walker::take_tally`].
+    pub fn with_tally(mut self, on: bool) -> Self {
+        self.tally = on.then(HashMap::new);
+        self
+    }
+
+    /// The track lengths scored since the last call (photons · µm per grid slot).
+    pub fn take_tally(&mut self) -> HashMap<usize, f64> {
+        self.tally.as_mut().map(std::mem::take).unwrap_or_default()
     }
 
     /// The walk with the block's faces reflecting by Fresnel's reflectance where `faces`
@@ -227,6 +244,11 @@ impl<'a> Walker<'a> {
                     fate.dyes_ballistic += a_dye * r;
                 } else {
                     fate.dyes_scattered += a_dye * r;
+                    if let Some(t) = &mut self.tally {
+                        // the expected path length in the voxel, w (1 − e^{−μl})/μ
+                        let track = if mu * l > 1e-12 { a / mu } else { wl * l };
+                        *t.entry(seg.slot).or_default() += track;
+                    }
                 }
                 fate.medium += a_medium * r;
                 wl -= a;
