@@ -224,9 +224,16 @@ fn the_camera_sees_the_effective_density_of_the_exposure() {
 fn a_resumed_bleaching_job_replays_the_exposures_before_and_writes_the_same_bytes() {
     let mut j = layer_job(8.0, 3.0, 2e14, &[-1.5, -0.5, 0.5, 1.5]);
     bleaching(&mut j, 1e-5);
+    resumed_as_rendered_at_once(&j, "bleach-resume");
+}
+
+/// Renders `j` (four sections, acquired in the order 2, 0, 3, 1) at once, and again with
+/// the last two sections acquired lost and resumed: the EXR bytes must agree.
+fn resumed_as_rendered_at_once(j: &Value, name: &str) {
+    let mut j = j.clone();
     set(&mut j, "/stack/order", json!([2, 0, 3, 1]));
-    let (_, full) = render_fresh(&j, "bleach-resume-full");
-    let dir = scratch("bleach-resume");
+    let (_, full) = render_fresh(&j, &format!("{name}-full"));
+    let dir = scratch(name);
     std::fs::write(dir.join("job.json"), j.to_string()).expect("write");
     let job_path = dir.join("job.json");
     let out = dir.join("out");
@@ -365,4 +372,104 @@ fn bad_photophysics_is_refused_with_its_path() {
         json!({ "bleaching": true, "dyes": { "GFP": { "bleaching_quantum_yield": 1e-6 } } }),
     );
     assert!(lsfm::spec::load(&j.to_string(), &Limits::default()).is_ok());
+}
+
+/// A uniform EGFP layer 8 µm thick across a 40 × 16 × 16 µm block of a scattering medium
+/// (μ_s = 0.05 µm⁻¹, no absorption, g = 0.9: optical depth 2 along the sheet) under a
+/// 2 µm slab sheet from −x, bleaching (saturation off), exposed at z = 0 `n` times.
+fn scattering_layer_job(n: usize) -> Value {
+    json!({
+        "version": 1, "name": "scattered-bleaching", "seed": 11,
+        "specimen": { "voxel_size_um": 1.0, "size_um": [40, H, 16],
+            "medium": { "scattering_per_um": 0.05, "anisotropy": 0.9 },
+            "objects": [{ "type": "layer", "z_um": 0.0, "thickness_um": 8.0,
+                          "dye": "EGFP", "concentration_uM": CONC_UM }] },
+        "sheet": { "thickness_um": 2.0, "from": "-x" },
+        "objective": { "na": 0.3, "magnification": 10, "pixel_pitch_um": 6.5, "pixels": [8, 8] },
+        "channels": [{ "name": "GFP", "excitation_nm": 488, "photons": 1e12 }],
+        "exposure_s": EXPOSURE_S,
+        "acquisition": { "bleaching": true, "saturation": false,
+                         "dyes": { "EGFP": { "bleaching_quantum_yield": 2e-6 } } },
+        "stack": { "z_um": vec![0.0; n] },
+        "sampling": { "samples_per_pixel": 1, "scattering_photons": 20000 }
+    })
+}
+
+#[test]
+fn scattered_sheet_light_bleaches_the_layer_beside_the_ballistic_sheet() {
+    // eq. (70) with saturation off: a voxel keeps e^{−φ_b σ n F} of its dye over the
+    // exposures, F its total fluence, the ballistic sheet's F̄ and the scattered F_s
+    // (eq. (136)). Over the layer, 1 − A = mean(φ_b σ F) to within max(φ_b σ F)/2 of
+    // itself (the exponential's second order; here ≤ 0.3 %). Σ F̄ V is exact for the
+    // slab over a clear layer: N_ph (1 − e^{−μL})/μ per exposure (the dye's own
+    // attenuation, σ N L ≈ 5 × 10⁻⁶, neglected). Σ F_s V is the budget's absorption by
+    // the dyes after a scattering over μ_d = σ N (each leg's absorbed weight is μ_d
+    // times its expected track, docs/physics.md eq. (135)), with the budget's standard
+    // error, and N the layer's mean active density before the exposure.
+    let n = 4;
+    let (summary, _) = render_fresh(&scattering_layer_job(n), "bleach-scattered");
+    let (phi_b, mu, length): (f64, f64, f64) = (2e-6, 0.05, 40.0);
+    let volume = 40.0 * H * 8.0;
+    let sigma = find_builtin("EGFP").expect("built in").sigma(488.0);
+    let ballistic = 1e12 * (-(-mu * length).exp_m1()) / mu;
+    let (mut scattered, mut var) = (0.0, 0.0);
+    let mut active_before = 1.0;
+    for k in 0..n {
+        let sec = &summary["sections"][k];
+        let sc = &sec["channels"][0]["scattering"];
+        let t = &sc["sheet_photons"]["absorbed_by_dyes_scattered"];
+        let mu_d = sigma * number_density(CONC_UM as f32 as f64) * active_before;
+        let (s, se) = (
+            t["photons"].as_f64().expect("a number") / mu_d,
+            t["standard_error"].as_f64().expect("a number") / mu_d,
+        );
+        scattered += s;
+        var += se * se;
+        // the summary's share of the scattered fluence is the tally's, the same sum: exact
+        // in the first exposure (to the neglected 5 × 10⁻⁶), later to within what the
+        // voxels' bleaching so far differs from the mean (≤ 1.3 × 10⁻³ per exposure: the
+        // largest φ_b σ F, in the sheet), since μ_d is the mean's
+        let share = sc["scattered_fluence_share"].as_f64().expect("a share");
+        let want = s / (s + ballistic);
+        let tol_share = 1e-5 + 2e-3 * k as f64;
+        assert!(close(share, want, tol_share), "{k}: {share} vs {want}");
+        active_before = sec["active_fraction"][0]["block"]
+            .as_f64()
+            .expect("a fraction");
+    }
+    let lost = 1.0 - active_before;
+    let expect = phi_b * sigma * (n as f64 * ballistic + scattered) / volume;
+    let ballistic_only = phi_b * sigma * n as f64 * ballistic / volume;
+    let se = phi_b * sigma * var.sqrt() / volume;
+    let tol = 4.0 * se + 3e-3 * expect;
+    assert!(
+        (lost - expect).abs() < tol,
+        "lost {lost:e}, expected {expect:e} ± {tol:e}"
+    );
+    // the scattered light is a large part of the dose: far outside the tolerance
+    assert!(
+        lost - ballistic_only > 10.0 * tol,
+        "lost {lost:e}, ballistic alone {ballistic_only:e}, tolerance {tol:e}"
+    );
+}
+
+#[test]
+fn a_resumed_job_replays_the_scattered_light_of_the_exposures_before() {
+    // the replayed exposures run the scattering pass's tally, with the render's random
+    // numbers: without it the sections after the resume would see too much dye
+    resumed_as_rendered_at_once(&scattering_layer_job(4), "bleach-scattered-resume");
+}
+
+#[test]
+fn scattered_bleaching_does_not_depend_on_the_threads() {
+    let job = scattering_layer_job(2);
+    let render = |threads: usize, name: &str| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a pool");
+        let (_, dir) = pool.install(|| render_fresh(&job, name));
+        std::fs::read(dir.join("section-0001.exr")).expect("the second section")
+    };
+    assert!(render(1, "bleach-scattered-1") == render(3, "bleach-scattered-3"));
 }

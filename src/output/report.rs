@@ -108,6 +108,10 @@ pub struct ScatteringRecord {
     pub budget: crate::render::scatter::Budget,
     /// Photoelectrons of each history: ballistic, scattered excitation, scattered emission.
     pub detected: [f64; 3],
+    /// Where the dyes saturate or bleach: the scattered sheet light's share of their
+    /// fluence (docs/physics.md, eq. (137)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scattered_fluence_share: Option<f64>,
 }
 
 impl ScatteringRecord {
@@ -121,7 +125,7 @@ impl ScatteringRecord {
             .zip(&b.escaped)
             .map(|(f, e)| (f.to_string(), t(e)))
             .collect();
-        json!({
+        let mut out = json!({
             "sheet_photons_traced": n,
             "detected_photoelectrons": {
                 "ballistic": self.detected[0],
@@ -136,7 +140,11 @@ impl ScatteringRecord {
                 "escaped": faces,
                 "unaccounted": t(&b.unaccounted),
             },
-        })
+        });
+        if let Some(share) = self.scattered_fluence_share {
+            out["scattered_fluence_share"] = json!(share);
+        }
+        out
     }
 }
 
@@ -416,6 +424,7 @@ impl JobReport {
                                 sum(&h.scattered_excitation),
                                 sum(&h.scattered_emission),
                             ],
+                            scattered_fluence_share: h.scattered_fluence_share,
                         }
                     }),
                 })

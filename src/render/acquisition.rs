@@ -5,16 +5,17 @@
 
 use super::adaptive;
 use super::excitation::Excitation;
-use super::exposure::{exposures, fields, Exposure};
+use super::exposure::{exposures, fields, is_linear, sheets, Exposure};
 use super::film::{render_tile, tiles, TileResult};
 use super::fusion;
 use super::integrator::ChannelPass;
-use super::scatter::{self, Budget, Scattered};
+use super::scatter::{self, Budget, Scattered, Source, Tally};
 use crate::physics::noise;
 use crate::physics::sheet::{Propagation, Sides};
 use crate::physics::spectrum::N_BINS;
 use crate::scene::Scene;
 use rayon::prelude::*;
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
@@ -204,6 +205,10 @@ pub struct HistoryImage {
     pub scattered_emission: Vec<f32>,
     /// The sheet photons' budget (eq. (92)), every exposure and side together.
     pub budget: Budget,
+    /// Where the dyes saturate or bleach: the scattered sheet light's share of the dyes'
+    /// fluence, Σ F_s V / (Σ F̄ V + Σ F_s V) (docs/physics.md, eq. (137)), every exposure
+    /// and side together.
+    pub scattered_fluence_share: Option<f64>,
 }
 
 /// One side's image of a two-sided sheet: the expected photoelectrons it alone gives.
@@ -301,10 +306,60 @@ fn replay_exposures(scene: &mut Scene, k: usize) {
     let _span = tracing::debug_span!("replay_exposure", k, z_um = z_s).entered();
     for c in 0..scene.channels.len() {
         for e in exposures(scene, &scene.channels[c]) {
-            let survival = fields(scene, &scene.channels[c], e, z_s).1;
+            // the scattered light's tally alone: its sheet photons walk as the render's did
+            let passes = scattered_light(scene, k, c, z_s, &e, Tally::Only, &Control::default());
+            let fluence = passes.ok().and_then(|p| p.1);
+            let survival = fields(scene, &scene.channels[c], e, z_s, fluence.as_ref()).1;
             scene.grid.scale_slots(&survival);
         }
     }
+}
+
+/// An exposure's scattering passes and the scattered fluence per dye voxel.
+type Passes = (Vec<Scattered>, Option<HashMap<usize, f64>>);
+
+/// The multiple-scattering passes of exposure `e` of channel c in section k, one per
+/// sheet in the order of its fields (none without multiple scattering), and, where its
+/// dyes saturate or bleach, the scattered light's fluence per dye voxel, the sides'
+/// together (docs/physics.md, eq. (135)). `tally` says whether the images are wanted.
+fn scattered_light(
+    scene: &Scene,
+    k: usize,
+    c: usize,
+    z_s: f64,
+    e: &Exposure,
+    tally: Tally,
+    ctl: &Control,
+) -> Result<Passes, RenderError> {
+    let ch = &scene.channels[c];
+    if scene.scattering_photons.is_none() {
+        return Ok((Vec::new(), None));
+    }
+    let deposit = !is_linear(scene, ch);
+    if !deposit && tally == Tally::Only {
+        return Ok((Vec::new(), None));
+    }
+    let tally = if deposit { tally } else { Tally::Off };
+    let photons = Excitation::photons_in(scene, ch);
+    let mut passes = Vec::new();
+    for sheet in sheets(ch, e) {
+        let src = Source {
+            sheet: &sheet,
+            z_s,
+            photons,
+        };
+        passes.push(scatter::scatter_from(scene, k, c, src, tally, ctl)?);
+    }
+    let fluence = deposit.then(|| {
+        let mut sum: HashMap<usize, f64> = HashMap::new();
+        for p in &mut passes {
+            for (slot, f) in std::mem::take(&mut p.fluence) {
+                *sum.entry(slot).or_default() += f;
+            }
+        }
+        sum
+    });
+    Ok((passes, fluence))
 }
 
 /// Section k's sheet position and tracing span; an error for a section the stack lacks.
@@ -348,6 +403,7 @@ impl Lit {
             excitation: sc.excitation,
             emission: sc.emission,
             budget: sc.budget,
+            fluence: None,
         }
     }
 }
@@ -358,6 +414,8 @@ struct History {
     excitation: Vec<f64>,
     emission: Vec<f64>,
     budget: Budget,
+    /// Σ F_s V and Σ F̄ V where the dyes saturate or bleach (eq. (137)).
+    fluence: Option<(f64, f64)>,
 }
 
 impl History {
@@ -372,6 +430,12 @@ impl History {
             }
         }
         self.budget.merge(&o.budget);
+        self.fluence = merge_fluence(self.fluence, o.fluence);
+    }
+
+    /// The scattered fluence's share of the fluence sums (eq. (137)).
+    fn share(&self) -> Option<f64> {
+        fluence_share(self.fluence)
     }
 
     fn layers(&self) -> [Vec<f32>; 3] {
@@ -431,7 +495,20 @@ fn render_exposure(
 ) -> Result<(Shot, Vec<(usize, f64)>), RenderError> {
     let ch = &scene.channels[c];
     let tc = Instant::now();
-    let (excs, survival) = fields(scene, ch, e, z_s);
+    // the scattering pass first: where the dyes saturate or bleach, its fluence enters
+    // the field's (eq. (136)); it needs only the sheets
+    let (passes, fluence) = scattered_light(scene, k, c, z_s, &e, Tally::Also, ctl)?;
+    let (excs, survival) = fields(scene, ch, e, z_s, fluence.as_ref());
+    // the scattered light's share of the dyes' fluence (eq. (137))
+    let share = fluence.as_ref().map(|m| {
+        let v3 = scene.grid.voxel_um.powi(3);
+        let mut slots: Vec<(&usize, &f64)> = m.iter().collect();
+        slots.sort_by_key(|&(slot, _)| *slot);
+        let scattered: f64 = slots.iter().map(|&(_, f)| f * v3).sum();
+        let ballistic: f64 = excs.iter().map(|x| x.fluence_volume).sum();
+        (scattered, ballistic)
+    });
+    let mut passes = passes.into_iter();
     let mut shot: Option<Shot> = None;
     for exc in &excs {
         tracing::debug!(
@@ -442,10 +519,7 @@ fn render_exposure(
             "excitation field built"
         );
         let mut lit = light(scene, k, c, exc, ctl)?;
-        let history = match scene.scattering_photons {
-            Some(_) => Some(lit.add_scattered(scatter::scatter(scene, k, c, exc, ctl)?)),
-            None => None,
-        };
+        let history = passes.next().map(|sc| lit.add_scattered(sc));
         // each side's own image, kept for its layer only where there are two
         let side =
             (scene.sheet.sides != Sides::One).then(|| (exc.sheet.propagation, lit.means.clone()));
@@ -462,8 +536,24 @@ fn render_exposure(
             Some(s) => s.add(one),
         }
     }
-    let shot = shot.ok_or(RenderError::Cancelled)?;
+    let mut shot = shot.ok_or(RenderError::Cancelled)?;
+    if let Some(h) = &mut shot.history {
+        h.fluence = share;
+    }
     Ok((shot, survival))
+}
+
+/// Two exposures' (Σ F_s V, Σ F̄ V) together.
+fn merge_fluence(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> Option<(f64, f64)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some((a.0 + b.0, a.1 + b.1)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Σ F_s V / (Σ F̄ V + Σ F_s V) (eq. (137)); `None` without the sums or with no fluence.
+fn fluence_share(f: Option<(f64, f64)>) -> Option<f64> {
+    f.and_then(|(s, b)| (s + b > 0.0).then(|| s / (s + b)))
 }
 
 /// The camera pass of channel c in section k over the field `exc`.
@@ -568,6 +658,7 @@ fn channel_image(scene: &Scene, k: usize, c: usize, shots: Vec<Shot>, tc: Instan
                     scattered_excitation: fuse(1),
                     scattered_emission: fuse(2),
                     budget,
+                    scattered_fluence_share: fluence_share(merge_fluence(ha.fluence, hb.fluence)),
                 });
             }
             let image = fusion::apply(&wts, &ia, &ib);
@@ -599,6 +690,7 @@ fn channel_image(scene: &Scene, k: usize, c: usize, shots: Vec<Shot>, tc: Instan
                     scattered_excitation,
                     scattered_emission,
                     budget: h.budget,
+                    scattered_fluence_share: h.share(),
                 });
             }
             let image = expected(s);

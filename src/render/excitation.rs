@@ -12,6 +12,7 @@ use crate::physics::units;
 use crate::scene::{Channel, Scene};
 use crate::specimen::grid::BRICK;
 use crate::specimen::Grid;
+use std::collections::HashMap;
 
 /// Fixed-point steps that settle a voxel's mean fluence against its own absorption when
 /// the emission saturates or bleaches (each step's change is at most μ v times the last).
@@ -52,6 +53,9 @@ pub struct Excitation {
     pub survival: Vec<(usize, f64)>,
     /// Largest μ_ext(λ_ex) of the field's cells, µm⁻¹.
     pub max_mu_ex: f64,
+    /// Σ ∫_voxel E dV over the dye voxels, the sheet's ballistic fluence times volume
+    /// (photons · µm), for the scattered fluence's share (eq. (137)).
+    pub fluence_volume: f64,
 }
 
 /// What one part of the field's build (a brick row, or a voxel row) produced, besides its
@@ -62,6 +66,7 @@ pub struct RowSums {
     max_abs_linear: f64,
     max_mu: f64,
     survival: Vec<(usize, f64)>,
+    fluence_volume: f64,
 }
 
 /// Everything the build of one voxel row along x needs.
@@ -86,6 +91,10 @@ struct RowBuild<'a> {
     /// Of a two-sided sheet lit at once, the other side's field: its fluence adds to this
     /// side's in each voxel's exposure (docs/physics.md, eq. (81)).
     other: Option<&'a Field>,
+    /// With multiple scattering where the dyes saturate or bleach: the scattered sheet
+    /// light's fluence F_s per dye voxel (grid slot, photons/µm²), added to each voxel's
+    /// fluence as the other side's is (docs/physics.md, eq. (136)).
+    scattered: Option<&'a HashMap<usize, f64>>,
     /// Of a pivoted sheet, the sweep-averaged transmittance at each voxel's entry face
     /// (docs/physics.md, eq. (84)), in place of the straight path's exp(−τ).
     pivot: Option<&'a PivotMap>,
@@ -105,6 +114,7 @@ impl RowFill for RowBuild<'_> {
             max_abs_linear: 0.0,
             max_mu: 0.0,
             survival: Vec::new(),
+            fluence_volume: 0.0,
         }
     }
 
@@ -199,7 +209,13 @@ impl RowFill for RowBuild<'_> {
                 // itself absorbs (three fixed-point steps; docs/physics.md §15, eq. (72))
                 let mut f = 1.0;
                 let mut exposure = None;
-                if !photo.is_linear() && lit > 0.0 {
+                let slot = base + Grid::offset_in_brick(jx, jy, jz);
+                let f_s = self
+                    .scattered
+                    .and_then(|m| m.get(&slot))
+                    .copied()
+                    .unwrap_or(0.0);
+                if !photo.is_linear() && (lit > 0.0 || f_s > 0.0) {
                     // the other side's ∫_voxel E dV, lit at once (the same profile and height)
                     let other = self
                         .other
@@ -210,7 +226,8 @@ impl RowFill for RowBuild<'_> {
                     for _ in 0..FIXED_POINT_STEPS {
                         let m = sig * n * f + mu_m;
                         let e_dv = lit * phi1(-m * v) + other;
-                        let e = VoxelExposure::at(sig, e_dv / (v * v * v), photo);
+                        // the scattered light's fluence held fixed (eq. (136))
+                        let e = VoxelExposure::at(sig, e_dv / (v * v * v) + f_s, photo);
                         f = e.effective();
                         exposure = Some(e);
                     }
@@ -233,12 +250,12 @@ impl RowFill for RowBuild<'_> {
                 );
                 if let Some(e) = exposure {
                     if self.deplete {
-                        out.survival
-                            .push((base + Grid::offset_in_brick(jx, jy, jz), e.survival));
+                        out.survival.push((slot, e.survival));
                     }
                 }
                 if oy > 0.0 {
                     let e_dv = lit * phi1(-m * v);
+                    out.fluence_volume += e_dv;
                     out.emitted[dye - 1] += sig * n_eff * self.phi[dye - 1] * e_dv;
                     let zc = self.z_s.clamp(z0, z1);
                     let peak = self.n_ph
@@ -288,18 +305,30 @@ impl Excitation {
         z_s: f64,
         layout: Option<Layout>,
     ) -> Self {
-        Self::compute_side(scene, channel, channel.sheet.clone(), z_s, None, layout)
+        Self::compute_side(
+            scene,
+            channel,
+            channel.sheet.clone(),
+            z_s,
+            None,
+            None,
+            layout,
+        )
     }
 
     /// [`Excitation::compute_with`] for `sheet`, the channel's or its other side
     /// ([`Sheet::reversed`]); with `other`, the field of the other side lit at once, whose
-    /// fluence each voxel's saturation and bleaching see beside this side's (eq. (81)).
+    /// fluence each voxel's saturation and bleaching see beside this side's (eq. (81));
+    /// with `scattered`, the scattered sheet light's fluence per dye voxel, which they see
+    /// too (eq. (136)).
+    #[allow(clippy::too_many_arguments)] // one exposure's inputs
     pub fn compute_side(
         scene: &Scene,
         channel: &Channel,
         sheet: Sheet,
         z_s: f64,
         other: Option<&Excitation>,
+        scattered: Option<&HashMap<usize, f64>>,
         layout: Option<Layout>,
     ) -> Self {
         let g = &scene.grid;
@@ -307,7 +336,7 @@ impl Excitation {
         let hi = g.max_um();
         // the sheet's photons inside the block: with refracting faces, less what its entry
         // face reflects at normal incidence (docs/physics.md, eq. (120))
-        let photons = channel.photons * scene.faces.map_or(1.0, |f| f.entry_transmission());
+        let photons = Self::photons_in(scene, channel);
         let half_support = sheet.max_half_support(lo[0], hi[0]);
         let iz = g.index_range(2, z_s - half_support, z_s + half_support);
         let band = sheet.y_band();
@@ -340,6 +369,7 @@ impl Excitation {
             iz,
             band,
             other: other.map(|o| &o.field),
+            scattered,
             pivot: None,
         };
         let bricks = BrickBuild::plan(g, iz, iy);
@@ -407,7 +437,9 @@ impl Excitation {
         let mut max_absorbed_linear: f64 = 0.0;
         let mut max_mu_ex: f64 = 0.0;
         let mut survival = Vec::new();
+        let mut fluence_volume = 0.0;
         for mut r in rows {
+            fluence_volume += r.fluence_volume;
             max_mu_ex = max_mu_ex.max(r.max_mu);
             for (d, e) in r.emitted.iter().enumerate() {
                 emitted_per_dye[d] += e;
@@ -430,7 +462,14 @@ impl Excitation {
             max_absorbed_linear,
             survival,
             max_mu_ex,
+            fluence_volume,
         }
+    }
+
+    /// N_ph of `channel`: its photons that enter the block (all of them, but with
+    /// refracting faces, less what the entry face reflects at normal incidence, eq. (120)).
+    pub fn photons_in(scene: &Scene, channel: &Channel) -> f64 {
+        channel.photons * scene.faces.map_or(1.0, |f| f.entry_transmission())
     }
 
     /// Uniform slab irradiance inside the slab, photons/µm² (N_ph / (H T)); `None` for the

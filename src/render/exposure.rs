@@ -3,8 +3,10 @@
 //! are two fields whose voxels saturate and bleach under both sides' fluence (eq. (81)).
 
 use super::excitation::Excitation;
+use crate::physics::photophysics::VoxelExposure;
 use crate::physics::sheet::{Fusion, Sheet, Sides};
 use crate::scene::{Channel, Scene};
+use std::collections::{HashMap, HashSet};
 
 /// What one exposure of a channel lights.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,14 +38,52 @@ pub fn exposures(scene: &Scene, ch: &Channel) -> Vec<Exposure> {
 /// so the fields are settled against each other: the −x side alone, the +x side beside it,
 /// the −x side again beside that (eq. (81)); the survival is the last field's, whose
 /// voxels saw both sides.
+///
+/// With `scattered`, the multiple-scattering pass's fluence per dye voxel (all the
+/// exposure's sides together), every voxel's saturation and bleaching see it beside the
+/// sheet's (eq. (136)), and the dye voxels it reached outside the sheet's field bleach
+/// under it alone.
 pub fn fields(
     scene: &Scene,
     ch: &Channel,
     e: Exposure,
     z_s: f64,
+    scattered: Option<&HashMap<usize, f64>>,
+) -> (Vec<Excitation>, Vec<(usize, f64)>) {
+    let (excs, mut survival) = fields_of(scene, ch, e, z_s, scattered);
+    if let (Some(m), true) = (scattered, scene.bleaching) {
+        let seen: HashSet<usize> = survival.iter().map(|&(slot, _)| slot).collect();
+        let mut only: Vec<(usize, f64)> = Vec::new();
+        for (&slot, &f_s) in m {
+            if seen.contains(&slot) {
+                continue;
+            }
+            let dye = (scene.grid.raw_at(slot).0 >> 24) as usize;
+            if dye == 0 {
+                continue;
+            }
+            let photo = scene.photophysics(ch, dye - 1);
+            if photo.bleaching_yield > 0.0 {
+                let sigma = scene.dyes[dye - 1].sigma(ch.lambda_ex_nm);
+                only.push((slot, VoxelExposure::at(sigma, f_s, &photo).survival));
+            }
+        }
+        only.sort_by_key(|&(slot, _)| slot);
+        survival.append(&mut only);
+    }
+    (excs, survival)
+}
+
+/// [`fields`] over the sheet's voxels.
+fn fields_of(
+    scene: &Scene,
+    ch: &Channel,
+    e: Exposure,
+    z_s: f64,
+    scattered: Option<&HashMap<usize, f64>>,
 ) -> (Vec<Excitation>, Vec<(usize, f64)>) {
     let side = |sheet: Sheet, other: Option<&Excitation>| {
-        Excitation::compute_side(scene, ch, sheet, z_s, other, None)
+        Excitation::compute_side(scene, ch, sheet, z_s, other, scattered, None)
     };
     match e {
         Exposure::One(sheet) => {
@@ -53,7 +93,7 @@ pub fn fields(
         }
         Exposure::Both => {
             let (a, b) = (ch.sheet.clone(), ch.sheet.reversed());
-            let linear = (0..scene.dyes.len()).all(|d| scene.photophysics(ch, d).is_linear());
+            let linear = is_linear(scene, ch);
             let (mut fa, mut fb) = if linear {
                 (side(a, None), side(b, None))
             } else {
@@ -65,6 +105,21 @@ pub fn fields(
             (vec![fa, fb], survival)
         }
     }
+}
+
+/// The sheets exposure `e` of channel `ch` lights, in the order [`fields`] returns their
+/// fields.
+pub fn sheets(ch: &Channel, e: &Exposure) -> Vec<Sheet> {
+    match e {
+        Exposure::One(sheet) => vec![sheet.clone()],
+        Exposure::Both => vec![ch.sheet.clone(), ch.sheet.reversed()],
+    }
+}
+
+/// Whether every dye's emission under `ch` is linear in the fluence (no saturation, no
+/// bleaching).
+pub fn is_linear(scene: &Scene, ch: &Channel) -> bool {
+    (0..scene.dyes.len()).all(|d| scene.photophysics(ch, d).is_linear())
 }
 
 #[cfg(test)]
@@ -99,7 +154,7 @@ mod tests {
             let ch = &s.channels[0];
             exposures(s, ch)
                 .into_iter()
-                .flat_map(|e| fields(s, ch, e, 0.0).0)
+                .flat_map(|e| fields(s, ch, e, 0.0, None).0)
                 .map(|f| f.emitted_total())
                 .sum()
         };
@@ -118,7 +173,7 @@ mod tests {
         );
         let one = |s: &Scene| -> f64 {
             let ch = &s.channels[0];
-            fields(s, ch, exposures(s, ch)[0].clone(), 0.0)
+            fields(s, ch, exposures(s, ch)[0].clone(), 0.0, None)
                 .0
                 .iter()
                 .map(|f| f.emitted_total())
