@@ -437,3 +437,158 @@ fn the_tissue_power_law_gives_mu_s_from_the_reduced_coefficient() {
         &["power law", "scattering_per_um"],
     );
 }
+
+/// The scattering pass of `job`'s first section and channel on `threads` threads.
+fn scattered_with_threads(job: &Value, threads: usize) -> lsfm::render::scatter::Scattered {
+    let p = lsfm::job::prepare(
+        &job.to_string(),
+        &Limits::default(),
+        &lsfm::files::DataDir::confined("."),
+    )
+    .expect("valid job");
+    let scene = &p.scene;
+    let exc = Excitation::compute(scene, &scene.channels[0], scene.sections_z[0]);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool")
+        .install(|| scatter(scene, 0, 0, &exc, &Control::default()).expect("renders"))
+}
+
+#[test]
+fn an_object_medium_equal_to_the_background_renders_the_bytes_of_no_medium() {
+    // docs/physics.md §23: a medium equal to the background's field by field is the
+    // background, with multiple scattering as without: the section's bytes are those of
+    // the job whose sphere carries no medium
+    let medium = json!({ "scattering_per_um": 0.02, "absorption_per_um": 0.001,
+                         "anisotropy": 0.9 });
+    let plain = beads(medium.clone());
+    let mut same = plain.clone();
+    same["specimen"]["objects"][1]["medium"] = medium;
+    let (_, a) = render_fresh(&plain, "mscat-plain");
+    let (_, b) = render_fresh(&same, "mscat-same-medium");
+    let bytes = |d: &std::path::Path| std::fs::read(d.join("section-0000.exr")).expect("exr");
+    assert!(sum(&exr_channel(&a, 0, "GFP.scattered_emission")) > 0.0);
+    assert!(bytes(&a) == bytes(&b), "the sections' bytes differ");
+}
+
+#[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs LSFM_REFERENCE_DIR (the reference data set) at build time"
+)]
+fn the_walk_through_an_objects_medium_reflects_and_transmits_as_the_slab_table() {
+    // the slab is a box of its own medium 10 µm thick across a clear, non-absorbing
+    // background block 30 µm long: the sheet crosses 10 µm of background at normal
+    // incidence, the slab, and 10 µm more, so what leaves through −x and +x is the slab's
+    // total reflectance and transmittance (eqs. (129)–(130)); lateral escapes, bounded
+    // below, bias them by at most their share
+    let rows = matched_rows();
+    assert!(rows.len() >= 4, "matched rows: {rows:?}");
+    for [albedo, b, g, r_ref, t_ref] in rows {
+        let mu_t = b / 10.0;
+        let mut job = minimal_job();
+        set(
+            &mut job,
+            "/specimen",
+            json!({
+                "voxel_size_um": 2.0, "size_um": [30, 800, 800],
+                "medium": { "refractive_index": 1.0 },
+                "objects": [
+                    { "type": "box", "center_um": [0, 0, 0], "size_um": [10, 800, 800],
+                      "dye": "EGFP", "concentration_uM": 0.0,
+                      "medium": { "scattering_per_um": albedo * mu_t,
+                                  "absorption_per_um": (1.0 - albedo) * mu_t, "anisotropy": g } },
+                    { "type": "box", "center_um": [-14, 390, 390], "size_um": [2, 2, 2],
+                      "dye": "EGFP", "concentration_uM": 1.0 }
+                ]
+            }),
+        );
+        set(
+            &mut job,
+            "/sheet",
+            json!({ "profile": "uniform", "thickness_um": 2.0, "height_um": 2.0 }),
+        );
+        set(&mut job, "/objective/immersion_index", json!(1.0));
+        set(&mut job, "/sampling/scattering_photons", json!(200_000));
+        let budget = scattered_with_threads(&job, 2).budget;
+        let n = budget.photons;
+        let inj = budget.injected.sum;
+        let frac = |t: &lsfm::render::scatter::Total| (t.sum / inj, t.standard_error(n) / inj);
+        let (r, r_se) = frac(&budget.escaped[0]);
+        let (t, t_se) = frac(&budget.escaped[1]);
+        let lateral: f64 = budget.escaped[2..].iter().map(|e| e.sum).sum::<f64>() / inj;
+        let row = format!("albedo {albedo}, b {b}, g {g}");
+        assert!(lateral < 2e-3, "{row}: {lateral} escaped sideways");
+        assert!(
+            (r - r_ref).abs() <= 4.0 * r_se + lateral,
+            "{row}: R {r} ± {r_se} vs {r_ref}"
+        );
+        assert!(
+            (t - t_ref).abs() <= 4.0 * t_se + lateral,
+            "{row}: T {t} ± {t_se} vs {t_ref}"
+        );
+    }
+}
+
+/// A block of scattering background with a box of a more scattering, absorbing medium
+/// holding dye and a dye-free layer of a third medium, under a uniform sheet.
+fn mixed_media_job() -> Value {
+    let mut job = beads(json!({ "scattering_per_um": 0.01, "absorption_per_um": 0.001,
+                                "anisotropy": 0.9 }));
+    job["sheet"] = json!({ "profile": "uniform", "thickness_um": 3.0 });
+    job["specimen"]["objects"] = json!([
+        { "type": "box", "center_um": [0, 0, 0], "size_um": [20, 20, 10],
+          "dye": "EGFP", "concentration_uM": 5.0,
+          "medium": { "scattering_per_um": 0.08, "absorption_per_um": 0.004, "anisotropy": 0.5 } },
+        { "type": "layer", "z_um": 8.0, "thickness_um": 4.0, "dye": "EGFP", "concentration_uM": 0.0,
+          "medium": { "scattering_per_um": 0.03, "absorption_per_um": 0.01, "anisotropy": 0.7 } },
+        { "type": "sphere", "center_um": [15, -5, 0], "radius_um": 5,
+          "dye": "EGFP", "concentration_uM": 2.0 }
+    ]);
+    job
+}
+
+#[test]
+fn with_mixed_media_the_sheet_budget_balances_and_the_threads_change_no_byte() {
+    // docs/physics.md §19.3 with the objects' own media: each photon's parts add up to its
+    // weight (the uniform sheet: exactly, up to rounding), the unscattered legs' dye
+    // absorption estimates the field's exactly computed one (eq. (18) through each voxel's
+    // medium, within 4 SE), and 1 and 3 threads give the same images and budget
+    let job = mixed_media_job();
+    let one = scattered_with_threads(&job, 1);
+    let three = scattered_with_threads(&job, 3);
+    assert_eq!(one.excitation, three.excitation);
+    assert_eq!(one.emission, three.emission);
+    assert_eq!(one.budget, three.budget);
+    let b = one.budget;
+    let (n, inj) = (b.photons, b.injected.sum);
+    assert!(b.dyes_scattered.sum > 0.0 && b.medium.sum > 0.0, "{b:?}");
+    assert!(
+        one.emission.iter().sum::<f64>() > 0.0 && one.excitation.iter().sum::<f64>() > 0.0
+    );
+    assert!(
+        b.unaccounted.sum.abs() < 1e-9 * inj,
+        "unaccounted {:?} of {inj}",
+        b.unaccounted
+    );
+    let p = lsfm::job::prepare(
+        &job.to_string(),
+        &Limits::default(),
+        &lsfm::files::DataDir::confined("."),
+    )
+    .expect("valid job");
+    let scene = &p.scene;
+    assert!(scene.grid.has_media());
+    let exc = Excitation::compute(scene, &scene.channels[0], scene.sections_z[0]);
+    let phi = scene.dyes[0].phi;
+    let (mc, se) = (
+        b.dyes_ballistic.sum * phi,
+        b.dyes_ballistic.standard_error(n) * phi,
+    );
+    let exact = exc.emitted_total();
+    assert!(
+        (mc - exact).abs() <= 4.0 * se && se < 0.05 * exact,
+        "sheet photons {mc} ± {se} vs the field's {exact}"
+    );
+}

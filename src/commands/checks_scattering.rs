@@ -185,6 +185,7 @@ pub fn check_scattering(e: Effort) -> Vec<CheckResult> {
         mu_s,
         g,
         sigma_per_um: &[0.0],
+        media: &[],
     };
     let lengths = [10.0, 50.0, 200.0];
     let pencil = photons / 5;

@@ -259,8 +259,12 @@ pub fn assemble(
             Some(Arc::new(PsfTable::build(model, sin_alpha, o.psf_reach)))
         }
     };
-    let scattering_photons = (spec.specimen.medium.multiple_scattering
-        && o.medium.mu_s.max() > 0.0)
+    // the pass runs where light scatters anywhere: in the background or in an object's
+    // own medium (docs/physics.md §23)
+    let scatters = std::iter::once(&o.medium)
+        .chain(&o.media)
+        .any(|m| m.mu_s.max() > 0.0);
+    let scattering_photons = (spec.specimen.medium.multiple_scattering && scatters)
         .then_some(spec.sampling.scattering_photons);
     let faces = match spec.specimen.boundaries {
         crate::spec::BoundariesSpec::IndexMatched => None,

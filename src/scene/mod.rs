@@ -109,7 +109,7 @@ pub struct Scene {
     /// With `objective.design`: the aberrated PSF's tables in its place (docs/physics.md
     /// §21), shared the same way.
     pub psf_depth: Option<std::sync::Arc<crate::physics::psf_depth::DepthPsf>>,
-    /// With multiple scattering (a scattering medium and `multiple_scattering` on): the
+    /// With multiple scattering (a scattering medium, the background or an object's, and `multiple_scattering` on): the
     /// sheet photons traced per exposure, channel and side (docs/physics.md §19).
     pub scattering_photons: Option<u64>,
     /// With `specimen.boundaries: "fresnel"` and an immersion index other than the block's:

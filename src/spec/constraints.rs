@@ -238,11 +238,10 @@ pub const MAX_OBJECT_MEDIA: usize = 255;
 /// The objects' own media (docs/physics.md §23): on a type whose voxels can carry one (box,
 /// sphere, layer; a bead is sub-voxel), each coefficient in the background's ranges, the
 /// refractive index the background's (index boundaries are not modelled), at most
-/// [`MAX_OBJECT_MEDIA`] of them, and none while the multiple-scattering pass runs (its walk
-/// sees the background's medium only).
+/// [`MAX_OBJECT_MEDIA`] of them (the multiple-scattering pass walks them too, their μ_s in
+/// eq. (92)'s estimate in [`check_scattering`]).
 fn check_object_media(c: &mut Checker, spec: &JobSpec) {
     let bg = &spec.specimen.medium;
-    let bg_mu_s = spectral_max(&bg.scattering_per_um, bg.anisotropy.clamp(-1.0, 1.0));
     let mut count = 0usize;
     for (i, o) in spec.specimen.objects.iter().enumerate() {
         let Some(m) = o.medium() else { continue };
@@ -289,20 +288,6 @@ fn check_object_media(c: &mut Checker, spec: &JobSpec) {
                 );
             }
         }
-        let mu_s = m
-            .scattering_per_um
-            .as_ref()
-            .map_or(bg_mu_s, |s| spectral_max(s, g.clamp(-1.0, 1.0)));
-        let carried = !matches!(o, ObjectSpec::Beads { .. }) && !m.is_background(bg);
-        if carried && bg.multiple_scattering && (bg_mu_s > 0.0 || mu_s > 0.0) {
-            c.fail(
-                &p,
-                "is not modelled with multiple scattering yet (the scattering pass walks the \
-                 background medium only): set specimen.medium.multiple_scattering to false \
-                 (scattering then only removes light, in each voxel's own medium) or drop the \
-                 object's medium",
-            );
-        }
     }
 }
 
@@ -325,7 +310,8 @@ fn spectral_max(v: &SpectralValue, g: f64) -> f64 {
 /// Multiple scattering: the photons traced in range, and a walk that ends: the expected scatterings before a photon leaves the block,
 /// μ_s L (1 + μ_s L (1 − g)) with L the block's shortest side, which sets how soon light
 /// leaves it (the ballistic crossing plus the diffusive steps, docs/physics.md §19), at
-/// most [`MAX_SCATTERINGS_PER_PHOTON`].
+/// most [`MAX_SCATTERINGS_PER_PHOTON`]; μ_s the largest and g the smallest over the
+/// background and the objects' own media, the issue at the path of the largest μ_s.
 fn check_scattering(c: &mut Checker, spec: &JobSpec) {
     let n = spec.sampling.scattering_photons;
     if !(1_000..=1_000_000_000).contains(&n) {
@@ -335,7 +321,31 @@ fn check_scattering(c: &mut Checker, spec: &JobSpec) {
         );
     }
     let m = &spec.specimen.medium;
-    let mu_s = spectral_max(&m.scattering_per_um, m.anisotropy.clamp(-1.0, 1.0));
+    // the largest μ_s and the smallest g over the background and the objects' own media
+    // (docs/physics.md §23), with the path of the μ_s
+    let bg_g = m.anisotropy.clamp(-1.0, 1.0);
+    let mut worst = (
+        spectral_max(&m.scattering_per_um, bg_g),
+        "specimen.medium.scattering_per_um".to_string(),
+    );
+    let mut g = bg_g;
+    for (i, o) in spec.specimen.objects.iter().enumerate() {
+        let Some(om) = o.medium() else { continue };
+        let og = om.anisotropy.unwrap_or(m.anisotropy).clamp(-1.0, 1.0);
+        g = g.min(og);
+        // left out, the background's μ_s (its power law with this medium's g)
+        let sc = om.scattering_per_um.as_ref().unwrap_or(&m.scattering_per_um);
+        let mu = spectral_max(sc, og);
+        if mu > worst.0 {
+            let field = if om.scattering_per_um.is_some() {
+                "scattering_per_um"
+            } else {
+                "anisotropy"
+            };
+            worst = (mu, format!("specimen.objects[{i}].medium.{field}"));
+        }
+    }
+    let (mu_s, path) = worst;
     if !m.multiple_scattering || mu_s.is_nan() || mu_s <= 0.0 {
         return;
     }
@@ -345,11 +355,10 @@ fn check_scattering(c: &mut Checker, spec: &JobSpec) {
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let g = m.anisotropy.clamp(-1.0, 1.0);
     let expected = mu_s * l * (1.0 + mu_s * l * (1.0 - g));
     if expected.is_finite() && expected > MAX_SCATTERINGS_PER_PHOTON {
         c.fail(
-            "specimen.medium.scattering_per_um",
+            path,
             format!(
                 "makes multiple scattering intractable: a photon would scatter about {expected:.3e} \
                  times before it leaves a block whose shortest side is {l:.0} µm (μ_s = {mu_s} /µm, g = {g}), over the \

@@ -270,13 +270,17 @@ fn bad_object_media_are_refused_with_their_path_range_and_value() {
         e.contains("specimen.objects[0].medium") && e.contains("bead"),
         "{e}"
     );
-    // the scattering pass walks the background only
+    // the scattering pass walks the objects' media too: eq. (92)'s estimate takes the
+    // largest μ_s and the smallest g over all the media, 200 (1 + 200 · 1) = 4.02 × 10⁴
+    // over 20 µm, at the object's path (its g 0.9 alone would give 4.2 × 10³, accepted)
     let e = refused(
-        sphere(json!({ "scattering_per_um": 0.05 })),
+        sphere(json!({ "scattering_per_um": 10.0, "anisotropy": 0.0 })),
         json!({ "scattering_per_um": 0.01 }),
     );
     assert!(
-        e.contains("specimen.objects[0].medium") && e.contains("multiple_scattering"),
+        e.contains("specimen.objects[0].medium.scattering_per_um")
+            && e.contains("intractable")
+            && e.contains("4.020e4"),
         "{e}"
     );
 }

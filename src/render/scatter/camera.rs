@@ -4,7 +4,7 @@
 //! that ray to, or, with a diffraction PSF, the pixel of the point's image offset by a
 //! draw from the PSF (eq. (90b)).
 
-use super::walk::{exit, transmittance, LegOptics};
+use super::walk::{exit, transmittance, LegOptics, Vertex};
 use crate::physics::boundary::Faces;
 use crate::physics::objective::{FilmGeometry, Objective};
 use crate::physics::psf::PsfTable;
@@ -139,31 +139,30 @@ impl<'a> Camera<'a> {
         Some((self.pixel_at(q.x, q.y)?, t))
     }
 
-    /// The light a scattering at `pos` sends into the cone: `weight` photons arriving along
-    /// `dir_in`, turned by Henyey–Greenstein g. Two directions, one uniform in the cone and
+    /// The light a scattering `v` sends into the cone: its weight in photons arriving along
+    /// its direction, turned by Henyey–Greenstein with the g of the medium it scattered in
+    /// (the background's or an object's, docs/physics.md §23). Two directions, one uniform in the cone and
     /// one from the phase function (kept where it falls in the cone), combined by the
     /// balance heuristic (eq. (90a)): each estimate is W ρ(ω) T / (1/Ω + ρ(ω)), at most W T,
     /// so a strongly forward phase function makes no outliers.
-    #[allow(clippy::too_many_arguments)]
     pub fn estimate_scattering(
         &self,
         grid: &Grid,
         op: &LegOptics,
-        pos: DVec3,
-        weight: f64,
+        v: &Vertex,
         bin: usize,
-        dir_in: DVec3,
         stream: &mut SampleStream,
     ) -> [Option<Hit>; 2] {
+        let (pos, weight, dir_in) = (v.pos, v.weight, v.dir);
         let two_pi = 2.0 * std::f64::consts::PI;
-        let rho = |w: DVec3| hg_pdf_cos(op.g, dir_in.dot(w)) / two_pi;
+        let rho = |w: DVec3| hg_pdf_cos(v.g, dir_in.dot(w)) / two_pi;
         let inv_omega = 1.0 / self.solid_angle;
         let mis = |w: DVec3| {
             let r = rho(w);
             r / (inv_omega + r)
         };
         let uniform = self.direction(stream);
-        let by_phase = scatter_hg(dir_in, op.g, stream);
+        let by_phase = scatter_hg(dir_in, v.g, stream);
         [uniform, by_phase].map(|w| {
             let (pixel, leave) = self.leaving(grid, pos, w, bin)?;
             let value = weight * mis(w);

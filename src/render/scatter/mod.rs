@@ -13,6 +13,8 @@
 //! pixel estimates are added in chunk order: the images do not depend on the threads.
 
 mod camera;
+#[cfg(test)]
+mod media_tests;
 pub mod spread;
 pub mod walk;
 
@@ -27,7 +29,7 @@ use crate::scene::Scene;
 use camera::Camera;
 use glam::DVec3;
 use rayon::prelude::*;
-use walk::{Emission, Fate, LegOptics, Vertex, Walker};
+use walk::{Emission, Fate, LegOptics, MediumOptics, Vertex, Walker};
 
 /// Photons per chunk, and chunks walked in parallel before their estimates are merged
 /// (what bounds the memory the estimates take).
@@ -159,6 +161,8 @@ struct Pass<'a> {
     mu_a: Vec<f64>,
     mu_s: Vec<f64>,
     sigma_em: &'a [f64],
+    /// Per bin, the objects' own media (docs/physics.md §23) at [b · media + m − 1].
+    media_em: Vec<MediumOptics>,
     emission: Vec<Option<AliasTable>>,
     camera: Camera<'a>,
 }
@@ -189,6 +193,19 @@ pub fn scatter(
             sigma_em[b * nd + d] = s.bin(b) * MOLECULES_PER_UM3_PER_UM;
         }
     }
+    let optics_at = |b: Option<usize>| -> Vec<MediumOptics> {
+        let at = |s: &crate::physics::spectrum::Spectrum| b.map_or(s.at(ch.lambda_ex_nm), |b| s.bin(b));
+        let media = scene.media.iter();
+        media
+            .map(|m| MediumOptics {
+                mu_a: at(&m.mu_a),
+                mu_s: at(&m.mu_s),
+                g: m.anisotropy,
+            })
+            .collect()
+    };
+    let media_ex = optics_at(None);
+    let media_em: Vec<MediumOptics> = (0..N_BINS).flat_map(|b| optics_at(Some(b))).collect();
     let (lo, hi) = (g.origin_um, g.max_um());
     let sheet_band = exc.sheet.y_band();
     let band = (sheet_band.0.max(lo[1]), sheet_band.1.min(hi[1]));
@@ -217,11 +234,13 @@ pub fn scatter(
             mu_s: m.mu_s.at(ch.lambda_ex_nm),
             g: m.anisotropy,
             sigma_per_um: &sigma_ex,
+            media: &media_ex,
         },
         phi: &phi,
         mu_a: m.mu_a.values().to_vec(),
         mu_s: m.mu_s.values().to_vec(),
         sigma_em: &sigma_em,
+        media_em,
         emission: scene
             .dyes
             .iter()
@@ -466,11 +485,13 @@ impl Pass<'_> {
         };
         let b = em.sample(st.uniform());
         let nd = self.scene.dyes.len();
+        let nm = self.scene.media.len();
         let op = LegOptics {
             mu_a: self.mu_a[b],
             mu_s: self.mu_s[b],
             g: self.ex.g,
             sigma_per_um: &self.sigma_em[b * nd..(b + 1) * nd],
+            media: &self.media_em[b * nm..(b + 1) * nm],
         };
         let g = &self.scene.grid;
         let isotropic = 1.0 / (4.0 * std::f64::consts::PI);
@@ -487,7 +508,7 @@ impl Pass<'_> {
                 });
             }
         }
-        if op.mu_s <= 0.0 {
+        if !op.scatters() {
             return;
         }
         let (u, v) = (st.uniform(), st.uniform());
@@ -510,7 +531,7 @@ impl Pass<'_> {
         for vx in vertices.iter() {
             for h in self
                 .camera
-                .estimate_scattering(g, &op, vx.pos, vx.weight, b, vx.dir, st)
+                .estimate_scattering(g, &op, vx, b, st)
                 .into_iter()
                 .flatten()
             {
@@ -637,6 +658,7 @@ mod tests {
             mu_s: 0.04,
             g: 0.8,
             sigma_per_um: &[3e-4],
+            media: &[],
         };
         let mut objective = scene.objective;
         if let Some(f) = faces {
@@ -671,7 +693,7 @@ mod tests {
             );
             let mut sum = 0.0;
             for v in &vertices {
-                for h in cam.estimate_scattering(g, &op, v.pos, v.weight, 0, v.dir, &mut st) {
+                for h in cam.estimate_scattering(g, &op, v, 0, &mut st) {
                     sum += hit(h);
                 }
             }
@@ -740,6 +762,7 @@ mod tests {
             mu_s: 0.0,
             g: 0.0,
             sigma_per_um: &[0.0],
+            media: &[],
         };
         let bin = 160; // 510 nm
         let k = crate::physics::psf::wavenumbers(o.immersion_index)[bin];

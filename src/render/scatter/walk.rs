@@ -1,7 +1,9 @@
 //! One photon's random walk through the specimen's voxels (docs/physics.md §19.1): free
 //! paths between scatterings drawn from the medium's μ_s, absorption by the dyes and the
 //! medium carried as the photon's weight along each leg, exact voxel by voxel, a
-//! Henyey–Greenstein turn at each scattering, until the photon leaves the block.
+//! Henyey–Greenstein turn at each scattering, until the photon leaves the block. Where
+//! objects carry their own media (docs/physics.md §23) the free path, the absorption, the
+//! turn and the transmittance take each voxel's medium (eqs. (129)–(130)).
 
 use crate::physics::boundary::Faces;
 use crate::physics::transport::phase::scatter_hg;
@@ -22,14 +24,58 @@ const MAX_LEGS: usize = 1 << 20;
 /// The faces of the block, in the order of summary.json's `escaped` (−x, +x, −y, +y, −z, +z).
 pub const FACES: [&str; 6] = ["-x", "+x", "-y", "+y", "-z", "+z"];
 
-/// What absorbs and scatters one wavelength: the medium's μ_a and μ_s (µm⁻¹), its g, and
-/// σ_d(λ) · 602.214 per dye (µm⁻¹ per µM).
+/// What absorbs and scatters one wavelength: the background medium's μ_a and μ_s (µm⁻¹),
+/// its g, σ_d(λ) · 602.214 per dye (µm⁻¹ per µM), and the objects' own media at the same
+/// wavelength, medium index m ≥ 1 at `media[m − 1]` (empty without them).
 #[derive(Clone, Copy, Debug)]
 pub struct LegOptics<'a> {
     pub mu_a: f64,
     pub mu_s: f64,
     pub g: f64,
     pub sigma_per_um: &'a [f64],
+    pub media: &'a [MediumOptics],
+}
+
+/// One object medium's μ_a, μ_s (µm⁻¹) and g at one wavelength.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MediumOptics {
+    pub mu_a: f64,
+    pub mu_s: f64,
+    pub g: f64,
+}
+
+impl LegOptics<'_> {
+    /// The optics of medium index `m` (0 = the background).
+    #[inline]
+    pub fn medium(&self, m: u8) -> MediumOptics {
+        match m {
+            0 => self.background(),
+            m => self
+                .media
+                .get(m as usize - 1)
+                .copied()
+                .unwrap_or(self.background()),
+        }
+    }
+
+    fn background(&self) -> MediumOptics {
+        MediumOptics {
+            mu_a: self.mu_a,
+            mu_s: self.mu_s,
+            g: self.g,
+        }
+    }
+
+    /// Whether light scatters anywhere: in the background or in an object's medium.
+    pub fn scatters(&self) -> bool {
+        self.mu_s > 0.0 || self.media.iter().any(|m| m.mu_s > 0.0)
+    }
+
+    /// Whether the walk must look up each voxel's medium: the grid holds media and some
+    /// medium differs from the background at this wavelength.
+    fn heterogeneous(&self, g: &Grid) -> bool {
+        g.has_media() && self.media.iter().any(|m| *m != self.background())
+    }
 }
 
 /// Where a photon's energy went, per photon: absorbed by the dyes on the first leg
@@ -61,12 +107,14 @@ pub struct Emission {
     pub photons: f64,
 }
 
-/// A scattering event: where, the direction the photon arrived in and its weight there.
+/// A scattering event: where, the direction the photon arrived in, its weight there and
+/// the Henyey–Greenstein g of the medium it scattered in.
 #[derive(Clone, Copy, Debug)]
 pub struct Vertex {
     pub pos: DVec3,
     pub dir: DVec3,
     pub weight: f64,
+    pub g: f64,
 }
 
 /// A dye piece of a leg: where it starts (ray parameter), its length, its μ_abs, the
@@ -113,18 +161,52 @@ pub fn inverse(d: DVec3) -> [f64; 3] {
 }
 
 /// The transmittance exp(−∫ μ_ext) from `p` along `d` to where the ray leaves the block:
-/// the medium's μ_a + μ_s over the whole length, the dyes voxel by voxel (eq. (24)).
+/// the background's μ_a + μ_s over the whole length, the dyes voxel by voxel (eq. (24)),
+/// and in an object medium's voxel its μ_a + μ_s in place of the background's (eq. (130)).
 pub fn transmittance(g: &Grid, op: &LegOptics, p: DVec3, d: DVec3) -> f64 {
     let (s_exit, _) = exit(p, d, g.origin_um, g.max_um());
-    let mut tau = (op.mu_a + op.mu_s) * s_exit;
+    let mu_bg = op.mu_a + op.mu_s;
+    let mut tau = mu_bg * s_exit;
+    let media = op.heterogeneous(g);
     for seg in VoxelWalk::new(g, p.to_array(), d.to_array(), inverse(d), 0.0, s_exit) {
+        let l = seg.s_leave - seg.s_enter;
         let dye = (seg.tag >> 24) as usize;
         if dye > 0 {
-            tau +=
-                op.sigma_per_um[dye - 1] * seg.concentration as f64 * (seg.s_leave - seg.s_enter);
+            tau += op.sigma_per_um[dye - 1] * seg.concentration as f64 * l;
+        }
+        if media {
+            let m = g.medium_at(seg.slot);
+            if m != 0 {
+                let o = op.medium(m);
+                tau += (o.mu_a + o.mu_s - mu_bg) * l;
+            }
         }
     }
     (-tau).exp()
+}
+
+/// Where a free path of optical depth `tau` (in μ_s) from `p` along `d` ends, walked voxel
+/// by voxel with each voxel's μ_s (eq. (129)), and the g of the voxel it ends in; `None`
+/// where it reaches `s_exit` (the block's surface) first.
+fn free_path(
+    g: &Grid,
+    op: &LegOptics,
+    p: DVec3,
+    d: DVec3,
+    tau: f64,
+    s_exit: f64,
+) -> Option<(f64, f64)> {
+    let mut acc = 0.0;
+    for seg in VoxelWalk::new(g, p.to_array(), d.to_array(), inverse(d), 0.0, s_exit) {
+        let o = op.medium(g.medium_at(seg.slot));
+        let step = o.mu_s * (seg.s_leave - seg.s_enter);
+        if o.mu_s > 0.0 && acc + step >= tau {
+            let s = seg.s_enter + (tau - acc) / o.mu_s;
+            return Some((s.clamp(seg.s_enter, seg.s_leave), o.g));
+        }
+        acc += step;
+    }
+    None
 }
 
 /// What a walk reports besides the photon's fate.
@@ -180,12 +262,19 @@ impl<'a> Walker<'a> {
         let mut fate = Fate::default();
         let w_min = w * ROULETTE_BELOW;
         let mut reflected = false;
+        // with object media, each voxel's own μ_s, μ_a and g (eqs. (129)–(130)); without,
+        // the background's over the whole leg, draw for draw as before
+        let media = op.heterogeneous(g);
+        let scatters = if media { op.scatters() } else { op.mu_s > 0.0 };
         for leg in 0..MAX_LEGS {
             let (s_exit, face) = exit(pos, dir, lo, hi);
-            let s_col = if op.mu_s > 0.0 {
-                optical_depth(stream.uniform()) / op.mu_s
+            let (s_col, g_col) = if !scatters {
+                (f64::INFINITY, op.g)
+            } else if media {
+                let tau = optical_depth(stream.uniform());
+                free_path(g, op, pos, dir, tau, s_exit).unwrap_or((f64::INFINITY, op.g))
             } else {
-                f64::INFINITY
+                (optical_depth(stream.uniform()) / op.mu_s, op.g)
             };
             let s_end = s_col.min(s_exit);
             let ratio = |s: f64| {
@@ -203,7 +292,12 @@ impl<'a> Walker<'a> {
             for seg in VoxelWalk::new(g, pos.to_array(), dir.to_array(), inverse(dir), 0.0, s_end) {
                 let l = seg.s_leave - seg.s_enter;
                 let dye = (seg.tag >> 24) as usize;
-                if dye == 0 {
+                let mu_a = if media {
+                    op.medium(g.medium_at(seg.slot)).mu_a
+                } else {
+                    op.mu_a
+                };
+                if dye == 0 && (!media || g.medium_at(seg.slot) == 0) {
                     medium_run += l;
                     continue;
                 }
@@ -214,12 +308,15 @@ impl<'a> Walker<'a> {
                     wl -= a;
                     medium_run = 0.0;
                 }
-                let mu_d = op.sigma_per_um[dye - 1] * seg.concentration as f64;
-                let mu = mu_d + op.mu_a;
+                let mu_d = match dye {
+                    0 => 0.0,
+                    d => op.sigma_per_um[d - 1] * seg.concentration as f64,
+                };
+                let mu = mu_d + mu_a;
                 let a = -wl * (-mu * l).exp_m1();
                 let r = ratio(seg.s_enter + 0.5 * l);
                 let (a_dye, a_medium) = if mu > 0.0 {
-                    (a * mu_d / mu, a * op.mu_a / mu)
+                    (a * mu_d / mu, a * mu_a / mu)
                 } else {
                     (0.0, 0.0)
                 };
@@ -230,7 +327,7 @@ impl<'a> Walker<'a> {
                 }
                 fate.medium += a_medium * r;
                 wl -= a;
-                if let Some(phi) = self.phi.get(dye - 1) {
+                if let Some(phi) = dye.checked_sub(1).and_then(|d| self.phi.get(d)) {
                     let e = a_dye * r * phi;
                     if e > 0.0 {
                         emitted += e;
@@ -276,8 +373,9 @@ impl<'a> Walker<'a> {
                 pos,
                 dir,
                 weight: w,
+                g: g_col,
             });
-            dir = scatter_hg(dir, op.g, stream);
+            dir = scatter_hg(dir, g_col, stream);
             reflected = false;
             if w < w_min {
                 if stream.uniform() < ROULETTE_SURVIVAL {

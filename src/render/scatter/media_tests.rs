@@ -1,0 +1,139 @@
+//! The pass's walk and next-event estimation through objects' own media (docs/physics.md
+//! §23, eqs. (129)–(130)): what estimation sends to the sensor from a point inside a box
+//! of another medium equals, in expectation, the escapes it predicts.
+
+use super::camera::{Camera, Hit};
+use super::walk::{LegOptics, MediumOptics, Walker};
+use super::Total;
+use crate::rng::SampleStream;
+use glam::DVec3;
+use serde_json::json;
+
+#[test]
+fn from_inside_a_box_of_another_medium_next_event_estimates_equal_the_escapes_they_predict() {
+    // a point in a dyed box of a strongly scattering, weakly forward medium, under a slab
+    // of a clear-ish absorbing medium without dye, in a forward-scattering background:
+    // free paths, absorption, the turns and the estimates' transmittance all change medium
+    // on the way out (medium indices 1 and 2, in object order)
+    let box_medium = MediumOptics {
+        mu_a: 0.01,
+        mu_s: 0.1,
+        g: 0.3,
+    };
+    let slab_medium = MediumOptics {
+        mu_a: 0.02,
+        mu_s: 0.02,
+        g: 0.95,
+    };
+    let scene = crate::scene::from_test_json(&json!({
+        "version": 1,
+        "specimen": { "voxel_size_um": 1.0, "size_um": [60, 60, 60],
+            "medium": { "scattering_per_um": 0.04, "absorption_per_um": 0.002, "anisotropy": 0.8 },
+            "objects": [
+                { "type": "box", "center_um": [4, -3, 2], "size_um": [16, 16, 16],
+                  "dye": "EGFP", "concentration_uM": 50,
+                  "medium": { "scattering_per_um": box_medium.mu_s,
+                              "absorption_per_um": box_medium.mu_a, "anisotropy": box_medium.g } },
+                { "type": "box", "center_um": [0, 0, 16], "size_um": [60, 60, 6],
+                  "dye": "EGFP", "concentration_uM": 0,
+                  "medium": { "scattering_per_um": slab_medium.mu_s,
+                              "absorption_per_um": slab_medium.mu_a, "anisotropy": slab_medium.g } }
+            ] },
+        "sheet": { "profile": "uniform", "thickness_um": 6 },
+        "objective": { "na": 0.8, "magnification": 10, "pixel_pitch_um": 10.0, "pixels": [200, 200] },
+        "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
+        "stack": { "z_um": [0.0] },
+        "sampling": { "samples_per_pixel": 1, "scattering_photons": 1000 }
+    }));
+    let g = &scene.grid;
+    assert!(g.has_media(), "the boxes' media are in the grid");
+    // the box's medium around the point, the slab's above it
+    let voxel = |p: [f64; 3]| p.map(|c| (c + 30.0) as usize);
+    let [x, y, z] = voxel([4.0, -3.0, 2.0]);
+    assert_eq!(g.medium(x, y, z), 1);
+    let [x, y, z] = voxel([0.0, 0.0, 16.0]);
+    assert_eq!(g.medium(x, y, z), 2);
+    let media = [box_medium, slab_medium];
+    let op = LegOptics {
+        mu_a: 0.002,
+        mu_s: 0.04,
+        g: 0.8,
+        // the box's dye absorbs the light too (μ 0.015 /µm at its 50 µM)
+        sigma_per_um: &[3e-4],
+        media: &media,
+    };
+    let cam = Camera::new(&scene.objective, 3.0, None, 0);
+    let mut walker = Walker::new(g, &[]);
+    let (mut em, mut vertices) = (Vec::new(), Vec::new());
+    let [mut nee_direct, mut nee_scattered, mut direct, mut scattered] = [Total::default(); 4];
+    let n = 200_000;
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let pos = DVec3::new(4.0, -3.0, 2.0);
+    let mut turned_in = [0u64; 3];
+    for i in 0..n {
+        let mut st = SampleStream::new(99, i);
+        let c = 1.0 - 2.0 * st.uniform();
+        let (sp, cp) = (two_pi * st.uniform()).sin_cos();
+        let s = (1.0 - c * c).sqrt();
+        let dir = DVec3::new(s * cp, s * sp, c);
+        let hit = |h: Option<Hit>| h.map_or(0.0, |h| h.photons);
+        let iso = 1.0 / (2.0 * two_pi);
+        nee_direct.add(hit(cam.estimate(g, &op, pos, 1.0, 0, |_| iso, &mut st)));
+        vertices.clear();
+        let fate = walker.walk(
+            &op,
+            pos,
+            dir,
+            1.0,
+            &|_| 1.0,
+            &mut st,
+            &mut em,
+            &mut vertices,
+        );
+        let mut sum = 0.0;
+        for v in &vertices {
+            // each turn takes the g of the medium it happens in
+            let k = [op.g, box_medium.g, slab_medium.g]
+                .iter()
+                .position(|&gk| gk == v.g)
+                .unwrap_or_else(|| panic!("a vertex with g {}", v.g));
+            turned_in[k] += 1;
+            for h in cam.estimate_scattering(g, &op, v, 0, &mut st) {
+                sum += hit(h);
+            }
+        }
+        nee_scattered.add(sum);
+        let landed = fate
+            .exit
+            .filter(|(p, d)| cam.pixel_of(*p, *d).is_some())
+            .map_or(0.0, |_| fate.escaped.iter().sum::<f64>());
+        if vertices.is_empty() {
+            direct.add(landed);
+            scattered.add(0.0);
+        } else {
+            direct.add(0.0);
+            scattered.add(landed);
+        }
+    }
+    assert!(
+        turned_in.iter().all(|&t| t > 1000),
+        "scatterings in the background, the box, the slab: {turned_in:?}"
+    );
+    for (a, b, what) in [
+        (&nee_direct, &direct, "unscattered"),
+        (&nee_scattered, &scattered, "scattered"),
+    ] {
+        let se = (a.standard_error(n).powi(2) + b.standard_error(n).powi(2)).sqrt();
+        assert!(
+            b.sum > 0.01 * n as f64,
+            "{what}: too few escapes to compare: {b:?}"
+        );
+        assert!(
+            (a.sum - b.sum).abs() <= 4.0 * se,
+            "{what}: next-event {} vs escapes {} (4 SE = {})",
+            a.sum,
+            b.sum,
+            4.0 * se
+        );
+    }
+}
