@@ -534,8 +534,10 @@ fn the_walk_through_an_objects_medium_reflects_and_transmits_as_the_slab_table()
 /// A block of scattering background with a box of a more scattering, absorbing medium
 /// holding dye and a dye-free layer of a third medium, under a uniform sheet.
 fn mixed_media_job() -> Value {
-    let mut job = beads(json!({ "scattering_per_um": 0.01, "absorption_per_um": 0.001,
-                                "anisotropy": 0.9 }));
+    let mut job = beads(
+        json!({ "scattering_per_um": 0.01, "absorption_per_um": 0.001,
+                                "anisotropy": 0.9 }),
+    );
     job["sheet"] = json!({ "profile": "uniform", "thickness_um": 3.0 });
     job["specimen"]["objects"] = json!([
         { "type": "box", "center_um": [0, 0, 0], "size_um": [20, 20, 10],
@@ -564,9 +566,7 @@ fn with_mixed_media_the_sheet_budget_balances_and_the_threads_change_no_byte() {
     let b = one.budget;
     let (n, inj) = (b.photons, b.injected.sum);
     assert!(b.dyes_scattered.sum > 0.0 && b.medium.sum > 0.0, "{b:?}");
-    assert!(
-        one.emission.iter().sum::<f64>() > 0.0 && one.excitation.iter().sum::<f64>() > 0.0
-    );
+    assert!(one.emission.iter().sum::<f64>() > 0.0 && one.excitation.iter().sum::<f64>() > 0.0);
     assert!(
         b.unaccounted.sum.abs() < 1e-9 * inj,
         "unaccounted {:?} of {inj}",

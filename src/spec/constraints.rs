@@ -334,7 +334,10 @@ fn check_scattering(c: &mut Checker, spec: &JobSpec) {
         let og = om.anisotropy.unwrap_or(m.anisotropy).clamp(-1.0, 1.0);
         g = g.min(og);
         // left out, the background's μ_s (its power law with this medium's g)
-        let sc = om.scattering_per_um.as_ref().unwrap_or(&m.scattering_per_um);
+        let sc = om
+            .scattering_per_um
+            .as_ref()
+            .unwrap_or(&m.scattering_per_um);
         let mu = spectral_max(sc, og);
         if mu > worst.0 {
             let field = if om.scattering_per_um.is_some() {

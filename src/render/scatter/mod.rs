@@ -194,7 +194,8 @@ pub fn scatter(
         }
     }
     let optics_at = |b: Option<usize>| -> Vec<MediumOptics> {
-        let at = |s: &crate::physics::spectrum::Spectrum| b.map_or(s.at(ch.lambda_ex_nm), |b| s.bin(b));
+        let at =
+            |s: &crate::physics::spectrum::Spectrum| b.map_or(s.at(ch.lambda_ex_nm), |b| s.bin(b));
         let media = scene.media.iter();
         media
             .map(|m| MediumOptics {
