@@ -239,6 +239,64 @@ fn slab_rows() -> Vec<[f64; 6]> {
         .collect()
 }
 
+/// A slab's total reflectance and transmittance from the pass's budget, with their
+/// standard errors, and the share that left sideways: the light through −x and +x over
+/// what was injected, times `t0`, the part of the sheet the entry face let in (R also
+/// gains the 1 − t0 it reflected).
+struct SlabRt {
+    r: f64,
+    r_se: f64,
+    t: f64,
+    t_se: f64,
+    lateral: f64,
+}
+
+impl SlabRt {
+    fn of(budget: &lsfm::render::scatter::Budget, t0: f64) -> Self {
+        let n = budget.photons;
+        let inj = budget.injected.sum;
+        let frac =
+            |t: &lsfm::render::scatter::Total| (t.sum / inj * t0, t.standard_error(n) / inj * t0);
+        let (r_out, r_se) = frac(&budget.escaped[0]);
+        let (t, t_se) = frac(&budget.escaped[1]);
+        let lateral = budget.escaped[2..].iter().map(|e| e.sum).sum::<f64>() / inj;
+        SlabRt {
+            r: r_out + (1.0 - t0),
+            r_se,
+            t,
+            t_se,
+            lateral,
+        }
+    }
+
+    /// How far R and T are from the table's, in their tolerances (4 SE plus the lateral
+    /// share, which biases them by at most that), the larger of the two.
+    fn misses(&self, r_ref: f64, t_ref: f64) -> f64 {
+        let (tol_r, tol_t) = (
+            4.0 * self.r_se + self.lateral,
+            4.0 * self.t_se + self.lateral,
+        );
+        ((self.r - r_ref).abs() / tol_r).max((self.t - t_ref).abs() / tol_t)
+    }
+
+    /// Asserts R and T within their tolerances of the table's, and little light sideways.
+    fn assert_matches(&self, row: &str, r_ref: f64, t_ref: f64) {
+        assert!(
+            self.lateral < 2e-3,
+            "{row}: {} escaped sideways",
+            self.lateral
+        );
+        assert!(
+            self.misses(r_ref, t_ref) <= 1.0,
+            "{row}: R {} ± {} vs {r_ref}, T {} ± {} vs {t_ref}",
+            self.r,
+            self.r_se,
+            self.t,
+            self.t_se
+        );
+    }
+}
+
 /// The renderer's scattering pass on a block 10 µm thick along the sheet, 80 times wider
 /// across it, of index `n` in air with the faces `boundaries`: its budget.
 fn slab_budget(
@@ -300,28 +358,16 @@ fn through_fresnel_faces_the_renderers_walk_reflects_and_transmits_as_the_slab_t
         let mut misses = 0.0f64;
         for boundaries in ["fresnel", "index_matched"] {
             let budget = slab_budget(albedo, b, g, n_slab, boundaries);
-            let n = budget.photons;
-            let inj = budget.injected.sum;
             let t0 = if boundaries == "fresnel" {
                 1.0 - r0
             } else {
                 1.0
             };
-            let frac = |t: &lsfm::render::scatter::Total| {
-                (t.sum / inj * t0, t.standard_error(n) / inj * t0)
-            };
-            let (r_out, r_se) = frac(&budget.escaped[0]);
-            let (t, t_se) = frac(&budget.escaped[1]);
-            let r = r_out + (1.0 - t0);
-            let lateral: f64 = budget.escaped[2..].iter().map(|e| e.sum).sum::<f64>() / inj;
-            assert!(lateral < 2e-3, "{row}: {lateral} escaped sideways");
-            let (dr, dt) = ((r - r_ref).abs(), (t - t_ref).abs());
-            let (tol_r, tol_t) = (4.0 * r_se + lateral, 4.0 * t_se + lateral);
+            let rt = SlabRt::of(&budget, t0);
             if boundaries == "fresnel" {
-                assert!(dr <= tol_r, "{row}: R {r} ± {r_se} vs {r_ref}");
-                assert!(dt <= tol_t, "{row}: T {t} ± {t_se} vs {t_ref}");
+                rt.assert_matches(&row, r_ref, t_ref);
             } else {
-                misses = misses.max((dr / tol_r).max(dt / tol_t));
+                misses = misses.max(rt.misses(r_ref, t_ref));
             }
         }
         assert!(
@@ -344,21 +390,10 @@ fn the_renderers_walk_reflects_and_transmits_as_the_slab_table() {
     assert!(rows.len() >= 4, "matched rows: {rows:?}");
     for [albedo, b, g, r_ref, t_ref] in rows {
         let budget = slab_budget(albedo, b, g, 1.0, "index_matched");
-        let n = budget.photons;
-        let inj = budget.injected.sum;
-        let frac = |t: &lsfm::render::scatter::Total| (t.sum / inj, t.standard_error(n) / inj);
-        let (r, r_se) = frac(&budget.escaped[0]);
-        let (t, t_se) = frac(&budget.escaped[1]);
-        let lateral: f64 = budget.escaped[2..].iter().map(|e| e.sum).sum::<f64>() / inj;
-        let row = format!("albedo {albedo}, b {b}, g {g}");
-        assert!(lateral < 2e-3, "{row}: {lateral} escaped sideways");
-        assert!(
-            (r - r_ref).abs() <= 4.0 * r_se + lateral,
-            "{row}: R {r} ± {r_se} vs {r_ref}"
-        );
-        assert!(
-            (t - t_ref).abs() <= 4.0 * t_se + lateral,
-            "{row}: T {t} ± {t_se} vs {t_ref}"
+        SlabRt::of(&budget, 1.0).assert_matches(
+            &format!("albedo {albedo}, b {b}, g {g}"),
+            r_ref,
+            t_ref,
         );
     }
 }
@@ -512,21 +547,10 @@ fn the_walk_through_an_objects_medium_reflects_and_transmits_as_the_slab_table()
         set(&mut job, "/objective/immersion_index", json!(1.0));
         set(&mut job, "/sampling/scattering_photons", json!(200_000));
         let budget = scattered_with_threads(&job, 2).budget;
-        let n = budget.photons;
-        let inj = budget.injected.sum;
-        let frac = |t: &lsfm::render::scatter::Total| (t.sum / inj, t.standard_error(n) / inj);
-        let (r, r_se) = frac(&budget.escaped[0]);
-        let (t, t_se) = frac(&budget.escaped[1]);
-        let lateral: f64 = budget.escaped[2..].iter().map(|e| e.sum).sum::<f64>() / inj;
-        let row = format!("albedo {albedo}, b {b}, g {g}");
-        assert!(lateral < 2e-3, "{row}: {lateral} escaped sideways");
-        assert!(
-            (r - r_ref).abs() <= 4.0 * r_se + lateral,
-            "{row}: R {r} ± {r_se} vs {r_ref}"
-        );
-        assert!(
-            (t - t_ref).abs() <= 4.0 * t_se + lateral,
-            "{row}: T {t} ± {t_se} vs {t_ref}"
+        SlabRt::of(&budget, 1.0).assert_matches(
+            &format!("albedo {albedo}, b {b}, g {g}"),
+            r_ref,
+            t_ref,
         );
     }
 }
