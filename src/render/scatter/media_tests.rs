@@ -2,11 +2,8 @@
 //! §23, eqs. (129)–(130)): what estimation sends to the sensor from a point inside a box
 //! of another medium equals, in expectation, the escapes it predicts.
 
-use super::camera::{Camera, Hit};
-use super::walk::{LegOptics, MediumOptics, Walker};
-use super::Total;
-use crate::rng::SampleStream;
-use glam::DVec3;
+use super::tests::next_event_estimates_match_escapes;
+use super::walk::{LegOptics, MediumOptics, Vertex};
 use serde_json::json;
 
 #[test]
@@ -62,78 +59,18 @@ fn from_inside_a_box_of_another_medium_next_event_estimates_equal_the_escapes_th
         sigma_per_um: &[3e-4],
         media: &media,
     };
-    let cam = Camera::new(&scene.objective, 3.0, None, 0);
-    let mut walker = Walker::new(g, &[]);
-    let (mut em, mut vertices) = (Vec::new(), Vec::new());
-    let [mut nee_direct, mut nee_scattered, mut direct, mut scattered] = [Total::default(); 4];
-    let n = 200_000;
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let pos = DVec3::new(4.0, -3.0, 2.0);
+    // each turn takes the g of the medium it happens in
     let mut turned_in = [0u64; 3];
-    for i in 0..n {
-        let mut st = SampleStream::new(99, i);
-        let c = 1.0 - 2.0 * st.uniform();
-        let (sp, cp) = (two_pi * st.uniform()).sin_cos();
-        let s = (1.0 - c * c).sqrt();
-        let dir = DVec3::new(s * cp, s * sp, c);
-        let hit = |h: Option<Hit>| h.map_or(0.0, |h| h.photons);
-        let iso = 1.0 / (2.0 * two_pi);
-        nee_direct.add(hit(cam.estimate(g, &op, pos, 1.0, 0, |_| iso, &mut st)));
-        vertices.clear();
-        let fate = walker.walk(
-            &op,
-            pos,
-            dir,
-            1.0,
-            &|_| 1.0,
-            &mut st,
-            &mut em,
-            &mut vertices,
-        );
-        let mut sum = 0.0;
-        for v in &vertices {
-            // each turn takes the g of the medium it happens in
-            let k = [op.g, box_medium.g, slab_medium.g]
-                .iter()
-                .position(|&gk| gk == v.g)
-                .unwrap_or_else(|| panic!("a vertex with g {}", v.g));
-            turned_in[k] += 1;
-            for h in cam.estimate_scattering(g, &op, v, 0, &mut st) {
-                sum += hit(h);
-            }
-        }
-        nee_scattered.add(sum);
-        let landed = fate
-            .exit
-            .filter(|(p, d)| cam.pixel_of(*p, *d).is_some())
-            .map_or(0.0, |_| fate.escaped.iter().sum::<f64>());
-        if vertices.is_empty() {
-            direct.add(landed);
-            scattered.add(0.0);
-        } else {
-            direct.add(0.0);
-            scattered.add(landed);
-        }
-    }
+    let mut count = |v: &Vertex| {
+        let k = [op.g, box_medium.g, slab_medium.g]
+            .iter()
+            .position(|&gk| gk == v.g)
+            .unwrap_or_else(|| panic!("a vertex with g {}", v.g));
+        turned_in[k] += 1;
+    };
+    next_event_estimates_match_escapes(&scene, &op, None, &mut count);
     assert!(
         turned_in.iter().all(|&t| t > 1000),
         "scatterings in the background, the box, the slab: {turned_in:?}"
     );
-    for (a, b, what) in [
-        (&nee_direct, &direct, "unscattered"),
-        (&nee_scattered, &scattered, "scattered"),
-    ] {
-        let se = (a.standard_error(n).powi(2) + b.standard_error(n).powi(2)).sqrt();
-        assert!(
-            b.sum > 0.01 * n as f64,
-            "{what}: too few escapes to compare: {b:?}"
-        );
-        assert!(
-            (a.sum - b.sum).abs() <= 4.0 * se,
-            "{what}: next-event {} vs escapes {} (4 SE = {})",
-            a.sum,
-            b.sum,
-            4.0 * se
-        );
-    }
 }

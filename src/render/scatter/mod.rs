@@ -696,7 +696,7 @@ mod tests {
                                   "anisotropy": 0.8 }),
             "uniform",
         );
-        next_event_estimates_match_escapes(&scene, None);
+        next_event_estimates_match_escapes(&scene, &op_of_block(), None, &mut |_| {});
     }
 
     #[test]
@@ -711,23 +711,34 @@ mod tests {
             "uniform",
         );
         let faces = crate::physics::boundary::Faces::between(1.45, 1.0);
-        next_event_estimates_match_escapes(&scene, faces);
+        next_event_estimates_match_escapes(&scene, &op_of_block(), faces, &mut |_| {});
     }
 
-    fn next_event_estimates_match_escapes(
-        scene: &Scene,
-        faces: Option<crate::physics::boundary::Faces>,
-    ) {
-        let g = &scene.grid;
-        // the box's dye absorbs the light too (μ 0.015 /µm at its 50 µM), in the walk and
-        // in the estimates' transmittance alike
-        let op = LegOptics {
+    /// The optics of [`block`]'s medium at the test's one bin: the box's dye absorbs the
+    /// light too (μ 0.015 /µm at its 50 µM), in the walk and in the estimates'
+    /// transmittance alike.
+    fn op_of_block() -> LegOptics<'static> {
+        LegOptics {
             mu_a: 0.002,
             mu_s: 0.04,
             g: 0.8,
             sigma_per_um: &[3e-4],
             media: &[],
-        };
+        }
+    }
+
+    /// Light from a point at (4, −3, 2) µm in `scene`'s block with the optics `op`, through
+    /// `faces` where given, 2 × 10⁵ photons: what next-event estimation sends to the sensor
+    /// (unscattered, and from each scattering, every one of which `on_vertex` also sees)
+    /// against the photons that leave the block inside the cone and land on the sensor,
+    /// within 4 combined standard errors.
+    pub(super) fn next_event_estimates_match_escapes(
+        scene: &Scene,
+        op: &LegOptics,
+        faces: Option<crate::physics::boundary::Faces>,
+        on_vertex: &mut dyn FnMut(&Vertex),
+    ) {
+        let g = &scene.grid;
         let mut objective = scene.objective;
         if let Some(f) = faces {
             objective.immersion_index = f.n_outside;
@@ -747,21 +758,13 @@ mod tests {
             let dir = DVec3::new(s * cp, s * sp, c);
             let hit = |h: Option<camera::Hit>| h.map_or(0.0, |h| h.photons);
             let iso = 1.0 / (2.0 * two_pi);
-            nee_direct.add(hit(cam.estimate(g, &op, pos, 1.0, 0, |_| iso, &mut st)));
+            nee_direct.add(hit(cam.estimate(g, op, pos, 1.0, 0, |_| iso, &mut st)));
             vertices.clear();
-            let fate = walker.walk(
-                &op,
-                pos,
-                dir,
-                1.0,
-                &|_| 1.0,
-                &mut st,
-                &mut em,
-                &mut vertices,
-            );
+            let fate = walker.walk(op, pos, dir, 1.0, &|_| 1.0, &mut st, &mut em, &mut vertices);
             let mut sum = 0.0;
             for v in &vertices {
-                for h in cam.estimate_scattering(g, &op, v, 0, &mut st) {
+                on_vertex(v);
+                for h in cam.estimate_scattering(g, op, v, 0, &mut st) {
                     sum += hit(h);
                 }
             }
