@@ -309,12 +309,9 @@ impl<'a> Walker<'a> {
             for seg in VoxelWalk::new(g, pos.to_array(), dir.to_array(), inverse(dir), 0.0, s_end) {
                 let l = seg.s_leave - seg.s_enter;
                 let dye = (seg.tag >> 24) as usize;
-                let mu_a = if media {
-                    op.medium(g.medium_at(seg.slot)).mu_a
-                } else {
-                    op.mu_a
-                };
-                if dye == 0 && (!media || g.medium_at(seg.slot) == 0) {
+                let m = if media { g.medium_at(seg.slot) } else { 0 };
+                let mu_a = if m != 0 { op.medium(m).mu_a } else { op.mu_a };
+                if dye == 0 && m == 0 {
                     medium_run += l;
                     continue;
                 }
