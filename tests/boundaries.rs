@@ -157,7 +157,7 @@ fn refracting_faces_with_a_diffraction_psf_or_a_pivot_are_refused() {
     let mut job = minimal_job();
     set(&mut job, "/specimen/boundaries", json!("fresnel"));
     set(&mut job, "/objective/psf", json!("scalar"));
-    sole_issue(
+    let psf = sole_issue(
         &job,
         "specimen.boundaries",
         &[
@@ -170,7 +170,11 @@ fn refracting_faces_with_a_diffraction_psf_or_a_pivot_are_refused() {
     let mut pivot = minimal_job();
     set(&mut pivot, "/specimen/boundaries", json!("fresnel"));
     set(&mut pivot, "/sheet/pivot_deg", json!(5.0));
-    sole_issue(&pivot, "sheet.pivot_deg", &["\"fresnel\"", "5°", "grazing"]);
+    let pivot = sole_issue(&pivot, "sheet.pivot_deg", &["\"fresnel\"", "5°", "grazing"]);
+    // each message one line of prose: no run of blanks from a broken string continuation
+    for i in [&psf, &pivot] {
+        assert!(!i.message.contains("  "), "{:?}", i.message);
+    }
     let mut bad = minimal_job();
     set(&mut bad, "/specimen/boundaries", json!("mirror"));
     assert!(!crate::common::issues(&bad).is_empty());

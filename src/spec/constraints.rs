@@ -249,7 +249,8 @@ fn check_object_media(c: &mut Checker, spec: &JobSpec) {
         if matches!(o, ObjectSpec::Beads { .. }) {
             c.fail(
                 &p,
-                "cannot be given to beads: a bead is smaller than a voxel and a voxel carries                  one medium; give the region a box or sphere with the medium instead",
+                "cannot be given to beads: a bead is smaller than a voxel and a voxel carries \
+                 one medium; give the region a box or sphere with the medium instead",
             );
         } else if !m.is_background(bg) {
             count += 1;
@@ -736,7 +737,8 @@ fn check_boundaries(c: &mut Checker, spec: &JobSpec) {
         c.fail(
             "specimen.boundaries",
             format!(
-                "\"fresnel\" refracts the geometric camera's rays and needs objective.psf \"geometric\", got \"{}\":                  with a diffraction PSF the interface is modelled by objective.design (docs/physics.md §21)",
+                "\"fresnel\" refracts the geometric camera's rays and needs objective.psf \"geometric\", got \"{}\": \
+                 with a diffraction PSF the interface is modelled by objective.design (docs/physics.md §21)",
                 match spec.objective.psf {
                     PsfSpec::Geometric => "geometric",
                     PsfSpec::Scalar => "scalar",
@@ -750,7 +752,9 @@ fn check_boundaries(c: &mut Checker, spec: &JobSpec) {
             c.fail(
                 "sheet.pivot_deg",
                 format!(
-                    "is not modelled with specimen.boundaries \"fresnel\" yet (the swept lines that                      enter through the block's sides meet them near grazing incidence), got {p}°:                      drop the pivot or use \"index_matched\""
+                    "is not modelled with specimen.boundaries \"fresnel\" yet (the swept lines that \
+                     enter through the block's sides meet them near grazing incidence), got {p}°: \
+                     drop the pivot or use \"index_matched\""
                 ),
             );
         }
