@@ -62,6 +62,14 @@ impl Scene {
             m => self.media.get(m as usize - 1).unwrap_or(&self.medium),
         }
     }
+
+    /// Whether some object's medium has a refractive index other than the background's, so
+    /// light refracts at its voxel faces (docs/physics.md §24).
+    pub fn has_index_steps(&self) -> bool {
+        self.media
+            .iter()
+            .any(|m| m.refractive_index != self.medium.refractive_index)
+    }
 }
 
 /// Everything the renderer needs, with no trace of JSON.

@@ -278,17 +278,39 @@ fn check_object_media(c: &mut Checker, spec: &JobSpec) {
             );
         }
         if let Some(n) = m.refractive_index {
-            if n != bg.refractive_index {
-                c.fail(
-                    format!("{p}.refractive_index"),
-                    format!(
-                        "must equal specimen.medium.refractive_index ({}): refraction at index \
-                         boundaries inside the block is not modelled, got {n}",
-                        bg.refractive_index
-                    ),
-                );
+            let path = format!("{p}.refractive_index");
+            if !(n.is_finite() && (1.0..=3.0).contains(&n)) {
+                c.within(&path, n, 1.0, 3.0, "");
+            } else if n != bg.refractive_index {
+                check_index_step(c, spec, &path, n);
             }
         }
+    }
+}
+
+/// An object whose medium's index n differs from the background's refracts at the faces of
+/// its voxels (docs/physics.md §24): the geometric camera and the straight, unpivoted
+/// uniform or Gaussian sheet model that; a diffraction PSF (tabulated for one homogeneous
+/// medium), a pivoted sweep and a Bessel sheet do not, and are refused with it.
+fn check_index_step(c: &mut Checker, spec: &JobSpec, path: &str, n: f64) {
+    let bg = spec.specimen.medium.refractive_index;
+    let with = |what: &str| {
+        format!(
+            "differs from specimen.medium.refractive_index ({bg}), which refracts at the object's \
+             voxel faces; that is not modelled with {what}, got {n}"
+        )
+    };
+    if spec.objective.psf != PsfSpec::Geometric {
+        c.fail(
+            path,
+            with("a diffraction PSF (objective.psf must be \"geometric\")"),
+        );
+    }
+    if spec.sheet.pivot_deg.is_some() {
+        c.fail(path, with("a pivoted sheet (sheet.pivot_deg)"));
+    }
+    if spec.sheet.profile == SheetProfileSpec::Bessel {
+        c.fail(path, with("a Bessel sheet (sheet.profile \"bessel\")"));
     }
 }
 

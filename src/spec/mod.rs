@@ -203,8 +203,8 @@ pub struct ObjectMediumSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(transform = bounded([Gt(-1.0), Lt(1.0)]))]
     pub anisotropy: Option<f64>,
-    /// Accepted only equal to `specimen.medium.refractive_index`: index boundaries inside
-    /// the block are not modelled.
+    /// Within [1, 3]. Where it differs from `specimen.medium.refractive_index`, light
+    /// refracts at the object's voxel faces (docs/physics.md §24).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refractive_index: Option<f64>,
 }

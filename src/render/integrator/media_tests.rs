@@ -243,12 +243,11 @@ fn bad_object_media_are_refused_with_their_path_range_and_value() {
                 "concentration_uM": 1.0, "medium": medium })
     };
     let clear = json!({ "multiple_scattering": false });
-    let e = refused(sphere(json!({ "refractive_index": 1.45 })), clear.clone());
+    let e = refused(sphere(json!({ "refractive_index": 0.9 })), clear.clone());
     assert!(
         e.contains("specimen.objects[0].medium.refractive_index")
-            && e.contains("1.33")
-            && e.contains("1.45")
-            && e.contains("not modelled"),
+            && e.contains("1–3")
+            && e.contains("0.9"),
         "{e}"
     );
     let e = refused(sphere(json!({ "absorption_per_um": -0.5 })), clear.clone());
