@@ -355,7 +355,8 @@ pub struct ServeArgs {
     pub retain_size: Option<u64>,
     /// Put jobs' sections on this shared queue (a postgres:// URL; also from LSFM_QUEUE)
     /// for `lsfm worker --store DATA` processes to render, instead of rendering here.
-    /// --workers is then the number of jobs on the queue at once.
+    /// --workers is then the number of jobs submitted to this node that run on the queue
+    /// at once (the rest wait there, in order, visible to every API node).
     #[arg(long, env = "LSFM_QUEUE", hide_env_values = true)]
     pub queue: Option<String>,
     /// With --queue: claims a section may have before it fails its job.

@@ -10,7 +10,7 @@
 use crate::pg_common::{assert_same_files, files, Postgres, Proc};
 use crate::service_common::{cli_render, client, job, submit, wait_job, TestServer, HEAVY};
 use lsfm::job::SectionDone;
-use lsfm::queue::pg::NewJob;
+use lsfm::queue::pg::{NewJob, Start};
 use lsfm::queue::{Commit, JobState, PgQueue, Renewal, Task};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -509,14 +509,17 @@ async fn a_stale_claim_can_neither_renew_nor_commit() {
     let lease = Duration::from_millis(400);
     let (stalled, current) = (queue(&pg.url, lease).await, queue(&pg.url, lease).await);
     stalled
-        .enqueue(&NewJob {
-            id: "stale",
-            name: "stale",
-            request: "{}",
-            out_key: "jobs/stale/out",
-            sections: 1,
-            max_attempts: 3,
-        })
+        .enqueue(
+            &NewJob {
+                id: "stale",
+                name: "stale",
+                request: "{}",
+                out_key: "jobs/stale/out",
+                sections: 1,
+                max_attempts: 3,
+            },
+            Start::Fresh,
+        )
         .await
         .unwrap();
     let first = stalled.claim("w1").await.unwrap().unwrap();
@@ -586,7 +589,7 @@ async fn a_section_whose_lease_lapses_on_every_attempt_fails_its_job() {
         sections: 2,
         max_attempts: 2,
     };
-    q.enqueue(&job).await.unwrap();
+    q.enqueue(&job, Start::Fresh).await.unwrap();
     let c1 = q.claim("w").await.unwrap().unwrap();
     let c2 = q.claim("w").await.unwrap().unwrap();
     assert_eq!((c1.task, c2.task), (Task::Section(0), Task::Section(1)));
@@ -615,7 +618,7 @@ async fn a_section_whose_lease_lapses_on_every_attempt_fails_its_job() {
     let error = p.error.unwrap_or_default();
     assert!(error.starts_with("section 0: "), "{error}");
     // a retry queues the failed section afresh; the committed one stays done
-    q.enqueue(&job).await.unwrap();
+    q.enqueue(&job, Start::Retry).await.unwrap();
     let retry = q.claim("w").await.unwrap().unwrap();
     assert_eq!((retry.task, retry.attempt), (Task::Section(0), 1));
     assert_eq!(q.progress("lapses").await.unwrap().unwrap().done.len(), 1);

@@ -3,7 +3,10 @@
 //! (`moto[server]`, tests/python/requirements.txt), started here, its bucket made with
 //! boto3. `lsfm worker --store s3://…` renders a stack with the bytes of `lsfm render`,
 //! which `lsfm serve --queue --store s3://…` mirrors and serves back; two API nodes on one
-//! queue and store answer for every job, and watchers of either see every event. Without
+//! queue and store answer for every job from its submission (also while it waits for a
+//! `--workers` slot of the node it was submitted to), watchers of either see every event,
+//! and a job deleted through either leaves no object in the bucket, no row on the queue and
+//! no node that answers for it. Without
 //! both `LSFM_PYTHON` and `LSFM_PG_BIN` these are listed as ignored, with the reason
 //! (build.rs); the flag check at the end needs neither.
 
@@ -161,23 +164,79 @@ async fn status(c: &reqwest::Client, base: &str, id: &str) -> (u16, Value) {
     (code, r.json().await.unwrap_or(Value::Null))
 }
 
-/// Waits until `base` answers for job `id` (200): a job submitted to another node is on
-/// the queue, for every node to find, once that node's follower has put it there (at once
-/// while it has a free `--workers` slot).
-async fn wait_known(c: &reqwest::Client, base: &str, id: &str) -> Value {
+/// What `base` answers for job `id`, which it must know (200) at once: a job submitted to
+/// another node is on the queue from its submission.
+async fn known(c: &reqwest::Client, base: &str, id: &str) -> Value {
+    let (code, v) = status(c, base, id).await;
+    assert_eq!(code, 200, "{base} does not know {id}: {v}");
+    v
+}
+
+/// Waits until `base` shows job `id` with status `want`.
+async fn wait_status(c: &reqwest::Client, base: &str, id: &str, want: &str) -> Value {
     let t0 = Instant::now();
     loop {
         let (code, v) = status(c, base, id).await;
-        if code == 200 {
+        assert_eq!(code, 200, "{v}");
+        if v["status"] == want {
             return v;
         }
-        assert_eq!(code, 404, "{v}");
         assert!(
-            t0.elapsed() < Duration::from_secs(10),
-            "{base} does not know {id}"
+            t0.elapsed() < Duration::from_secs(20),
+            "{base}: {id} is not {want}: {v}"
         );
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
+}
+
+/// Waits until `base` answers 404 for job `id`.
+async fn wait_gone(c: &reqwest::Client, base: &str, id: &str) {
+    let t0 = Instant::now();
+    loop {
+        let (code, v) = status(c, base, id).await;
+        if code == 404 {
+            return;
+        }
+        assert_eq!(code, 200, "{v}");
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "{base} still has {id}: {v}"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
+/// Waits until a node's folder of a job is gone (removed right after the job left its
+/// table).
+async fn wait_no_folder(dir: &Path) {
+    let t0 = Instant::now();
+    while dir.exists() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "{} is still there",
+            dir.display()
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
+/// The objects under `prefix` in the moto bucket (boto3's listing, all pages).
+fn objects_under(moto: &Moto, prefix: &str) -> Vec<String> {
+    let list = format!(
+        "import boto3\n\
+         s3 = boto3.client('s3', endpoint_url='{}', region_name='us-east-1', \
+           aws_access_key_id='test', aws_secret_access_key='test')\n\
+         for page in s3.get_paginator('list_objects_v2').paginate(Bucket='{BUCKET}', Prefix='{prefix}'):\n\
+         \x20   for o in page.get('Contents', []):\n\
+         \x20       print(o['Key'])\n",
+        moto.endpoint
+    );
+    let o = Command::new(python()).args(["-c", &list]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(str::to_string)
+        .collect()
 }
 
 async fn wait_done(c: &reqwest::Client, base: &str, id: &str) -> Value {
@@ -299,11 +358,11 @@ async fn two_api_nodes_on_one_queue_answer_for_every_job_and_both_see_its_events
     let (_node_a, a) = api(&moto, &pg.url, &store, &data_a).await;
     let (_node_b, b) = api(&moto, &pg.url, &store, &data_b).await;
     let c = client();
-    // submitted to A before any worker runs: B has never heard of it
+    // submitted to A before any worker runs: B has never been asked about it
     let sections = 3;
     let text = job("two-nodes", 32, 16, sections);
     let id = submit(&c, &a, &text).await;
-    let v = wait_known(&c, &b, &id).await;
+    let v = known(&c, &b, &id).await;
     assert_eq!(v["id"], id.as_str());
     assert_eq!(v["name"], "two-nodes");
     let (sse_a, sse_b) = (events(&c, &a, &id).await, events(&c, &b, &id).await);
@@ -365,7 +424,7 @@ async fn a_job_cancelled_on_one_node_is_cancelled_on_the_other() {
     // no worker: the job stays running on the queue until cancelled
     let id = submit(&c, &a, &job("cancel-b", 32, 16, 2)).await;
     let sse_a = events(&c, &a, &id).await;
-    wait_known(&c, &b, &id).await;
+    known(&c, &b, &id).await;
     let r = c.delete(format!("{b}/v1/jobs/{id}")).send().await.unwrap();
     assert!(r.status().is_success(), "{}", r.status());
     let ev = events_to_the_end(sse_a).await;
@@ -375,6 +434,188 @@ async fn a_job_cancelled_on_one_node_is_cancelled_on_the_other() {
         "{ev:?}"
     );
     assert_eq!(status(&c, &a, &id).await.1["status"], "cancelled");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[cfg_attr(
+    not(all(lsfm_python, lsfm_postgres)),
+    ignore = "needs LSFM_PYTHON (a venv with moto[server] and boto3: tests/python/requirements.txt) and LSFM_PG_BIN (PostgreSQL's server binaries)"
+)]
+async fn a_job_waiting_for_a_slot_is_shown_watched_and_cancelled_on_another_node() {
+    let _heavy = HEAVY.lock().await;
+    let (pg, moto) = (Postgres::start(), Moto::start().await);
+    let store = format!("s3://{BUCKET}/waiting");
+    let (data_a, data_b) = (temp_dir("s3-wait-a"), temp_dir("s3-wait-b"));
+    // each node has one --workers slot (the default)
+    let (_node_a, a) = api(&moto, &pg.url, &store, &data_a).await;
+    let (_node_b, b) = api(&moto, &pg.url, &store, &data_b).await;
+    let c = client();
+    let db = sqlx::PgPool::connect(&pg.url).await.unwrap();
+    let state = |id: String| {
+        let db = db.clone();
+        async move {
+            sqlx::query_scalar::<_, String>("SELECT state FROM lsfm_jobs WHERE id = $1")
+                .bind(id)
+                .fetch_optional(&db)
+                .await
+                .unwrap()
+        }
+    };
+    // no worker: the first job holds A's slot, running on the queue; the second waits
+    let first = submit(&c, &a, &job("holds-the-slot", 32, 16, 2)).await;
+    wait_status(&c, &a, &first, "running").await;
+    let second = submit(&c, &a, &job("waits", 32, 16, 2)).await;
+    assert_eq!(state(second.clone()).await.as_deref(), Some("waiting"));
+    // B knows it at once, queued, and can watch it
+    let v = known(&c, &b, &second).await;
+    assert_eq!(v["status"], "queued", "{v}");
+    assert_eq!(v["name"], "waits");
+    let mut sse_b = events(&c, &b, &second).await;
+    let (name, data) = sse_b.next(Duration::from_secs(10)).await.unwrap();
+    assert_eq!(
+        (name.as_str(), &data["status"]),
+        ("progress", &"queued".into())
+    );
+    let sse_a = events(&c, &a, &second).await;
+    // still waiting: A's slot is taken; cancelled through B
+    assert_eq!(state(second.clone()).await.as_deref(), Some("waiting"));
+    let r = c
+        .delete(format!("{b}/v1/jobs/{second}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(v["status"], "cancelled", "{v}");
+    assert_eq!(state(second.clone()).await.as_deref(), Some("cancelled"));
+    // the watchers of both nodes see it end, and A shows it cancelled without a slot
+    let (ev_a, ev_b) = tokio::join!(events_to_the_end(sse_a), events_to_the_end(sse_b));
+    for (node, ev) in [("A", &ev_a), ("B", &ev_b)] {
+        assert_eq!(
+            ev.last().map(|(n, _)| n.as_str()),
+            Some("cancelled"),
+            "node {node}: {ev:?}"
+        );
+        assert!(
+            ev.iter().all(|(n, _)| n != "section"),
+            "node {node}: {ev:?}"
+        );
+    }
+    let v = wait_status(&c, &a, &second, "cancelled").await;
+    assert!(v["started_at"].is_null(), "it never ran: {v}");
+    // the first job still holds A's slot, untouched
+    assert_eq!(state(first.clone()).await.as_deref(), Some("running"));
+    assert_eq!(known(&c, &a, &first).await["status"], "running");
+    // once A's slot is free the cancelled job is not started: a third one is
+    let third = submit(&c, &a, &job("next", 32, 16, 1)).await;
+    assert_eq!(known(&c, &b, &third).await["status"], "queued");
+    let r = c
+        .delete(format!("{a}/v1/jobs/{first}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    wait_status(&c, &b, &third, "running").await;
+    assert_eq!(state(second.clone()).await.as_deref(), Some("cancelled"));
+    assert_eq!(state(third.clone()).await.as_deref(), Some("running"));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[cfg_attr(
+    not(all(lsfm_python, lsfm_postgres)),
+    ignore = "needs LSFM_PYTHON (a venv with moto[server] and boto3: tests/python/requirements.txt) and LSFM_PG_BIN (PostgreSQL's server binaries)"
+)]
+async fn a_deleted_job_leaves_no_object_no_row_and_no_node_that_knows_it() {
+    let _heavy = HEAVY.lock().await;
+    let (pg, moto) = (Postgres::start(), Moto::start().await);
+    let store = format!("s3://{BUCKET}/deleted");
+    let (data_a, data_b) = (temp_dir("s3-del-a"), temp_dir("s3-del-b"));
+    let (_node_a, a) = api(&moto, &pg.url, &store, &data_a).await;
+    let (_node_b, b) = api(&moto, &pg.url, &store, &data_b).await;
+    let c = client();
+    let db = sqlx::PgPool::connect(&pg.url).await.unwrap();
+    let rows = |id: String| {
+        let db = db.clone();
+        async move {
+            sqlx::query_scalar::<_, i64>(
+                "SELECT (SELECT count(*) FROM lsfm_jobs WHERE id = $1)
+                      + (SELECT count(*) FROM lsfm_tasks WHERE job_id = $1)",
+            )
+            .bind(id)
+            .fetch_one(&db)
+            .await
+            .unwrap()
+        }
+    };
+    let mut w = worker(&moto, &pg.url, &store).await;
+    // a finished job, held by both nodes (B mirrored it), deleted through A
+    let done = submit(&c, &a, &job("deleted-done", 32, 16, 2)).await;
+    assert_eq!(wait_done(&c, &a, &done).await["status"], "done");
+    assert_eq!(wait_done(&c, &b, &done).await["status"], "done");
+    let prefix = format!("deleted/jobs/{done}/");
+    let before = objects_under(&moto, &prefix);
+    assert!(
+        before.iter().any(|k| k.ends_with("/section-0001.exr")),
+        "{before:?}"
+    );
+    assert!(rows(done.clone()).await > 0);
+    assert!(store_out(&data_b, &done).exists());
+    let r = c
+        .delete(format!("{a}/v1/jobs/{done}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(
+        (v["deleted"].clone(), v["status"].clone()),
+        (true.into(), "done".into())
+    );
+    assert_eq!(objects_under(&moto, &prefix), Vec::<String>::new());
+    assert_eq!(rows(done.clone()).await, 0, "its rows are off the queue");
+    assert_eq!(status(&c, &a, &done).await.0, 404);
+    wait_gone(&c, &b, &done).await;
+    wait_no_folder(&data_b.join("jobs").join(&done)).await;
+    assert!(!data_a.join("jobs").join(&done).exists());
+    // a second DELETE, on either node, finds nothing
+    for base in [&a, &b] {
+        let r = c
+            .delete(format!("{base}/v1/jobs/{done}"))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 404);
+    }
+    // a running job: its DELETE cancels it (as the embedded service does), the next one
+    // deletes it; both answered by the node it was not submitted to
+    w.kill();
+    let running = submit(&c, &a, &job("deleted-running", 32, 16, 2)).await;
+    wait_status(&c, &a, &running, "running").await;
+    let r = c
+        .delete(format!("{b}/v1/jobs/{running}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(v["status"], "cancelled", "{v}");
+    wait_status(&c, &a, &running, "cancelled").await;
+    let r = c
+        .delete(format!("{b}/v1/jobs/{running}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(v["deleted"], true, "{v}");
+    assert_eq!(rows(running.clone()).await, 0);
+    assert_eq!(
+        objects_under(&moto, &format!("deleted/jobs/{running}/")),
+        Vec::<String>::new()
+    );
+    assert_eq!(status(&c, &b, &running).await.0, 404);
+    wait_gone(&c, &a, &running).await;
+    wait_no_folder(&data_a.join("jobs").join(&running)).await;
 }
 
 #[test]

@@ -16,7 +16,7 @@
 
 use super::pg_cluster::{ClusterError, PgCluster};
 use crate::job::SectionDone;
-use crate::queue::pg::{NewJob, JOBS_CHANNEL};
+use crate::queue::pg::{NewJob, Start, JOBS_CHANNEL};
 use crate::queue::{Commit, JobState, PgQueue, QueueError, Task};
 use serde_json::{json, Value};
 use sqlx::Connection;
@@ -319,14 +319,17 @@ async fn throughput(url: &str, o: &Options, tag: &str) -> Result<Value, BenchClu
     }
     let t = Instant::now();
     admin
-        .enqueue(&NewJob {
-            id: &id,
-            name: "bench-cluster-throughput",
-            request: &request,
-            out_key: &format!("{tag}/throughput"),
-            sections: o.sections,
-            max_attempts: 1,
-        })
+        .enqueue(
+            &NewJob {
+                id: &id,
+                name: "bench-cluster-throughput",
+                request: &request,
+                out_key: &format!("{tag}/throughput"),
+                sections: o.sections,
+                max_attempts: 1,
+            },
+            Start::Fresh,
+        )
         .await?;
     let enqueue_s = t.elapsed().as_secs_f64();
     let done = Arc::new(AtomicUsize::new(0));
@@ -796,14 +799,17 @@ async fn scaling_run(
     let mut events = admin.wakeups(JOBS_CHANNEL).await?;
     let t0 = Instant::now();
     admin
-        .enqueue(&NewJob {
-            id,
-            name: "bench-cluster-stack",
-            request,
-            out_key,
-            sections,
-            max_attempts: 3,
-        })
+        .enqueue(
+            &NewJob {
+                id,
+                name: "bench-cluster-stack",
+                request,
+                out_key,
+                sections,
+                max_attempts: 3,
+            },
+            Start::Fresh,
+        )
         .await?;
     let progress = loop {
         events.wait(Duration::from_millis(250)).await;

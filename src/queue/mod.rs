@@ -153,6 +153,9 @@ pub struct Claim {
 /// A job's state on the queue.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JobState {
+    /// Submitted, waiting for a `--workers` slot of the API node it was submitted to: no
+    /// task of it is queued yet.
+    Waiting,
     Running,
     Done,
     Failed,
@@ -162,6 +165,7 @@ pub enum JobState {
 impl JobState {
     fn parse(s: &str) -> Result<Self, QueueError> {
         Ok(match s {
+            "waiting" => JobState::Waiting,
             "running" => JobState::Running,
             "done" => JobState::Done,
             "failed" => JobState::Failed,

@@ -3,7 +3,13 @@
 //! the task's row while the files are published and are accepted only for the task's
 //! latest attempt, a bounded number of attempts, and LISTEN/NOTIFY to wake idle workers
 //! ([`WORK_CHANNEL`]), the API nodes following a job ([`JOBS_CHANNEL`]) and the workers
-//! rendering a job that was cancelled or failed ([`STOP_CHANNEL`]).
+//! rendering a job that was cancelled or failed ([`STOP_CHANNEL`]), and the API nodes
+//! holding a copy of a job that was deleted ([`DELETED_CHANNEL`]).
+//!
+//! A job is on the queue from its submission: `waiting` ([`PgQueue::submit`]) until the
+//! API node it was submitted to starts it ([`PgQueue::enqueue`]: `running`, its tasks
+//! queued), then `done`, `failed` or `cancelled`. Deleting a finished job
+//! ([`PgQueue::delete`]) removes its rows and leaves its id in `lsfm_deleted`.
 
 use super::{Claim, Commit, DoneSection, JobProgress, JobState, QueueError, Renewal, Task};
 use crate::job::SectionDone;
@@ -19,8 +25,12 @@ pub const WORK_CHANNEL: &str = "lsfm_work";
 /// Told, with the job's id, when one of its tasks is committed or the job ends.
 pub const JOBS_CHANNEL: &str = "lsfm_jobs";
 /// Told, with the job's id, when a running job is cancelled or fails: the workers
-/// rendering one of its sections stop at once instead of at their next renewal.
+/// rendering one of its sections stop at once instead of at their next renewal. (A
+/// waiting job's cancellation is told here too, for the API node it waits on.)
 pub const STOP_CHANNEL: &str = "lsfm_stop";
+/// Told, with the job's id, when a finished job is deleted: every API node holding a copy
+/// drops it.
+pub const DELETED_CHANNEL: &str = "lsfm_deleted";
 
 /// How long a connection to the database may take before start-up gives up.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(10);
@@ -46,6 +56,13 @@ impl MigrationSource<'static> for Migrations {
                     "open tasks".into(),
                     MigrationType::Simple,
                     include_str!("../../migrations/0002_open_tasks.sql").into(),
+                    false,
+                ),
+                Migration::new(
+                    3,
+                    "waiting and deleted jobs".into(),
+                    MigrationType::Simple,
+                    include_str!("../../migrations/0003_waiting_and_deleted.sql").into(),
                     false,
                 ),
             ])
@@ -126,6 +143,56 @@ impl Wakeups {
     }
 }
 
+/// Which jobs [`PgQueue::enqueue`] starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    /// A waiting job (or one not on the queue yet); a running or finished one is left as
+    /// it is.
+    Fresh,
+    /// Also a failed or cancelled one (`POST …/retry`).
+    Retry,
+}
+
+/// What [`PgQueue::delete`] found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Deletion {
+    /// The job's rows and objects are gone.
+    Deleted,
+    /// The job waits or runs on the queue (retried through another API node, say).
+    NotFinished(JobState),
+    /// No such job on the queue.
+    Absent,
+}
+
+/// Notifications on several channels ([`PgQueue::notices`]).
+pub struct Notices {
+    listener: PgListener,
+}
+
+/// One notification, or word that some may have been missed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Notice {
+    /// A notification: its channel and payload.
+    Told { channel: String, payload: String },
+    /// The connection was lost and is made again by the next call: notifications sent
+    /// meanwhile are lost.
+    Lost,
+}
+
+impl Notices {
+    /// The next notification; an error is a connection that could not be made again (the
+    /// next call tries again).
+    pub async fn next(&mut self) -> Result<Notice, QueueError> {
+        Ok(match self.listener.try_recv().await? {
+            Some(n) => Notice::Told {
+                channel: n.channel().to_string(),
+                payload: n.payload().to_string(),
+            },
+            None => Notice::Lost,
+        })
+    }
+}
+
 fn secs(d: Duration) -> f64 {
     d.as_secs_f64()
 }
@@ -161,27 +228,74 @@ impl PgQueue {
         Ok(Wakeups { listener })
     }
 
-    /// Puts a job's sections on the queue. Idempotent: a job already there keeps its
-    /// tasks (an API node that restarted follows it again); a failed or cancelled one runs
-    /// again, its failed tasks queued afresh (a retry).
-    pub async fn enqueue(&self, job: &NewJob<'_>) -> Result<(), QueueError> {
+    /// Puts a submitted job on the queue, `waiting` (no task of it is claimable) until
+    /// [`PgQueue::enqueue`] starts it, so that every API node can find it meanwhile.
+    /// Idempotent: a job already there is left as it is.
+    pub async fn submit(&self, job: &NewJob<'_>) -> Result<(), QueueError> {
         let sections = i32::try_from(job.sections)
             .map_err(|_| QueueError::Internal(format!("{} sections", job.sections)))?;
-        let attempts = i32::try_from(job.max_attempts.max(1)).unwrap_or(i32::MAX);
-        let mut tx = self.pool.begin().await?;
         sqlx::query(
-            "INSERT INTO lsfm_jobs (id, name, request, out_key, sections_total)
-             VALUES ($1, $2, $3, $4, $5)
-             ON CONFLICT (id) DO UPDATE SET state = 'running', error = NULL, finished_at = NULL
-             WHERE lsfm_jobs.state IN ('failed', 'cancelled')",
+            "INSERT INTO lsfm_jobs (id, name, request, out_key, sections_total, state)
+             VALUES ($1, $2, $3, $4, $5, 'waiting')
+             ON CONFLICT (id) DO NOTHING",
         )
         .bind(job.id)
         .bind(job.name)
         .bind(job.request)
         .bind(job.out_key)
         .bind(sections)
+        .execute(&self.pool)
+        .await?;
+        Ok(())
+    }
+
+    /// Starts a job: its sections on the queue, the job `running`. A job not on the queue
+    /// yet is put there; a waiting one starts; a running or finished one keeps its tasks and
+    /// its state (an API node that restarted follows it again), except that with
+    /// [`Start::Retry`] a failed or cancelled one runs again, its failed tasks queued
+    /// afresh. Idempotent. Returns the job's state afterwards (`Cancelled` for a job
+    /// cancelled while it waited), or `None` for a deleted job (never put back).
+    pub async fn enqueue(
+        &self,
+        job: &NewJob<'_>,
+        start: Start,
+    ) -> Result<Option<JobState>, QueueError> {
+        let sections = i32::try_from(job.sections)
+            .map_err(|_| QueueError::Internal(format!("{} sections", job.sections)))?;
+        let attempts = i32::try_from(job.max_attempts.max(1)).unwrap_or(i32::MAX);
+        let from: &[&str] = match start {
+            Start::Fresh => &["waiting"],
+            Start::Retry => &["waiting", "failed", "cancelled"],
+        };
+        let mut tx = self.pool.begin().await?;
+        sqlx::query(
+            "INSERT INTO lsfm_jobs (id, name, request, out_key, sections_total, state)
+             SELECT $1, $2, $3, $4, $5, 'running'
+             WHERE NOT EXISTS (SELECT 1 FROM lsfm_deleted WHERE id = $1)
+             ON CONFLICT (id) DO UPDATE SET state = 'running', error = NULL, finished_at = NULL
+             WHERE lsfm_jobs.state = ANY($6)",
+        )
+        .bind(job.id)
+        .bind(job.name)
+        .bind(job.request)
+        .bind(job.out_key)
+        .bind(sections)
+        .bind(from)
         .execute(&mut *tx)
         .await?;
+        let state = sqlx::query("SELECT state FROM lsfm_jobs WHERE id = $1")
+            .bind(job.id)
+            .fetch_optional(&mut *tx)
+            .await?;
+        let Some(state) = state else {
+            tx.rollback().await?;
+            return Ok(None);
+        };
+        let state = JobState::parse(&state.try_get::<String, _>("state")?)?;
+        if state != JobState::Running {
+            tx.rollback().await?;
+            return Ok(Some(state));
+        }
         sqlx::query(
             "UPDATE lsfm_tasks SET state = 'queued', attempts = 0, error = NULL,
                  lease_until = NULL, worker = NULL, max_attempts = $2
@@ -202,8 +316,10 @@ impl PgQueue {
         .execute(&mut *tx)
         .await?;
         notify(&mut tx, WORK_CHANNEL, "").await?;
+        // the other API nodes following it while it waited
+        notify(&mut tx, JOBS_CHANNEL, job.id).await?;
         tx.commit().await?;
-        Ok(())
+        Ok(Some(state))
     }
 
     /// Claims the oldest job's next task, if any: a queued one, or one whose lease has
@@ -476,14 +592,15 @@ impl PgQueue {
         Ok(())
     }
 
-    /// Stops a running job: no task of it is claimed or committed from here on, and the
-    /// workers rendering one are told on [`STOP_CHANNEL`] (or see it at their next
-    /// renewal, should the notification be lost).
+    /// Stops a waiting or running job: it does not start, and no task of it is claimed or
+    /// committed from here on; the workers rendering one are told on [`STOP_CHANNEL`] (or
+    /// see it at their next renewal, should the notification be lost), and so is the API
+    /// node a waiting job waits on.
     pub async fn cancel(&self, job: &str) -> Result<(), QueueError> {
         let mut tx = self.pool.begin().await?;
         sqlx::query(
             "UPDATE lsfm_jobs SET state = 'cancelled', finished_at = now()
-             WHERE id = $1 AND state = 'running'",
+             WHERE id = $1 AND state IN ('waiting', 'running')",
         )
         .bind(job)
         .execute(&mut *tx)
@@ -521,6 +638,18 @@ impl PgQueue {
         }))
     }
 
+    /// The job's state; `None` for a job not on the queue.
+    pub async fn state(&self, id: &str) -> Result<Option<JobState>, QueueError> {
+        let row = sqlx::query("SELECT state FROM lsfm_jobs WHERE id = $1")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await?;
+        match row {
+            Some(r) => Ok(Some(JobState::parse(&r.try_get::<String, _>("state")?)?)),
+            None => Ok(None),
+        }
+    }
+
     /// The job's state and committed sections; `None` for a job not on the queue.
     pub async fn progress(&self, job: &str) -> Result<Option<JobProgress>, QueueError> {
         let Some(j) = sqlx::query("SELECT state, error FROM lsfm_jobs WHERE id = $1")
@@ -556,6 +685,81 @@ impl PgQueue {
             error: j.try_get("error")?,
             done,
         }))
+    }
+    /// Deletes a finished job from the queue: holding its rows (its tasks first, as a
+    /// commit takes them, so no commit is publishing meanwhile; a finished job takes no
+    /// more), runs `remove` (the job's objects in the store), then removes the rows and
+    /// records the id in `lsfm_deleted`, telling [`DELETED_CHANNEL`]. A `remove` that
+    /// fails leaves the job as it was. A job not on the queue is `Absent` (`remove` is run
+    /// all the same, for whatever it left in the store).
+    pub async fn delete<F, Fut>(&self, id: &str, remove: F) -> Result<Deletion, QueueError>
+    where
+        F: FnOnce() -> Fut,
+        Fut: std::future::Future<Output = Result<(), QueueError>>,
+    {
+        let mut tx = self.pool.begin().await?;
+        sqlx::query("SELECT 1 FROM lsfm_tasks WHERE job_id = $1 FOR UPDATE")
+            .bind(id)
+            .fetch_all(&mut *tx)
+            .await?;
+        let row = sqlx::query("SELECT state FROM lsfm_jobs WHERE id = $1 FOR UPDATE")
+            .bind(id)
+            .fetch_optional(&mut *tx)
+            .await?;
+        let state = match row {
+            Some(r) => Some(JobState::parse(&r.try_get::<String, _>("state")?)?),
+            None => None,
+        };
+        if let Some(s @ (JobState::Waiting | JobState::Running)) = state {
+            tx.rollback().await?;
+            return Ok(Deletion::NotFinished(s));
+        }
+        remove().await?;
+        if state.is_none() {
+            tx.rollback().await?;
+            return Ok(Deletion::Absent);
+        }
+        sqlx::query("DELETE FROM lsfm_jobs WHERE id = $1")
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        sqlx::query("INSERT INTO lsfm_deleted (id) VALUES ($1) ON CONFLICT DO NOTHING")
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        notify(&mut tx, DELETED_CHANNEL, id).await?;
+        tx.commit().await?;
+        Ok(Deletion::Deleted)
+    }
+
+    /// The states of those of `ids` on the queue, and the ids among them that were deleted
+    /// (for an API node catching up on notifications it may have missed).
+    pub async fn states(
+        &self,
+        ids: &[String],
+    ) -> Result<Vec<(String, Option<JobState>)>, QueueError> {
+        let rows = sqlx::query(
+            "SELECT j.id, j.state FROM lsfm_jobs j WHERE j.id = ANY($1)
+             UNION ALL
+             SELECT d.id, NULL FROM lsfm_deleted d WHERE d.id = ANY($1)",
+        )
+        .bind(ids)
+        .fetch_all(&self.pool)
+        .await?;
+        let mut out = Vec::with_capacity(rows.len());
+        for r in rows {
+            let state: Option<String> = r.try_get("state")?;
+            let state = state.as_deref().map(JobState::parse).transpose()?;
+            out.push((r.try_get("id")?, state));
+        }
+        Ok(out)
+    }
+
+    /// A listener on several channels that says when its connection was lost.
+    pub async fn notices(&self, channels: &[&str]) -> Result<Notices, QueueError> {
+        let mut listener = PgListener::connect_with(&self.pool).await?;
+        listener.listen_all(channels.iter().copied()).await?;
+        Ok(Notices { listener })
     }
 }
 

@@ -129,6 +129,8 @@ pub struct Objects {
     inner: Arc<dyn ObjectStore>,
     prefix: Key,
     url: String,
+    /// The directory of a directory store.
+    dir: Option<PathBuf>,
 }
 
 /// What [`Objects::mirror`] has copied of one job: each object's version, by name.
@@ -214,6 +216,7 @@ impl Objects {
             inner,
             prefix,
             url: shown,
+            dir: url.dir().map(Path::to_path_buf),
         })
     }
 
@@ -291,6 +294,33 @@ impl Objects {
             out.insert(name, version);
         }
         Ok(out)
+    }
+
+    /// Removes every object of the folder `key` (a deleted job's files): in a directory
+    /// store the folder itself, and its parent when that is left empty; in an object store
+    /// each object it lists (one already gone is no error). Returns how many went (the
+    /// files of a directory store are not counted: 0).
+    pub async fn remove_all(&self, key: &str) -> Result<usize, StoreError> {
+        if let Some(dir) = &self.dir {
+            let folder = key.split('/').fold(dir.clone(), |p, part| p.join(part));
+            match tokio::fs::remove_dir_all(&folder).await {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&folder)(e)),
+                _ => {}
+            }
+            if let Some(parent) = folder.parent().filter(|p| *p != dir.as_path()) {
+                // only when empty: another node's own files of the job may be there
+                let _ = tokio::fs::remove_dir(parent).await;
+            }
+            return Ok(0);
+        }
+        let names: Vec<String> = self.list(key).await?.into_keys().collect();
+        for name in &names {
+            match self.inner.delete(&self.key(key, name)).await {
+                Err(object_store::Error::NotFound { .. }) | Ok(()) => {}
+                Err(e) => return Err(self.object()(e)),
+            }
+        }
+        Ok(names.len())
     }
 
     /// Downloads one object into `path` atomically (a temporary file renamed into place).
@@ -514,6 +544,16 @@ mod tests {
             !mirror.join("stack.ome.zarr/0/c/0/0/0/0").exists(),
             "removed"
         );
+        // a deleted job: its folder lists nothing, its job folder (empty) is gone too
+        assert_eq!(store.remove_all("jobs/j/out").await.ok(), Some(0));
+        let left = store.list("jobs/j/out").await.map(|l| l.len());
+        assert_eq!(left.ok(), Some(0));
+        assert!(!root.join("store/jobs/j").exists());
+        assert!(
+            root.join("store/jobs").exists(),
+            "the store's own folder stays"
+        );
+        assert_eq!(store.remove_all("jobs/j/out").await.ok(), Some(0), "twice");
         let _ = std::fs::remove_dir_all(&root);
     }
 }

@@ -1,10 +1,12 @@
 //! Several API nodes on one shared queue (each its own `--data`, the same `--queue` and
 //! `--store`): a request for a job this node does not know looks the job up on the queue
 //! and, when it is there, adopts it: a local record (from the job document on the queue,
-//! checked as a submission is) and, while it runs, a follower like the submitting node's
-//! ([`super::remote`]), which mirrors the committed sections from the store and announces
-//! them, so GET, files, events and cancel work on either node. A job that already ended is
-//! adopted with its end (a done job's files mirrored first).
+//! checked as a submission is) and, until it ends, a follower of its own (not one of this
+//! node's `--workers` slots: [`super::remote::follow_adopted`]), which shows it queued
+//! while it waits for a slot of the node it was submitted to, then, like the submitting
+//! node's, mirrors the committed sections from the store and announces them, so GET,
+//! files, events and cancel work on either node from the job's submission on. A job that
+//! already ended is adopted with its end (a done job's files mirrored first).
 //!
 //! A node lists (`GET /v1/jobs`) the jobs it holds: those submitted to it and those it
 //! adopted, not every job on the queue.
@@ -71,9 +73,11 @@ async fn adopt_from_queue(s: &Arc<Shared>, id: &str) -> Result<(), ApiError> {
         })?;
     let mut rec = super::submit::record_of(&checked, queued.created_unix_ms);
     rec.id = id.to_string();
+    rec.adopted = true;
     drop(checked);
     match queued.state {
-        JobState::Running => {}
+        // queued here until it runs there (remote::follow_adopted)
+        JobState::Waiting | JobState::Running => {}
         ended => {
             let progress = q.progress(id).await.map_err(unavailable)?;
             rec.sections_done = progress
@@ -124,8 +128,12 @@ async fn adopt_from_queue(s: &Arc<Shared>, id: &str) -> Result<(), ApiError> {
         "adopted a job of the shared queue"
     );
     let bytes = bytes + s.store.job_bytes(id).saturating_sub(bytes);
-    // a running job is queued here, and its follower follows it without putting it on the
-    // queue again (see remote::follow)
-    s.jobs.recover(rec, bytes);
+    if rec.status.is_terminal() {
+        s.jobs.recover(rec, bytes);
+    } else {
+        // followed on a task of its own, never started here (see remote::follow_adopted)
+        s.jobs.hold(rec, bytes);
+        s.follow_adopted(id);
+    }
     Ok(())
 }

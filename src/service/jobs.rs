@@ -66,6 +66,24 @@ impl Entry {
             .subscribe()
     }
 
+    /// Marks the job running (a worker takes it up) and announces it.
+    fn start(&mut self) -> Claimed {
+        let control = Control::default();
+        self.control = Some(control.clone());
+        self.user_cancel = false;
+        self.base_sections = self.rec.sections_done.len();
+        self.rec.status = JobStatus::Running;
+        self.rec.started_unix_ms = Some(now_ms());
+        self.rec.attempts += 1;
+        self.rec.resumed_sections = self.base_sections;
+        let ev = Event::progress(&self.rec, self.percent());
+        self.send(ev);
+        Claimed {
+            record: self.rec.clone(),
+            control,
+        }
+    }
+
     fn percent(&self) -> f64 {
         let r = &self.rec;
         if r.status == JobStatus::Done {
@@ -195,6 +213,28 @@ impl Jobs {
         self.wake.notify_one();
     }
 
+    /// Adds a job that no worker of this node takes from the queue (one adopted from the
+    /// shared queue, followed by a task of its own): queued until [`Jobs::start`].
+    pub fn hold(&self, mut rec: JobRecord, bytes: u64) {
+        if !rec.status.is_terminal() {
+            rec.status = JobStatus::Queued;
+        }
+        self.lock()
+            .map
+            .insert(rec.id.clone(), Entry::new(rec, bytes));
+    }
+
+    /// Marks a held job ([`Jobs::hold`]) running, as [`Jobs::next`] does a queued one;
+    /// None unless it is queued and not in the queue.
+    pub fn start(&self, id: &str) -> Option<Claimed> {
+        let mut g = self.lock();
+        if g.queue.iter().any(|q| q == id) {
+            return None;
+        }
+        let e = g.map.get_mut(id)?;
+        (e.rec.status == JobStatus::Queued).then(|| e.start())
+    }
+
     /// Stops handing out jobs and refuses new ones.
     pub fn close(&self) {
         self.lock().closed = true;
@@ -214,20 +254,7 @@ impl Jobs {
                 }
                 if let Some(id) = g.queue.pop_front() {
                     if let Some(e) = g.map.get_mut(&id) {
-                        let control = Control::default();
-                        e.control = Some(control.clone());
-                        e.user_cancel = false;
-                        e.base_sections = e.rec.sections_done.len();
-                        e.rec.status = JobStatus::Running;
-                        e.rec.started_unix_ms = Some(now_ms());
-                        e.rec.attempts += 1;
-                        e.rec.resumed_sections = e.base_sections;
-                        let ev = Event::progress(&e.rec, e.percent());
-                        e.send(ev);
-                        return Some(Claimed {
-                            record: e.rec.clone(),
-                            control,
-                        });
+                        return Some(e.start());
                     }
                     continue;
                 }

@@ -63,6 +63,9 @@ pub struct Config {
     pub files: Option<PathBuf>,
     /// Jobs rendered at once (each uses all cores). 0 accepts jobs without rendering them
     /// (the benchmark's way to measure submission alone; `lsfm serve` needs at least 1).
+    /// With a queue: the jobs submitted to this node that run on the queue at once; the
+    /// others wait there (each node bounds its own submissions; jobs adopted from other
+    /// nodes take no slot).
     pub workers: usize,
     /// Bearer token every /v1 route requires, when set.
     pub token: Option<String>,
@@ -200,6 +203,9 @@ pub struct Shared {
     /// (a failed or cancelled job there runs again); any other follower follows the job
     /// where it is there.
     retried: std::sync::Mutex<std::collections::HashSet<String>>,
+    /// The followers of jobs adopted from the shared queue ([`remote::follow_adopted`]),
+    /// awaited at the shutdown as the workers are.
+    followers: std::sync::Mutex<Vec<JoinHandle<()>>>,
 }
 
 impl Shared {
@@ -213,6 +219,15 @@ impl Shared {
     pub fn take_retried(&self, id: &str) -> bool {
         let mut g = self.retried.lock().unwrap_or_else(|p| p.into_inner());
         g.remove(id)
+    }
+
+    /// Follows a job adopted from the shared queue (held, not queued here) on a task of
+    /// its own.
+    fn follow_adopted(self: &Arc<Self>, id: &str) {
+        let task = tokio::spawn(remote::follow_adopted(self.clone(), id.to_string()));
+        let mut g = self.followers.lock().unwrap_or_else(|p| p.into_inner());
+        g.retain(|t| !t.is_finished());
+        g.push(task);
     }
 }
 
@@ -249,7 +264,14 @@ impl Server {
         self.shared.shutdown.cancel();
         self.shared.jobs.close();
         self.shared.jobs.stop_all_running();
-        for w in self.workers {
+        let followers = std::mem::take(
+            &mut *self
+                .shared
+                .followers
+                .lock()
+                .unwrap_or_else(|p| p.into_inner()),
+        );
+        for w in self.workers.into_iter().chain(followers) {
             if tokio::time::timeout(grace, w).await.is_err() {
                 tracing::warn!("a render did not stop within the grace period");
             }
@@ -291,9 +313,17 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
     let jobs = jobs::Jobs::new(config.max_queued);
     let recovered = store.load_all()?;
     let unfinished = recovered.iter().filter(|r| !r.status.is_terminal()).count();
+    // on the shared queue, an unfinished job adopted from another node is followed on a
+    // task of its own, never started here (remote::follow_adopted)
+    let mut adopted = Vec::new();
     for rec in recovered {
         let bytes = store.job_bytes(&rec.id);
-        jobs.recover(rec, bytes);
+        if config.queue.is_some() && rec.adopted && !rec.status.is_terminal() {
+            adopted.push(rec.id.clone());
+            jobs.hold(rec, bytes);
+        } else {
+            jobs.recover(rec, bytes);
+        }
     }
     if unfinished > 0 {
         tracing::info!(unfinished, "re-queued unfinished jobs found on disk");
@@ -333,10 +363,17 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         results,
         adopting: tokio::sync::Mutex::new(()),
         retried: Default::default(),
+        followers: Default::default(),
     });
     let workers = (0..workers_n)
         .map(|_| tokio::spawn(worker::run(shared.clone())))
         .collect();
+    for id in &adopted {
+        shared.follow_adopted(id);
+    }
+    if shared.queue.is_some() {
+        tokio::spawn(remote::watch_queue(shared.clone()));
+    }
     tokio::spawn(retention::run(shared.clone()));
     let app = routes::router(shared.clone());
     let token = shared.shutdown.clone();

@@ -131,6 +131,10 @@ pub struct JobRecord {
     /// once the job runs.
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// Submitted to another API node on the shared queue and adopted from there: this node
+    /// follows it but never starts it (that node's `--workers` slots do).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub adopted: bool,
 }
 
 /// Milliseconds since the Unix epoch.

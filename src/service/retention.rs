@@ -3,10 +3,18 @@
 //! jobs (done, failed, cancelled) are deleted, oldest finished first, once older than the
 //! age limit, and while the store takes more than the size limit. Queued and running jobs
 //! are never deleted, also when they alone take more than the limit.
+//!
+//! On the shared queue (`lsfm serve --queue`) a deletion is the job's everywhere: its rows
+//! leave the queue and its objects the store (`--store`) before this node's copy goes, and
+//! every other API node holding a copy drops it when told ([`forget`]); a job that runs
+//! again on the queue (retried through another node) is not deleted.
 
 use super::error::ServiceError;
 use super::record::{JobRecord, JobStatus};
+use super::store::Store;
 use super::Shared;
+use crate::queue::pg::Deletion;
+use crate::queue::{JobState, QueueError};
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::Duration;
@@ -102,14 +110,26 @@ pub enum DeleteError {
     NotFound(String),
     #[error("job {id} is {}: only a finished job is deleted", .status.as_str())]
     NotFinished { id: String, status: JobStatus },
+    /// Finished here, but it waits or runs again on the shared queue (retried through
+    /// another API node).
+    #[error("job {id} is {state} on the shared queue (retried through another node): only a finished job is deleted")]
+    RunsOnQueue { id: String, state: &'static str },
+    /// The shared queue or the results store could not be reached or refused.
+    #[error("deleting job {id} from the shared queue: {source}")]
+    Queue {
+        id: String,
+        #[source]
+        source: crate::queue::QueueError,
+    },
     #[error("{0}")]
     Store(#[from] ServiceError),
     #[error("deleting: {0}")]
     Task(String),
 }
 
-/// Deletes a finished job: out of the table (no request finds it any more), then its
-/// folder. Should the folder's removal fail, the job is put back so it can be tried again.
+/// Deletes a finished job: out of the table (no request finds it any more), off the shared
+/// queue with its objects in the store (with `--queue`), then its folder. Should a step
+/// fail, the job is put back so it can be tried again.
 pub async fn delete_job(shared: &Arc<Shared>, id: &str) -> Result<JobRecord, DeleteError> {
     let rec = match shared.jobs.remove(id) {
         None => return Err(DeleteError::NotFound(id.to_string())),
@@ -121,6 +141,54 @@ pub async fn delete_job(shared: &Arc<Shared>, id: &str) -> Result<JobRecord, Del
         }
         Some(Ok(rec)) => rec,
     };
+    if let Err(e) = delete_on_queue(shared, id).await {
+        let bytes = shared.store.job_bytes(id);
+        shared.jobs.recover(rec, bytes);
+        return Err(e);
+    }
+    delete_here(shared, id, rec).await
+}
+
+/// Removes the job's rows from the shared queue and its objects from the store (nothing
+/// to do without a queue).
+async fn delete_on_queue(shared: &Arc<Shared>, id: &str) -> Result<(), DeleteError> {
+    let Some(q) = &shared.queue else {
+        return Ok(());
+    };
+    let objects = shared.results.clone();
+    let key = Store::out_key(id);
+    let deletion = q
+        .delete(id, || async move {
+            match objects {
+                Some(o) => o.remove_all(&key).await.map(drop).map_err(QueueError::from),
+                // the workers' store is this data directory: the folder goes below
+                None => Ok(()),
+            }
+        })
+        .await
+        .map_err(|source| DeleteError::Queue {
+            id: id.to_string(),
+            source,
+        })?;
+    match deletion {
+        Deletion::Deleted | Deletion::Absent => Ok(()),
+        Deletion::NotFinished(state) => Err(DeleteError::RunsOnQueue {
+            id: id.to_string(),
+            state: match state {
+                JobState::Waiting => "waiting",
+                _ => "running",
+            },
+        }),
+    }
+}
+
+/// This node's copy of a job already out of the table: its folder removed. Should the
+/// removal fail, the job is put back so it can be tried again.
+async fn delete_here(
+    shared: &Arc<Shared>,
+    id: &str,
+    rec: JobRecord,
+) -> Result<JobRecord, DeleteError> {
     let (storer, gone) = (shared.clone(), id.to_string());
     let deleted = tokio::task::spawn_blocking(move || storer.store.delete(&gone))
         .await
@@ -134,6 +202,21 @@ pub async fn delete_job(shared: &Arc<Shared>, id: &str) -> Result<JobRecord, Del
         return Err(e);
     }
     Ok(rec)
+}
+
+/// Drops this node's copy of a finished job deleted through another API node (its rows
+/// and objects are gone already): out of the table and off the disk. A job that is not
+/// finished here is left to its follower, which finds it gone.
+pub async fn forget(shared: &Arc<Shared>, id: &str) {
+    let Some(Ok(rec)) = shared.jobs.remove(id) else {
+        return;
+    };
+    match delete_here(shared, id, rec).await {
+        Ok(_) => tracing::info!(job = %id, "deleted through another node: dropped here"),
+        Err(e) => {
+            tracing::warn!(job = %id, error = %e, "could not drop a job deleted through another node")
+        }
+    }
 }
 
 /// Applies the policy now: deletes what [`Retention::select`] picks. Returns how many went.

@@ -277,8 +277,16 @@ async fn cancel_or_delete_job(
 async fn delete_finished(s: &AppState, id: &str) -> Result<Json<Value>, ApiError> {
     let rec = retention::delete_job(s, id).await.map_err(|e| match e {
         DeleteError::NotFound(_) => not_found(id),
-        // it was retried meanwhile: it runs again
-        DeleteError::NotFinished { .. } => ApiError::Conflict(e.to_string()),
+        // it was retried meanwhile (here, or on the shared queue through another node): it
+        // runs again
+        DeleteError::NotFinished { .. } | DeleteError::RunsOnQueue { .. } => {
+            ApiError::Conflict(e.to_string())
+        }
+        // nothing was deleted
+        DeleteError::Queue { .. } => {
+            tracing::warn!(error = %e, "could not delete on the shared queue");
+            ApiError::Unavailable(format!("{e}; nothing was deleted, try again"))
+        }
         _ => ApiError::Internal(e.to_string()),
     })?;
     s.metrics

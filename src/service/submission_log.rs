@@ -270,6 +270,7 @@ mod tests {
             sections_done: Default::default(),
             render_seconds: 0.0,
             warnings: Vec::new(),
+            adopted: false,
         }
     }
 

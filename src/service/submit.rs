@@ -101,6 +101,7 @@ pub(super) fn record_of(prepared: &job::Checked, created: u64) -> JobRecord {
         sections_done: BTreeSet::new(),
         render_seconds: 0.0,
         warnings: prepared.warnings.clone(),
+        adopted: false,
     }
 }
 
@@ -145,8 +146,42 @@ fn store_checked(
         }
         _ => ApiError::Internal(e.to_string()),
     })?;
+    if let Some(q) = &s.queue {
+        put_on_queue(s, q, &rec, &text)?;
+    }
     reservation.commit(rec.clone(), bytes);
     Ok(rec)
+}
+
+/// On a queue node: the stored job on the shared queue, waiting for one of this node's
+/// `--workers` slots, so that every API node can show, watch and cancel it from now on
+/// (blocking: on the check's thread, before the 202). When the queue's database cannot be
+/// reached, the job is deleted again and the submission refused with 503.
+fn put_on_queue(
+    s: &Shared,
+    q: &crate::queue::PgQueue,
+    rec: &JobRecord,
+    text: &str,
+) -> Result<(), ApiError> {
+    let out_key = super::store::Store::out_key(&rec.id);
+    let job = crate::queue::pg::NewJob {
+        id: &rec.id,
+        name: &rec.name,
+        request: text,
+        out_key: &out_key,
+        sections: rec.sections_total,
+        max_attempts: s.config.max_attempts,
+    };
+    let Err(e) = tokio::runtime::Handle::current().block_on(q.submit(&job)) else {
+        return Ok(());
+    };
+    tracing::warn!(error = %e, "could not put the job on the shared queue: refused");
+    if let Err(d) = s.store.delete(&rec.id) {
+        tracing::error!(id = %rec.id, error = %d, "could not remove the refused job's folder");
+    }
+    Err(ApiError::Unavailable(format!(
+        "the shared queue is away ({e}): the job was not accepted; try again"
+    )))
 }
 
 pub fn count_refusal(s: &Shared, e: &ApiError) {

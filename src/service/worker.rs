@@ -35,6 +35,9 @@ pub(super) enum RunError {
     /// The job was cancelled on the shared queue (through this node or another).
     #[error("the job was cancelled on the shared queue")]
     CancelledOnQueue,
+    /// The job was deleted through another API node: it is dropped here too.
+    #[error("the job was deleted from the shared queue")]
+    DeletedOnQueue,
 }
 
 impl RunError {
@@ -62,9 +65,10 @@ impl RunError {
             }
             RunError::Job(e) if e.is_input_error() => FailureKind::Input,
             RunError::Job(JobError::Output(_)) | RunError::Queue(_) => FailureKind::Internal,
-            RunError::Job(_) | RunError::Remote(_) | RunError::CancelledOnQueue => {
-                FailureKind::Render
-            }
+            RunError::Job(_)
+            | RunError::Remote(_)
+            | RunError::CancelledOnQueue
+            | RunError::DeletedOnQueue => FailureKind::Render,
         };
         Failure {
             kind,
@@ -84,7 +88,7 @@ pub async fn run(shared: Arc<Shared>) {
     }
 }
 
-async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
+pub(super) async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
     let Claimed { record, control } = claimed;
     let id = record.id.clone();
     tracing::info!(
@@ -98,9 +102,13 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
         // no render in this process: nothing to panic or to join
         Some(q) => Ok(Ok(super::remote::follow(shared, q, &record, &control).await)),
     };
+    let deleted = matches!(result, Ok(Ok(Err(RunError::DeletedOnQueue))));
     let (status, failure) = match result {
         Ok(Ok(Ok(()))) => (JobStatus::Done, None),
-        Ok(Ok(Err(RunError::CancelledOnQueue))) => (JobStatus::Cancelled, None),
+        // a deleted job ends cancelled for its watchers, then goes
+        Ok(Ok(Err(RunError::CancelledOnQueue | RunError::DeletedOnQueue))) => {
+            (JobStatus::Cancelled, None)
+        }
         Ok(Ok(Err(e))) if e.is_cancelled() => {
             if shared.jobs.user_cancelled(&id) {
                 (JobStatus::Cancelled, None)
@@ -148,6 +156,10 @@ async fn run_job(shared: &Arc<Shared>, claimed: Claimed) {
     rec.finished_unix_ms = status.is_terminal().then(now_ms);
     persist_outcome(shared, &rec).await;
     shared.jobs.finish(rec);
+    if deleted {
+        super::retention::forget(shared, &id).await;
+        return;
+    }
     let (measurer, measured) = (shared.clone(), id.clone());
     if let Ok(bytes) =
         tokio::task::spawn_blocking(move || measurer.store.job_bytes(&measured)).await

@@ -70,6 +70,11 @@ def _parse_response(
 
         return response_409
 
+    if response.status_code == 503:
+        response_503 = Error.from_dict(response.json())
+
+        return response_503
+
     if client.raise_on_unexpected_status:
         raise errors.UnexpectedStatus(response.status_code, response.content)
     else:
@@ -97,7 +102,10 @@ def sync_detailed(
      A queued job is cancelled at once; a running render stops within a second (the
     answer comes once it has stopped). Finished sections stay available. A finished
     job (done, failed or cancelled) is deleted with its files: the answer is
-    `{"id", "status", "deleted": true}` and the job is not found afterwards.
+    `{"id", "status", "deleted": true}` and the job is not found afterwards. On an API
+    node of a shared queue (`lsfm serve --queue`) the deletion is the job's everywhere:
+    its rows leave the queue and its objects the store (`--store`), and every other node
+    answers 404 for it from then on.
 
     Args:
         id (str):
@@ -131,7 +139,10 @@ def sync(
      A queued job is cancelled at once; a running render stops within a second (the
     answer comes once it has stopped). Finished sections stay available. A finished
     job (done, failed or cancelled) is deleted with its files: the answer is
-    `{"id", "status", "deleted": true}` and the job is not found afterwards.
+    `{"id", "status", "deleted": true}` and the job is not found afterwards. On an API
+    node of a shared queue (`lsfm serve --queue`) the deletion is the job's everywhere:
+    its rows leave the queue and its objects the store (`--store`), and every other node
+    answers 404 for it from then on.
 
     Args:
         id (str):
@@ -160,7 +171,10 @@ async def asyncio_detailed(
      A queued job is cancelled at once; a running render stops within a second (the
     answer comes once it has stopped). Finished sections stay available. A finished
     job (done, failed or cancelled) is deleted with its files: the answer is
-    `{"id", "status", "deleted": true}` and the job is not found afterwards.
+    `{"id", "status", "deleted": true}` and the job is not found afterwards. On an API
+    node of a shared queue (`lsfm serve --queue`) the deletion is the job's everywhere:
+    its rows leave the queue and its objects the store (`--store`), and every other node
+    answers 404 for it from then on.
 
     Args:
         id (str):
@@ -192,7 +206,10 @@ async def asyncio(
      A queued job is cancelled at once; a running render stops within a second (the
     answer comes once it has stopped). Finished sections stay available. A finished
     job (done, failed or cancelled) is deleted with its files: the answer is
-    `{"id", "status", "deleted": true}` and the job is not found afterwards.
+    `{"id", "status", "deleted": true}` and the job is not found afterwards. On an API
+    node of a shared queue (`lsfm serve --queue`) the deletion is the job's everywhere:
+    its rows leave the queue and its objects the store (`--store`), and every other node
+    answers 404 for it from then on.
 
     Args:
         id (str):
