@@ -3,14 +3,15 @@
 //! render` with every section committed exactly once, a worker killed mid-section is
 //! replaced once its lease lapses on the database's clock, one stopped by SIGTERM gives its
 //! section back at once, a job cancelled through the API stops its worker within a second,
-//! a stack completes when the database restarts mid-stack, a stale claim cannot commit, and
-//! a task out of attempts fails its job. Without `LSFM_PG_BIN` these are listed as ignored,
+//! a stack completes when the database restarts mid-stack, a stale claim cannot commit, a
+//! task out of attempts fails its job, and a job waits on the queue until started and, once
+//! deleted, is never put back. Without `LSFM_PG_BIN` these are listed as ignored,
 //! with the reason (build.rs); the flag checks at the end need no database.
 
 use crate::pg_common::{assert_same_files, files, Postgres, Proc};
 use crate::service_common::{cli_render, client, job, submit, wait_job, TestServer, HEAVY};
 use lsfm::job::SectionDone;
-use lsfm::queue::pg::{NewJob, Start};
+use lsfm::queue::pg::{Deletion, NewJob, Start};
 use lsfm::queue::{Commit, JobState, PgQueue, Renewal, Task};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -622,6 +623,89 @@ async fn a_section_whose_lease_lapses_on_every_attempt_fails_its_job() {
     let retry = q.claim("w").await.unwrap().unwrap();
     assert_eq!((retry.task, retry.attempt), (Task::Section(0), 1));
     assert_eq!(q.progress("lapses").await.unwrap().unwrap().done.len(), 1);
+}
+
+#[tokio::test]
+#[cfg_attr(
+    not(lsfm_postgres),
+    ignore = "needs LSFM_PG_BIN: PostgreSQL's server binaries (initdb, pg_ctl; .ci/run finds or installs them)"
+)]
+async fn a_job_waits_until_started_and_once_deleted_is_never_put_back() {
+    let pg = Postgres::start();
+    let q = queue(&pg.url, Duration::from_secs(30)).await;
+    let job = NewJob {
+        id: "waits",
+        name: "waits",
+        request: "{}",
+        out_key: "jobs/waits/out",
+        sections: 2,
+        max_attempts: 3,
+    };
+    // submitted: on the queue, waiting, nothing of it claimable
+    q.submit(&job).await.unwrap();
+    q.submit(&job).await.unwrap();
+    assert_eq!(q.state("waits").await.unwrap(), Some(JobState::Waiting));
+    assert!(q.claim("w").await.unwrap().is_none());
+    // a waiting (or running) job is not deleted, and what it left is not touched
+    let touched = AtomicBool::new(false);
+    let t = &touched;
+    let d = q
+        .delete("waits", || async move {
+            t.store(true, Ordering::Relaxed);
+            Ok(())
+        })
+        .await
+        .unwrap();
+    assert_eq!(d, Deletion::NotFinished(JobState::Waiting));
+    assert!(!touched.load(Ordering::Relaxed));
+    // started: its sections claimable; a second start changes nothing
+    assert_eq!(
+        q.enqueue(&job, Start::Fresh).await.unwrap(),
+        Some(JobState::Running)
+    );
+    let c = q.claim("w").await.unwrap().unwrap();
+    assert_eq!((c.task, c.attempt), (Task::Section(0), 1));
+    assert_eq!(
+        q.enqueue(&job, Start::Fresh).await.unwrap(),
+        Some(JobState::Running)
+    );
+    q.cancel("waits").await.unwrap();
+    // a plain start does not revive a cancelled job; only a retry would
+    assert_eq!(
+        q.enqueue(&job, Start::Fresh).await.unwrap(),
+        Some(JobState::Cancelled)
+    );
+    // deleted: its store's objects removed first, its rows gone, its id kept
+    let d = q
+        .delete("waits", || async move {
+            t.store(true, Ordering::Relaxed);
+            Ok(())
+        })
+        .await
+        .unwrap();
+    assert_eq!(d, Deletion::Deleted);
+    assert!(touched.load(Ordering::Relaxed));
+    assert!(q.progress("waits").await.unwrap().is_none());
+    let ids = ["waits".to_string(), "never".to_string()];
+    assert_eq!(q.states(&ids).await.unwrap(), [("waits".to_string(), None)]);
+    // neither a retry nor a fresh start puts it back
+    for start in [Start::Retry, Start::Fresh] {
+        assert_eq!(q.enqueue(&job, start).await.unwrap(), None);
+    }
+    assert!(q.state("waits").await.unwrap().is_none());
+    let d = q.delete("never", || async { Ok(()) }).await.unwrap();
+    assert_eq!(d, Deletion::Absent);
+    // a waiting job cancelled is cancelled, and then deletable
+    let other = NewJob {
+        id: "other",
+        out_key: "jobs/other/out",
+        ..job.clone()
+    };
+    q.submit(&other).await.unwrap();
+    q.cancel("other").await.unwrap();
+    assert_eq!(q.state("other").await.unwrap(), Some(JobState::Cancelled));
+    let d = q.delete("other", || async { Ok(()) }).await.unwrap();
+    assert_eq!(d, Deletion::Deleted);
 }
 
 fn lsfm(args: &[&str]) -> std::process::Output {
