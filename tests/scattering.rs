@@ -297,6 +297,75 @@ impl SlabRt {
     }
 }
 
+/// The renderer's scattering pass on a slab 10 µm thick along the sheet and 800 µm
+/// across, of index `n`, given as a box object with its own medium in the middle of a
+/// clear block of index 1 (10 µm of it before and after the slab), the block's faces
+/// index-matched to the immersion's 1: only the slab's own faces refract
+/// (docs/physics.md §24). Its budget.
+fn stepped_slab_budget(albedo: f64, b: f64, g: f64, n: f64) -> lsfm::render::scatter::Budget {
+    let mu_t = b / 10.0;
+    let mut job = minimal_job();
+    set(
+        &mut job,
+        "/specimen",
+        json!({
+            "voxel_size_um": 2.0, "size_um": [30, 800, 800],
+            "medium": { "refractive_index": 1.0 },
+            "objects": [{ "type": "box", "center_um": [0, 0, 0], "size_um": [10, 800, 800],
+                          "dye": "EGFP", "concentration_uM": 0.0,
+                          "medium": { "refractive_index": n, "scattering_per_um": albedo * mu_t,
+                                      "absorption_per_um": (1.0 - albedo) * mu_t,
+                                      "anisotropy": g } },
+                        { "type": "box", "center_um": [10, 390, 390], "size_um": [2, 2, 2],
+                          "dye": "EGFP", "concentration_uM": 1.0 }]
+        }),
+    );
+    set(
+        &mut job,
+        "/sheet",
+        json!({ "profile": "uniform", "thickness_um": 2.0, "height_um": 2.0 }),
+    );
+    set(&mut job, "/objective/immersion_index", json!(1.0));
+    set(&mut job, "/sampling/scattering_photons", json!(200_000));
+    let p = lsfm::job::prepare(
+        &job.to_string(),
+        &Limits::default(),
+        &lsfm::files::DataDir::confined("."),
+    )
+    .expect("valid job");
+    let scene = &p.scene;
+    assert!(scene.has_index_steps() && scene.faces.is_none());
+    let exc = Excitation::compute(scene, &scene.channels[0], scene.sections_z[0]);
+    scatter(scene, 0, 0, &exc, &Control::default())
+        .expect("renders")
+        .budget
+}
+
+#[test]
+#[cfg_attr(
+    not(lsfm_reference_data),
+    ignore = "needs LSFM_REFERENCE_DIR (the reference data set) at build time"
+)]
+fn through_index_steps_inside_the_block_the_walk_reflects_and_transmits_as_the_slab_table() {
+    // the table's slabs of n 1.33–1.5 in air, now an object of that index in a clear block
+    // of index 1: the sheet meets the slab's first face at normal incidence, the walk
+    // reflects or refracts there and at every later crossing of its faces (eq. (138)), and
+    // what leaves through −x and +x is the slab's total reflectance (specular included)
+    // and transmittance, within 4 SE plus the lateral share
+    let rows: Vec<[f64; 6]> = slab_rows().into_iter().filter(|r| r[3] != 1.0).collect();
+    assert!(rows.len() >= 4, "mismatched rows: {rows:?}");
+    for [albedo, b, g, n_slab, r_ref, t_ref] in rows {
+        let budget = stepped_slab_budget(albedo, b, g, n_slab);
+        let rt = SlabRt::of(&budget, 1.0);
+        let row = format!("albedo {albedo}, b {b}, g {g}, n {n_slab}");
+        eprintln!(
+            "{row}: R {:.5} ± {:.5} (table {r_ref}), T {:.5} ± {:.5} (table {t_ref}), lateral {:.1e}",
+            rt.r, rt.r_se, rt.t, rt.t_se, rt.lateral
+        );
+        rt.assert_matches(&row, r_ref, t_ref);
+    }
+}
+
 /// The renderer's scattering pass on a block 10 µm thick along the sheet, 80 times wider
 /// across it, of index `n` in air with the faces `boundaries`: its budget.
 fn slab_budget(

@@ -1,6 +1,6 @@
-//! The checks C1–C9 of docs/physics.md §12 as code (`lsfm validate`; C10–C15 are in
+//! The checks C1–C9 of docs/physics.md §12 as code (`lsfm validate`; C10–C16 are in
 //! checks_diffraction, checks_transport, checks_sheets, checks_scattering,
-//! checks_index_mismatch and checks_boundaries, `run_all` runs them all): each builds its own
+//! checks_index_mismatch, checks_boundaries and checks_steps, `run_all` runs them all): each builds its own
 //! scene through the job spec (the same path a user's job takes), renders it, and compares
 //! with the closed form.
 //!
@@ -1039,7 +1039,7 @@ pub fn run_all(quick: bool) -> Report {
     let e = Effort::new(quick);
     let mut checks = Vec::new();
     type Check = fn(Effort) -> Vec<CheckResult>;
-    let all: [(&str, Check); 15] = [
+    let all: [(&str, Check); 16] = [
         ("brightness", check_brightness),
         ("spectrum", check_spectrum),
         ("defocus", check_defocus),
@@ -1058,6 +1058,7 @@ pub fn run_all(quick: bool) -> Report {
             super::checks_index_mismatch::check_index_mismatch,
         ),
         ("boundaries", super::checks_boundaries::check_boundaries),
+        ("index steps", super::checks_steps::check_steps),
     ];
     for (name, f) in all {
         let _s = tracing::info_span!("check", name).entered();

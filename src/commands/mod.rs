@@ -18,6 +18,7 @@ pub mod checks_diffraction;
 pub mod checks_index_mismatch;
 pub mod checks_scattering;
 pub mod checks_sheets;
+pub mod checks_steps;
 pub mod checks_transport;
 pub mod pg_cluster;
 pub mod photon_chunks;

@@ -273,6 +273,9 @@ pub fn assemble(
             o.objective.immersion_index,
         ),
     };
+    if faces.is_some() {
+        refuse_steps_at_faces(spec, &grid, &o.medium, &o.media)?;
+    }
     Ok(Scene {
         name: spec.name.clone(),
         seed: spec.seed,
@@ -410,6 +413,66 @@ fn given_map(
     Ok(Some(Arc::new(
         v.data.iter().map(|x| (*x as f64 * scale) as f32).collect(),
     )))
+}
+
+/// With refracting faces (docs/physics.md §22), an object medium whose refractive index
+/// differs from the background's may not reach a face of the block: the faces refract
+/// between the background's index and the immersion's (docs/physics.md §24). The first
+/// such object is refused at its medium's `refractive_index`.
+fn refuse_steps_at_faces(
+    spec: &JobSpec,
+    grid: &specimen::Grid,
+    bg: &Medium,
+    media: &[Medium],
+) -> Result<(), BuildError> {
+    let stepped = |m: u8| {
+        m != 0
+            && media
+                .get(m as usize - 1)
+                .is_some_and(|o| o.refractive_index != bg.refractive_index)
+    };
+    if !grid.has_media() || !(1..=media.len()).any(|m| stepped(m as u8)) {
+        return Ok(());
+    }
+    let [nx, ny, nz] = grid.dims;
+    let mut found = 0u8;
+    'faces: for (a, b, c) in [(0, 1, 2), (1, 0, 2), (2, 0, 1)] {
+        let dims = [nx, ny, nz];
+        for side in [0, dims[a] - 1] {
+            for i in 0..dims[b] {
+                for j in 0..dims[c] {
+                    let mut v = [0; 3];
+                    (v[a], v[b], v[c]) = (side, i, j);
+                    let m = grid.medium(v[0], v[1], v[2]);
+                    if stepped(m) {
+                        found = m;
+                        break 'faces;
+                    }
+                }
+            }
+        }
+    }
+    if found == 0 {
+        return Ok(());
+    }
+    let mut next = 0u8;
+    for (i, o) in spec.specimen.objects.iter().enumerate() {
+        if specimen::object_medium_index(o, &spec.specimen.medium, &mut next) == found {
+            let n = media[found as usize - 1].refractive_index;
+            return Err(err(
+                format!("specimen.objects[{i}].medium.refractive_index"),
+                format!(
+                    "differs from specimen.medium.refractive_index ({}) in an object that \
+                     reaches a face of the block, where specimen.boundaries \"fresnel\" \
+                     refracts between the background's index and the immersion's only; keep \
+                     the object inside the block, or give it the background's index or \
+                     \"index_matched\" faces, got {n}",
+                    bg.refractive_index
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The objects' own media in medium-index order ([`specimen::object_medium_index`]), each

@@ -70,6 +70,18 @@ impl Scene {
             .iter()
             .any(|m| m.refractive_index != self.medium.refractive_index)
     }
+
+    /// The refractive index of each medium index (the background's first, then the
+    /// objects' media in order) where the scene has index steps, for the walks that
+    /// refract at them (docs/physics.md §24); `None` without.
+    pub fn refractive_indices(&self) -> Option<Vec<f64>> {
+        self.has_index_steps().then(|| {
+            std::iter::once(&self.medium)
+                .chain(&self.media)
+                .map(|m| m.refractive_index)
+                .collect()
+        })
+    }
 }
 
 /// Everything the renderer needs, with no trace of JSON.

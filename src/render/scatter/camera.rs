@@ -2,9 +2,11 @@
 //! point that emits or scatters light, one direction uniform in the objective's cone, the
 //! transmittance along it out of the block, and the pixel the telecentric objective maps
 //! that ray to, or, with a diffraction PSF, the pixel of the point's image offset by a
-//! draw from the PSF (eq. (90b)).
+//! draw from the PSF (eq. (90b)). With index steps inside the block (docs/physics.md §24)
+//! the direction comes from a defensive mixture over the cone and the whole sphere and is
+//! traced through the steps to the face it leaves by (eqs. (141)–(142)).
 
-use super::walk::{exit, transmittance, LegOptics, Vertex};
+use super::walk::{exit, trace_out, transmittance, Indices, LegOptics, Vertex};
 use crate::physics::boundary::Faces;
 use crate::physics::objective::{FilmGeometry, Objective};
 use crate::physics::psf::PsfTable;
@@ -36,7 +38,14 @@ pub struct Camera<'a> {
     /// objective's cone outside the block; `cos_max` is then that of the cone of
     /// directions inside that can refract into it (eq. (122)).
     faces: Option<(Faces, f64)>,
+    /// With index steps inside the block (docs/physics.md §24): each medium's n.
+    steps: Option<Indices<'a>>,
 }
+
+/// The share of a next-event direction drawn in the cone where index steps may turn light
+/// on its way out; the rest is uniform over the sphere, so that every direction whose
+/// light the steps bring into the objective's cone has a density (eq. (142)).
+const IN_CONE: f64 = 0.8;
 
 /// One estimate: the pixel (row-major index) and the photons that reach it.
 #[derive(Clone, Copy, Debug)]
@@ -61,6 +70,7 @@ impl<'a> Camera<'a> {
             psf: psf.map(|t| (t, crate::physics::psf::wavenumbers(o.immersion_index))),
             psf_key,
             faces: None,
+            steps: None,
         }
     }
 
@@ -90,6 +100,14 @@ impl<'a> Camera<'a> {
         self
     }
 
+    /// The camera seeing through the index steps inside the block where `steps` (each
+    /// medium index's n) is given (docs/physics.md §24): each direction is drawn from the
+    /// mixture of eq. (142) and traced through the steps to the block's surface and out.
+    pub fn with_steps(mut self, steps: Option<Indices<'a>>) -> Self {
+        self.steps = steps;
+        self
+    }
+
     /// Pixels on the sensor.
     pub fn pixels(&self) -> usize {
         self.width as usize * self.height as usize
@@ -110,6 +128,11 @@ impl<'a> Camera<'a> {
         density: impl Fn(DVec3) -> f64,
         stream: &mut SampleStream,
     ) -> Option<Hit> {
+        if let Some(n) = self.steps {
+            let w = self.mixture_direction(stream);
+            let value = weight * density(w) / self.mixture_pdf(w);
+            return self.through_steps(grid, op, n, pos, w, value, stream);
+        }
         let w = self.direction(stream);
         let (pixel, leave) = self.leaving(grid, pos, w, bin)?;
         let value = weight * density(w) * self.solid_angle;
@@ -161,6 +184,16 @@ impl<'a> Camera<'a> {
             let r = rho(w);
             r / (inv_omega + r)
         };
+        if let Some(n) = self.steps {
+            // the balance heuristic between the mixture and the phase function (eq. (143))
+            let mixed = self.mixture_direction(stream);
+            let by_phase = scatter_hg(dir_in, v.g, stream);
+            return [mixed, by_phase].map(|w| {
+                let r = rho(w);
+                let value = weight * r / (self.mixture_pdf(w) + r);
+                self.through_steps(grid, op, n, pos, w, value, stream)
+            });
+        }
         let uniform = self.direction(stream);
         let by_phase = scatter_hg(dir_in, v.g, stream);
         [uniform, by_phase].map(|w| {
@@ -172,6 +205,57 @@ impl<'a> Camera<'a> {
             let photons = value * transmittance(grid, op, pos, w) * leave;
             (photons > 0.0).then_some(Hit { pixel, photons })
         })
+    }
+
+    /// Light `value` from `pos` along `w` traced through the index steps to the block's
+    /// surface ([`trace_out`]), out through its face (refracted, 1 − R, where the faces
+    /// refract) and to the pixel of the ray outside, if that lies in the objective's cone:
+    /// the hit with the path's transmittance (eq. (141)).
+    #[allow(clippy::too_many_arguments)]
+    fn through_steps(
+        &self,
+        grid: &Grid,
+        op: &LegOptics,
+        n: Indices,
+        pos: DVec3,
+        w: DVec3,
+        value: f64,
+        stream: &mut SampleStream,
+    ) -> Option<Hit> {
+        if value.is_nan() || value <= 0.0 {
+            return None;
+        }
+        let (at, inside, face, t) = trace_out(grid, op, n, pos, w, stream)?;
+        let (out, leave) = match self.faces {
+            None => (inside, 1.0),
+            Some((f, _)) => f.leave(inside, face)?,
+        };
+        let pixel = self.pixel_of(at, out)?;
+        let photons = value * t * leave;
+        (photons > 0.0).then_some(Hit { pixel, photons })
+    }
+
+    /// A direction from eq. (142)'s mixture: with probability [`IN_CONE`] uniform in the
+    /// cone, else uniform over the sphere.
+    fn mixture_direction(&self, stream: &mut SampleStream) -> DVec3 {
+        if stream.uniform() < IN_CONE {
+            return self.direction(stream);
+        }
+        let (u, v) = stream.uniform_pair();
+        let c = 1.0 - 2.0 * u;
+        let s = (1.0 - c * c).max(0.0).sqrt();
+        let (sin_phi, cos_phi) = (2.0 * std::f64::consts::PI * v).sin_cos();
+        DVec3::new(s * cos_phi, s * sin_phi, c)
+    }
+
+    /// The mixture's density over solid angle at `w` (eq. (142)).
+    fn mixture_pdf(&self, w: DVec3) -> f64 {
+        let cone = if w.z * self.side >= self.cos_max {
+            IN_CONE / self.solid_angle
+        } else {
+            0.0
+        };
+        cone + (1.0 - IN_CONE) / (4.0 * std::f64::consts::PI)
     }
 
     /// A direction uniform in the cone.

@@ -16,6 +16,8 @@ mod camera;
 #[cfg(test)]
 mod media_tests;
 pub mod spread;
+#[cfg(test)]
+mod step_tests;
 pub mod walk;
 
 use super::acquisition::{Control, RenderError};
@@ -200,6 +202,8 @@ struct Pass<'a> {
     media_em: Vec<MediumOptics>,
     emission: Vec<Option<AliasTable>>,
     camera: Camera<'a>,
+    /// With index steps inside the block (docs/physics.md §24): each medium index's n.
+    steps: Option<&'a [f64]>,
 }
 
 /// The multiple-scattering pass of channel c in section k for the side whose field is
@@ -260,6 +264,7 @@ pub fn scatter_from(
     let band = (sheet_band.0.max(lo[1]), sheet_band.1.min(hi[1]));
     let photons = scene.scattering_photons.unwrap_or(0);
     let w_max = exc.sheet.w(lo[0]).max(exc.sheet.w(hi[0]));
+    let steps = scene.refractive_indices();
     let pass = Pass {
         scene,
         exc,
@@ -302,7 +307,9 @@ pub fn scatter_from(
             scene.psf.as_deref(),
             hash_key(&[scene.seed, k as u64, c as u64, PSF_TAG]),
         )
-        .with_faces(scene.faces),
+        .with_faces(scene.faces)
+        .with_steps(steps.as_deref()),
+        steps: steps.as_deref(),
     };
     let _span = tracing::debug_span!("scatter", k, channel = %ch.name, photons).entered();
     let fq: Vec<f64> = (0..N_BINS)
@@ -372,8 +379,9 @@ impl Pass<'_> {
         let faces = self.scene.faces;
         let mut sheet_walker = Walker::new(g, self.phi)
             .with_faces(faces)
+            .with_steps(self.steps)
             .with_tally(self.tally != Tally::Off);
-        let mut light_walker = Walker::new(g, &[]).with_faces(faces);
+        let mut light_walker = Walker::new(g, &[]).with_faces(faces).with_steps(self.steps);
         let (mut emissions, mut vertices) = (Vec::new(), Vec::new());
         let mut light_vertices = Vec::new();
         let mut splats = Vec::new();
@@ -731,7 +739,8 @@ mod tests {
     /// `faces` where given, 2 × 10⁵ photons: what next-event estimation sends to the sensor
     /// (unscattered, and from each scattering, every one of which `on_vertex` also sees)
     /// against the photons that leave the block inside the cone and land on the sensor,
-    /// within 4 combined standard errors.
+    /// within 4 combined standard errors; through the scene's index steps where it has
+    /// them.
     pub(super) fn next_event_estimates_match_escapes(
         scene: &Scene,
         op: &LegOptics,
@@ -743,8 +752,14 @@ mod tests {
         if let Some(f) = faces {
             objective.immersion_index = f.n_outside;
         }
-        let cam = Camera::new(&objective, 3.0, None, 0).with_faces(faces);
-        let mut walker = Walker::new(g, &[]).with_faces(faces);
+        // through the scene's index steps where it has them (docs/physics.md §24)
+        let steps = scene.refractive_indices();
+        let cam = Camera::new(&objective, 3.0, None, 0)
+            .with_faces(faces)
+            .with_steps(steps.as_deref());
+        let mut walker = Walker::new(g, &[])
+            .with_faces(faces)
+            .with_steps(steps.as_deref());
         let (mut em, mut vertices) = (Vec::new(), Vec::new());
         let [mut nee_direct, mut nee_scattered, mut direct, mut scattered] = [Total::default(); 4];
         let n = 200_000;

@@ -3,12 +3,17 @@
 //! medium carried as the photon's weight along each leg, exact voxel by voxel, a
 //! Henyey–Greenstein turn at each scattering, until the photon leaves the block. Where
 //! objects carry their own media (docs/physics.md §23) the free path, the absorption, the
-//! turn and the transmittance take each voxel's medium (eqs. (129)–(130)).
+//! turn and the transmittance take each voxel's medium (eqs. (129)–(130)). Where their
+//! refractive indices differ (docs/physics.md §24) a leg stops at the voxel face between
+//! two indices and the photon is reflected with Fresnel's R or refracted by Snell's law
+//! there, its free path's optical depth carried on (eqs. (138)–(140)); [`trace_out`]
+//! follows a next-event estimate's direction through the same faces.
 
 use crate::physics::boundary::Faces;
+use crate::physics::transport::fresnel::{reflectance, refract};
 use crate::physics::transport::phase::scatter_hg;
 use crate::physics::transport::walk::optical_depth;
-use crate::render::walk::VoxelWalk;
+use crate::render::walk::{Segment, VoxelWalk};
 use crate::rng::SampleStream;
 use crate::specimen::Grid;
 use glam::DVec3;
@@ -210,6 +215,188 @@ fn free_path(
     None
 }
 
+/// Index steps that one light path may cross before it counts as trapped (lost): a path
+/// between two faces of total internal reflection that never scatters ends at a side of
+/// the block long before this.
+const MAX_STEPS: usize = 1 << 16;
+
+/// The refractive index of each medium index (0 = the background's, m ≥ 1 an object
+/// medium's), where some differ: light refracts at the voxel faces between them
+/// (docs/physics.md §24).
+pub type Indices<'a> = &'a [f64];
+
+/// The index of medium `m`.
+#[inline]
+fn index_of(n: Indices, m: u8) -> f64 {
+    n.get(m as usize).copied().unwrap_or(n[0])
+}
+
+/// A voxel face between two refractive indices that a leg reaches: where (ray
+/// parameter), its axis, its coordinate along that axis, and the indices before and past
+/// it.
+#[derive(Clone, Copy, Debug)]
+struct Step {
+    s: f64,
+    axis: usize,
+    face: f64,
+    n1: f64,
+    n2: f64,
+}
+
+impl Step {
+    /// The face through which a ray from `p` along `d` enters `seg`'s voxel (the one its
+    /// segment is named by): of the voxel's near faces, the one reached last (a voxel's
+    /// entry parameter is the largest of its slabs'), at parameter `seg.s_enter`.
+    fn entering(g: &Grid, seg: &Segment, p: DVec3, d: DVec3, n1: f64, n2: f64) -> Self {
+        let i = [seg.ix, seg.iy, seg.iz];
+        let mut best = (f64::NEG_INFINITY, 0, 0.0);
+        for k in 0..3 {
+            if d[k] == 0.0 {
+                continue;
+            }
+            let face = g.origin_um[k] + (i[k] + (d[k] < 0.0) as usize) as f64 * g.voxel_um;
+            let s = (face - p[k]) / d[k];
+            if s > best.0 {
+                best = (s, k, face);
+            }
+        }
+        Step {
+            s: seg.s_enter,
+            axis: best.1,
+            face: best.2,
+            n1,
+            n2,
+        }
+    }
+
+    /// The direction past the face of light arriving along `d`: reflected with the
+    /// unpolarised Fresnel reflectance R(θ) (eq. (59); total internal reflection past the
+    /// critical angle) on one uniform from `stream`, else refracted by Snell's law (eq.
+    /// (60)) (eq. (138)); and whether it was reflected.
+    fn cross(&self, d: DVec3, stream: &mut SampleStream) -> (DVec3, bool) {
+        let k = self.axis;
+        let r = reflectance(self.n1, self.n2, d[k].abs());
+        let reflect = r >= 1.0 || (r > 0.0 && stream.uniform() < r);
+        let mut normal = DVec3::ZERO;
+        normal[k] = -d[k].signum();
+        match (reflect, refract(d, normal, self.n1, self.n2)) {
+            (false, Some(t)) => (t, false),
+            // beyond the critical angle (refract agrees with R = 1 up to rounding)
+            _ => {
+                let mut m = d;
+                m[k] = -m[k];
+                (m, true)
+            }
+        }
+    }
+
+    /// A point on the face, a billionth of a voxel into the voxel that light along `d`
+    /// (its direction past the face) goes on in, so that the next walk starts there.
+    fn restart(&self, g: &Grid, p: DVec3, d: DVec3) -> DVec3 {
+        let mut q = p;
+        q[self.axis] = self.face + d[self.axis].signum() * 1e-9 * g.voxel_um;
+        q
+    }
+}
+
+/// How a stretch of a leg ends: at a scattering (with the g of the voxel it happens in),
+/// at an index step, or at the block's surface.
+#[derive(Clone, Copy, Debug)]
+enum End {
+    Collision(f64),
+    Step(Step),
+    Surface,
+}
+
+/// The stretch of a free path of optical depth `tau` (in μ_s) from `p` along `d`, walked
+/// voxel by voxel with each voxel's μ_s (eq. (129)), up to the first of: its end, a voxel
+/// face past which the refractive index differs from the first voxel's, and `s_exit`;
+/// the parameter it stops at, how, and the optical depth it used.
+fn stretch(
+    g: &Grid,
+    op: &LegOptics,
+    n: Indices,
+    p: DVec3,
+    d: DVec3,
+    tau: f64,
+    s_exit: f64,
+) -> (f64, End, f64) {
+    let mut acc = 0.0;
+    let mut here = None;
+    for seg in VoxelWalk::new(g, p.to_array(), d.to_array(), inverse(d), 0.0, s_exit) {
+        let m = g.medium_at(seg.slot);
+        let nm = index_of(n, m);
+        match here {
+            None => here = Some(nm),
+            Some(n1) if n1 != nm => {
+                return (
+                    seg.s_enter,
+                    End::Step(Step::entering(g, &seg, p, d, n1, nm)),
+                    acc,
+                )
+            }
+            _ => {}
+        }
+        let o = op.medium(m);
+        let step = o.mu_s * (seg.s_leave - seg.s_enter);
+        if o.mu_s > 0.0 && acc + step >= tau {
+            let s = seg.s_enter + (tau - acc) / o.mu_s;
+            return (s.clamp(seg.s_enter, seg.s_leave), End::Collision(o.g), tau);
+        }
+        acc += step;
+    }
+    (s_exit, End::Surface, acc)
+}
+
+/// Where light from `p` along `d` leaves the block, crossing the index steps on its way
+/// (each a reflect-or-refract choice on one uniform from `stream`, eq. (138)), unscattered:
+/// the point on the surface, its direction there (inside), the face, and the
+/// transmittance exp(−∫ μ_ext) along the whole path (dyes, μ_a and μ_s of each voxel's
+/// medium, eq. (141)). `None` for light trapped past [`MAX_STEPS`] steps.
+pub fn trace_out(
+    g: &Grid,
+    op: &LegOptics,
+    n: Indices,
+    p: DVec3,
+    d: DVec3,
+    stream: &mut SampleStream,
+) -> Option<(DVec3, DVec3, usize, f64)> {
+    let (lo, hi) = (g.origin_um, g.max_um());
+    let (mut pos, mut dir) = (p, d);
+    let mut tau = 0.0;
+    for _ in 0..MAX_STEPS {
+        let (s_exit, face) = exit(pos, dir, lo, hi);
+        let mut here = None;
+        let mut step = None;
+        for seg in VoxelWalk::new(g, pos.to_array(), dir.to_array(), inverse(dir), 0.0, s_exit) {
+            let m = g.medium_at(seg.slot);
+            let nm = index_of(n, m);
+            match here {
+                None => here = Some(nm),
+                Some(n1) if n1 != nm => {
+                    step = Some(Step::entering(g, &seg, pos, dir, n1, nm));
+                    break;
+                }
+                _ => {}
+            }
+            let o = op.medium(m);
+            let dye = (seg.tag >> 24) as usize;
+            let mu_d = match dye {
+                0 => 0.0,
+                d => op.sigma_per_um[d - 1] * seg.concentration as f64,
+            };
+            tau += (o.mu_a + o.mu_s + mu_d) * (seg.s_leave - seg.s_enter);
+        }
+        let Some(st) = step else {
+            return Some((pos + dir * s_exit, dir, face, (-tau).exp()));
+        };
+        let at = pos + dir * st.s;
+        dir = st.cross(dir, stream).0;
+        pos = st.restart(g, at, dir);
+    }
+    None
+}
+
 /// What a walk reports besides the photon's fate.
 pub struct Walker<'a> {
     pub grid: &'a Grid,
@@ -219,6 +406,8 @@ pub struct Walker<'a> {
     /// With refracting faces (docs/physics.md §22): the walk meets them by Fresnel
     /// reflection or leaves through them.
     faces: Option<Faces>,
+    /// With index steps inside the block (docs/physics.md §24): each medium's n.
+    steps: Option<Indices<'a>>,
     pieces: Vec<Piece>,
     /// With [`Walker::with_tally`]: per dye voxel (grid slot), the scattered legs' expected
     /// track length weighted by the photon's weight, Σ w (1 − e^{−μl})/μ (eq. (135)).
@@ -231,6 +420,7 @@ impl<'a> Walker<'a> {
             grid,
             phi,
             faces: None,
+            steps: None,
             pieces: Vec::new(),
             tally: None,
         }
@@ -255,12 +445,22 @@ impl<'a> Walker<'a> {
         self
     }
 
+    /// The walk refracting at the voxel faces between refractive indices where `steps`
+    /// (each medium index's n) is given (docs/physics.md §24, eqs. (138)–(140)).
+    pub fn with_steps(mut self, steps: Option<Indices<'a>>) -> Self {
+        self.steps = steps;
+        self
+    }
+
     /// Walks a photon of weight `w` from `pos` along `dir` until it leaves the block:
     /// each leg runs to a free path drawn from μ_s (or to the block's surface), the
     /// weight falls by the leg's absorption voxel by voxel, and a scattering turns the
     /// direction by Henyey–Greenstein (eqs. (86)–(90)). On the first leg the weight is
     /// multiplied by `first(x)` at each piece's midpoint and at the leg's end (a sheet
-    /// photon's profile ratio, eq. (87); 1 elsewhere). Emission points (with `phi`) go to
+    /// photon's profile ratio, eq. (87); 1 elsewhere). With index steps a leg stops at
+    /// each and goes on reflected or refracted with the optical depth it has left; the
+    /// first leg runs through the steps the photon is transmitted at, up to its first
+    /// scattering or reflection (eq. (140)). Emission points (with `phi`) go to
     /// `emissions`, scattering vertices to `vertices`; the fate is returned.
     #[allow(clippy::too_many_arguments)] // one photon's state
     pub fn walk(
@@ -282,10 +482,35 @@ impl<'a> Walker<'a> {
         // with object media, each voxel's own μ_s, μ_a and g (eqs. (129)–(130)); without,
         // the background's over the whole leg, draw for draw as before
         let media = op.heterogeneous(g);
-        let scatters = if media { op.scatters() } else { op.mu_s > 0.0 };
+        let scatters = if media || self.steps.is_some() {
+            op.scatters()
+        } else {
+            op.mu_s > 0.0
+        };
+        // the first leg (the photon unscattered and unreflected), and with index steps
+        // the optical depth a free path has left where it stopped at one
+        let mut ballistic = true;
+        let mut carried: Option<f64> = None;
         for leg in 0..MAX_LEGS {
+            let first_leg = ballistic;
             let (s_exit, face) = exit(pos, dir, lo, hi);
-            let (s_col, g_col) = if !scatters {
+            let mut step = None;
+            let (s_col, g_col) = if let Some(n) = self.steps {
+                let tau = match carried.take() {
+                    Some(t) => t,
+                    None if scatters => optical_depth(stream.uniform()),
+                    None => f64::INFINITY,
+                };
+                match stretch(g, op, n, pos, dir, tau, s_exit) {
+                    (s, End::Collision(gc), _) => (s, gc),
+                    (_, End::Step(st), used) => {
+                        carried = Some(tau - used);
+                        step = Some(st);
+                        (f64::INFINITY, op.g)
+                    }
+                    (_, End::Surface, _) => (f64::INFINITY, op.g),
+                }
+            } else if !scatters {
                 (f64::INFINITY, op.g)
             } else if media {
                 let tau = optical_depth(stream.uniform());
@@ -293,9 +518,9 @@ impl<'a> Walker<'a> {
             } else {
                 (optical_depth(stream.uniform()) / op.mu_s, op.g)
             };
-            let s_end = s_col.min(s_exit);
+            let s_end = step.map_or(s_col.min(s_exit), |st| st.s);
             let ratio = |s: f64| {
-                if leg == 0 {
+                if first_leg {
                     first(pos.x + dir.x * s)
                 } else {
                     1.0
@@ -334,7 +559,7 @@ impl<'a> Walker<'a> {
                 } else {
                     (0.0, 0.0)
                 };
-                if leg == 0 {
+                if first_leg {
                     fate.dyes_ballistic += a_dye * r;
                 } else {
                     fate.dyes_scattered += a_dye * r;
@@ -366,8 +591,22 @@ impl<'a> Walker<'a> {
                 wl -= a;
             }
             if emitted > 0.0 {
-                emissions.push(self.pick(leg, pos, dir, emitted, stream));
+                let number = if first_leg { 0 } else { leg.max(1) };
+                emissions.push(self.pick(number, pos, dir, emitted, stream));
             }
+            if let Some(st) = step {
+                // reflected or refracted at the index step, on one uniform (eq. (138)); a
+                // reflection ends the first leg, a transmission carries it on with the
+                // profile's ratio still to apply (eq. (140))
+                let at = pos + dir * st.s;
+                let (d, reflected_here) = st.cross(dir, stream);
+                ballistic = first_leg && !reflected_here;
+                w = if ballistic { wl } else { wl * ratio(s_end) };
+                dir = d;
+                pos = st.restart(g, at, dir);
+                continue;
+            }
+            ballistic = false;
             w = wl * ratio(s_end);
             if s_col >= s_exit {
                 let at = pos + dir * s_exit;
