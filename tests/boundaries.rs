@@ -179,3 +179,46 @@ fn refracting_faces_with_a_diffraction_psf_or_a_pivot_are_refused() {
     set(&mut bad, "/specimen/boundaries", json!("mirror"));
     assert!(!crate::common::issues(&bad).is_empty());
 }
+
+#[test]
+fn with_refracting_faces_an_object_of_another_index_may_not_reach_a_face() {
+    // the faces refract between the background's index and the immersion's
+    // (docs/physics.md §24): a box of n 1.45 in a block of 1.33 under air is refused where
+    // its voxels reach the +x face, at its medium's index, and accepted inside the block
+    let job = |center_x: f64| {
+        let mut j = minimal_job();
+        set(
+            &mut j,
+            "/specimen",
+            json!({ "voxel_size_um": 1.0, "size_um": [20, 20, 20], "boundaries": "fresnel",
+                    "medium": { "refractive_index": 1.33 },
+                    "objects": [{ "type": "box", "center_um": [center_x, 0, 0],
+                                  "size_um": [6, 6, 6], "dye": "EGFP", "concentration_uM": 1.0,
+                                  "medium": { "refractive_index": 1.45 } }] }),
+        );
+        set(&mut j, "/objective/immersion_index", json!(1.0));
+        j
+    };
+    let prepare = |j: &Value| {
+        lsfm::job::prepare(
+            &j.to_string(),
+            &lsfm::spec::Limits::default(),
+            &lsfm::files::DataDir::confined("."),
+        )
+    };
+    let err = match prepare(&job(8.0)) {
+        Ok(_) => panic!("a box of another index at the +x face was accepted"),
+        Err(e) => e.to_string(),
+    };
+    for f in [
+        "specimen.objects[0].medium.refractive_index",
+        "\"fresnel\"",
+        "(1.33)",
+        "got 1.45",
+    ] {
+        assert!(err.contains(f), "{err:?} does not say {f:?}");
+    }
+    assert!(!err.contains("  "), "{err:?}");
+    let inside = prepare(&job(0.0)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(inside.scene.has_index_steps() && inside.scene.faces.is_some());
+}
