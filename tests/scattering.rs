@@ -685,3 +685,17 @@ fn with_mixed_media_the_sheet_budget_balances_and_the_threads_change_no_byte() {
         "sheet photons {mc} ± {se} vs the field's {exact}"
     );
 }
+
+#[test]
+fn check_c16_passes() {
+    // `lsfm validate`'s index-step rows (docs/physics.md §12, C16) at the quick effort
+    let rows = lsfm::commands::checks_steps::check_steps(lsfm::commands::checks::Effort::new(true));
+    assert_eq!(rows.len(), 3);
+    for r in rows {
+        println!(
+            "{}: {} vs {} (tol {})",
+            r.check, r.measured, r.expected, r.tolerance
+        );
+        assert!(r.pass, "{r:?}");
+    }
+}
