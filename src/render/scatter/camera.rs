@@ -44,7 +44,7 @@ pub struct Camera<'a> {
 
 /// The share of a next-event direction drawn in the cone where index steps may turn light
 /// on its way out; the rest is uniform over the sphere, so that every direction whose
-/// light the steps bring into the objective's cone has a density (eq. (142)).
+/// light the steps bring into the objective's cone has a density (eq. (141)).
 const IN_CONE: f64 = 0.8;
 
 /// One estimate: the pixel (row-major index) and the photons that reach it.
@@ -102,7 +102,7 @@ impl<'a> Camera<'a> {
 
     /// The camera seeing through the index steps inside the block where `steps` (each
     /// medium index's n) is given (docs/physics.md §24): each direction is drawn from the
-    /// mixture of eq. (142) and traced through the steps to the block's surface and out.
+    /// mixture of eq. (141) and traced through the steps to the block's surface and out.
     pub fn with_steps(mut self, steps: Option<Indices<'a>>) -> Self {
         self.steps = steps;
         self
@@ -210,7 +210,7 @@ impl<'a> Camera<'a> {
     /// Light `value` from `pos` along `w` traced through the index steps to the block's
     /// surface ([`trace_out`]), out through its face (refracted, 1 − R, where the faces
     /// refract) and to the pixel of the ray outside, if that lies in the objective's cone:
-    /// the hit with the path's transmittance (eq. (141)).
+    /// the hit with the path's transmittance (eq. (142)).
     #[allow(clippy::too_many_arguments)]
     fn through_steps(
         &self,
@@ -235,7 +235,7 @@ impl<'a> Camera<'a> {
         (photons > 0.0).then_some(Hit { pixel, photons })
     }
 
-    /// A direction from eq. (142)'s mixture: with probability [`IN_CONE`] uniform in the
+    /// A direction from eq. (141)'s mixture: with probability [`IN_CONE`] uniform in the
     /// cone, else uniform over the sphere.
     fn mixture_direction(&self, stream: &mut SampleStream) -> DVec3 {
         if stream.uniform() < IN_CONE {
@@ -248,7 +248,7 @@ impl<'a> Camera<'a> {
         DVec3::new(s * cos_phi, s * sin_phi, c)
     }
 
-    /// The mixture's density over solid angle at `w` (eq. (142)).
+    /// The mixture's density over solid angle at `w` (eq. (141)).
     fn mixture_pdf(&self, w: DVec3) -> f64 {
         let cone = if w.z * self.side >= self.cos_max {
             IN_CONE / self.solid_angle

@@ -53,7 +53,7 @@ const SLAB: MediumOptics = MediumOptics {
 fn through_index_steps_next_event_estimates_equal_the_escapes_they_predict() {
     // the point inside the box of 1.45: every direction out crosses its faces and, upward,
     // the slab's, reflected or refracted at each (eq. (138)); estimation draws from the
-    // mixture of eq. (142) and traces each direction through the same steps, so what it
+    // mixture of eq. (141) and traces each direction through the same steps, so what it
     // sends to the sensor equals in expectation what the walked photons bring there, with
     // index-matched faces and with the block's faces refracting into air (eq. (123))
     let scene = stepped_scene();

@@ -352,7 +352,7 @@ fn stretch(
 /// (each a reflect-or-refract choice on one uniform from `stream`, eq. (138)), unscattered:
 /// the point on the surface, its direction there (inside), the face, and the
 /// transmittance exp(−∫ μ_ext) along the whole path (dyes, μ_a and μ_s of each voxel's
-/// medium, eq. (141)). `None` for light trapped past [`MAX_STEPS`] steps.
+/// medium, as in eq. (142)). `None` for light trapped past [`MAX_STEPS`] steps.
 pub fn trace_out(
     g: &Grid,
     op: &LegOptics,
