@@ -4,6 +4,7 @@
 //! computed from the model voxel by voxel (docs/physics.md, eq. (18)).
 
 use super::field::{BrickBuild, Field, Layout, RowFill, SheetCell, SheetSlab, LAYER_SIN2_MAX};
+use super::index_steps::{normal_step_depth, IndexSteps};
 use super::pivot::PivotMap;
 use super::series::phi1;
 use crate::physics::photophysics::{DyePhotophysics, VoxelExposure};
@@ -82,6 +83,9 @@ struct RowBuild<'a> {
     mu_media: &'a [f64],
     /// Cell indices per medium: a cell's `dye` is medium × stride + dye ([`cell_index`]).
     stride: usize,
+    /// With index steps (docs/physics.md §25): each medium index's refractive index, so
+    /// that each x face between two indices adds its −ln T₀ to τ (eq. (144)).
+    steps: Option<&'a IndexSteps>,
     /// Whether to record each voxel's survival (bleaching on).
     deplete: bool,
     n_ph: f64,
@@ -143,6 +147,18 @@ impl RowFill for RowBuild<'_> {
             0.0
         };
         let mut tau = 0.0f64;
+        // the index of the voxel the sheet last crossed (it enters in the background's)
+        let mut n_prev = self.steps.map_or(0.0, |s| s.background());
+        // a face between two indices keeps T₀ of the sheet (eq. (144))
+        let mut cross = |medium: u8, tau: &mut f64| {
+            if let Some(s) = self.steps {
+                let n = s.index(medium);
+                if n != n_prev {
+                    *tau += normal_step_depth(n_prev, n);
+                    n_prev = n;
+                }
+            }
+        };
         for step in 0..nbx {
             let bx = match sheet.propagation {
                 Propagation::PlusX => step,
@@ -152,6 +168,7 @@ impl RowFill for RowBuild<'_> {
             let x_hi = (x_lo + BRICK).min(nx);
             let Some(base) = bases[bx] else {
                 // an absent brick holds no object's medium: the background's
+                cross(0, &mut tau);
                 tau += self.mu_media[0] * (x_hi - x_lo) as f64 * v;
                 continue;
             };
@@ -164,6 +181,7 @@ impl RowFill for RowBuild<'_> {
                 let dye = (tag >> 24) as usize;
                 // the voxel's medium (0, the background's, on a grid without media)
                 let medium = g.medium_at(base + Grid::offset_in_brick(jx, jy, jz)) as usize;
+                cross(medium as u8, &mut tau);
                 let mu_m = self.mu_media[medium];
                 if dye == 0 {
                     out.max_mu = out.max_mu.max(mu_m as f32 as f64);
@@ -355,7 +373,9 @@ impl Excitation {
             .map(|m| m.mu_ext_at(channel.lambda_ex_nm))
             .collect();
         let stride = scene.dyes.len() + 1;
+        let steps = IndexSteps::of(scene);
         let mut build = RowBuild {
+            steps: steps.as_ref(),
             g,
             sheet: &sheet,
             sigma_ex: &sigma_ex,
@@ -374,8 +394,11 @@ impl Excitation {
         };
         let bricks = BrickBuild::plan(g, iz, iy);
         let slab_cells = SheetSlab::cells_for(g, iz, iy);
+        // with index steps a camera ray may run in any direction (refracted, reflected):
+        // only the DDA over the bricks walks it
         let layout = layout.unwrap_or(
-            if scene.objective.sin2_theta_max() <= LAYER_SIN2_MAX
+            if steps.is_none()
+                && scene.objective.sin2_theta_max() <= LAYER_SIN2_MAX
                 && slab_cells <= 2 * bricks.slots()
             {
                 Layout::Slab

@@ -10,6 +10,7 @@ pub mod exposure;
 pub mod field;
 pub mod film;
 pub mod fusion;
+pub mod index_steps;
 pub mod integrator;
 pub mod memory;
 pub mod pivot;
