@@ -21,6 +21,7 @@
 
 use super::excitation::Excitation;
 use super::field::{Field, SheetCell};
+use super::index_steps::IndexSteps;
 use super::sampler::Dims;
 use super::series::{exp_small, exp_thin, phi1, phi1_thin, SERIES_MAX};
 use super::walk::{clip_slab, walk_layers, walk_sheet, SheetRay, VoxelWalk};
@@ -38,6 +39,9 @@ use crate::rng::SampleStream;
 
 #[cfg(test)]
 mod media_tests;
+mod polyline;
+#[cfg(test)]
+mod steps_tests;
 use crate::scene::{Channel, Scene};
 use glam::DVec3;
 
@@ -126,6 +130,9 @@ pub struct ChannelPass<'a> {
     y_band: (f64, f64),
     /// With a diffraction PSF: its table and the wavenumber per bin (docs/physics.md §16).
     psf: Option<PsfPass<'a>>,
+    /// With index steps inside the block (docs/physics.md §25): each medium's index, and
+    /// the camera rays are polylines ([`polyline`]).
+    steps: Option<IndexSteps>,
 }
 
 /// What the diffraction estimator (eq. (79)) needs besides the pass: the scene's PSF table
@@ -212,9 +219,10 @@ impl<'a> ChannelPass<'a> {
         // rounding of the products the bounds stand for)
         // (refracted into the block a ray may run in any direction: |κ| ≤ 1 then)
         let v = scene.grid.voxel_um;
-        let sin_max = match scene.faces {
-            None => scene.objective.sin2_theta_max().sqrt(),
-            Some(_) => 1.0,
+        let steps = IndexSteps::of(scene);
+        let sin_max = match (scene.faces, &steps) {
+            (None, None) => scene.objective.sin2_theta_max().sqrt(),
+            _ => 1.0,
         };
         let limit = 0.9 * SERIES_MAX;
         let thin: Vec<bool> = (0..N_BINS)
@@ -255,6 +263,7 @@ impl<'a> ChannelPass<'a> {
                     table,
                     k: crate::physics::psf::wavenumbers(o.immersion_index),
                 }),
+            steps,
         }
     }
 
@@ -319,9 +328,26 @@ impl<'a> ChannelPass<'a> {
                 None => return Some(unclipped(q, w, inv, 0.0, rng)),
             },
         };
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        if self.steps.is_some() {
+            // a polyline from where the ray leaves the block ([`polyline`]): its span is
+            // the block's range
+            let (span, s_exit) = self
+                .clip_block(q, inv, all)
+                .map_or(((0.0, 0.0), 0.0), |s| (s, s.1));
+            return Some(CameraRay {
+                q,
+                w,
+                inv,
+                span,
+                s_exit,
+                b,
+                gain,
+                rng,
+            });
+        }
         // emission range: the sheet's support in z, the sheet's height in y, the block
         let exc = self.exc;
-        let all = (f64::NEG_INFINITY, f64::INFINITY);
         let z_band = (exc.z_s - exc.half_support, exc.z_s + exc.half_support);
         let (span, s_exit) = match self.clip_block(q, inv, all) {
             Some(block) => {
@@ -370,6 +396,7 @@ impl<'a> ChannelPass<'a> {
         let b = ray.b;
         let mut rng = ray.rng;
         let s = match &self.psf {
+            None if self.steps.is_some() => self.trace_polyline(&ray, &mut rng, visited),
             None => self.trace(&ray, &mut rng, visited),
             Some(psf) => self.trace_psf(&ray, psf, &mut rng, visited),
         };
@@ -421,13 +448,33 @@ impl<'a> ChannelPass<'a> {
     /// in `visited`.
     #[inline(always)]
     fn trace<S: Dims>(&self, cam: &CameraRay<S>, rng: &mut S, visited: &mut u64) -> f64 {
-        let exc = self.exc;
         let (o, d, inv, b) = (cam.q, cam.w, cam.inv, cam.b);
         let (s0, s1) = cam.span;
         if s0 >= s1 {
             return 0.0;
         }
+        let sum = self.through_sheet(o, d, inv, (s0, s1), b, visited);
+        if sum == 0.0 {
+            return 0.0;
+        }
+        // past the sheet: to the block's exit
+        self.transmitted::<false, S>(sum, o, d, inv, (s1, cam.s_exit), b, rng, visited)
+    }
 
+    /// ∫ j T ds along o + s d over s in `(s0, s1)` inside the sheet's support at bin b,
+    /// T the transmittance from s to s1 (eqs. (32)–(34), piece by piece voxel by voxel),
+    /// photons/µm² per nm per unit solid angle × 4π.
+    #[inline(always)]
+    fn through_sheet(
+        &self,
+        o: [f64; 3],
+        d: [f64; 3],
+        inv: [f64; 3],
+        (s0, s1): (f64, f64),
+        b: usize,
+        visited: &mut u64,
+    ) -> f64 {
+        let exc = self.exc;
         let stride = self.stride;
         let coef = &self.coef[b * stride..(b + 1) * stride];
         let mu = &self.mu_cell[b * stride..(b + 1) * stride];
@@ -485,9 +532,7 @@ impl<'a> ChannelPass<'a> {
         if sum == 0.0 {
             return 0.0;
         }
-        let sum = sum * e0.unwrap_or(1.0) / w;
-        // past the sheet: to the block's exit
-        self.transmitted::<false, S>(sum, o, d, inv, (s1, cam.s_exit), b, rng, visited)
+        sum * e0.unwrap_or(1.0) / w
     }
 
     /// `sum` times the transmittance toward the objective along o + s d over s in
