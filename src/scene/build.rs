@@ -273,6 +273,18 @@ pub fn assemble(
             o.objective.immersion_index,
         ),
     };
+    let mut warnings = report.warnings;
+    if let Some(r0) = largest_step_reflectance(&o.medium, &o.media, &grid) {
+        if scattering_photons.is_none() {
+            warnings.push(format!(
+                "specimen.objects: index steps reflect up to {:.3} % of the sheet at each \
+                 face between indices it crosses, which only the multiple-scattering pass \
+                 carries on; without it (multiple_scattering false, or nothing scatters) that \
+                 light is left out (docs/physics.md §25)",
+                100.0 * r0
+            ));
+        }
+    }
     Ok(Scene {
         name: spec.name.clone(),
         seed: spec.seed,
@@ -298,8 +310,30 @@ pub fn assemble(
         psf_depth,
         scattering_photons,
         faces,
-        warnings: report.warnings,
+        warnings,
     })
+}
+
+/// The largest normal-incidence reflectance R₀ between two of the indices the grid's media
+/// hold (the background's and each object medium's), where some differ: what the sheet
+/// loses to reflection at the worst index step it can cross (docs/physics.md, eq. (144)).
+fn largest_step_reflectance(
+    background: &crate::specimen::Medium,
+    media: &[crate::specimen::Medium],
+    grid: &crate::specimen::Grid,
+) -> Option<f64> {
+    if !grid.has_media() {
+        return None;
+    }
+    let n: Vec<f64> = std::iter::once(background)
+        .chain(media)
+        .map(|m| m.refractive_index)
+        .collect();
+    let r0 = n
+        .iter()
+        .flat_map(|a| n.iter().map(move |b| ((a - b) / (a + b)).powi(2)))
+        .fold(0.0, f64::max);
+    (r0 > 0.0).then_some(r0)
 }
 
 /// The camera of a validated, default-filled spec: `None` for the ideal camera
