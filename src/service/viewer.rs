@@ -57,6 +57,10 @@ pub const SCENES: &[(&str, &str)] = &[
         include_str!("../../scenes/cleared-window.json"),
     ),
     (
+        "cleared-index.json",
+        include_str!("../../scenes/cleared-index.json"),
+    ),
+    (
         "brightness-cube.json",
         include_str!("../../scenes/brightness-cube.json"),
     ),
