@@ -312,3 +312,36 @@ fn index_steps_with_a_psf_a_pivot_or_a_bessel_sheet_are_refused_at_their_path() 
         );
     }
 }
+
+#[test]
+fn images_with_index_steps_do_not_depend_on_the_threads() {
+    // a cover, a region and a sphere of other indices: every face kind, reflections drawn
+    let dye = json!({ "type": "layer", "z_um": 0.0, "thickness_um": 2.0, "dye": "EGFP",
+                      "concentration_uM": 5.0 });
+    let scene = block(
+        1.33,
+        vec![
+            clear_box([0.0, 0.0, 4.0], [40.0, 40.0, 2.0], 1.52, json!({})),
+            clear_box([-6.0, 0.0, 0.0], [4.0, 40.0, 16.0], 1.45, json!({})),
+            dye,
+            json!({ "type": "sphere", "center_um": [3, 2, 0], "radius_um": 3, "dye": "EGFP",
+                    "concentration_uM": 20.0, "medium": { "refractive_index": 1.4 } }),
+        ],
+        "-x",
+        0.8,
+        [40.0, 40.0, 16.0],
+    );
+    assert!(IndexSteps::of(&scene).is_some());
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap_or_else(|e| panic!("{e}"))
+            .install(|| render_section(&scene, 0, &Control::default()))
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (a, b) = (run(1), run(3));
+    assert!(a.channels[0].expected_e.iter().any(|&e| e > 0.0));
+    assert_eq!(a.channels[0].expected_e, b.channels[0].expected_e);
+    assert_eq!(a.channels[0].spectra, b.channels[0].spectra);
+}
