@@ -1321,7 +1321,7 @@ components:
           exclusiveMinimum: -1.0
         refractive_index:
           type: ["number", "null"]
-          description: "Accepted only equal to `specimen.medium.refractive_index`: index boundaries inside the block are not modelled."
+          description: "Within [1, 3]. Where it differs from `specimen.medium.refractive_index`, light refracts at the object's voxel faces (docs/physics.md §24); refused then with a diffraction PSF, a pivot, a Bessel sheet, or an object reaching a `\"fresnel\"` face."
       description: "An object's own medium (docs/physics.md §23): the fields given replace the background's (`specimen.medium`) in the voxels the object takes; those left out are the background's (`JobSpec::fill_defaults` writes them in)."
     Compartment:
       oneOf:

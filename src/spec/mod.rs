@@ -204,7 +204,8 @@ pub struct ObjectMediumSpec {
     #[schemars(transform = bounded([Gt(-1.0), Lt(1.0)]))]
     pub anisotropy: Option<f64>,
     /// Within [1, 3]. Where it differs from `specimen.medium.refractive_index`, light
-    /// refracts at the object's voxel faces (docs/physics.md §24).
+    /// refracts at the object's voxel faces (docs/physics.md §24); refused then with a
+    /// diffraction PSF, a pivot, a Bessel sheet, or an object reaching a `"fresnel"` face.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refractive_index: Option<f64>,
 }

@@ -25,8 +25,9 @@ class ObjectMediumSpec:
             scattering_per_um (float | list[list[float]] | None | ReducedScattering | Unset): μ_s, µm⁻¹: a number, a table
                 or the power law, as the background's.
             anisotropy (float | None | Unset): Henyey–Greenstein g, within (−1, 1).
-            refractive_index (float | None | Unset): Accepted only equal to `specimen.medium.refractive_index`: index
-                boundaries inside the block are not modelled.
+            refractive_index (float | None | Unset): Within [1, 3]. Where it differs from
+                `specimen.medium.refractive_index`, light refracts at the object's voxel faces (docs/physics.md §24); refused
+                then with a diffraction PSF, a pivot, a Bessel sheet, or an object reaching a `"fresnel"` face.
     """
 
     absorption_per_um: float | list[list[float]] | None | Unset = UNSET
