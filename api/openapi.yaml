@@ -129,9 +129,7 @@ paths:
             application/json:
               schema: { $ref: '#/components/schemas/Error' }
         '503':
-          description: |
-            The server is shutting down, or (on an API node of a shared queue) the queue's
-            database could not be reached; nothing of the job was kept.
+          description: The server is shutting down.
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Error' }
@@ -190,10 +188,7 @@ paths:
         A queued job is cancelled at once; a running render stops within a second (the
         answer comes once it has stopped). Finished sections stay available. A finished
         job (done, failed or cancelled) is deleted with its files: the answer is
-        `{"id", "status", "deleted": true}` and the job is not found afterwards. On an API
-        node of a shared queue (`lsfm serve --queue`) the deletion is the job's everywhere:
-        its rows leave the queue and its objects the store (`--store`), and every other node
-        answers 404 for it from then on.
+        `{"id", "status", "deleted": true}` and the job is not found afterwards.
       responses:
         '200':
           description: The job, now cancelled; or, for a finished job, that it is deleted.
@@ -207,16 +202,7 @@ paths:
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
         '409':
-          description: |
-            The job was retried while being deleted (on a shared queue: it waits or runs
-            again there, retried through another API node).
-          content:
-            application/json:
-              schema: { $ref: '#/components/schemas/Error' }
-        '503':
-          description: |
-            On an API node of a shared queue: the queue's database or the results store
-            could not be reached; nothing was deleted (try again).
+          description: The job was retried while being deleted.
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Error' }
@@ -1335,7 +1321,7 @@ components:
           exclusiveMinimum: -1.0
         refractive_index:
           type: ["number", "null"]
-          description: "Within [1, 3]. Where it differs from `specimen.medium.refractive_index`, light refracts at the object's voxel faces (docs/physics.md §24)."
+          description: "Within [1, 3]. Where it differs from `specimen.medium.refractive_index`, light refracts at the object's voxel faces (docs/physics.md §24); refused then with a diffraction PSF, a pivot, a Bessel sheet, or an object reaching a `\"fresnel\"` face."
       description: "An object's own medium (docs/physics.md §23): the fields given replace the background's (`specimen.medium`) in the voxels the object takes; those left out are the background's (`JobSpec::fill_defaults` writes them in)."
     Compartment:
       oneOf:
