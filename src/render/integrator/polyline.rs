@@ -22,7 +22,9 @@ pub(super) const MAX_CROSSINGS: usize = 4096;
 impl ChannelPass<'_> {
     /// ∫ j T ds over the camera ray's polyline, each piece times the factors nearer the
     /// objective (eq. (148)); one uniform number from the sample's stream at each face
-    /// between indices where 0 < R < 1.
+    /// between indices where 0 < R < 1. Never inlined: it stays out of the straight ray's
+    /// hot loop, as `trace_psf` does.
+    #[inline(never)]
     pub(super) fn trace_polyline<S: Dims>(
         &self,
         cam: &CameraRay<S>,
