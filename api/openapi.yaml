@@ -129,7 +129,9 @@ paths:
             application/json:
               schema: { $ref: '#/components/schemas/Error' }
         '503':
-          description: The server is shutting down.
+          description: |
+            The server is shutting down, or (on an API node of a shared queue) the queue's
+            database could not be reached; nothing of the job was kept.
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Error' }
@@ -188,7 +190,10 @@ paths:
         A queued job is cancelled at once; a running render stops within a second (the
         answer comes once it has stopped). Finished sections stay available. A finished
         job (done, failed or cancelled) is deleted with its files: the answer is
-        `{"id", "status", "deleted": true}` and the job is not found afterwards.
+        `{"id", "status", "deleted": true}` and the job is not found afterwards. On an API
+        node of a shared queue (`lsfm serve --queue`) the deletion is the job's everywhere:
+        its rows leave the queue and its objects the store (`--store`), and every other node
+        answers 404 for it from then on.
       responses:
         '200':
           description: The job, now cancelled; or, for a finished job, that it is deleted.
@@ -202,7 +207,16 @@ paths:
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
         '409':
-          description: The job was retried while being deleted.
+          description: |
+            The job was retried while being deleted (on a shared queue: it waits or runs
+            again there, retried through another API node).
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Error' }
+        '503':
+          description: |
+            On an API node of a shared queue: the queue's database or the results store
+            could not be reached; nothing was deleted (try again).
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Error' }

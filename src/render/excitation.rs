@@ -147,16 +147,18 @@ impl RowFill for RowBuild<'_> {
             0.0
         };
         let mut tau = 0.0f64;
-        // the index of the voxel the sheet last crossed (it enters in the background's)
-        let mut n_prev = self.steps.map_or(0.0, |s| s.background());
+        // the index of the voxel the sheet last crossed: none before its first, since the
+        // block's face lets the sheet in unrefracted whatever the index there (§24)
+        let mut n_prev: Option<f64> = None;
         // a face between two indices keeps T₀ of the sheet (eq. (144))
         let mut cross = |medium: u8, tau: &mut f64| {
             if let Some(s) = self.steps {
                 let n = s.index(medium);
-                if n != n_prev {
-                    *tau += normal_step_depth(n_prev, n);
-                    n_prev = n;
+                match n_prev {
+                    Some(p) if p != n => *tau += normal_step_depth(p, n),
+                    _ => {}
                 }
+                n_prev = Some(n);
             }
         };
         for step in 0..nbx {

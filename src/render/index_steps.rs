@@ -47,12 +47,6 @@ impl IndexSteps {
             .copied()
             .unwrap_or(1.0)
     }
-
-    /// The background's index.
-    #[inline]
-    pub fn background(&self) -> f64 {
-        self.index(0)
-    }
 }
 
 /// The optical depth −ln T₀ that a face between `n1` and `n2` adds to the sheet's

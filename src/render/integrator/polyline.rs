@@ -43,7 +43,10 @@ impl ChannelPass<'_> {
         // against the light's; the index the traced ray is in
         let mut near = [0, 1, 2].map(|k| cam.q[k] + cam.s_exit * cam.w[k]);
         let mut u = DVec3::from_array(cam.w.map(|x| -x));
-        let mut n_near = steps.background();
+        // the index of the first voxel: the block's face lets the ray out unrefracted
+        // whatever the index there (index-matched faces; refracting ones keep objects of
+        // another index off the faces, docs/physics.md §24)
+        let mut n_near = None;
         let mut weight = 1.0;
         let mut total = 0.0;
         for _ in 0..=MAX_CROSSINGS {
@@ -59,32 +62,36 @@ impl ChannelPass<'_> {
                 *visited += 1;
                 let m = medium_of(g, &seg);
                 let n = steps.index(m);
-                if n != n_near {
-                    face = Some((seg, n));
-                    break;
+                match n_near {
+                    None => n_near = Some(n),
+                    Some(here) if here != n => {
+                        face = Some((seg, here, n));
+                        break;
+                    }
+                    _ => {}
                 }
                 tau += self.mu_of(&seg, m, b) * (seg.s_leave - seg.s_enter);
             }
-            let t_far = face.map_or(t_end, |(seg, _)| seg.s_enter);
+            let t_far = face.map_or(t_end, |(seg, _, _)| seg.s_enter);
             // the piece: the light runs along d = −u, from near − t_far d to near
             let d = ua.map(|x| -x);
             total += weight * self.piece(near, d, t_far, b, visited);
             weight *= (-tau).exp();
-            let Some((seg, n_far)) = face else {
+            let Some((seg, n_here, n_far)) = face else {
                 break;
             };
             if weight == 0.0 {
                 break;
             }
             let p = [0, 1, 2].map(|k| near[k] + t_far * ua[k]);
-            match cross(u, entry_axis(g, &seg, p, ua), n_near, n_far, || {
+            match cross(u, entry_axis(g, &seg, p, ua), n_here, n_far, || {
                 rng.uniform()
             }) {
                 Crossing::Reflected(r) => u = r,
                 Crossing::Refracted(t, k) => {
                     u = t;
                     weight *= k;
-                    n_near = n_far;
+                    n_near = Some(n_far);
                 }
             }
             near = p;

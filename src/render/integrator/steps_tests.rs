@@ -210,9 +210,9 @@ fn a_cover_layer_of_another_index_passes_the_ray_optics_of_a_plane_slab() {
 /// étendue): n₁² cos θ₁ dΩ₁ = n₂² cos θ₂ dΩ₂ turns the factor (n₁/n₂)² over the cone
 /// outside into ∫ t dΩ₂ over its preimage, sin θ₂ ≤ (n₁/n₂) sin θ_max (the directions
 /// past sin θ₂ = 1 are totally reflected from above), so the image over the plain block's
-/// is T₀ ∫ t dΩ₂ / Ω₁ (the sheet enters the region through the block's face: one step).
+/// is ∫ t dΩ₂ / Ω₁ (the sheet enters the region through the block's face, which lets it in
+/// unrefracted whatever the index there (index-matched faces, §24): no step on its row).
 fn region_ratio(n1: f64, n2: f64, sin_max: f64) -> f64 {
-    let t0 = 1.0 - reflectance(n1, n2, 1.0);
     let sin2_max = (n1 / n2 * sin_max).min(1.0);
     let th2_max = sin2_max.asin();
     let m = 200_000;
@@ -222,7 +222,7 @@ fn region_ratio(n1: f64, n2: f64, sin_max: f64) -> f64 {
         num += (1.0 - reflectance(n2, n1, th.cos())) * th.sin() * th2_max / m as f64;
     }
     let omega1 = 1.0 - (1.0 - sin_max * sin_max).sqrt();
-    t0 * num / omega1
+    num / omega1
 }
 
 #[test]

@@ -10,9 +10,9 @@
 //! follows a next-event estimate's direction through the same faces.
 
 use crate::physics::boundary::Faces;
-use crate::physics::transport::fresnel::{reflectance, refract};
 use crate::physics::transport::phase::scatter_hg;
 use crate::physics::transport::walk::optical_depth;
+use crate::render::index_steps::{cross, Crossing};
 use crate::render::walk::{Segment, VoxelWalk};
 use crate::rng::SampleStream;
 use crate::specimen::Grid;
@@ -274,19 +274,10 @@ impl Step {
     /// critical angle) on one uniform from `stream`, else refracted by Snell's law (eq.
     /// (60)) (eq. (138)); and whether it was reflected.
     fn cross(&self, d: DVec3, stream: &mut SampleStream) -> (DVec3, bool) {
-        let k = self.axis;
-        let r = reflectance(self.n1, self.n2, d[k].abs());
-        let reflect = r >= 1.0 || (r > 0.0 && stream.uniform() < r);
-        let mut normal = DVec3::ZERO;
-        normal[k] = -d[k].signum();
-        match (reflect, refract(d, normal, self.n1, self.n2)) {
-            (false, Some(t)) => (t, false),
-            // beyond the critical angle (refract agrees with R = 1 up to rounding)
-            _ => {
-                let mut m = d;
-                m[k] = -m[k];
-                (m, true)
-            }
+        // the camera's traced rays make the same choice (src/render/index_steps.rs)
+        match cross(d, self.axis, self.n1, self.n2, || stream.uniform()) {
+            Crossing::Refracted(t, _) => (t, false),
+            Crossing::Reflected(m) => (m, true),
         }
     }
 
