@@ -28,14 +28,7 @@ impl IndexSteps {
     /// The scene's indices per medium index, where some voxel's medium has an index other
     /// than the background's; `None` otherwise (every path is then the one without steps).
     pub fn of(scene: &Scene) -> Option<Self> {
-        if !(scene.has_index_steps() && scene.grid.has_media()) {
-            return None;
-        }
-        let n = std::iter::once(&scene.medium)
-            .chain(&scene.media)
-            .map(|m| m.refractive_index)
-            .collect();
-        Some(Self { n })
+        scene.refractive_indices().map(|n| Self { n })
     }
 
     /// The index of medium index `m` (the background's for one out of range).

@@ -72,10 +72,11 @@ impl Scene {
     }
 
     /// The refractive index of each medium index (the background's first, then the
-    /// objects' media in order) where the scene has index steps, for the walks that
-    /// refract at them (docs/physics.md §24); `None` without.
+    /// objects' media in order) where the scene has index steps (some voxel holds an
+    /// object's medium of another index than the background's), for the walks that refract
+    /// at them (docs/physics.md §24); `None` without.
     pub fn refractive_indices(&self) -> Option<Vec<f64>> {
-        self.has_index_steps().then(|| {
+        (self.has_index_steps() && self.grid.has_media()).then(|| {
             std::iter::once(&self.medium)
                 .chain(&self.media)
                 .map(|m| m.refractive_index)
