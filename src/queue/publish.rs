@@ -66,9 +66,34 @@ pub fn publish(staging: &Path, out: &Path, k: usize) -> Result<(), OutputError> 
         if let Some(parent) = to.parent() {
             std::fs::create_dir_all(parent).map_err(io(parent))?;
         }
-        std::fs::rename(&from, &to).map_err(io(&to))?;
+        move_into(&from, &to)?;
     }
     Ok(())
+}
+
+/// Renames `from` to `to`; a folder that another worker's section put at `to` since
+/// [`moves`] looked (two workers' first sections of a job publish its OME-Zarr folders
+/// at once) is entered instead, and what `from` holds is moved into it the same way.
+fn move_into(from: &Path, to: &Path) -> Result<(), OutputError> {
+    match std::fs::rename(from, to) {
+        Ok(()) => Ok(()),
+        Err(e) if from.is_dir() && to.is_dir() => {
+            let mut entries = Vec::new();
+            for entry in std::fs::read_dir(from).map_err(io(from))? {
+                entries.push(entry.map_err(io(from))?.file_name());
+            }
+            if entries.is_empty() {
+                // nothing of `from` left to move: the rename failed for another reason
+                return Err(io(to)(e));
+            }
+            entries.sort();
+            for name in entries {
+                move_into(&from.join(&name), &to.join(&name))?;
+            }
+            Ok(())
+        }
+        Err(e) => Err(io(to)(e)),
+    }
 }
 
 #[cfg(test)]
@@ -126,6 +151,34 @@ mod tests {
         assert!(holds_no_files(&staging));
         assert!(staging.join("stack.ome.zarr/labels/label/0/c/0").is_dir());
         assert!(!staging.join("stack.ome.zarr/0").exists());
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn a_folder_another_worker_published_meanwhile_is_merged_into() {
+        // two workers' first sections both find the job's OME-Zarr folder missing and move
+        // theirs whole; the second rename meets the first's folder, not empty, and must
+        // move its files into it instead of failing the section
+        let root = std::env::temp_dir().join(format!("lsfm-merge-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let (staging, out) = (root.join("staging"), root.join("out"));
+        let write = |p: PathBuf, b: &[u8]| {
+            if let Some(d) = p.parent() {
+                std::fs::create_dir_all(d).unwrap_or_else(|e| panic!("{e}"));
+            }
+            std::fs::write(p, b).unwrap_or_else(|e| panic!("{e}"));
+        };
+        write(staging.join("stack.ome.zarr/zarr.json"), b"meta");
+        write(staging.join("stack.ome.zarr/0/c/0/3/0/0"), b"chunk 3");
+        write(out.join("stack.ome.zarr/zarr.json"), b"meta");
+        write(out.join("stack.ome.zarr/0/c/0/2/0/0"), b"chunk 2");
+        move_into(&staging.join("stack.ome.zarr"), &out.join("stack.ome.zarr"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let read = |p: &str| std::fs::read(out.join(p)).unwrap_or_else(|e| panic!("{p}: {e}"));
+        assert_eq!(read("stack.ome.zarr/0/c/0/2/0/0"), b"chunk 2");
+        assert_eq!(read("stack.ome.zarr/0/c/0/3/0/0"), b"chunk 3");
+        assert_eq!(read("stack.ome.zarr/zarr.json"), b"meta");
+        assert!(holds_no_files(&staging));
         let _ = std::fs::remove_dir_all(&root);
     }
 }

@@ -28,6 +28,8 @@ def main() -> None:
         "run", schema,
         "--url", base,
         "--checks", "all",
+        # --checks all would turn use_after_free back on: schemathesis.toml says why it is off
+        "--exclude-checks", "use_after_free",
         "--phases", "examples,coverage,fuzzing,stateful",
         "--max-examples", max_examples,
         "--seed", "20261218",
