@@ -5,7 +5,9 @@
 //! reflects or refracts at each face it meets (eqs. (145)–(147)).
 
 use crate::physics::transport::fresnel::{reflect, reflectance, refract};
+use crate::render::walk::Segment;
 use crate::scene::Scene;
+use crate::specimen::Grid;
 use glam::DVec3;
 
 /// The refractive index of each medium index of the grid (0 the background's), for a
@@ -34,12 +36,34 @@ impl IndexSteps {
     /// The index of medium index `m` (the background's for one out of range).
     #[inline]
     pub fn index(&self, m: u8) -> f64 {
-        self.n
-            .get(m as usize)
-            .or(self.n.first())
-            .copied()
-            .unwrap_or(1.0)
+        index_of(&self.n, m)
     }
+}
+
+/// The index of medium index `m` in `n` (each medium index's n, the background's first):
+/// the background's for one out of range.
+#[inline]
+pub fn index_of(n: &[f64], m: u8) -> f64 {
+    n.get(m as usize).or(n.first()).copied().unwrap_or(1.0)
+}
+
+/// The voxel face through which a ray from `o` along `d` enters `seg`'s voxel (the one the
+/// segment is named by): of the voxel's near faces, the one reached last (a voxel's entry
+/// parameter is the largest of its slabs'). Its axis, and its coordinate along that axis.
+pub fn entry_face(g: &Grid, seg: &Segment, o: [f64; 3], d: [f64; 3]) -> (usize, f64) {
+    let i = [seg.ix, seg.iy, seg.iz];
+    let mut best = (f64::NEG_INFINITY, 2, 0.0);
+    for k in 0..3 {
+        if d[k] == 0.0 {
+            continue;
+        }
+        let face = g.origin_um[k] + (i[k] + (d[k] < 0.0) as usize) as f64 * g.voxel_um;
+        let s = (face - o[k]) / d[k];
+        if s > best.0 {
+            best = (s, k, face);
+        }
+    }
+    (best.1, best.2)
 }
 
 /// The optical depth −ln T₀ that a face between `n1` and `n2` adds to the sheet's

@@ -14,6 +14,7 @@ use crate::physics::psf_depth::{DepthPlan, DepthPsf};
 use crate::physics::sensor_maps::{GivenMaps, MapParams};
 use crate::physics::sheet::{Fusion, Propagation, SheetGeometry, SheetShape, Sides};
 use crate::physics::spectrum::{bin_wavelength, Spectrum, LAMBDA_MIN_NM};
+use crate::physics::transport::fresnel::reflectance;
 use crate::physics::units;
 use crate::spec::{
     dye_key, CameraModelSpec, CurveSpec, FilterSpec, FusionSpec, JobSpec, ObjectiveSide, PsfSpec,
@@ -334,7 +335,7 @@ fn largest_step_reflectance(
         .collect();
     let r0 = n
         .iter()
-        .flat_map(|a| n.iter().map(move |b| ((a - b) / (a + b)).powi(2)))
+        .flat_map(|a| n.iter().map(move |b| reflectance(*a, *b, 1.0)))
         .fold(0.0, f64::max);
     (r0 > 0.0).then_some(r0)
 }

@@ -72,6 +72,15 @@ pub fn deflect(dir: DVec3, cos_theta: f64, a: f64, b: f64) -> DVec3 {
     w * (1.5 - 0.5 * w.length_squared())
 }
 
+/// A direction uniform over the sphere from two uniforms: cos θ = 1 − 2u, φ = 2πv.
+#[inline]
+pub fn uniform_direction(u: f64, v: f64) -> DVec3 {
+    let c = 1.0 - 2.0 * u;
+    let s = (1.0 - c * c).max(0.0).sqrt();
+    let (sin_phi, cos_phi) = (2.0 * std::f64::consts::PI * v).sin_cos();
+    DVec3::new(s * cos_phi, s * sin_phi, c)
+}
+
 /// A Henyey–Greenstein scattering of `dir` with anisotropy g, its random numbers from
 /// `stream` (eqs. (55), (56)).
 #[inline]

@@ -7,10 +7,9 @@
 //! the pieces nearer the objective (eq. (148)).
 
 use super::{CameraRay, ChannelPass};
-use crate::render::index_steps::{cross, Crossing};
+use crate::render::index_steps::{cross, entry_face, Crossing};
 use crate::render::sampler::Dims;
 use crate::render::walk::{clip_slab, Segment, VoxelWalk};
-use crate::specimen::Grid;
 use glam::DVec3;
 
 /// Most faces between indices one camera ray is followed across. A ray caught by total
@@ -60,7 +59,7 @@ impl ChannelPass<'_> {
             let mut face = None;
             for seg in VoxelWalk::new(g, near, ua, inv_u, 0.0, t_end) {
                 *visited += 1;
-                let m = medium_of(g, &seg);
+                let m = g.medium_at(seg.slot);
                 let n = steps.index(m);
                 match n_near {
                     None => n_near = Some(n),
@@ -84,7 +83,7 @@ impl ChannelPass<'_> {
                 break;
             }
             let p = [0, 1, 2].map(|k| near[k] + t_far * ua[k]);
-            match cross(u, entry_axis(g, &seg, p, ua), n_here, n_far, || {
+            match cross(u, entry_face(g, &seg, near, ua).0, n_here, n_far, || {
                 rng.uniform()
             }) {
                 Crossing::Reflected(r) => u = r,
@@ -132,7 +131,7 @@ impl ChannelPass<'_> {
         let mut tau = 0.0;
         for seg in VoxelWalk::new(g, o, d, inv, s0, s1) {
             *visited += 1;
-            tau += self.mu_of(&seg, medium_of(g, &seg), b) * (seg.s_leave - seg.s_enter);
+            tau += self.mu_of(&seg, g.medium_at(seg.slot), b) * (seg.s_leave - seg.s_enter);
         }
         tau
     }
@@ -151,33 +150,4 @@ impl ChannelPass<'_> {
         let mu = self.mu_cell.get(i).copied().unwrap_or(self.mu_m[b]);
         sigma * seg.concentration as f64 + mu
     }
-}
-
-/// The medium index of a walk's segment (the background's over empty bricks).
-#[inline]
-fn medium_of(g: &Grid, seg: &Segment) -> u8 {
-    if seg.slot == usize::MAX {
-        0
-    } else {
-        g.medium_at(seg.slot)
-    }
-}
-
-/// The axis of the face through which a ray along `u` enters the segment's voxel at `p`:
-/// the one whose entry face (the low face where u runs up the axis) lies nearest p.
-fn entry_axis(g: &Grid, seg: &Segment, p: [f64; 3], u: [f64; 3]) -> usize {
-    let v = g.voxel_um;
-    let i = [seg.ix, seg.iy, seg.iz];
-    let mut best = (f64::INFINITY, 2);
-    for k in 0..3 {
-        if u[k] == 0.0 {
-            continue;
-        }
-        let face = g.origin_um[k] + (i[k] + (u[k] < 0.0) as usize) as f64 * v;
-        let dist = (p[k] - face).abs();
-        if dist < best.0 {
-            best = (dist, k);
-        }
-    }
-    best.1
 }

@@ -10,7 +10,7 @@ use super::walk::{exit, trace_out, transmittance, Indices, LegOptics, Vertex};
 use crate::physics::boundary::Faces;
 use crate::physics::objective::{FilmGeometry, Objective};
 use crate::physics::psf::PsfTable;
-use crate::physics::transport::phase::{hg_pdf_cos, scatter_hg};
+use crate::physics::transport::phase::{hg_pdf_cos, scatter_hg, uniform_direction};
 use crate::rng::{hash_uniforms, SampleStream};
 use crate::specimen::Grid;
 use glam::DVec3;
@@ -242,10 +242,7 @@ impl<'a> Camera<'a> {
             return self.direction(stream);
         }
         let (u, v) = stream.uniform_pair();
-        let c = 1.0 - 2.0 * u;
-        let s = (1.0 - c * c).max(0.0).sqrt();
-        let (sin_phi, cos_phi) = (2.0 * std::f64::consts::PI * v).sin_cos();
-        DVec3::new(s * cos_phi, s * sin_phi, c)
+        uniform_direction(u, v)
     }
 
     /// The mixture's density over solid angle at `w` (eq. (141)).

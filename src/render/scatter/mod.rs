@@ -25,6 +25,7 @@ use super::excitation::Excitation;
 use crate::physics::bessel_sheet::BesselEnvelope;
 use crate::physics::sheet::{Propagation, Sheet, SheetProfile};
 use crate::physics::spectrum::N_BINS;
+use crate::physics::transport::phase::uniform_direction;
 use crate::physics::units::MOLECULES_PER_UM3_PER_UM;
 use crate::rng::{hash_key, AliasTable, SampleStream};
 use crate::scene::Scene;
@@ -588,10 +589,7 @@ impl Pass<'_> {
             return;
         }
         let (u, v) = (st.uniform(), st.uniform());
-        let cz = 1.0 - 2.0 * u;
-        let s = (1.0 - cz * cz).max(0.0).sqrt();
-        let (sp, cp) = (2.0 * std::f64::consts::PI * v).sin_cos();
-        let dir = DVec3::new(s * cp, s * sp, cz);
+        let dir = uniform_direction(u, v);
         vertices.clear();
         let mut no_emission = Vec::new();
         walker.walk(

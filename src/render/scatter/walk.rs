@@ -12,7 +12,7 @@
 use crate::physics::boundary::Faces;
 use crate::physics::transport::phase::scatter_hg;
 use crate::physics::transport::walk::optical_depth;
-use crate::render::index_steps::{cross, Crossing};
+use crate::render::index_steps::{cross, entry_face, index_of, Crossing};
 use crate::render::walk::{Segment, VoxelWalk};
 use crate::rng::SampleStream;
 use crate::specimen::Grid;
@@ -191,30 +191,6 @@ pub fn transmittance(g: &Grid, op: &LegOptics, p: DVec3, d: DVec3) -> f64 {
     (-tau).exp()
 }
 
-/// Where a free path of optical depth `tau` (in μ_s) from `p` along `d` ends, walked voxel
-/// by voxel with each voxel's μ_s (eq. (129)), and the g of the voxel it ends in; `None`
-/// where it reaches `s_exit` (the block's surface) first.
-fn free_path(
-    g: &Grid,
-    op: &LegOptics,
-    p: DVec3,
-    d: DVec3,
-    tau: f64,
-    s_exit: f64,
-) -> Option<(f64, f64)> {
-    let mut acc = 0.0;
-    for seg in VoxelWalk::new(g, p.to_array(), d.to_array(), inverse(d), 0.0, s_exit) {
-        let o = op.medium(g.medium_at(seg.slot));
-        let step = o.mu_s * (seg.s_leave - seg.s_enter);
-        if o.mu_s > 0.0 && acc + step >= tau {
-            let s = seg.s_enter + (tau - acc) / o.mu_s;
-            return Some((s.clamp(seg.s_enter, seg.s_leave), o.g));
-        }
-        acc += step;
-    }
-    None
-}
-
 /// Index steps that one light path may cross before it counts as trapped (lost): a path
 /// between two faces of total internal reflection that never scatters ends at a side of
 /// the block long before this.
@@ -224,12 +200,6 @@ const MAX_STEPS: usize = 1 << 16;
 /// medium's), where some differ: light refracts at the voxel faces between them
 /// (docs/physics.md §24).
 pub type Indices<'a> = &'a [f64];
-
-/// The index of medium `m`.
-#[inline]
-fn index_of(n: Indices, m: u8) -> f64 {
-    n.get(m as usize).copied().unwrap_or(n[0])
-}
 
 /// A voxel face between two refractive indices that a leg reaches: where (ray
 /// parameter), its axis, its coordinate along that axis, and the indices before and past
@@ -248,22 +218,11 @@ impl Step {
     /// segment is named by): of the voxel's near faces, the one reached last (a voxel's
     /// entry parameter is the largest of its slabs'), at parameter `seg.s_enter`.
     fn entering(g: &Grid, seg: &Segment, p: DVec3, d: DVec3, n1: f64, n2: f64) -> Self {
-        let i = [seg.ix, seg.iy, seg.iz];
-        let mut best = (f64::NEG_INFINITY, 0, 0.0);
-        for k in 0..3 {
-            if d[k] == 0.0 {
-                continue;
-            }
-            let face = g.origin_um[k] + (i[k] + (d[k] < 0.0) as usize) as f64 * g.voxel_um;
-            let s = (face - p[k]) / d[k];
-            if s > best.0 {
-                best = (s, k, face);
-            }
-        }
+        let (axis, face) = entry_face(g, seg, p.to_array(), d.to_array());
         Step {
             s: seg.s_enter,
-            axis: best.1,
-            face: best.2,
+            axis,
+            face,
             n1,
             n2,
         }
@@ -300,13 +259,13 @@ enum End {
 }
 
 /// The stretch of a free path of optical depth `tau` (in μ_s) from `p` along `d`, walked
-/// voxel by voxel with each voxel's μ_s (eq. (129)), up to the first of: its end, a voxel
-/// face past which the refractive index differs from the first voxel's, and `s_exit`;
-/// the parameter it stops at, how, and the optical depth it used.
+/// voxel by voxel with each voxel's μ_s (eq. (129)), up to the first of: its end, with
+/// index steps `n` a voxel face past which the refractive index differs from the first
+/// voxel's, and `s_exit`; the parameter it stops at, how, and the optical depth it used.
 fn stretch(
     g: &Grid,
     op: &LegOptics,
-    n: Indices,
+    n: Option<Indices>,
     p: DVec3,
     d: DVec3,
     tau: f64,
@@ -316,17 +275,19 @@ fn stretch(
     let mut here = None;
     for seg in VoxelWalk::new(g, p.to_array(), d.to_array(), inverse(d), 0.0, s_exit) {
         let m = g.medium_at(seg.slot);
-        let nm = index_of(n, m);
-        match here {
-            None => here = Some(nm),
-            Some(n1) if n1 != nm => {
-                return (
-                    seg.s_enter,
-                    End::Step(Step::entering(g, &seg, p, d, n1, nm)),
-                    acc,
-                )
+        if let Some(n) = n {
+            let nm = index_of(n, m);
+            match here {
+                None => here = Some(nm),
+                Some(n1) if n1 != nm => {
+                    return (
+                        seg.s_enter,
+                        End::Step(Step::entering(g, &seg, p, d, n1, nm)),
+                        acc,
+                    )
+                }
+                _ => {}
             }
-            _ => {}
         }
         let o = op.medium(m);
         let step = o.mu_s * (seg.s_leave - seg.s_enter);
@@ -486,13 +447,16 @@ impl<'a> Walker<'a> {
             let first_leg = ballistic;
             let (s_exit, face) = exit(pos, dir, lo, hi);
             let mut step = None;
-            let (s_col, g_col) = if let Some(n) = self.steps {
+            let (s_col, g_col) = if self.steps.is_none() && !scatters {
+                (f64::INFINITY, op.g)
+            } else if self.steps.is_some() || media {
+                // voxel by voxel: each voxel's μ_s and g, and the index steps
                 let tau = match carried.take() {
                     Some(t) => t,
                     None if scatters => optical_depth(stream.uniform()),
                     None => f64::INFINITY,
                 };
-                match stretch(g, op, n, pos, dir, tau, s_exit) {
+                match stretch(g, op, self.steps, pos, dir, tau, s_exit) {
                     (s, End::Collision(gc), _) => (s, gc),
                     (_, End::Step(st), used) => {
                         carried = Some(tau - used);
@@ -501,11 +465,6 @@ impl<'a> Walker<'a> {
                     }
                     (_, End::Surface, _) => (f64::INFINITY, op.g),
                 }
-            } else if !scatters {
-                (f64::INFINITY, op.g)
-            } else if media {
-                let tau = optical_depth(stream.uniform());
-                free_path(g, op, pos, dir, tau, s_exit).unwrap_or((f64::INFINITY, op.g))
             } else {
                 (optical_depth(stream.uniform()) / op.mu_s, op.g)
             };
