@@ -100,17 +100,19 @@ fn move_into(from: &Path, to: &Path) -> Result<(), OutputError> {
 mod tests {
     use super::*;
 
+    /// Writes `b` at `p`, making its folders.
+    fn write(p: PathBuf, b: &[u8]) {
+        if let Some(d) = p.parent() {
+            std::fs::create_dir_all(d).unwrap_or_else(|e| panic!("{e}"));
+        }
+        std::fs::write(p, b).unwrap_or_else(|e| panic!("{e}"));
+    }
+
     #[test]
     fn a_section_lands_under_the_same_names_and_replaces_what_was_there() {
         let root = std::env::temp_dir().join(format!("lsfm-publish-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         let (staging, out) = (root.join("staging"), root.join("out"));
-        let write = |p: PathBuf, b: &[u8]| {
-            if let Some(d) = p.parent() {
-                std::fs::create_dir_all(d).unwrap_or_else(|e| panic!("{e}"));
-            }
-            std::fs::write(p, b).unwrap_or_else(|e| panic!("{e}"));
-        };
         write(staging.join("section-0003.exr"), b"exr");
         write(staging.join(report::section_record_name(3)), b"record");
         write(staging.join("stack.ome.zarr/0/c/0/3/0/0"), b"chunk");
@@ -162,12 +164,6 @@ mod tests {
         let root = std::env::temp_dir().join(format!("lsfm-merge-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         let (staging, out) = (root.join("staging"), root.join("out"));
-        let write = |p: PathBuf, b: &[u8]| {
-            if let Some(d) = p.parent() {
-                std::fs::create_dir_all(d).unwrap_or_else(|e| panic!("{e}"));
-            }
-            std::fs::write(p, b).unwrap_or_else(|e| panic!("{e}"));
-        };
         write(staging.join("stack.ome.zarr/zarr.json"), b"meta");
         write(staging.join("stack.ome.zarr/0/c/0/3/0/0"), b"chunk 3");
         write(out.join("stack.ome.zarr/zarr.json"), b"meta");

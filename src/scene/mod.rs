@@ -182,6 +182,21 @@ impl Scene {
 /// The scene of a job document the crate's own unit tests write: parsed, validated, its
 /// defaults filled and built, as `lsfm render` would. Panics on a bad document (a defect of
 /// the test that wrote it).
+/// What a test's job spec that must be refused is refused with: each issue as "path:
+/// message", one per line. Panics if it is accepted (a defect of the test).
+#[cfg(test)]
+pub(crate) fn refusal_of_test_json(doc: &serde_json::Value) -> String {
+    match crate::spec::load(&doc.to_string(), &crate::spec::Limits::default()) {
+        Ok(_) => panic!("accepted: {doc}"),
+        Err(e) => e
+            .issues()
+            .iter()
+            .map(|i| format!("{}: {}", i.path, i.message))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    }
+}
+
 #[cfg(test)]
 pub(crate) fn from_test_json(doc: &serde_json::Value) -> Scene {
     let spec = crate::spec::load(&doc.to_string(), &crate::spec::Limits::default())

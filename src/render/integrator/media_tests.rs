@@ -228,15 +228,7 @@ fn bad_object_media_are_refused_with_their_path_range_and_value() {
             "channels": [{ "name": "c", "excitation_nm": 488, "photons": 1e12 }],
             "stack": { "z_um": [0.0] }, "sampling": { "samples_per_pixel": 1 }
         });
-        match crate::spec::load(&doc.to_string(), &crate::spec::Limits::default()) {
-            Ok(_) => panic!("accepted: {doc}"),
-            Err(e) => e
-                .issues()
-                .iter()
-                .map(|i| format!("{}: {}", i.path, i.message))
-                .collect::<Vec<_>>()
-                .join("\n"),
-        }
+        crate::scene::refusal_of_test_json(&doc)
     };
     let sphere = |medium: Value| {
         json!({ "type": "sphere", "center_um": [0, 0, 0], "radius_um": 3, "dye": "EGFP",

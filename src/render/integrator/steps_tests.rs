@@ -276,15 +276,7 @@ fn index_steps_with_a_psf_a_pivot_or_a_bessel_sheet_are_refused_at_their_path() 
         if let Some(psf) = objective_psf {
             doc["objective"]["psf"] = json!(psf);
         }
-        match crate::spec::load(&doc.to_string(), &crate::spec::Limits::default()) {
-            Ok(_) => panic!("accepted: {doc}"),
-            Err(e) => e
-                .issues()
-                .iter()
-                .map(|i| format!("{}: {}", i.path, i.message))
-                .collect::<Vec<_>>()
-                .join("\n"),
-        }
+        crate::scene::refusal_of_test_json(&doc)
     };
     let path = "specimen.objects[0].medium.refractive_index";
     let cases = [

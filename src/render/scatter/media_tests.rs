@@ -2,8 +2,8 @@
 //! §23, eqs. (129)–(130)): what estimation sends to the sensor from a point inside a box
 //! of another medium equals, in expectation, the escapes it predicts.
 
-use super::tests::next_event_estimates_match_escapes;
-use super::walk::{LegOptics, MediumOptics, Vertex};
+use super::tests::{next_event_estimates_match_escapes, op_of_block};
+use super::walk::{MediumOptics, Vertex};
 use serde_json::json;
 
 #[test]
@@ -51,14 +51,7 @@ fn from_inside_a_box_of_another_medium_next_event_estimates_equal_the_escapes_th
     let [x, y, z] = voxel([0.0, 0.0, 16.0]);
     assert_eq!(g.medium(x, y, z), 2);
     let media = [box_medium, slab_medium];
-    let op = LegOptics {
-        mu_a: 0.002,
-        mu_s: 0.04,
-        g: 0.8,
-        // the box's dye absorbs the light too (μ 0.015 /µm at its 50 µM)
-        sigma_per_um: &[3e-4],
-        media: &media,
-    };
+    let op = op_of_block(&media);
     // each turn takes the g of the medium it happens in
     let mut turned_in = [0u64; 3];
     let mut count = |v: &Vertex| {

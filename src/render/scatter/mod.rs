@@ -702,7 +702,7 @@ mod tests {
                                   "anisotropy": 0.8 }),
             "uniform",
         );
-        next_event_estimates_match_escapes(&scene, &op_of_block(), None, &mut |_| {});
+        next_event_estimates_match_escapes(&scene, &op_of_block(&[]), None, &mut |_| {});
     }
 
     #[test]
@@ -717,19 +717,19 @@ mod tests {
             "uniform",
         );
         let faces = crate::physics::boundary::Faces::between(1.45, 1.0);
-        next_event_estimates_match_escapes(&scene, &op_of_block(), faces, &mut |_| {});
+        next_event_estimates_match_escapes(&scene, &op_of_block(&[]), faces, &mut |_| {});
     }
 
-    /// The optics of [`block`]'s medium at the test's one bin: the box's dye absorbs the
-    /// light too (μ 0.015 /µm at its 50 µM), in the walk and in the estimates'
-    /// transmittance alike.
-    fn op_of_block() -> LegOptics<'static> {
+    /// The optics of [`block`]'s medium at the test's one bin, with the objects' own
+    /// `media`: the box's dye absorbs the light too (μ 0.015 /µm at its 50 µM), in the walk
+    /// and in the estimates' transmittance alike.
+    pub(super) fn op_of_block(media: &[walk::MediumOptics]) -> LegOptics<'_> {
         LegOptics {
             mu_a: 0.002,
             mu_s: 0.04,
             g: 0.8,
             sigma_per_um: &[3e-4],
-            media: &[],
+            media,
         }
     }
 

@@ -3,7 +3,7 @@
 //! a clear slab's transmittance against eq. (139), the budget, and the walk's draws where
 //! every index is the same.
 
-use super::tests::next_event_estimates_match_escapes;
+use super::tests::{next_event_estimates_match_escapes, op_of_block};
 use super::walk::{Fate, LegOptics, MediumOptics, Walker};
 use super::{scatter, Control, Excitation, Total};
 use crate::physics::boundary::Faces;
@@ -60,14 +60,7 @@ fn through_index_steps_next_event_estimates_equal_the_escapes_they_predict() {
     let steps = scene.refractive_indices();
     assert_eq!(steps.as_deref(), Some(&[1.33, 1.45, 1.38][..]));
     let media = [BOX, SLAB];
-    let op = LegOptics {
-        mu_a: 0.002,
-        mu_s: 0.04,
-        g: 0.8,
-        // the box's dye absorbs the light too (μ 0.015 /µm at its 50 µM)
-        sigma_per_um: &[3e-4],
-        media: &media,
-    };
+    let op = op_of_block(&media);
     next_event_estimates_match_escapes(&scene, &op, None, &mut |_| {});
     next_event_estimates_match_escapes(&scene, &op, Faces::between(1.33, 1.0), &mut |_| {});
 }
@@ -196,13 +189,7 @@ fn where_every_index_is_the_same_the_walk_draws_as_without_steps() {
     let scene = stepped_scene();
     let g = &scene.grid;
     let media = [BOX, SLAB];
-    let op = LegOptics {
-        mu_a: 0.002,
-        mu_s: 0.04,
-        g: 0.8,
-        sigma_per_um: &[3e-4],
-        media: &media,
-    };
+    let op = op_of_block(&media);
     let phi = [0.6];
     let same = [1.33; 3];
     let mut plain = Walker::new(g, &phi);
