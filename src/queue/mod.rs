@@ -163,15 +163,28 @@ pub enum JobState {
 }
 
 impl JobState {
+    /// The state's name on the queue (what [`JobState::parse`] reads).
+    pub fn name(self) -> &'static str {
+        match self {
+            JobState::Waiting => "waiting",
+            JobState::Running => "running",
+            JobState::Done => "done",
+            JobState::Failed => "failed",
+            JobState::Cancelled => "cancelled",
+        }
+    }
+
     fn parse(s: &str) -> Result<Self, QueueError> {
-        Ok(match s {
-            "waiting" => JobState::Waiting,
-            "running" => JobState::Running,
-            "done" => JobState::Done,
-            "failed" => JobState::Failed,
-            "cancelled" => JobState::Cancelled,
-            other => return Err(QueueError::Internal(format!("unknown job state {other:?}"))),
-        })
+        [
+            JobState::Waiting,
+            JobState::Running,
+            JobState::Done,
+            JobState::Failed,
+            JobState::Cancelled,
+        ]
+        .into_iter()
+        .find(|state| state.name() == s)
+        .ok_or_else(|| QueueError::Internal(format!("unknown job state {s:?}")))
     }
 }
 

@@ -283,15 +283,10 @@ impl PgQueue {
         .bind(from)
         .execute(&mut *tx)
         .await?;
-        let state = sqlx::query("SELECT state FROM lsfm_jobs WHERE id = $1")
-            .bind(job.id)
-            .fetch_optional(&mut *tx)
-            .await?;
-        let Some(state) = state else {
+        let Some(state) = job_state(&mut *tx, job.id, false).await? else {
             tx.rollback().await?;
             return Ok(None);
         };
-        let state = JobState::parse(&state.try_get::<String, _>("state")?)?;
         if state != JobState::Running {
             tx.rollback().await?;
             return Ok(Some(state));
@@ -640,14 +635,7 @@ impl PgQueue {
 
     /// The job's state; `None` for a job not on the queue.
     pub async fn state(&self, id: &str) -> Result<Option<JobState>, QueueError> {
-        let row = sqlx::query("SELECT state FROM lsfm_jobs WHERE id = $1")
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?;
-        match row {
-            Some(r) => Ok(Some(JobState::parse(&r.try_get::<String, _>("state")?)?)),
-            None => Ok(None),
-        }
+        job_state(&self.pool, id, false).await
     }
 
     /// The job's state and committed sections; `None` for a job not on the queue.
@@ -702,14 +690,7 @@ impl PgQueue {
             .bind(id)
             .fetch_all(&mut *tx)
             .await?;
-        let row = sqlx::query("SELECT state FROM lsfm_jobs WHERE id = $1 FOR UPDATE")
-            .bind(id)
-            .fetch_optional(&mut *tx)
-            .await?;
-        let state = match row {
-            Some(r) => Some(JobState::parse(&r.try_get::<String, _>("state")?)?),
-            None => None,
-        };
+        let state = job_state(&mut *tx, id, true).await?;
         if let Some(s @ (JobState::Waiting | JobState::Running)) = state {
             tx.rollback().await?;
             return Ok(Deletion::NotFinished(s));
@@ -761,6 +742,22 @@ impl PgQueue {
         listener.listen_all(channels.iter().copied()).await?;
         Ok(Notices { listener })
     }
+}
+
+/// A job's state on the queue, read through `ex`; `None` for a job not there. With `lock`
+/// its row is held for the rest of the transaction.
+async fn job_state<'e, E: sqlx::PgExecutor<'e>>(
+    ex: E,
+    id: &str,
+    lock: bool,
+) -> Result<Option<JobState>, QueueError> {
+    let sql = if lock {
+        "SELECT state FROM lsfm_jobs WHERE id = $1 FOR UPDATE"
+    } else {
+        "SELECT state FROM lsfm_jobs WHERE id = $1"
+    };
+    let state: Option<String> = sqlx::query_scalar(sql).bind(id).fetch_optional(ex).await?;
+    state.as_deref().map(JobState::parse).transpose()
 }
 
 async fn notify(

@@ -14,7 +14,7 @@ use super::record::{JobRecord, JobStatus};
 use super::store::Store;
 use super::Shared;
 use crate::queue::pg::Deletion;
-use crate::queue::{JobState, QueueError};
+use crate::queue::QueueError;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::Duration;
@@ -174,10 +174,7 @@ async fn delete_on_queue(shared: &Arc<Shared>, id: &str) -> Result<(), DeleteErr
         Deletion::Deleted | Deletion::Absent => Ok(()),
         Deletion::NotFinished(state) => Err(DeleteError::RunsOnQueue {
             id: id.to_string(),
-            state: match state {
-                JobState::Waiting => "waiting",
-                _ => "running",
-            },
+            state: state.name(),
         }),
     }
 }

@@ -44,10 +44,13 @@ impl Checker {
             self.fail(path, format!("must be a finite number, got {v}"));
         }
     }
-    fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64, unit: &str) {
-        if !(v.is_finite() && v >= lo && v <= hi) {
+    /// Whether `v` is within [lo, hi]; an issue at `path` where not.
+    fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64, unit: &str) -> bool {
+        let ok = v.is_finite() && v >= lo && v <= hi;
+        if !ok {
             self.fail(path, format!("must be within {lo}–{hi}{unit}, got {v}"));
         }
+        ok
     }
     fn points(&mut self, path: &str, pts: &[[f64; 2]], max_value: Option<f64>) {
         if pts.len() < 2 {
@@ -279,9 +282,7 @@ fn check_object_media(c: &mut Checker, spec: &JobSpec) {
         }
         if let Some(n) = m.refractive_index {
             let path = format!("{p}.refractive_index");
-            if !(n.is_finite() && (1.0..=3.0).contains(&n)) {
-                c.within(&path, n, 1.0, 3.0, "");
-            } else if n != bg.refractive_index {
+            if c.within(&path, n, 1.0, 3.0, "") && n != bg.refractive_index {
                 check_index_step(c, spec, &path, n);
             }
         }
@@ -725,7 +726,9 @@ fn check_objective(c: &mut Checker, ob: &ObjectiveSpec, limits: &Limits) {
 /// A coverslip's index and thickness, both required.
 fn check_coverslip(c: &mut Checker, path: &str, g: &CoverslipSpec) {
     match g.index {
-        Some(n) => c.within(&format!("{path}.index"), n, 1.0, 3.0, ""),
+        Some(n) => {
+            c.within(&format!("{path}.index"), n, 1.0, 3.0, "");
+        }
         None => c.fail(
             format!("{path}.index"),
             "required: the coverslip's refractive index, within 1–3, got none",
@@ -746,9 +749,6 @@ fn check_coverslip(c: &mut Checker, path: &str, g: &CoverslipSpec) {
     }
 }
 
-/// `objective.design` and `objective.coverslip` (docs/physics.md §21): their ranges, a
-/// diffraction PSF to aberrate, and an aperture every medium the marginal ray crosses can
-/// carry (NA below each index, else the ray is totally reflected).
 /// `specimen.boundaries: "fresnel"` refracts the geometric camera's rays at the faces; the
 /// diffraction PSF's tables model the interface only through `objective.design`'s
 /// aberration, so the two are not combined.
@@ -783,6 +783,9 @@ fn check_boundaries(c: &mut Checker, spec: &JobSpec) {
     }
 }
 
+/// `objective.design` and `objective.coverslip` (docs/physics.md §21): their ranges, a
+/// diffraction PSF to aberrate, and an aperture every medium the marginal ray crosses can
+/// carry (NA below each index, else the ray is totally reflected).
 fn check_design(c: &mut Checker, ob: &ObjectiveSpec, n_specimen: f64) {
     let Some(d) = &ob.design else {
         if let Some(g) = &ob.coverslip {
@@ -1056,20 +1059,24 @@ fn check_channels(c: &mut Checker, spec: &JobSpec) {
                 );
                 c.positive(&format!("{fp}.bandpass_nm[1]"), *width);
             }
-            FilterSpec::LongpassNm(e) => c.within(
-                &format!("{fp}.longpass_nm"),
-                *e,
-                LAMBDA_MIN_NM,
-                LAMBDA_MAX_NM,
-                " nm",
-            ),
-            FilterSpec::ShortpassNm(e) => c.within(
-                &format!("{fp}.shortpass_nm"),
-                *e,
-                LAMBDA_MIN_NM,
-                LAMBDA_MAX_NM,
-                " nm",
-            ),
+            FilterSpec::LongpassNm(e) => {
+                c.within(
+                    &format!("{fp}.longpass_nm"),
+                    *e,
+                    LAMBDA_MIN_NM,
+                    LAMBDA_MAX_NM,
+                    " nm",
+                );
+            }
+            FilterSpec::ShortpassNm(e) => {
+                c.within(
+                    &format!("{fp}.shortpass_nm"),
+                    *e,
+                    LAMBDA_MIN_NM,
+                    LAMBDA_MAX_NM,
+                    " nm",
+                );
+            }
             FilterSpec::Tabulated(t) => c.points(&format!("{fp}.tabulated"), t, Some(1.0)),
             FilterSpec::Csv(f) => c.file(&format!("{fp}.csv"), f),
         }
